@@ -1,0 +1,58 @@
+"""Two-player games on explicit finite graphs.
+
+This package knows nothing of robots.  A game is a :class:`GameGraph`:
+CSR arrays ``indptr`` / ``indices`` with an ``owner`` per vertex (0 = the
+existential player, 1 = the universal player)::
+
+      0 --> 1 --> 2        owner   = [0, 1, 0]
+      ^     |              indptr  = [0, 1, 3, 3]
+      +-----+              indices = [1, 0, 2]
+
+Vertex sets are bool masks of shape ``(n,)``.  Every solver returns both
+players' winning regions and positional strategies (``NO_MOVE`` = -1 where
+no move is owed), checkable by :func:`verify_solution`.
+
+>>> game = GameGraph.from_edges([0, 1, 0], [0, 1, 1], [1, 0, 2])
+>>> solve_reachability(game, [2]).winner.tolist()
+[1, 1, 0]
+"""
+
+from solvers.attractor import Attractor, attractor
+from solvers.errors import InvalidGameError, PGSolverFormatError, SolverError, VerificationError
+from solvers.graph import NO_MOVE, PLAYER_ENVIRONMENT, PLAYER_PLANNER, GameGraph
+from solvers.objectives import Buchi, CoBuchi, Objective, Parity, ReachAvoid, Reachability, Safety, Solution
+from solvers.parity import solve_parity
+from solvers.pgsolver import parse_pgsolver, read_pgsolver, write_pgsolver
+from solvers.solve import solve_buchi, solve_cobuchi, solve_reach_avoid, solve_reachability, solve_safety
+from solvers.verify import verify_solution
+
+__all__ = [
+    "GameGraph",
+    "NO_MOVE",
+    "PLAYER_PLANNER",
+    "PLAYER_ENVIRONMENT",
+    "Attractor",
+    "attractor",
+    "Reachability",
+    "Safety",
+    "ReachAvoid",
+    "Buchi",
+    "CoBuchi",
+    "Parity",
+    "Objective",
+    "Solution",
+    "solve_reachability",
+    "solve_safety",
+    "solve_reach_avoid",
+    "solve_buchi",
+    "solve_cobuchi",
+    "solve_parity",
+    "verify_solution",
+    "read_pgsolver",
+    "write_pgsolver",
+    "parse_pgsolver",
+    "SolverError",
+    "InvalidGameError",
+    "VerificationError",
+    "PGSolverFormatError",
+]

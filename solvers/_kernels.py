@@ -1,0 +1,143 @@
+"""Array-only kernels behind the public solvers.
+
+Nothing here knows about dataclasses, networkx or Python sets: arguments
+and results are numpy arrays.  Loops run over BFS layers, never over
+vertices or edges.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+NO_MOVE = -1
+
+
+def expand_ranges(indptr: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Positions ``indptr[r] .. indptr[r+1]-1`` of every row in ``rows``.
+
+    Returns ``(positions int64[k], row_of_position int64[k])``.
+    """
+    starts = indptr[rows]
+    lengths = indptr[rows + 1] - starts
+    total = int(lengths.sum())
+    if total == 0:
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty
+    # position = start of its row + offset inside the row
+    row_id = np.repeat(np.arange(rows.shape[0]), lengths)
+    first = np.cumsum(lengths) - lengths
+    positions = np.arange(total, dtype=np.int64) - (first - starts)[row_id]
+    return positions, row_id
+
+
+def unique_ids(ids: np.ndarray, stamp: np.ndarray) -> np.ndarray:
+    """Distinct values of ``ids`` in O(k), using the scratch array ``stamp``.
+
+    Whichever duplicate's write lands last is the one kept; exactly one
+    occurrence of every value survives whatever the write order.
+    """
+    if ids.shape[0] <= 1:
+        return ids
+    order = np.arange(ids.shape[0], dtype=np.int64)
+    stamp[ids] = order
+    return ids[stamp[ids] == order]
+
+
+def restricted_out_degree(indptr: np.ndarray, indices: np.ndarray, within: np.ndarray) -> np.ndarray:
+    """Number of successors of every vertex that lie in ``within``."""
+    inside = np.zeros(indices.shape[0] + 1, dtype=np.int64)
+    np.cumsum(within[indices], out=inside[1:])
+    return inside[indptr[1:]] - inside[indptr[:-1]]
+
+
+def attractor_kernel(
+    owner: np.ndarray,
+    indptr: np.ndarray,
+    indices: np.ndarray,
+    rindptr: np.ndarray,
+    rindices: np.ndarray,
+    target: np.ndarray,
+    player: int,
+    within: np.ndarray | None,
+    forbidden: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Layered backward fixed point ``Attr_player(target)`` inside ``within``.
+
+    ``within`` is a subgame: edges leaving it are ignored.  ``forbidden``
+    vertices never join the region, but edges into them still count (a
+    move there is a move the opponent may take to escape).
+
+    Returns ``(region bool[n], rank int32[n], strategy int32[n])``; see
+    :func:`solvers.attractor` for the meaning.  O(|V| + |E|): every
+    predecessor edge is gathered once, when its head joins the region.
+    """
+    n = owner.shape[0]
+    if within is None:
+        count = np.diff(indptr)
+        allowed = None
+        frontier = np.flatnonzero(target)
+    else:
+        count = restricted_out_degree(indptr, indices, within)
+        allowed = within
+        frontier = np.flatnonzero(target & within)
+    if forbidden is not None:
+        allowed = ~forbidden if allowed is None else allowed & ~forbidden
+        frontier = frontier[allowed[frontier]]
+    count = count.astype(np.int64, copy=True)
+    region = np.zeros(n, dtype=bool)
+    rank = np.full(n, -1, dtype=np.int32)
+    strategy = np.full(n, NO_MOVE, dtype=np.int32)
+    stamp = np.empty(n, dtype=np.int64)
+    is_player = owner == player
+
+    region[frontier] = True
+    rank[frontier] = 0
+    # Opponent dead ends (in the subgame) are lost for the opponent: layer 1.
+    dead = (count == 0) & ~is_player & ~region
+    if allowed is not None:
+        dead &= allowed
+    dead_ends = np.flatnonzero(dead)
+
+    layer = 0
+    while frontier.shape[0] or dead_ends.shape[0]:
+        layer += 1
+        positions, row_id = expand_ranges(rindptr, frontier)
+        preds = rindices[positions]
+        heads = frontier[row_id]
+        keep = ~region[preds]
+        if allowed is not None:
+            keep &= allowed[preds]
+        preds = preds[keep]
+        heads = heads[keep]
+        mine = is_player[preds]
+        new_player = preds[mine]
+        strategy[new_player] = heads[mine]
+        new_player = unique_ids(new_player, stamp)
+        theirs = preds[~mine]
+        if theirs.shape[0]:
+            np.subtract.at(count, theirs, 1)
+            new_opponent = unique_ids(theirs[count[theirs] == 0], stamp)
+        else:
+            new_opponent = theirs
+        if dead_ends.shape[0]:
+            new_opponent = np.concatenate([new_opponent, dead_ends])
+            dead_ends = dead_ends[:0]
+        frontier = np.concatenate([new_player, new_opponent.astype(new_player.dtype, copy=False)])
+        region[frontier] = True
+        rank[frontier] = layer
+    return region, rank, strategy
+
+
+def pick_successor(
+    indptr: np.ndarray,
+    indices: np.ndarray,
+    sources: np.ndarray,
+    movers: np.ndarray,
+    allowed: np.ndarray,
+) -> np.ndarray:
+    """For every vertex in ``movers``, some successor in ``allowed`` (else NO_MOVE)."""
+    n = movers.shape[0]
+    strategy = np.full(n, NO_MOVE, dtype=np.int32)
+    ok = movers[sources] & allowed[indices]
+    strategy[sources[ok]] = indices[ok]
+    return strategy

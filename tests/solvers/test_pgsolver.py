@@ -1,0 +1,69 @@
+"""PGSolver format: round trip, malformed files, and the SYNTCOMP suite."""
+
+import numpy as np
+import pytest
+
+from solvers import (
+    Parity, PGSolverFormatError, parse_pgsolver, read_pgsolver, solve_parity, verify_solution,
+    write_pgsolver,
+)
+
+from tests.solvers.games import random_edges, to_game
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_round_trip(tmp_path, seed):
+    rng = np.random.default_rng(seed)
+    owner, edges = random_edges(rng, 40, dead_fraction=0.0)
+    game = to_game(owner, edges)
+    prio = rng.integers(0, 9, size=40)
+    path = tmp_path / "g.pg"
+    write_pgsolver(game, prio, path)
+    back, back_prio = read_pgsolver(path)
+    assert back.owner.tolist() == game.owner.tolist()
+    assert back.indptr.tolist() == game.indptr.tolist()
+    assert back.indices.tolist() == game.indices.tolist()
+    assert back_prio.tolist() == prio.tolist()
+
+
+def test_header_as_count_or_highest_id():
+    body = '0 1 0 1;\n1 2 1 0 "x";\n'
+    for header in ("parity 1;", "parity 2;"):
+        game, prio, labels = parse_pgsolver(header + "\n" + body)
+        assert game.n_vertices == 2 and prio.tolist() == [1, 2] and labels == ["", "x"]
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("", "empty file"),
+        ("parity x;\n", "line 1: expected header"),
+        ("parity 2;\n0 1 0 1;\n1 1 3 0;\n", "line 3: owner must be 0 or 1"),
+        ("parity 2;\n0 1 0 1;\n1 1 1 7;\n", "line 3: successor 7"),
+        ("parity 2;\n0 1 0 1;\n0 1 1 0;\n", "vertex 0 is declared more than once"),
+        ("parity 3;\n0 1 0 2;\n2 1 1 0;\n", "vertex 1 is never declared"),
+        ("parity 1;\n0 1 0 1;\n1 1 0 0;\n2 0 0 0;\n", "line 4: vertex id 2 exceeds"),
+        ("parity 2;\n0 1 0 ;\n", "line 2"),
+    ],
+)
+def test_malformed_files_name_the_line(text, words):
+    with pytest.raises(PGSolverFormatError, match=words):
+        parse_pgsolver(text)
+
+
+def test_missing_file_is_a_clear_error(tmp_path):
+    with pytest.raises(PGSolverFormatError, match="cannot read"):
+        read_pgsolver(tmp_path / "nope.pg")
+
+
+def test_every_syntcomp_game_solves_and_verifies(shared_data):
+    folder = shared_data / "pgsolver" / "syntcomp"
+    files = sorted(folder.glob("*.pg"))
+    assert len(files) == 272, f"expected the 272 SYNTCOMP games in {folder}, found {len(files)}"
+    won_by = np.zeros(2, dtype=np.int64)
+    for path in files:
+        game, prio = read_pgsolver(path)
+        sol = solve_parity(game, prio)
+        verify_solution(game, Parity(prio), sol)
+        won_by += np.bincount(sol.winner, minlength=2)
+    assert won_by.min() > 0  # both players win somewhere across the suite
