@@ -13,21 +13,20 @@ NO_MOVE = -1
 
 
 def expand_ranges(indptr: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Positions ``indptr[r] .. indptr[r+1]-1`` of every row in ``rows``.
+    """Positions ``indptr[r] .. indptr[r+1]-1`` of every row in ``rows``, concatenated.
 
-    Returns ``(positions int64[k], row_of_position int64[k])``.
+    Returns ``(positions int64[k], lengths int64[len(rows)])``.
     """
     starts = indptr[rows]
     lengths = indptr[rows + 1] - starts
     total = int(lengths.sum())
     if total == 0:
-        empty = np.zeros(0, dtype=np.int64)
-        return empty, empty
+        return np.zeros(0, dtype=np.int64), lengths
     # position = start of its row + offset inside the row
-    row_id = np.repeat(np.arange(rows.shape[0]), lengths)
-    first = np.cumsum(lengths) - lengths
-    positions = np.arange(total, dtype=np.int64) - (first - starts)[row_id]
-    return positions, row_id
+    shift = starts - (np.cumsum(lengths) - lengths)
+    positions = np.arange(total, dtype=np.int64)
+    positions += np.repeat(shift, lengths)
+    return positions, lengths
 
 
 def unique_ids(ids: np.ndarray, stamp: np.ndarray) -> np.ndarray:
@@ -38,7 +37,7 @@ def unique_ids(ids: np.ndarray, stamp: np.ndarray) -> np.ndarray:
     """
     if ids.shape[0] <= 1:
         return ids
-    order = np.arange(ids.shape[0], dtype=np.int64)
+    order = np.arange(ids.shape[0], dtype=stamp.dtype)
     stamp[ids] = order
     return ids[stamp[ids] == order]
 
@@ -48,6 +47,13 @@ def restricted_out_degree(indptr: np.ndarray, indices: np.ndarray, within: np.nd
     inside = np.zeros(indices.shape[0] + 1, dtype=np.int64)
     np.cumsum(within[indices], out=inside[1:])
     return inside[indptr[1:]] - inside[indptr[:-1]]
+
+
+# Per-vertex codes of the attractor sweep: one int8 gather per edge tells
+# whether a predecessor can still join, and as whose vertex.
+_FREE_PLAYER = 0
+_FREE_OPPONENT = 1
+_CLOSED = 2  # in the region already, outside the subgame, or forbidden
 
 
 def attractor_kernel(
@@ -74,46 +80,40 @@ def attractor_kernel(
     n = owner.shape[0]
     if within is None:
         count = np.diff(indptr)
-        allowed = None
         frontier = np.flatnonzero(target)
     else:
         count = restricted_out_degree(indptr, indices, within)
-        allowed = within
         frontier = np.flatnonzero(target & within)
+    # int64: np.subtract.at has a fast path for it (int32 is ~20x slower)
+    count = count.astype(np.int64)
+    state = np.where(owner == player, _FREE_PLAYER, _FREE_OPPONENT).astype(np.int8)
+    if within is not None:
+        state[~within] = _CLOSED
     if forbidden is not None:
-        allowed = ~forbidden if allowed is None else allowed & ~forbidden
-        frontier = frontier[allowed[frontier]]
-    count = count.astype(np.int64, copy=True)
-    region = np.zeros(n, dtype=bool)
+        state[forbidden] = _CLOSED
+        frontier = frontier[~forbidden[frontier]]
+    frontier = frontier.astype(np.int32)
     rank = np.full(n, -1, dtype=np.int32)
     strategy = np.full(n, NO_MOVE, dtype=np.int32)
-    stamp = np.empty(n, dtype=np.int64)
-    is_player = owner == player
+    stamp = np.empty(n, dtype=np.int32)
 
-    region[frontier] = True
+    state[frontier] = _CLOSED
     rank[frontier] = 0
     # Opponent dead ends (in the subgame) are lost for the opponent: layer 1.
-    dead = (count == 0) & ~is_player & ~region
-    if allowed is not None:
-        dead &= allowed
-    dead_ends = np.flatnonzero(dead)
+    dead_ends = np.flatnonzero((count == 0) & (state == _FREE_OPPONENT)).astype(np.int32)
 
     layer = 0
     while frontier.shape[0] or dead_ends.shape[0]:
         layer += 1
-        positions, row_id = expand_ranges(rindptr, frontier)
+        positions, lengths = expand_ranges(rindptr, frontier)
         preds = rindices[positions]
-        heads = frontier[row_id]
-        keep = ~region[preds]
-        if allowed is not None:
-            keep &= allowed[preds]
-        preds = preds[keep]
-        heads = heads[keep]
-        mine = is_player[preds]
+        code = state[preds]
+        mine = code == _FREE_PLAYER
         new_player = preds[mine]
-        strategy[new_player] = heads[mine]
-        new_player = unique_ids(new_player, stamp)
-        theirs = preds[~mine]
+        if new_player.shape[0]:
+            strategy[new_player] = np.repeat(frontier, lengths)[mine]
+            new_player = unique_ids(new_player, stamp)
+        theirs = preds[code == _FREE_OPPONENT]
         if theirs.shape[0]:
             np.subtract.at(count, theirs, 1)
             new_opponent = unique_ids(theirs[count[theirs] == 0], stamp)
@@ -122,10 +122,10 @@ def attractor_kernel(
         if dead_ends.shape[0]:
             new_opponent = np.concatenate([new_opponent, dead_ends])
             dead_ends = dead_ends[:0]
-        frontier = np.concatenate([new_player, new_opponent.astype(new_player.dtype, copy=False)])
-        region[frontier] = True
+        frontier = np.concatenate([new_player, new_opponent])
+        state[frontier] = _CLOSED
         rank[frontier] = layer
-    return region, rank, strategy
+    return rank >= 0, rank, strategy
 
 
 def pick_successor(

@@ -211,7 +211,10 @@ class GameGraph:
                 raise InvalidGameError(f"{name}[{bad}] = {arr[bad]} is outside [0, {max(n, 0)})")
         if n < 0:
             raise InvalidGameError(f"owner must be one-dimensional, got shape {owner.shape}")
-        keys = np.unique(src.astype(np.int64) * n + dst.astype(np.int64))
+        # sort + drop repeats: much faster than np.unique on large int64 keys
+        keys = np.sort(src.astype(np.int64) * n + dst.astype(np.int64))
+        if keys.shape[0] > 1:
+            keys = keys[np.concatenate([[True], keys[1:] != keys[:-1]])]
         src_u = keys // max(n, 1)
         dst_u = keys % max(n, 1)
         indptr = np.zeros(n + 1, dtype=np.int64)

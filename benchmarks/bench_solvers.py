@@ -1,0 +1,131 @@
+"""Time game construction, the attractor and Zielonka; print a table.
+
+    python benchmarks/bench_solvers.py [--repeat 3] [--quick]
+
+Random games (out-degree uniform in 1..6) and grid-shaped games (a 2D
+torus whose cells alternate owners, 5 moves per cell) at 10^5, 10^6 and
+10^7 edges: build (GameGraph.from_edges + reverse CSR), attractor time,
+edges per second, bytes per edge, and the ratio against a plain
+Python/networkx worklist attractor (skipped above 10^6 edges).  Then
+Zielonka on random parity games.  Medians of --repeat runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections import deque
+
+import numpy as np
+
+from solvers import GameGraph, attractor, solve_parity
+
+
+def random_game(n_edges: int, rng: np.random.Generator):
+    n = max(2, n_edges // 3)
+    degree = rng.integers(1, 6, size=n)
+    src = np.repeat(np.arange(n), degree)[:n_edges]
+    dst = rng.integers(0, n, size=src.shape[0])
+    owner = rng.integers(0, 2, size=n)
+    return owner, src, dst
+
+
+def grid_game(n_edges: int, rng: np.random.Generator):
+    """A torus of cells; planner cells may stay or step (5 moves), environment
+    cells (a random quarter) must step (4 moves), so the attractor floods."""
+    side = int(np.sqrt(n_edges / 4.75))
+    n = side * side
+    r, c = np.divmod(np.arange(n), side)
+    owner = (rng.random(n) < 0.25).astype(np.int8)
+    offsets = np.array([(0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)])
+    rr = (r[:, None] + offsets[:, 0]) % side
+    cc = (c[:, None] + offsets[:, 1]) % side
+    dst = rr * side + cc
+    keep = np.ones(dst.shape, dtype=bool)
+    keep[:, 0] = owner == 0
+    src = np.repeat(np.arange(n), 5).reshape(n, 5)
+    return owner, src[keep], dst[keep]
+
+
+def naive_attractor(game: GameGraph, target: np.ndarray, player: int) -> np.ndarray:
+    """Worklist attractor over a networkx DiGraph, the textbook way."""
+    graph = game.to_networkx()
+    count = {v: graph.out_degree(v) for v in graph.nodes}
+    region = set(np.flatnonzero(target).tolist())
+    # an opponent who cannot move loses: its dead ends are attracted too
+    region |= {v for v in graph.nodes if count[v] == 0 and graph.nodes[v]["player"] != player}
+    queue = deque(region)
+    while queue:
+        v = queue.popleft()
+        for u in graph.predecessors(v):
+            if u in region:
+                continue
+            if graph.nodes[u]["player"] == player:
+                region.add(u)
+                queue.append(u)
+            else:
+                count[u] -= 1
+                if count[u] == 0:
+                    region.add(u)
+                    queue.append(u)
+    mask = np.zeros(game.n_vertices, dtype=bool)
+    mask[list(region)] = True
+    return mask
+
+
+def median_time(fn, repeat: int) -> tuple[float, object]:
+    times, out = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--quick", action="store_true", help="only the two smaller sizes")
+    args = parser.parse_args(argv)
+    rng = np.random.default_rng(0)
+    sizes = [10**5, 10**6] if args.quick else [10**5, 10**6, 10**7]
+    print("| game | edges | vertices | build s | attractor s | Medges/s | bytes/edge | naive s | speed-up |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for kind, maker in (("random", random_game), ("grid", grid_game)):
+        for size in sizes:
+            owner, src, dst = maker(size, rng)
+
+            def build():
+                game = GameGraph.from_edges(owner, src, dst)
+                game.reverse  # noqa: B018 - part of the build
+                return game
+
+            t_build, game = median_time(build, args.repeat)
+            target = np.zeros(game.n_vertices, dtype=bool)
+            target[rng.integers(0, game.n_vertices, size=max(1, game.n_vertices // 1000))] = True
+            t_attr, attr = median_time(lambda: attractor(game, target, 0), args.repeat)
+            bytes_per_edge = game.nbytes / game.n_edges
+            if game.n_edges <= 10**6:
+                t_naive, region = median_time(lambda: naive_attractor(game, target, 0), 1)
+                assert (region == attr.region).all(), "naive and vectorised attractors disagree"
+                naive, ratio = f"{t_naive:.2f}", f"{t_naive / t_attr:.0f}x"
+            else:
+                naive, ratio = "skipped (> 10^6 edges)", "-"
+            print(f"| {kind} | {game.n_edges:,} | {game.n_vertices:,} | {t_build:.3f} | {t_attr:.4f} | "
+                  f"{game.n_edges / t_attr / 1e6:.1f} | {bytes_per_edge:.1f} | {naive} | {ratio} |")
+    print()
+    print("| parity game | vertices | edges | priorities | Zielonka s |")
+    print("|---|---|---|---|---|")
+    for n in (10**4, 10**5):
+        owner, src, dst = random_game(3 * n, rng)
+        game = GameGraph.from_edges(owner, src, dst)
+        for n_prio in (10, n // 10):
+            prio = rng.integers(0, n_prio, size=game.n_vertices)
+            t, _ = median_time(lambda: solve_parity(game, prio), args.repeat)
+            print(f"| random | {game.n_vertices:,} | {game.n_edges:,} | {n_prio:,} | {t:.3f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
