@@ -1,0 +1,257 @@
+"""The grid abstraction: a hyper-interval X cut into cells of half-width h.
+
+Paper notation: X = [lo, hi] ⊂ R^n (n = 2 or 3), cells
+Φ_h(x̂) = x̂ ⊕ [-h, h] with centres 2h apart starting at lo + h::
+
+    X = [0, 1.2] x [0, 0.8], h = 0.2  ->  3 x 2 cells
+
+      y 0.8 +-----+-----+-----+
+            | 1   | 3   | 5   |      cell (i, j) has flat index
+        0.4 +-----+-----+-----+      i * ny + j (C order over (nx, ny))
+            | 0   | 2   | 4   |
+        0.0 +-----+-----+-----+
+            0    0.4   0.8   1.2  x
+
+A point maps to the cell containing it; the upper boundary belongs to the
+last cell.  A point outside X is an error.  Axis 0 is x, axis 1 is y,
+axis 2 (3D) is z.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+
+from abstraction.errors import InputError
+
+__all__ = ["Grid", "check_box", "check_point", "MAX_CELLS"]
+
+#: Refuse grids with more cells than this (memory for labels and moves).
+MAX_CELLS = 50_000_000
+
+
+def _finite_array(value: Any, name: str, shape: tuple[int, ...] | None = None) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be numbers, got {value!r}") from None
+    if shape is not None and arr.shape != shape:
+        raise InputError(f"{name} must have shape {shape}, got {arr.shape}: {value!r}")
+    if not np.isfinite(arr).all():
+        raise InputError(f"{name} must be finite (no NaN or inf), got {value!r}")
+    return arr
+
+
+def check_box(box: Any, ndim: int, name: str = "box") -> np.ndarray:
+    """Validate an axis-aligned box given per axis as ``[lo, hi]`` pairs.
+
+    Returns a float array of shape ``(ndim, 2)``.
+
+    Examples
+    --------
+    >>> check_box([[0, 1], [2, 3]], 2).tolist()
+    [[0.0, 1.0], [2.0, 3.0]]
+    """
+    arr = _finite_array(box, name)
+    if arr.shape != (ndim, 2):
+        raise InputError(f"{name} must be {ndim} [lo, hi] pairs (shape ({ndim}, 2)), got shape {arr.shape}")
+    bad = np.flatnonzero(arr[:, 0] >= arr[:, 1])
+    if bad.size:
+        axis = int(bad[0])
+        raise InputError(
+            f"{name} is empty or inverted on axis {axis}: lo = {arr[axis, 0]} is not below hi = {arr[axis, 1]}"
+        )
+    return arr
+
+
+def check_point(point: Any, ndim: int, name: str = "point") -> np.ndarray:
+    """Validate a point of ``ndim`` finite coordinates."""
+    return _finite_array(point, name, (ndim,))
+
+
+@dataclass(frozen=True, eq=False)
+class Grid:
+    """A uniform grid over the box ``bounds`` with cell half-width ``h``.
+
+    Parameters
+    ----------
+    bounds : array-like of shape (n, 2)
+        ``[[lo_x, hi_x], [lo_y, hi_y](, [lo_z, hi_z])]``, n = 2 or 3.
+    h : float
+        Cell half-width (cells are 2h wide).  The extent on each axis must be
+        a whole number of cells (to 1e-9 relative).
+
+    Examples
+    --------
+    >>> grid = Grid([[0, 10], [0, 8]], 0.2)
+    >>> grid.shape, grid.n_cells
+    ((25, 20), 500)
+    >>> grid.point_to_cell([0.6, 0.6]).tolist()
+    [1, 1]
+    >>> grid.cell_centre([1, 1]).round(9).tolist()
+    [0.6, 0.6]
+    """
+
+    bounds: np.ndarray
+    h: float
+
+    def __post_init__(self) -> None:
+        bounds = _finite_array(self.bounds, "bounds")
+        if bounds.ndim != 2 or bounds.shape[1] != 2 or bounds.shape[0] not in (2, 3):
+            raise InputError(f"bounds must be 2 or 3 [lo, hi] pairs, got shape {bounds.shape}")
+        bounds = check_box(bounds, bounds.shape[0], "bounds")
+        try:
+            h = float(self.h)
+        except (TypeError, ValueError):
+            raise InputError(f"h must be a number, got {self.h!r}") from None
+        if not np.isfinite(h) or h <= 0:
+            raise InputError(f"h (the cell half-width) must be positive and finite, got {self.h!r}")
+        extent = (bounds[:, 1] - bounds[:, 0]) / (2 * h)
+        counts = np.rint(extent)
+        if np.any(np.abs(extent - counts) > 1e-9 * np.maximum(1, extent)) or np.any(counts < 1):
+            axis = int(np.flatnonzero((np.abs(extent - counts) > 1e-9 * np.maximum(1, extent)) | (counts < 1))[0])
+            raise InputError(
+                f"h = {h} does not divide the bounds on axis {axis}: "
+                f"{bounds[axis, 1] - bounds[axis, 0]} / (2h) = {extent[axis]:.6g} cells"
+            )
+        total = float(np.prod(counts))
+        if total > MAX_CELLS:
+            raise InputError(
+                f"h = {h} gives {total:.3g} cells, more than the limit of {MAX_CELLS:,}; use a coarser h"
+            )
+        bounds.flags.writeable = False
+        object.__setattr__(self, "bounds", bounds)
+        object.__setattr__(self, "h", h)
+        object.__setattr__(self, "_shape", tuple(int(c) for c in counts))
+
+    # ----------------------------------------------------------------- sizes
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Cells per axis."""
+        return self._shape  # type: ignore[attr-defined]
+
+    @property
+    def ndim(self) -> int:
+        """2 or 3."""
+        return len(self.shape)
+
+    @property
+    def n_cells(self) -> int:
+        """Total number of cells."""
+        return int(np.prod(self.shape))
+
+    @property
+    def lo(self) -> np.ndarray:
+        return self.bounds[:, 0]
+
+    @property
+    def hi(self) -> np.ndarray:
+        return self.bounds[:, 1]
+
+    @property
+    def cell_width(self) -> float:
+        """2h."""
+        return 2 * self.h
+
+    # ------------------------------------------------------------- indexing
+    def contains(self, points: Any) -> np.ndarray:
+        """bool per point: inside the closed box X."""
+        pts = np.asarray(points, dtype=float)
+        return np.all((pts >= self.lo) & (pts <= self.hi), axis=-1) & np.all(np.isfinite(pts), axis=-1)
+
+    def point_to_index(self, points: Any, name: str = "point") -> np.ndarray:
+        """Multi-index (int64[..., n]) of the cell containing each point.
+
+        Raises
+        ------
+        InputError
+            When a point is outside X or not finite.
+        """
+        pts = np.asarray(points, dtype=float)
+        if pts.shape[-1:] != (self.ndim,):
+            raise InputError(f"{name} must have {self.ndim} coordinates, got shape {pts.shape}")
+        if not np.isfinite(pts).all():
+            raise InputError(f"{name} must be finite (no NaN or inf), got {points!r}")
+        outside = ~self.contains(pts)
+        if np.any(outside):
+            bad = pts[outside].reshape(-1, self.ndim)[0]
+            raise InputError(
+                f"{name} {bad.tolist()} lies outside X = {self.bounds.tolist()}"
+            )
+        idx = np.floor((pts - self.lo) / self.cell_width).astype(np.int64)
+        return np.minimum(idx, np.asarray(self.shape) - 1)
+
+    def point_to_cell(self, points: Any, name: str = "point") -> np.ndarray:
+        """Alias of :meth:`point_to_index` (multi-index of the containing cell)."""
+        return self.point_to_index(points, name)
+
+    def point_to_flat(self, points: Any, name: str = "point") -> np.ndarray:
+        """Flat index of the cell containing each point."""
+        return self.ravel(self.point_to_index(points, name))
+
+    def ravel(self, index: Any) -> np.ndarray:
+        """Multi-index (…, n) -> flat index (C order over :attr:`shape`)."""
+        idx = np.asarray(index, dtype=np.int64)
+        return np.ravel_multi_index(tuple(np.moveaxis(idx, -1, 0)), self.shape)
+
+    def unravel(self, flat: Any) -> np.ndarray:
+        """Flat index -> multi-index of shape (…, n)."""
+        return np.stack(np.unravel_index(np.asarray(flat, dtype=np.int64), self.shape), axis=-1)
+
+    def cell_centre(self, index: Any) -> np.ndarray:
+        """Centre x̂ of the cell(s) with the given multi-index."""
+        idx = np.asarray(index, dtype=float)
+        return self.lo + self.h + self.cell_width * idx
+
+    def flat_centre(self, flat: Any) -> np.ndarray:
+        """Centre of the cell(s) with the given flat index."""
+        return self.cell_centre(self.unravel(flat))
+
+    @cached_property
+    def centres(self) -> np.ndarray:
+        """Centres of all cells, shape (n_cells, n), in flat order."""
+        return self.flat_centre(np.arange(self.n_cells))
+
+    def cell_box(self, flat: int) -> np.ndarray:
+        """The closed box Φ_h(x̂) of one cell, shape (n, 2)."""
+        c = self.flat_centre(flat)
+        return np.stack([c - self.h, c + self.h], axis=-1)
+
+    # -------------------------------------------------------------- blocking
+    def box_index_range(self, box: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Per axis, the half-open index range ``[first, stop)`` of cells the box blocks.
+
+        A cell is blocked when it overlaps the box with positive length on
+        every axis: touching at a face, edge or corner does not block.  The
+        box is clipped to X.
+        """
+        b = check_box(box, self.ndim)
+        w = self.cell_width
+        rel_lo = (b[:, 0] - self.lo) / w
+        rel_hi = (b[:, 1] - self.lo) / w
+        # cell k spans [k, k+1) in these units; overlap needs k < rel_hi and k + 1 > rel_lo
+        first = np.floor(rel_lo + 1e-9).astype(np.int64)
+        stop = np.ceil(rel_hi - 1e-9).astype(np.int64)
+        first = np.clip(first, 0, np.asarray(self.shape))
+        stop = np.clip(stop, 0, np.asarray(self.shape))
+        return first, np.maximum(stop, first)
+
+    def blocked_by_boxes(self, boxes: Any) -> np.ndarray:
+        """bool[n_cells]: cells blocked by any of the closed boxes.
+
+        Examples
+        --------
+        >>> grid = Grid([[0, 1.2], [0, 0.8]], 0.2)
+        >>> grid.blocked_by_boxes([[[0.4, 0.8], [0.0, 0.4]]]).tolist()
+        [False, False, True, False, False, False]
+        >>> grid.blocked_by_boxes([[[0.8, 1.0], [0.4, 0.8]]]).tolist()  # touches cell 3's face only
+        [False, False, False, False, False, True]
+        """
+        mask = np.zeros(self.shape, dtype=bool)
+        for box in boxes:
+            first, stop = self.box_index_range(box)
+            mask[tuple(slice(a, b) for a, b in zip(first, stop))] = True
+        return mask.reshape(-1)

@@ -1,0 +1,192 @@
+"""Agent moves on the grid (the paper's Φ_2h) and the free-cell adjacency.
+
+Moves are the 3^n - 1 neighbour offsets plus "stay".  A diagonal move is
+allowed only when every cell it sweeps is free: for an offset d, each
+"sub-offset" d' with d'_i ∈ {0, d_i} must land on a free cell inside X (no
+corner cutting).  ``corner_cutting=True`` is the paper-literal rule: only
+the destination must be free.  ``connectivity=4`` (2D) / ``6`` (3D)
+restricts moves to the axis directions (used by the pursuit benchmark).
+
+Everything here is vectorised over cells: loops run over the (at most 27)
+offsets only.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Literal
+
+import numpy as np
+import scipy.sparse as sp
+
+from abstraction.errors import InputError
+from abstraction.grid import Grid
+
+__all__ = ["MoveSet", "move_set", "neighbour_table", "free_adjacency", "NO_CELL"]
+
+#: Marks an illegal move in a neighbour table.
+NO_CELL = -1
+
+Connectivity = Literal["full", "axis"]
+
+
+@dataclass(frozen=True, eq=False)
+class MoveSet:
+    """The offsets of one move set, with what each diagonal sweeps.
+
+    Attributes
+    ----------
+    offsets : int64[n_moves, n]
+        Row 0 is "stay" (all zeros); the rest follow ``itertools.product``
+        order over {-1, 0, 1}^n.
+    sweeps : tuple of tuples
+        ``sweeps[m]`` lists the move ids whose destinations move m sweeps
+        (its proper non-zero sub-offsets); empty for axis moves and stay.
+    costs : float64[n_moves]
+        Euclidean length of each offset in cells (1, √2, √3; 0 for stay).
+    """
+
+    offsets: np.ndarray
+    sweeps: tuple[tuple[int, ...], ...]
+    costs: np.ndarray
+
+    @property
+    def n_moves(self) -> int:
+        return int(self.offsets.shape[0])
+
+
+@lru_cache(maxsize=None)
+def move_set(ndim: int, connectivity: Connectivity = "full") -> MoveSet:
+    """The move set of an ``ndim``-dimensional grid.
+
+    Examples
+    --------
+    >>> ms = move_set(2)
+    >>> ms.n_moves, ms.offsets[0].tolist()
+    (9, [0, 0])
+    >>> [ms.offsets[m].tolist() for m in ms.sweeps[1]]  # what (-1, -1) sweeps
+    [[-1, 0], [0, -1]]
+    """
+    if ndim not in (2, 3):
+        raise InputError(f"grids are 2D or 3D, got ndim = {ndim}")
+    if connectivity not in ("full", "axis"):
+        raise InputError(f"connectivity must be 'full' or 'axis', got {connectivity!r}")
+    offsets = [np.zeros(ndim, dtype=np.int64)]
+    for off in itertools.product((-1, 0, 1), repeat=ndim):
+        off = np.asarray(off, dtype=np.int64)
+        if not off.any():
+            continue
+        if connectivity == "axis" and np.count_nonzero(off) != 1:
+            continue
+        offsets.append(off)
+    table = np.stack(offsets)
+    lookup = {tuple(o): i for i, o in enumerate(table.tolist())}
+    sweeps = []
+    for off in table:
+        nz = np.flatnonzero(off)
+        subs = []
+        if nz.size > 1:
+            for keep in itertools.product((0, 1), repeat=nz.size):
+                if all(keep) or not any(keep):
+                    continue
+                sub = np.zeros(ndim, dtype=np.int64)
+                sub[nz[np.asarray(keep, dtype=bool)]] = off[nz[np.asarray(keep, dtype=bool)]]
+                subs.append(lookup[tuple(sub.tolist())])
+        sweeps.append(tuple(sorted(subs)))
+    costs = np.sqrt((table**2).sum(axis=1).astype(float))
+    table.flags.writeable = False
+    costs.flags.writeable = False
+    return MoveSet(offsets=table, sweeps=tuple(sweeps), costs=costs)
+
+
+def _raw_table(grid: Grid, moves: MoveSet) -> np.ndarray:
+    """Destination of every move from every cell, ignoring obstacles (NO_CELL off X)."""
+    index = grid.unravel(np.arange(grid.n_cells))  # (n_cells, ndim)
+    shape = np.asarray(grid.shape)
+    dest = index[:, None, :] + moves.offsets[None, :, :]
+    inside = np.all((dest >= 0) & (dest < shape), axis=-1)
+    stride = np.cumprod(np.concatenate([[1], shape[::-1][:-1]]))[::-1]  # C order
+    flat = (np.clip(dest, 0, shape - 1) * stride).sum(axis=-1)
+    return np.where(inside, flat, NO_CELL)
+
+
+@lru_cache(maxsize=16)
+def _cached_raw_table(bounds_key: tuple, h: float, connectivity: str) -> np.ndarray:
+    grid = Grid(np.asarray(bounds_key, dtype=float).reshape(-1, 2), h)
+    table = _raw_table(grid, move_set(grid.ndim, connectivity))  # type: ignore[arg-type]
+    table.flags.writeable = False
+    return table
+
+
+def raw_table(grid: Grid, connectivity: Connectivity = "full") -> np.ndarray:
+    """Cached obstacle-free neighbour table of ``grid`` (int64[n_cells, n_moves])."""
+    return _cached_raw_table(tuple(grid.bounds.reshape(-1).tolist()), grid.h, connectivity)
+
+
+def neighbour_table(
+    grid: Grid,
+    blocked: np.ndarray,
+    *,
+    corner_cutting: bool = False,
+    connectivity: Connectivity = "full",
+) -> np.ndarray:
+    """Legal destination of every move from every cell.
+
+    Parameters
+    ----------
+    grid : Grid
+    blocked : bool[n_cells]
+    corner_cutting : bool
+        False (default): a diagonal needs every swept cell free.  True: only
+        the destination (the paper's literal rule).
+    connectivity : {"full", "axis"}
+        All 3^n - 1 neighbours, or axis moves only.
+
+    Returns
+    -------
+    int64[n_cells, n_moves]
+        ``NO_CELL`` (-1) where the move leaves X, lands on a blocked cell,
+        cuts a corner, or starts from a blocked cell.  Column 0 is "stay".
+
+    Examples
+    --------
+    >>> grid = Grid([[0, 0.8], [0, 0.8]], 0.2)       # 2 x 2 cells
+    >>> blocked = np.array([False, True, False, False])
+    >>> neighbour_table(grid, blocked)[0].tolist()    # from cell 0: stay, and +x only
+    [0, -1, -1, -1, -1, -1, -1, 2, -1]
+    >>> neighbour_table(grid, blocked, corner_cutting=True)[0].tolist()
+    [0, -1, -1, -1, -1, -1, -1, 2, 3]
+    """
+    blocked = np.asarray(blocked, dtype=bool)
+    if blocked.shape != (grid.n_cells,):
+        raise InputError(f"blocked must be a bool mask of shape ({grid.n_cells},), got {blocked.shape}")
+    moves = move_set(grid.ndim, connectivity)
+    table = raw_table(grid, connectivity)
+    free = ~blocked
+    ok = table >= 0
+    ok &= free[np.where(ok, table, 0)]
+    legal = ok.copy()
+    if not corner_cutting:
+        for m, subs in enumerate(moves.sweeps):
+            for s in subs:
+                legal[:, m] &= ok[:, s]
+    legal &= free[:, None]
+    return np.where(legal, table, NO_CELL)
+
+
+def free_adjacency(table: np.ndarray, *, include_stay: bool = False) -> sp.csr_matrix:
+    """The move graph of a neighbour table as a sparse (n_cells x n_cells) matrix.
+
+    Entry (u, v) = 1 when v is a legal move from u.
+    """
+    n, k = table.shape
+    start = 0 if include_stay else 1
+    sub = table[:, start:]
+    rows = np.repeat(np.arange(n), k - start)
+    cols = sub.reshape(-1)
+    keep = cols >= 0
+    return sp.csr_matrix(
+        (np.ones(int(keep.sum()), dtype=np.int8), (rows[keep], cols[keep])), shape=(n, n)
+    )

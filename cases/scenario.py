@@ -1,0 +1,144 @@
+"""Worlds and scenarios from TOML files (stdlib ``tomllib``).
+
+Schema (DESIGN.md): a ``[world]`` table with ``bounds``, ``start``, ``goal``
+(required), ``h`` (default 0.2), ``obstacles`` and ``name``; an optional
+``[case]`` table with ``kind``, ``period``, ``schedule``, ``region``,
+``count``, ``max_total`` and ``[[case.movers]]``.  Boxes are per axis
+``[lo, hi]`` pairs.  Every error names the field.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+from abstraction import InputError
+from cases.builtin import WORLDS, get_world, paper_case
+from cases.spec import CaseSpec, build_case_spec
+from cases.world import World, build_world
+
+__all__ = ["Scenario", "load_scenario", "parse_scenario", "resolve_scenario"]
+
+_WORLD_KEYS = {"name", "bounds", "h", "start", "goal", "obstacles"}
+_CASE_KEYS = {"kind", "period", "schedule", "region", "count", "max_total", "movers"}
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """A world and (optionally) the case written beside it."""
+
+    world: World
+    case: CaseSpec | None
+
+
+def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
+    """Build a scenario from parsed TOML data.
+
+    Examples
+    --------
+    >>> sc = parse_scenario({"world": {"bounds": [[0, 4], [0, 4]], "h": 0.5,
+    ...                                "start": [0.2, 0.2], "goal": [3.8, 3.8]},
+    ...                      "case": {"kind": "3", "count": 2}})
+    >>> sc.world.grid.shape, sc.case.kind, sc.case.count
+    ((4, 4), '3', 2)
+    """
+    unknown_top = set(data) - {"world", "case"}
+    if unknown_top:
+        raise InputError(f"{source}: unknown table(s) {sorted(unknown_top)}; expected [world] and [case]")
+    if "world" not in data or not isinstance(data["world"], dict):
+        raise InputError(f"{source}: missing the [world] table")
+    w = data["world"]
+    unknown = set(w) - _WORLD_KEYS
+    if unknown:
+        raise InputError(f"{source}: world has unknown key(s) {sorted(unknown)}; expected {sorted(_WORLD_KEYS)}")
+    for key in ("bounds", "start", "goal"):
+        if key not in w:
+            raise InputError(f"{source}: world.{key} is required")
+    try:
+        world = build_world(
+            bounds=w["bounds"], h=w.get("h", 0.2), start=w["start"], goal=w["goal"],
+            obstacles=w.get("obstacles", []), name=w.get("name", Path(source).stem),
+        )
+    except InputError as exc:
+        raise InputError(f"{source}: world.{exc}") from None
+    case = None
+    if "case" in data:
+        c = data["case"]
+        if not isinstance(c, dict):
+            raise InputError(f"{source}: [case] must be a table")
+        unknown = set(c) - _CASE_KEYS
+        if unknown:
+            raise InputError(f"{source}: case has unknown key(s) {sorted(unknown)}; expected {sorted(_CASE_KEYS)}")
+        if "kind" not in c:
+            raise InputError(f"{source}: case.kind is required")
+        try:
+            case = build_case_spec(
+                world, c["kind"], period=c.get("period", 1), schedule=c.get("schedule", "constant"),
+                region=c.get("region"), count=c.get("count", 3), max_total=c.get("max_total", 12),
+                movers=c.get("movers", ()),
+            )
+        except InputError as exc:
+            raise InputError(f"{source}: {exc}") from None
+    return Scenario(world=world, case=case)
+
+
+def load_scenario(path: str | os.PathLike) -> Scenario:
+    """Read a world (and optional case) from a TOML file.
+
+    Raises
+    ------
+    InputError
+        When the file is missing, is not valid TOML, or a field is wrong.
+    """
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise InputError(f"cannot read {path}: {exc.strerror}") from None
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: malformed TOML: {exc}") from None
+    return parse_scenario(data, source=str(path))
+
+
+def resolve_scenario(world_or_toml: str, kind: str | None = None, **options: Any) -> tuple[World, CaseSpec]:
+    """A built-in world name or a TOML path, plus the case to run on it.
+
+    ``kind`` overrides the file's case kind (the case table's parameters are
+    kept); without either, the case is ``static``.  Built-in worlds take the
+    paper's parameters (:func:`cases.paper_case`).  ``options`` (period,
+    schedule, count, max_total) override what the file or the paper says.
+    """
+    if world_or_toml in WORLDS:
+        world = get_world(world_or_toml)
+        return world, paper_case(kind or "static", world, **options)
+    if not world_or_toml.endswith(".toml") and not Path(world_or_toml).exists():
+        raise InputError(
+            f"unknown world {world_or_toml!r}: not a built-in world ({', '.join(WORLDS)}) nor a TOML file"
+        )
+    scenario = load_scenario(world_or_toml)
+    world = scenario.world
+    base = scenario.case
+    if base is None or (kind is not None and kind != base.kind):
+        params: dict[str, Any] = {}
+        if base is not None:
+            params = {"period": base.period, "schedule": base.schedule, "region": base.region,
+                      "count": base.count, "max_total": base.max_total, "movers": base.movers}
+        params.update({k: v for k, v in options.items() if v is not None})
+        return world, build_case_spec(world, kind or "static", **params)
+    params = {k: v for k, v in options.items() if v is not None}
+    if params:
+        return world, build_case_spec(world, base.kind, period=params.get("period", base.period),
+                                      schedule=params.get("schedule", base.schedule), region=base.region,
+                                      count=params.get("count", base.count),
+                                      max_total=params.get("max_total", base.max_total), movers=base.movers)
+    return world, base

@@ -1,0 +1,105 @@
+"""Worlds: a workspace X, its grid, static box obstacles, start and goal."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+
+from abstraction import Grid, InputError, check_box, check_point
+
+__all__ = ["World", "build_world"]
+
+
+@dataclass(frozen=True, eq=False)
+class World:
+    """A static world.  Build it with :func:`build_world`, which validates.
+
+    Attributes
+    ----------
+    name : str
+    grid : Grid
+    start, goal : float[n]
+        Points in X; their cells must be free of static obstacles.
+    obstacles : float[k, n, 2]
+        Static closed boxes, per axis ``[lo, hi]``.
+    """
+
+    name: str
+    grid: Grid
+    start: np.ndarray
+    goal: np.ndarray
+    obstacles: np.ndarray = field(repr=False)
+
+    @property
+    def ndim(self) -> int:
+        return self.grid.ndim
+
+    @cached_property
+    def static_blocked(self) -> np.ndarray:
+        """bool[n_cells]: cells blocked by the static obstacles."""
+        mask = self.grid.blocked_by_boxes(self.obstacles)
+        mask.flags.writeable = False
+        return mask
+
+    @cached_property
+    def start_cell(self) -> int:
+        """Flat index of the start cell."""
+        return int(self.grid.point_to_flat(self.start))
+
+    @cached_property
+    def goal_cell(self) -> int:
+        """Flat index of the goal cell."""
+        return int(self.grid.point_to_flat(self.goal))
+
+    def describe(self) -> str:
+        """One line: name, dimension, cells, obstacles."""
+        shape = " x ".join(map(str, self.grid.shape))
+        return (f"{self.name}: {self.ndim}D, X = {self.grid.bounds.tolist()}, h = {self.grid.h}, "
+                f"{shape} cells, {len(self.obstacles)} static obstacles")
+
+
+def build_world(
+    bounds: Any,
+    h: float,
+    start: Any,
+    goal: Any,
+    obstacles: Any = (),
+    name: str = "world",
+) -> World:
+    """Validate the pieces of a world and build it.
+
+    Raises
+    ------
+    InputError
+        Naming the bad field: bounds, h, start, goal, obstacles[i].
+
+    Examples
+    --------
+    >>> w = build_world([[0, 3], [0, 2]], 0.5, [0.2, 0.2], [2.8, 1.8], [[[1.0, 2.0], [0, 1.0]]])
+    >>> w.grid.shape, w.start_cell, w.goal_cell, np.flatnonzero(w.static_blocked).tolist()
+    ((3, 2), 0, 5, [2])
+    """
+    grid = Grid(bounds, h)
+    ndim = grid.ndim
+    start_pt = check_point(start, ndim, "start")
+    goal_pt = check_point(goal, ndim, "goal")
+    boxes = []
+    try:
+        items = list(obstacles)
+    except TypeError:
+        raise InputError(f"obstacles must be a list of boxes, got {obstacles!r}") from None
+    for i, box in enumerate(items):
+        boxes.append(check_box(box, ndim, f"obstacles[{i}]"))
+    box_arr = np.asarray(boxes, dtype=float).reshape(len(boxes), ndim, 2)
+    box_arr.flags.writeable = False
+    world = World(name=str(name), grid=grid, start=start_pt, goal=goal_pt, obstacles=box_arr)
+    for label, point in (("start", start_pt), ("goal", goal_pt)):
+        cell = int(grid.point_to_flat(point, label))
+        if world.static_blocked[cell]:
+            raise InputError(f"{label} {point.tolist()} lies in a cell blocked by a static obstacle")
+    if world.start_cell == world.goal_cell:
+        raise InputError(f"start and goal lie in the same cell {world.start_cell}; nothing to plan")
+    return world

@@ -1,0 +1,42 @@
+"""otg-games: on-the-go path planning and repair, built on two-player games.
+
+What users touch: the on-the-go loop (:func:`run_on_the_go`), the planners
+(:class:`WavefrontPlanner`, :class:`AStarPlanner`), traces, and the
+``otg`` command line.  Plotting lives in :mod:`otg_games.plotting`
+(imported on demand: ``import otg_games`` does not import matplotlib).
+
+>>> from otg_games import get_world, paper_case, run_on_the_go
+>>> run_on_the_go(get_world("paper-2d"), paper_case("3"), seed=1).outcome.value
+'reached'
+"""
+
+from abstraction import GameTooLargeError, Grid, InputError
+from cases import CaseSpec, World, build_world, get_world, list_worlds, load_scenario, paper_case
+from otg_games.loop import run_on_the_go, simulate
+from otg_games.planners import AStarPlanner, Planner, WavefrontPlanner, get_planner, wavefront_labels
+from otg_games.trace import Outcome, Trace, load_trace
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Grid",
+    "World",
+    "CaseSpec",
+    "build_world",
+    "get_world",
+    "list_worlds",
+    "load_scenario",
+    "paper_case",
+    "run_on_the_go",
+    "simulate",
+    "Planner",
+    "WavefrontPlanner",
+    "AStarPlanner",
+    "get_planner",
+    "wavefront_labels",
+    "Trace",
+    "Outcome",
+    "load_trace",
+    "InputError",
+    "GameTooLargeError",
+]

@@ -1,0 +1,221 @@
+"""Planner P: the paper's wavefront (Algorithm 2) and A* behind one interface.
+
+A planner answers ``plan(grid, blocked, start, goal) -> path or None``:
+``path`` is an int64 array of flat cells from ``start`` to ``goal``
+inclusive, each step a legal move (:func:`abstraction.neighbour_table`);
+``None`` means no path exists on the given occupancy.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from abstraction import Grid, InputError, move_set, neighbour_table
+from abstraction.search import bfs_distances
+
+__all__ = [
+    "Planner",
+    "WavefrontPlanner",
+    "AStarPlanner",
+    "wavefront_labels",
+    "descend_labels",
+    "LABEL_UNREACHABLE",
+    "LABEL_OBSTACLE",
+    "LABEL_GOAL",
+    "get_planner",
+    "PLANNERS",
+]
+
+LABEL_UNREACHABLE = 0
+LABEL_OBSTACLE = 1
+LABEL_GOAL = 2
+
+
+@runtime_checkable
+class Planner(Protocol):
+    """The planner plug point of the on-the-go loop."""
+
+    name: str
+
+    def plan(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
+        """A path of flat cells from ``start`` to ``goal`` on ``blocked``, or None."""
+        ...
+
+
+def _check_cells(grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray:
+    blocked = np.asarray(blocked, dtype=bool)
+    if blocked.shape != (grid.n_cells,):
+        raise InputError(f"blocked must be a bool mask of shape ({grid.n_cells},), got {blocked.shape}")
+    for name, cell in (("start", start), ("goal", goal)):
+        if not 0 <= int(cell) < grid.n_cells:
+            raise InputError(f"{name} cell {cell} is outside the grid's {grid.n_cells} cells")
+    return blocked
+
+
+def wavefront_labels(grid: Grid, blocked: np.ndarray, goal: int, *, corner_cutting: bool = False,
+                     table: np.ndarray | None = None) -> np.ndarray:
+    """The paper's wavefront labels L (Algorithm 2).
+
+    Goal = 2, a free cell n moves from the goal = n + 2, obstacles = 1,
+    free cells that cannot reach the goal = 0.  Breadth-first from the goal
+    over the legal moves, vectorised by layers.
+
+    Examples
+    --------
+    >>> grid = Grid([[0, 1.2], [0, 0.8]], 0.2)     # 3 x 2
+    >>> blocked = np.array([False, False, True, False, False, False])
+    >>> wavefront_labels(grid, blocked, goal=4).reshape(3, 2).T.tolist()  # rows: y = 0, y = 1
+    [[6, 1, 2], [5, 4, 3]]
+
+    No corner cutting: the diagonals past the blocked cell are not moves.
+    """
+    if table is None:
+        table = neighbour_table(grid, blocked, corner_cutting=corner_cutting)
+    if blocked[goal]:
+        labels = np.where(blocked, LABEL_OBSTACLE, LABEL_UNREACHABLE).astype(np.int32)
+        return labels
+    dist = bfs_distances(table, goal)
+    labels = np.where(dist >= 0, dist + LABEL_GOAL, LABEL_UNREACHABLE).astype(np.int32)
+    labels[blocked] = LABEL_OBSTACLE
+    return labels
+
+
+def descend_labels(grid: Grid, labels: np.ndarray, table: np.ndarray, start: int, goal: int) -> np.ndarray | None:
+    """Follow the labels down from ``start`` to the goal (label 2).
+
+    At each cell go to a neighbour labelled L - 1; ties go to the neighbour
+    whose centre is nearest the goal's, then to the lowest cell index.
+    """
+    if labels[start] < LABEL_GOAL:
+        return None
+    goal_centre = grid.flat_centre(goal)
+    path = [int(start)]
+    cell = int(start)
+    while labels[cell] != LABEL_GOAL:
+        row = table[cell, 1:]
+        cand = row[(row >= 0)]
+        cand = cand[labels[cand] == labels[cell] - 1]
+        # nearest to the goal first, then the lowest index (lexsort: last key primary)
+        dist = np.linalg.norm(grid.flat_centre(cand) - goal_centre, axis=-1).round(9)
+        cell = int(cand[np.lexsort((cand, dist))[0]])
+        path.append(cell)
+    return np.asarray(path, dtype=np.int64)
+
+
+@dataclass(frozen=True)
+class WavefrontPlanner:
+    """Algorithm 2: label by BFS from the goal, then descend the labels.
+
+    Examples
+    --------
+    >>> grid = Grid([[0, 1.2], [0, 0.8]], 0.2)
+    >>> blocked = np.array([False, False, True, False, False, False])
+    >>> WavefrontPlanner().plan(grid, blocked, start=0, goal=4).tolist()   # around cell 2
+    [0, 1, 3, 5, 4]
+    """
+
+    corner_cutting: bool = False
+    name: str = "wavefront"
+
+    def labels(self, grid: Grid, blocked: np.ndarray, goal: int) -> np.ndarray:
+        return wavefront_labels(grid, blocked, goal, corner_cutting=self.corner_cutting)
+
+    def plan(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
+        blocked = _check_cells(grid, blocked, start, goal)
+        if blocked[start] or blocked[goal]:
+            return None
+        table = neighbour_table(grid, blocked, corner_cutting=self.corner_cutting)
+        labels = wavefront_labels(grid, blocked, goal, table=table)
+        return descend_labels(grid, labels, table, start, goal)
+
+
+def octile_distance(delta: np.ndarray) -> np.ndarray:
+    """Cost in cells of the cheapest obstacle-free 8/26-connected path over |delta|.
+
+    Vectorised over the leading axes.  Sorted |delta| = d1 >= d2 (>= d3):
+    2D d2 √2 + (d1 - d2); 3D d3 √3 + (d2 - d3) √2 + (d1 - d2).
+
+    >>> octile_distance(np.array([[3, 1], [0, 2]])).round(4).tolist()
+    [3.4142, 2.0]
+    """
+    d = -np.sort(-np.abs(np.asarray(delta, dtype=float)), axis=-1)
+    if d.shape[-1] == 2:
+        return d[..., 1] * np.sqrt(2) + (d[..., 0] - d[..., 1])
+    return d[..., 2] * np.sqrt(3) + (d[..., 1] - d[..., 2]) * np.sqrt(2) + (d[..., 0] - d[..., 1])
+
+
+@dataclass(frozen=True)
+class AStarPlanner:
+    """A* with octile costs and the octile heuristic (consistent, so optimal).
+
+    A straight move costs 2h, a diagonal 2h √2 (3D: 2h √3).  Sequential by
+    nature (a heap), so it is the reference planner, not the hot path.
+
+    Examples
+    --------
+    >>> grid = Grid([[0, 1.2], [0, 0.8]], 0.2)
+    >>> AStarPlanner().plan(grid, np.zeros(6, bool), start=0, goal=5).tolist()
+    [0, 2, 5]
+    """
+
+    corner_cutting: bool = False
+    name: str = "astar"
+
+    def plan(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
+        path, _ = self.search(grid, blocked, start, goal)
+        return path
+
+    def search(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> tuple[np.ndarray | None, float]:
+        """``(path, cost in metres)``; ``(None, inf)`` when the goal is unreachable."""
+        blocked = _check_cells(grid, blocked, start, goal)
+        if blocked[start] or blocked[goal]:
+            return None, float("inf")
+        table = neighbour_table(grid, blocked, corner_cutting=self.corner_cutting)
+        moves = move_set(grid.ndim)
+        step_cost = (moves.costs * grid.cell_width).tolist()
+        index = grid.unravel(np.arange(grid.n_cells))
+        heuristic_of = (octile_distance(index - index[goal]) * grid.cell_width).tolist()
+        heuristic = heuristic_of.__getitem__
+
+        g = {int(start): 0.0}
+        parent = {int(start): -1}
+        tie = itertools.count()
+        heap = [(heuristic(start), next(tie), int(start))]
+        closed = set()
+        while heap:
+            _, _, cell = heapq.heappop(heap)
+            if cell in closed:
+                continue
+            if cell == goal:
+                path = [cell]
+                while parent[path[-1]] >= 0:
+                    path.append(parent[path[-1]])
+                return np.asarray(path[::-1], dtype=np.int64), g[cell]
+            closed.add(cell)
+            row = table[cell].tolist()
+            base = g[cell]
+            for m in range(1, len(row)):
+                nxt = row[m]
+                if nxt < 0 or nxt in closed:
+                    continue
+                cost = base + step_cost[m]
+                if cost < g.get(nxt, float("inf")) - 1e-12:
+                    g[nxt] = cost
+                    parent[nxt] = cell
+                    heapq.heappush(heap, (cost + heuristic(nxt), next(tie), nxt))
+        return None, float("inf")
+
+
+PLANNERS = {"wavefront": WavefrontPlanner, "astar": AStarPlanner}
+
+
+def get_planner(name: str, *, corner_cutting: bool = False) -> Planner:
+    """A planner by name: ``wavefront`` or ``astar`` (``game`` needs a game; see solve)."""
+    if name not in PLANNERS:
+        raise InputError(f"unknown planner {name!r}; planners: {', '.join(PLANNERS)}, game")
+    return PLANNERS[name](corner_cutting=corner_cutting)
