@@ -12,7 +12,7 @@
 
 from abstraction.errors import GameTooLargeError, InputError
 from abstraction.grid import MAX_CELLS, Grid, check_box, check_point
-from abstraction.moves import NO_CELL, MoveSet, free_adjacency, move_set, neighbour_table
+from abstraction.moves import NO_CELL, MoveSet, flat_offsets, free_adjacency, legal_moves, move_set, neighbour_table
 
 __all__ = [
     "Grid",
@@ -22,6 +22,8 @@ __all__ = [
     "MoveSet",
     "move_set",
     "neighbour_table",
+    "legal_moves",
+    "flat_offsets",
     "free_adjacency",
     "NO_CELL",
     "InputError",

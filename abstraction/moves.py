@@ -24,7 +24,7 @@ import scipy.sparse as sp
 from abstraction.errors import InputError
 from abstraction.grid import Grid
 
-__all__ = ["MoveSet", "move_set", "neighbour_table", "free_adjacency", "NO_CELL"]
+__all__ = ["MoveSet", "move_set", "legal_moves", "flat_offsets", "neighbour_table", "free_adjacency", "NO_CELL"]
 
 #: Marks an illegal move in a neighbour table.
 NO_CELL = -1
@@ -101,28 +101,48 @@ def move_set(ndim: int, connectivity: Connectivity = "full") -> MoveSet:
     return MoveSet(offsets=table, sweeps=tuple(sweeps), costs=costs)
 
 
-def _raw_table(grid: Grid, moves: MoveSet) -> np.ndarray:
-    """Destination of every move from every cell, ignoring obstacles (NO_CELL off X)."""
-    index = grid.unravel(np.arange(grid.n_cells))  # (n_cells, ndim)
+def flat_offsets(grid: Grid, connectivity: Connectivity = "full") -> np.ndarray:
+    """int64[n_moves]: flat-index change of each move (valid where the move is legal)."""
+    moves = move_set(grid.ndim, connectivity)
     shape = np.asarray(grid.shape)
-    dest = index[:, None, :] + moves.offsets[None, :, :]
-    inside = np.all((dest >= 0) & (dest < shape), axis=-1)
     stride = np.cumprod(np.concatenate([[1], shape[::-1][:-1]]))[::-1]  # C order
-    flat = (np.clip(dest, 0, shape - 1) * stride).sum(axis=-1)
-    return np.where(inside, flat, NO_CELL)
+    return moves.offsets @ stride
 
 
-@lru_cache(maxsize=16)
-def _cached_raw_table(bounds_key: tuple, h: float, connectivity: str) -> np.ndarray:
-    grid = Grid(np.asarray(bounds_key, dtype=float).reshape(-1, 2), h)
-    table = _raw_table(grid, move_set(grid.ndim, connectivity))  # type: ignore[arg-type]
-    table.flags.writeable = False
-    return table
+def legal_moves(
+    grid: Grid,
+    blocked: np.ndarray,
+    *,
+    corner_cutting: bool = False,
+    connectivity: Connectivity = "full",
+) -> np.ndarray:
+    """bool[n_cells, n_moves]: which moves are legal from which cell.
 
+    Built by slicing a padded free-cell image once per offset (no integer
+    tables): a move is legal when its start and destination are free and
+    inside X and, without corner cutting, every cell it sweeps is free.
+    The destination of a legal move m from cell c is
+    ``c + flat_offsets(grid)[m]``.
+    """
+    blocked = np.asarray(blocked, dtype=bool)
+    if blocked.shape != (grid.n_cells,):
+        raise InputError(f"blocked must be a bool mask of shape ({grid.n_cells},), got {blocked.shape}")
+    moves = move_set(grid.ndim, connectivity)
+    free = ~blocked.reshape(grid.shape)
+    padded = np.pad(free, 1, constant_values=False)
+    shape = grid.shape
 
-def raw_table(grid: Grid, connectivity: Connectivity = "full") -> np.ndarray:
-    """Cached obstacle-free neighbour table of ``grid`` (int64[n_cells, n_moves])."""
-    return _cached_raw_table(tuple(grid.bounds.reshape(-1).tolist()), grid.h, connectivity)
+    def shifted(offset: np.ndarray) -> np.ndarray:
+        return padded[tuple(slice(1 + o, 1 + o + n) for o, n in zip(offset, shape))]
+
+    dest_free = [shifted(off) for off in moves.offsets]
+    legal = np.empty((moves.n_moves,) + shape, dtype=bool)
+    for m in range(moves.n_moves):
+        np.logical_and(free, dest_free[m], out=legal[m])
+        if not corner_cutting:
+            for sub in moves.sweeps[m]:
+                legal[m] &= dest_free[sub]
+    return np.ascontiguousarray(legal.reshape(moves.n_moves, -1).T)
 
 
 def neighbour_table(
@@ -159,21 +179,9 @@ def neighbour_table(
     >>> neighbour_table(grid, blocked, corner_cutting=True)[0].tolist()
     [0, -1, -1, -1, -1, -1, -1, 2, 3]
     """
-    blocked = np.asarray(blocked, dtype=bool)
-    if blocked.shape != (grid.n_cells,):
-        raise InputError(f"blocked must be a bool mask of shape ({grid.n_cells},), got {blocked.shape}")
-    moves = move_set(grid.ndim, connectivity)
-    table = raw_table(grid, connectivity)
-    free = ~blocked
-    ok = table >= 0
-    ok &= free[np.where(ok, table, 0)]
-    legal = ok.copy()
-    if not corner_cutting:
-        for m, subs in enumerate(moves.sweeps):
-            for s in subs:
-                legal[:, m] &= ok[:, s]
-    legal &= free[:, None]
-    return np.where(legal, table, NO_CELL)
+    legal = legal_moves(grid, blocked, corner_cutting=corner_cutting, connectivity=connectivity)
+    dest = np.arange(grid.n_cells, dtype=np.int64)[:, None] + flat_offsets(grid, connectivity)[None, :]
+    return np.where(legal, dest, NO_CELL)
 
 
 def free_adjacency(table: np.ndarray, *, include_stay: bool = False) -> sp.csr_matrix:

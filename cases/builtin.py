@@ -8,7 +8,7 @@ max_total = 12; case 4 has two movers, [4.0,4.4] x [1.2,1.6] roaming
 [2.8,7.2] x [0,2.4] and [6.0,6.4] x [6.4,6.8] roaming [5.6,7.2] x [5.6,8.0],
 each stepping up to [2h, h].
 
-``paper-3d-a``: X = [0,10]^3, h = 0.2 (50^3 cells), start (1,1,1), goal
+``paper-3d-a``: X = [0,10]^3, h = 0.2 (25^3 cells), start (1,1,1), goal
 (9,5,5).  Three red bars standing on the floor, the 2D layout stretched
 into a room: B1 = [2.6,3.4] x [0,6.4] x [0,10] (a wall with an opening at
 y > 6.4), B2 = [5.6,6.4] x [3.6,10] x [0,10] (an opening at y < 3.6) and a
@@ -78,8 +78,8 @@ def _paper_3d_b() -> World:
 
 WORLDS: dict[str, tuple[Callable[[], World], str]] = {
     "paper-2d": (_paper_2d, "the paper's 2D world: three red bars, 25 x 20 cells"),
-    "paper-3d-a": (_paper_3d_a, "3D room, two walls with side openings and a low bar, 50^3 cells"),
-    "paper-3d-b": (_paper_3d_b, "3D room, a wall with a window and two pillars, 50^3 cells"),
+    "paper-3d-a": (_paper_3d_a, "3D room, two walls with side openings and a low bar, 25^3 cells"),
+    "paper-3d-b": (_paper_3d_b, "3D room, a wall with a window and two pillars, 25^3 cells"),
 }
 
 _CASE_PARAMS: dict[str, dict] = {

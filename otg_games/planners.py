@@ -15,7 +15,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from abstraction import Grid, InputError, move_set, neighbour_table
+from abstraction import Grid, InputError, flat_offsets, legal_moves, move_set, neighbour_table
 from abstraction.search import bfs_distances
 
 __all__ = [
@@ -23,7 +23,8 @@ __all__ = [
     "WavefrontPlanner",
     "AStarPlanner",
     "wavefront_labels",
-    "descend_labels",
+    "descent_successors",
+    "follow_successors",
     "LABEL_UNREACHABLE",
     "LABEL_OBSTACLE",
     "LABEL_GOAL",
@@ -58,7 +59,7 @@ def _check_cells(grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.n
 
 
 def wavefront_labels(grid: Grid, blocked: np.ndarray, goal: int, *, corner_cutting: bool = False,
-                     table: np.ndarray | None = None) -> np.ndarray:
+                     legal: np.ndarray | None = None) -> np.ndarray:
     """The paper's wavefront labels L (Algorithm 2).
 
     Goal = 2, a free cell n moves from the goal = n + 2, obstacles = 1,
@@ -74,35 +75,48 @@ def wavefront_labels(grid: Grid, blocked: np.ndarray, goal: int, *, corner_cutti
 
     No corner cutting: the diagonals past the blocked cell are not moves.
     """
-    if table is None:
-        table = neighbour_table(grid, blocked, corner_cutting=corner_cutting)
+    blocked = np.asarray(blocked, dtype=bool)
+    if legal is None:
+        legal = legal_moves(grid, blocked, corner_cutting=corner_cutting)
     if blocked[goal]:
-        labels = np.where(blocked, LABEL_OBSTACLE, LABEL_UNREACHABLE).astype(np.int32)
-        return labels
-    dist = bfs_distances(table, goal)
+        return np.where(blocked, LABEL_OBSTACLE, LABEL_UNREACHABLE).astype(np.int32)
+    dist = bfs_distances(legal, flat_offsets(grid), goal)
     labels = np.where(dist >= 0, dist + LABEL_GOAL, LABEL_UNREACHABLE).astype(np.int32)
     labels[blocked] = LABEL_OBSTACLE
     return labels
 
 
-def descend_labels(grid: Grid, labels: np.ndarray, table: np.ndarray, start: int, goal: int) -> np.ndarray | None:
-    """Follow the labels down from ``start`` to the goal (label 2).
+def descent_successors(grid: Grid, labels: np.ndarray, legal: np.ndarray, goal: int) -> np.ndarray:
+    """For every cell, the neighbour the descent moves to (-1 where none).
 
-    At each cell go to a neighbour labelled L - 1; ties go to the neighbour
-    whose centre is nearest the goal's, then to the lowest cell index.
+    From a cell labelled L > 2 go to a neighbour labelled L - 1; ties go to
+    the neighbour whose centre is nearest the goal's, then to the lowest
+    cell index.  Vectorised over all cells: squared distances in cell units
+    are integers, so ``d2 * n + index`` orders the candidates exactly.
     """
-    if labels[start] < LABEL_GOAL:
-        return None
-    goal_centre = grid.flat_centre(goal)
+    n = grid.n_cells
+    offsets = flat_offsets(grid)[1:]
+    ok = legal[:, 1:]
+    dest = np.arange(n, dtype=np.int64)[:, None] + offsets[None, :]
+    dest = np.where(ok, dest, 0)
+    good = ok & (labels[dest] == (labels - 1)[:, None]) & (labels > LABEL_GOAL)[:, None]
+    index = grid.unravel(np.arange(n))
+    d2 = ((index - index[goal]) ** 2).sum(axis=1)
+    key = np.where(good, d2[dest] * n + dest, np.iinfo(np.int64).max)
+    best = np.argmin(key, axis=1)
+    successor = dest[np.arange(n), best]
+    return np.where(good.any(axis=1), successor, -1)
+
+
+def follow_successors(successor: np.ndarray, start: int, goal: int) -> np.ndarray | None:
+    """The path ``start -> successor[start] -> ... -> goal``, or None if it breaks off."""
     path = [int(start)]
     cell = int(start)
-    while labels[cell] != LABEL_GOAL:
-        row = table[cell, 1:]
-        cand = row[(row >= 0)]
-        cand = cand[labels[cand] == labels[cell] - 1]
-        # nearest to the goal first, then the lowest index (lexsort: last key primary)
-        dist = np.linalg.norm(grid.flat_centre(cand) - goal_centre, axis=-1).round(9)
-        cell = int(cand[np.lexsort((cand, dist))[0]])
+    limit = successor.shape[0]
+    while cell != goal:
+        cell = int(successor[cell])
+        if cell < 0 or len(path) > limit:
+            return None
         path.append(cell)
     return np.asarray(path, dtype=np.int64)
 
@@ -129,9 +143,11 @@ class WavefrontPlanner:
         blocked = _check_cells(grid, blocked, start, goal)
         if blocked[start] or blocked[goal]:
             return None
-        table = neighbour_table(grid, blocked, corner_cutting=self.corner_cutting)
-        labels = wavefront_labels(grid, blocked, goal, table=table)
-        return descend_labels(grid, labels, table, start, goal)
+        legal = legal_moves(grid, blocked, corner_cutting=self.corner_cutting)
+        labels = wavefront_labels(grid, blocked, goal, legal=legal)
+        if labels[start] < LABEL_GOAL:
+            return None
+        return follow_successors(descent_successors(grid, labels, legal, goal), start, goal)
 
 
 def octile_distance(delta: np.ndarray) -> np.ndarray:

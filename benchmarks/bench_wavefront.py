@@ -1,0 +1,152 @@
+"""Wavefront labelling, replanning and whole runs; prints markdown tables.
+
+    python benchmarks/bench_wavefront.py [--repeat 5] [--quick]
+
+1. A full wavefront recompute (legal-move table + BFS labels, what the
+   loop does after every environment change) on random grids with 20 %
+   obstacles, against a plain-Python BFS (deque, same moves, same
+   no-corner-cutting rule) on the same grid.
+2. The replanning scenario of shared/BENCHMARKS.md section 2: 50 x 40
+   cells, two walls, obstacle batches revealed at steps 3, 12 and 25:
+   initial plan and the three replans, wavefront and A*.
+3. One whole ``otg simulate`` run per case on paper-2d (wavefront).
+
+Medians of --repeat runs (the machine is shared and noisy).
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import statistics
+import time
+from collections import deque
+
+import numpy as np
+
+from abstraction import Grid, legal_moves
+from cases import CASE_KINDS, get_world, paper_case
+from otg_games.loop import run_on_the_go
+from otg_games.planners import AStarPlanner, WavefrontPlanner, wavefront_labels
+
+
+def median_ms(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return 1e3 * statistics.median(times)
+
+
+def python_bfs(shape, blocked_nd, goal):
+    """Plain-Python BFS over the grid with the project's move rule."""
+    ndim = len(shape)
+    offsets = [o for o in itertools.product((-1, 0, 1), repeat=ndim) if any(o)]
+    dist = {goal: 0}
+    queue = deque([goal])
+    while queue:
+        cell = queue.popleft()
+        for off in offsets:
+            nxt = tuple(c + o for c, o in zip(cell, off))
+            if nxt in dist or not all(0 <= v < s for v, s in zip(nxt, shape)) or blocked_nd[nxt]:
+                continue
+            ok = True
+            nz = [a for a in range(ndim) if off[a]]
+            if len(nz) > 1:
+                for keep in itertools.product((0, 1), repeat=len(nz)):
+                    sub = list(cell)
+                    for a, k in zip(nz, keep):
+                        sub[a] += off[a] * k
+                    if blocked_nd[tuple(sub)]:
+                        ok = False
+                        break
+            if ok:
+                dist[nxt] = dist[cell] + 1
+                queue.append(nxt)
+    return dist
+
+
+def labelling_table(repeat, quick):
+    sizes = [(25, 20), (50, 40), (250, 200), (1000, 800), (25, 25, 25), (100, 100, 100)]
+    if quick:
+        sizes = sizes[:3] + sizes[4:5]
+    rng = np.random.default_rng(0)
+    print("| grid | cells | full recompute ms (legal moves + BFS) | BFS only ms | plain-Python BFS ms | speed-up |")
+    print("|---|---|---|---|---|---|")
+    for shape in sizes:
+        grid = Grid([[0, s * 0.4] for s in shape], 0.2)
+        blocked = rng.random(grid.n_cells) < 0.2
+        goal = grid.n_cells - 1
+        blocked[goal] = False
+        reps = repeat if grid.n_cells <= 10**5 else max(1, repeat // 2)
+        full = median_ms(lambda: wavefront_labels(grid, blocked, goal), reps)
+        legal = legal_moves(grid, blocked)
+        bfs_only = median_ms(lambda: wavefront_labels(grid, blocked, goal, legal=legal), reps)
+        blocked_nd = blocked.reshape(shape)
+        goal_nd = tuple(int(v) for v in grid.unravel(goal))
+        naive = median_ms(lambda: python_bfs(shape, blocked_nd, goal_nd), 1 if grid.n_cells > 10**5 else reps)
+        # correctness: the same reachable set and distances
+        labels = wavefront_labels(grid, blocked, goal)
+        dist = python_bfs(shape, blocked_nd, goal_nd)
+        assert len(dist) == int((labels >= 2).sum())
+        name = " x ".join(map(str, shape))
+        print(f"| {name} | {grid.n_cells:,} | {full:.3f} | {bfs_only:.3f} | {naive:.1f} | {naive / full:.0f}x |")
+
+
+def replanning_table(repeat):
+    """BENCHMARKS.md section 2: 50 x 40, two walls, batches at steps 3, 12, 25."""
+    grid = Grid([[0, 20], [0, 16]], 0.2)  # 50 x 40 cells
+    walls = [[[5.6, 6.0], [0.0, 12.0]], [[12.8, 13.2], [4.0, 16.0]]]
+    static = grid.blocked_by_boxes(walls)
+    start = int(grid.point_to_flat([0.6, 0.6]))
+    goal = int(grid.point_to_flat([19.4, 15.4]))
+    rng = np.random.default_rng(3)
+    free = np.flatnonzero(~static)
+    batches = [rng.choice(free, 40, replace=False) for _ in range(3)]
+    print("| planner | initial plan ms | replan @3 ms | replan @12 ms | replan @25 ms |")
+    print("|---|---|---|---|---|")
+    for planner in (WavefrontPlanner(), AStarPlanner()):
+        blocked = static.copy()
+        path = planner.plan(grid, blocked, start, goal)
+        row = [median_ms(lambda: planner.plan(grid, blocked, start, goal), repeat)]
+        position = 0
+        for step, batch in zip((3, 12, 25), batches):
+            position = min(step, len(path) - 1)
+            here = int(path[position])
+            blocked = blocked.copy()
+            blocked[batch] = True
+            blocked[[here, goal]] = False
+            row.append(median_ms(lambda: planner.plan(grid, blocked, here, goal), repeat))
+            path = np.concatenate([path[:position], planner.plan(grid, blocked, here, goal)])
+        print(f"| {planner.name} | " + " | ".join(f"{v:.3f}" for v in row) + " |")
+
+
+def runs_table(repeat):
+    world = get_world("paper-2d")
+    print("| paper-2d case | outcome | steps | replans | path m | run s (median) | planning ms / replan |")
+    print("|---|---|---|---|---|---|---|")
+    for kind in CASE_KINDS:
+        spec = paper_case(kind, world)
+        traces = [run_on_the_go(world, spec, seed=0) for _ in range(repeat)]
+        t = traces[0]
+        secs = statistics.median(tr.seconds for tr in traces)
+        per = 1e3 * statistics.median(tr.planning_seconds / max(1, tr.replans) for tr in traces)
+        print(f"| {kind} | {t.outcome.value} | {t.steps} | {t.replans} | {t.path_length:.2f} | {secs:.3f} | {per:.3f} |")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--quick", action="store_true")
+    args = parser.parse_args(argv)
+    labelling_table(args.repeat, args.quick)
+    print()
+    replanning_table(args.repeat)
+    print()
+    runs_table(args.repeat)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

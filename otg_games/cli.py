@@ -1,0 +1,276 @@
+"""The ``otg`` command line: subcommands that parse arguments and delegate.
+
+Exit codes: 0 success, 1 the task failed (not reached, not winnable,
+blocked), 2 usage or input error (one line on stderr, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Sequence
+
+from abstraction import InputError
+from solvers import SolverError
+
+__all__ = ["main"]
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports usage errors as one line and exit code 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise InputError(f"{self.prog}: {message}")
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--seed must be a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"--seed must be non-negative, got {value}")
+    return value
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {value}")
+    return value
+
+
+def _add_scenario_args(p: argparse.ArgumentParser) -> None:
+    from cases import CASE_KINDS
+
+    p.add_argument("world", metavar="WORLD_OR_TOML", help="a built-in world (otg worlds) or a TOML scenario file")
+    p.add_argument("--case", choices=CASE_KINDS, default=None, help="the case (default: the file's, or static)")
+    p.add_argument("--seed", type=_seed, default=0, help="seed of the environment's randomness (default 0)")
+    p.add_argument("--period", type=_positive, default=None, help="T, agent steps between changes")
+    p.add_argument("--schedule", choices=("constant", "paper"), default=None)
+    p.add_argument("--count", type=_positive, default=None, help="cases 1-3: cells per change")
+    p.add_argument("--max-total", type=_positive, default=None, help="cases 2b, 3: cap on accumulated cells")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of a summary line")
+
+
+def _scenario(args: argparse.Namespace):
+    from cases import resolve_scenario
+
+    return resolve_scenario(args.world, args.case, period=args.period, schedule=args.schedule,
+                            count=args.count, max_total=args.max_total)
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="otg", description="On-the-go path planning and repair, built on two-player games.")
+    sub = parser.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
+    sub.required = True
+
+    p = sub.add_parser("simulate", help="run the on-the-go loop (Algorithm 1) once")
+    _add_scenario_args(p)
+    p.add_argument("--planner", choices=("wavefront", "astar", "game"), default="wavefront")
+    p.add_argument("--max-steps", type=_positive, default=2000, help="step budget (default 2000)")
+    p.add_argument("--trace", type=Path, default=None, metavar="FILE", help="write the trace as JSON")
+    p.add_argument("--plot", type=Path, default=None, metavar="PNG", help="draw the final frame")
+    p.add_argument("--gif", type=Path, default=None, metavar="GIF", help="animate the run")
+    p.add_argument("--kinodynamic", action="store_true", help="fly the paper's drone model (3D worlds)")
+
+    p = sub.add_parser("demo", help="static and cases 1-4 on paper-2d and paper-3d-a, as a table")
+    p.add_argument("--seed", type=_seed, default=0)
+    p.add_argument("--out", type=Path, default=None, metavar="DIR", help="also write a picture of every run")
+    p.add_argument("--json", action="store_true")
+
+    p = sub.add_parser("worlds", help="list the built-in worlds")
+    p.add_argument("--json", action="store_true")
+
+    p = sub.add_parser("solve", help="can the robot always reach the goal? (attractor of the game)")
+    _add_scenario_args(p)
+    p.add_argument("--max-gib", type=float, default=None, help="memory ceiling for the game (GiB)")
+
+    p = sub.add_parser("counterexample", help="when not winnable: the environment's blocking strategy, played")
+    _add_scenario_args(p)
+    p.add_argument("--out", type=Path, default=None, metavar="FILE", help="write the play as a trace (JSON)")
+    p.add_argument("--gif", type=Path, default=None, metavar="GIF", help="animate the blockage")
+    p.add_argument("--max-gib", type=float, default=None)
+
+    p = sub.add_parser("paper", help="regenerate every figure of the paper's experiments")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR")
+    p.add_argument("--seed", type=_seed, default=0)
+    return parser
+
+
+# ------------------------------------------------------------------ commands
+def _cmd_worlds(args: argparse.Namespace) -> int:
+    from cases import get_world, list_worlds
+
+    rows = []
+    for name, desc in list_worlds():
+        world = get_world(name)
+        rows.append({"name": name, "dim": world.ndim, "cells": list(world.grid.shape), "description": desc})
+    if args.json:
+        print(json.dumps(rows))
+    else:
+        for r in rows:
+            print(f"{r['name']:<12} {r['dim']}D  {' x '.join(map(str, r['cells'])):<14} {r['description']}")
+    return EXIT_OK
+
+
+def _run_simulation(args: argparse.Namespace, world, spec):
+    from otg_games.loop import run_on_the_go
+
+    if args.kinodynamic:
+        from otg_games.kinodynamics import run_kinodynamic
+
+        return run_kinodynamic(world, spec, seed=args.seed, max_steps=args.max_steps)
+    planner = args.planner
+    if planner == "game":
+        from otg_games.game_planner import GamePlanner
+
+        planner = GamePlanner.for_case(world, spec)
+    return run_on_the_go(world, spec, planner, seed=args.seed, max_steps=args.max_steps)
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    world, spec = _scenario(args)
+    trace = _run_simulation(args, world, spec)
+    if args.trace:
+        _write(args.trace, trace.to_json())
+    if args.plot or args.gif:
+        from otg_games import plotting
+
+        if args.plot:
+            plotting.save_frame(trace, world, args.plot)
+        if args.gif:
+            plotting.save_gif(trace, world, args.gif)
+    s = trace.summary()
+    if args.json:
+        print(json.dumps(s))
+    else:
+        print(f"{s['world']} case {s['case']} ({s['planner']}, seed {s['seed']}): {s['outcome']} "
+              f"after {s['steps']} steps, {s['replans']} replans, {s['path_length']:.2f} m, "
+              f"{s['seconds']:.3f} s" + (f" — {s['message']}" if s["message"] else ""))
+    return EXIT_OK if trace.outcome.value == "reached" else EXIT_FAILED
+
+
+def _write(path: Path, text: str) -> None:
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    except OSError as exc:
+        raise InputError(f"cannot write {path}: {exc.strerror}") from None
+
+
+DEMO_RUNS = [("paper-2d", k) for k in ("static", "1", "2a", "2b", "3", "4")] + [
+    ("paper-3d-a", k) for k in ("static", "1", "4")]
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    from cases import get_world, paper_case
+    from otg_games.loop import run_on_the_go
+
+    rows = []
+    failed = False
+    for name, kind in DEMO_RUNS:
+        world = get_world(name)
+        trace = run_on_the_go(world, paper_case(kind, world), "wavefront", seed=args.seed)
+        rows.append(trace.summary())
+        failed |= trace.outcome.value != "reached"
+        if args.out:
+            from otg_games import plotting
+
+            args.out.mkdir(parents=True, exist_ok=True)
+            plotting.save_frame(trace, world, args.out / f"{name}-case-{kind}.png")
+    if args.json:
+        print(json.dumps(rows))
+    else:
+        print(f"{'world':<11} {'case':<6} {'outcome':<10} {'steps':>5} {'replans':>7} {'length m':>9} {'time s':>7}")
+        for r in rows:
+            print(f"{r['world']:<11} {r['case']:<6} {r['outcome']:<10} {r['steps']:>5} {r['replans']:>7} "
+                  f"{r['path_length']:>9.2f} {r['seconds']:>7.3f}")
+        if args.out:
+            print(f"pictures written to {args.out}/")
+    return EXIT_FAILED if failed else EXIT_OK
+
+
+def _cmd_solve(args: argparse.Namespace) -> int:
+    from otg_games.verdict import solve_case
+
+    world, spec = _scenario(args)
+    verdict = solve_case(world, spec, max_gib=args.max_gib)
+    out = verdict.summary()
+    out["seed"] = args.seed
+    if args.json:
+        print(json.dumps(out))
+    else:
+        steps = f", at most {out['worst_case_steps']} moves" if out["winnable"] else ""
+        print(f"{world.name} case {spec.kind}: {'winnable' if out['winnable'] else 'NOT winnable'}{steps} "
+              f"({out['vertices']:,} vertices, {out['edges']:,} edges; build {out['build_seconds']:.3f} s, "
+              f"solve {out['solve_seconds']:.3f} s)")
+    return EXIT_OK if verdict.winnable else EXIT_FAILED
+
+
+def _cmd_counterexample(args: argparse.Namespace) -> int:
+    from otg_games.counterexample import find_counterexample
+
+    world, spec = _scenario(args)
+    result = find_counterexample(world, spec, seed=args.seed, max_gib=args.max_gib)
+    if result is None:
+        message = {"winnable": True, "counterexample": None, "seed": args.seed}
+        print(json.dumps(message) if args.json else
+              f"{world.name} case {spec.kind} is winnable: there is no counterexample")
+        return EXIT_FAILED
+    if args.out:
+        _write(args.out, result.trace.to_json())
+    if args.gif:
+        from otg_games import plotting
+
+        plotting.save_gif(result.trace, world, args.gif)
+    out = result.summary()
+    out["seed"] = args.seed
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"{world.name} case {spec.kind}: NOT winnable. {result.describe()}")
+    return EXIT_OK
+
+
+def _cmd_paper(args: argparse.Namespace) -> int:
+    from otg_games.paper import make_paper_figures
+
+    make_paper_figures(args.out, seed=args.seed, progress=lambda line: print(line, flush=True))
+    return EXIT_OK
+
+
+COMMANDS = {
+    "worlds": _cmd_worlds,
+    "simulate": _cmd_simulate,
+    "demo": _cmd_demo,
+    "solve": _cmd_solve,
+    "counterexample": _cmd_counterexample,
+    "paper": _cmd_paper,
+}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``otg``; returns the exit code."""
+    parser = _build_parser()
+    try:
+        args = parser.parse_args(argv)
+        return COMMANDS[args.command](args)
+    except (InputError, SolverError) as exc:
+        print(f"otg: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:  # pragma: no cover
+        print("otg: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

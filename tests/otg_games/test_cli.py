@@ -1,0 +1,76 @@
+"""The otg command line: it runs, and bad input exits 2 with one line."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from otg_games.cli import main
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_simulate_json_has_the_fields(capsys, tmp_path):
+    code, out, err = run(capsys, "simulate", "paper-2d", "--case", "4", "--seed", "7", "--json",
+                         "--trace", str(tmp_path / "t.json"))
+    assert code == 0, err
+    data = json.loads(out)
+    for key in ("outcome", "steps", "replans", "path_length", "seconds", "seed"):
+        assert key in data
+    assert data["seed"] == 7 and data["outcome"] == "reached"
+    trace = json.loads((tmp_path / "t.json").read_text())
+    assert len(trace["cells"]) == data["steps"] + 1
+
+
+def test_simulate_summary_line(capsys):
+    code, out, _ = run(capsys, "simulate", "paper-2d", "--planner", "astar")
+    assert code == 0 and out.count("\n") == 1 and "reached" in out
+
+
+def test_demo_prints_a_table(capsys):
+    code, out, _ = run(capsys, "demo")
+    assert code == 0
+    lines = out.strip().splitlines()
+    assert lines[0].split()[:3] == ["world", "case", "outcome"]
+    assert len(lines) == 10 and all("reached" in line for line in lines[1:])
+
+
+def test_worlds(capsys):
+    code, out, _ = run(capsys, "worlds", "--json")
+    assert code == 0 and {w["name"] for w in json.loads(out)} == {"paper-2d", "paper-3d-a", "paper-3d-b"}
+
+
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["simulate", "atlantis"], "unknown world 'atlantis'"),
+        (["simulate", "paper-2d", "--case", "9"], "invalid choice"),
+        (["simulate", "paper-2d", "--seed", "x"], "--seed must be a whole number"),
+        (["simulate", "paper-2d", "--period", "0"], "positive whole number"),
+        (["simulate", "missing.toml"], "cannot read missing.toml"),
+        ([], "required: COMMAND"),
+        (["fly"], "invalid choice"),
+    ],
+)
+def test_bad_input_exits_2_with_one_line(capsys, argv, words):
+    code, out, err = run(capsys, *argv)
+    assert code == 2
+    assert err.count("\n") == 1 and words in err and "Traceback" not in err
+
+
+def test_bad_toml_exits_2(capsys, tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text("[world]\nbounds = [[0, 1], [0, 1]]\nstart = [0.1, 0.1]\ngoal = [0.9, 0.9]\nh = 0\n")
+    code, _, err = run(capsys, "simulate", str(path))
+    assert code == 2 and "h (the cell half-width) must be positive" in err
+
+
+def test_console_script_runs_as_a_process():
+    proc = subprocess.run([sys.executable, "-m", "otg_games.cli", "simulate", "nowhere"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
