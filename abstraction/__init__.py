@@ -10,9 +10,16 @@
 (25, 20)
 """
 
+from abstraction.env_model import EnvComponent, EnvModel
 from abstraction.errors import GameTooLargeError, InputError
 from abstraction.grid import MAX_CELLS, Grid, check_box, check_point
-from abstraction.moves import NO_CELL, MoveSet, flat_offsets, free_adjacency, legal_moves, move_set, neighbour_table
+from abstraction.moves import (
+    NO_CELL, MoveSet, flat_offsets, free_adjacency, legal_moves, legal_moves_batch, move_set, neighbour_table,
+)
+from abstraction.product import (
+    DEFAULT_MAX_BYTES, KIND_ENVIRONMENT, KIND_PLANNER, KIND_SINK, GameEncoding, GameSize, build_product_game,
+    estimate_product_size,
+)
 
 __all__ = [
     "Grid",
@@ -26,6 +33,17 @@ __all__ = [
     "flat_offsets",
     "free_adjacency",
     "NO_CELL",
+    "legal_moves_batch",
+    "EnvComponent",
+    "EnvModel",
+    "GameEncoding",
+    "GameSize",
+    "build_product_game",
+    "estimate_product_size",
+    "DEFAULT_MAX_BYTES",
+    "KIND_PLANNER",
+    "KIND_ENVIRONMENT",
+    "KIND_SINK",
     "InputError",
     "GameTooLargeError",
 ]

@@ -24,7 +24,7 @@ import scipy.sparse as sp
 from abstraction.errors import InputError
 from abstraction.grid import Grid
 
-__all__ = ["MoveSet", "move_set", "legal_moves", "flat_offsets", "neighbour_table", "free_adjacency", "NO_CELL"]
+__all__ = ["MoveSet", "move_set", "legal_moves", "legal_moves_batch", "flat_offsets", "neighbour_table", "free_adjacency", "NO_CELL"]
 
 #: Marks an illegal move in a neighbour table.
 NO_CELL = -1
@@ -143,6 +143,50 @@ def legal_moves(
             for sub in moves.sweeps[m]:
                 legal[m] &= dest_free[sub]
     return np.ascontiguousarray(legal.reshape(moves.n_moves, -1).T)
+
+
+def legal_moves_batch(
+    grid: Grid,
+    blocked: np.ndarray,
+    *,
+    corner_cutting: bool = False,
+    connectivity: Connectivity = "full",
+) -> np.ndarray:
+    """Legal moves under many occupancies at once, *not* requiring the start free.
+
+    Parameters
+    ----------
+    blocked : bool[n_states, n_cells]
+
+    Returns
+    -------
+    bool[n_states, n_cells, n_moves]
+        Move m from cell c is legal under occupancy s when its destination
+        and (without corner cutting) every swept cell are free.  "Stay" is
+        always legal: the caller decides where the agent may stand (a
+        conservative footprint may cover the agent's own cell).
+    """
+    blocked = np.asarray(blocked, dtype=bool)
+    n_states = blocked.shape[0]
+    moves = move_set(grid.ndim, connectivity)
+    shape = grid.shape
+    free = ~blocked.reshape((n_states,) + shape)
+    pad = [(0, 0)] + [(1, 1)] * grid.ndim
+    padded = np.pad(free, pad, constant_values=False)
+
+    def shifted(offset: np.ndarray) -> np.ndarray:
+        return padded[(slice(None),) + tuple(slice(1 + o, 1 + o + n) for o, n in zip(offset, shape))]
+
+    dest_free = [shifted(off) for off in moves.offsets]
+    legal = np.empty((n_states, grid.n_cells, moves.n_moves), dtype=bool)
+    legal[:, :, 0] = True
+    for m in range(1, moves.n_moves):
+        ok = dest_free[m].copy()
+        if not corner_cutting:
+            for sub in moves.sweeps[m]:
+                ok &= dest_free[sub]
+        legal[:, :, m] = ok.reshape(n_states, -1)
+    return legal
 
 
 def neighbour_table(

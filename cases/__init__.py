@@ -15,6 +15,9 @@
 """
 
 from cases.builtin import WORLDS, get_world, list_worlds, paper_case
+from cases.check import CaseContractError, check_case
+from cases.game import build_game, estimate_game_size
+from cases.game_face import abstract_state, game_face
 from cases.models import MOVER_RETRIES, CaseModel, EnvState, build_case
 from cases.movingai import MovingAIMap, MovingAIScenario, read_map, read_scenarios
 from cases.scenario import Scenario, load_scenario, parse_scenario, resolve_scenario
@@ -45,4 +48,10 @@ __all__ = [
     "MovingAIScenario",
     "read_map",
     "read_scenarios",
+    "game_face",
+    "abstract_state",
+    "build_game",
+    "estimate_game_size",
+    "check_case",
+    "CaseContractError",
 ]

@@ -17,7 +17,7 @@ no move is owed), checkable by :func:`verify_solution`.
 [1, 1, 0]
 """
 
-from solvers.attractor import Attractor, attractor
+from solvers.attractor import Attractor, attractor, strategy_depth
 from solvers.errors import InvalidGameError, PGSolverFormatError, SolverError, VerificationError
 from solvers.graph import NO_MOVE, PLAYER_ENVIRONMENT, PLAYER_PLANNER, GameGraph
 from solvers.objectives import Buchi, CoBuchi, Objective, Parity, ReachAvoid, Reachability, Safety, Solution
@@ -33,6 +33,7 @@ __all__ = [
     "PLAYER_ENVIRONMENT",
     "Attractor",
     "attractor",
+    "strategy_depth",
     "Reachability",
     "Safety",
     "ReachAvoid",

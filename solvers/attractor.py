@@ -7,10 +7,10 @@ from typing import Any
 
 import numpy as np
 
-from solvers._kernels import attractor_kernel
+from solvers._kernels import attractor_kernel, expand_ranges
 from solvers.graph import GameGraph, check_mask, check_player
 
-__all__ = ["Attractor", "attractor"]
+__all__ = ["Attractor", "attractor", "strategy_depth"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,3 +88,61 @@ def attractor(game: GameGraph, target: Any, player: int, *, within: Any = None) 
         game.owner, game.indptr, game.indices, rindptr, rindices, target_mask, player, within_mask
     )
     return Attractor(region=region, rank=rank, strategy=strategy, player=player)
+
+
+def strategy_depth(game: GameGraph, attr: Attractor, counted: Any = None) -> np.ndarray:
+    """Worst-case number of counted moves until the target, following ``attr``'s strategy.
+
+    Parameters
+    ----------
+    game : GameGraph
+    attr : Attractor
+    counted : bool[n] mask, optional
+        Vertices whose moves count (default: the attracting player's), e.g.
+        the planner's vertices of a product game, to count agent moves.
+
+    Returns
+    -------
+    int64[n]
+        0 on the target, -1 outside the region.  The attracting player
+        follows its strategy; the opponent picks the worst successor.
+
+    Notes
+    -----
+    A longest-path sweep over the strategy's DAG in order of rank, one
+    layer at a time (O(|V| + |E|)).
+
+    Examples
+    --------
+    >>> from solvers import GameGraph
+    >>> game = GameGraph.from_edges([0, 1, 0, 0], [0, 1, 1, 2, 3], [1, 2, 3, 3, 3])
+    >>> attr = attractor(game, [3], player=0)
+    >>> strategy_depth(game, attr).tolist()       # 0 -> 1 (env) -> 2 -> 3 is the worst play
+    [2, 1, 1, 0]
+    """
+    n = game.n_vertices
+    counted_mask = (game.owner == attr.player) if counted is None else check_mask(game, counted, "counted")
+    add = counted_mask.astype(np.int64)
+    depth = np.full(n, -1, dtype=np.int64)
+    rank = attr.rank
+    inside = rank >= 0
+    depth[rank == 0] = 0
+    order = np.argsort(np.where(inside, rank, np.iinfo(np.int32).max), kind="stable")
+    bounds = np.searchsorted(rank[order], np.arange(1, (rank.max() if inside.any() else 0) + 2))
+    mine = game.owner == attr.player
+    for r in range(1, bounds.shape[0]):
+        layer = order[bounds[r - 1] : bounds[r]]
+        if not layer.shape[0]:
+            continue
+        own = layer[mine[layer]]
+        depth[own] = add[own] + depth[attr.strategy[own]]
+        other = layer[~mine[layer]]
+        if other.shape[0]:
+            positions, lengths = expand_ranges(game.indptr, other)
+            worst = np.zeros(other.shape[0], dtype=np.int64)
+            has = lengths > 0
+            if positions.shape[0]:
+                starts = np.cumsum(lengths) - lengths
+                worst[has] = np.maximum.reduceat(depth[game.indices[positions]], starts[has])
+            depth[other] = add[other] + worst
+    return depth

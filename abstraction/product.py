@@ -1,0 +1,390 @@
+"""Scenario + grid -> the product game graph, by vectorised index arithmetic.
+
+Vertices (DESIGN.md, "Game graph"):
+
+* planner vertex (a, s, c): agent in free cell a, environment state s,
+  c < T agent steps since the last change (a *settled* state, one that can
+  no longer change, keeps only c = 0);
+* environment vertex (a, s, j): after the agent's T-th move, component j
+  of the environment picks its next value (components with one possible
+  move are skipped; a lone memoryless component shares one vertex per
+  agent cell for every state);
+* with ``collision="lose"``, one planner-owned sink that the environment
+  reaches by moving onto the agent (the pursuit benchmark's rule).
+
+Planner moves go to free neighbours of a (not blocked by static obstacles
+or the footprint of s; "stay" is always a move); the target is a = goal.
+
+Layout of vertex ids::
+
+    [ planner: state-major, then counter, then cell ]
+    [ stage 0: states that have it, then cell ] ... [ stage k-1 ] [ sink ]
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from abstraction.env_model import EnvModel
+from abstraction.errors import GameTooLargeError, InputError
+from abstraction.grid import Grid
+from abstraction.moves import Connectivity, flat_offsets, legal_moves_batch, move_set
+from solvers import GameGraph
+
+__all__ = ["GameEncoding", "GameSize", "build_product_game", "estimate_product_size",
+           "DEFAULT_MAX_BYTES", "KIND_PLANNER", "KIND_ENVIRONMENT", "KIND_SINK"]
+
+DEFAULT_MAX_BYTES = 4 * 1024**3
+KIND_PLANNER, KIND_ENVIRONMENT, KIND_SINK = 0, 1, 2
+Collision = Literal["forbid", "lose"]
+
+# Bytes per edge and per vertex while building and solving: forward and
+# reverse indices, build temporaries and the solver's scratch arrays.
+_BYTES_PER_EDGE = 40
+_BYTES_PER_VERTEX = 64
+
+
+@dataclass(frozen=True)
+class GameSize:
+    """Vertices, edges and bytes of a game, known before it is built."""
+
+    vertices: int
+    edges: int
+    env_states: int
+
+    @property
+    def bytes(self) -> int:
+        return _BYTES_PER_EDGE * self.edges + _BYTES_PER_VERTEX * self.vertices
+
+    def describe(self) -> str:
+        return (f"{self.vertices:,} vertices, {self.edges:,} edges, {self.env_states:,} environment states, "
+                f"about {self.bytes / 1024**3:.2f} GiB")
+
+
+@dataclass(frozen=True, eq=False)
+class GameEncoding:
+    """What every vertex id of a product game means."""
+
+    env: EnvModel
+    grid: Grid
+    free_cells: np.ndarray          # compact free index -> flat cell
+    free_index: np.ndarray          # flat cell -> compact index (-1 for static obstacles)
+    period: int
+    planner_offset: np.ndarray      # first planner vertex of each state
+    planner_slots: np.ndarray       # counters kept per state (T, or 1 when settled)
+    n_planner: int
+    stage_index: np.ndarray         # [k, S]: rank of the state among those with stage j (-1 none)
+    stage_offset: np.ndarray        # [k]: first vertex of stage j's block
+    stage_shared: bool              # one vertex per cell serves every state (lone memoryless component)
+    first_stage: np.ndarray         # [S]: the first stage after the agent's T-th move (k = none)
+    sink: int                       # the collision sink, or -1
+    n_vertices: int
+    start_cell: int
+    goal_cell: int
+    collision: str
+    connectivity: str
+    corner_cutting: bool
+    target: np.ndarray = field(repr=False)
+
+    @property
+    def n_free(self) -> int:
+        return int(self.free_cells.shape[0])
+
+    @property
+    def n_stages(self) -> int:
+        return int(self.stage_offset.shape[0])
+
+    def planner_vertex(self, cell, state, counter=0) -> np.ndarray:
+        """Vertex id(s) of planner vertices (flat cell, state, counter)."""
+        cell = np.asarray(cell, dtype=np.int64)
+        state = np.asarray(state, dtype=np.int64)
+        counter = np.minimum(np.asarray(counter, dtype=np.int64), self.planner_slots[state] - 1)
+        a = self.free_index[cell]
+        if np.any(a < 0):
+            raise InputError("a planner vertex needs a cell free of static obstacles")
+        return self.planner_offset[state] + counter * self.n_free + a
+
+    @property
+    def initial_vertex(self) -> int:
+        return int(self.planner_vertex(self.start_cell, self.env.initial_state, 0))
+
+    def decode(self, vertices) -> dict[str, np.ndarray]:
+        """Vertex ids -> ``kind`` (0 planner, 1 environment, 2 sink), ``cell``
+        (flat), ``state``, ``counter`` (planner) and ``stage`` (environment)."""
+        v = np.asarray(vertices, dtype=np.int64).reshape(-1)
+        n_f = self.n_free
+        kind = np.full(v.shape, KIND_SINK, dtype=np.int8)
+        cell = np.full(v.shape, -1, dtype=np.int64)
+        state = np.full(v.shape, -1, dtype=np.int64)
+        counter = np.full(v.shape, -1, dtype=np.int64)
+        stage = np.full(v.shape, -1, dtype=np.int64)
+        is_p = v < self.n_planner
+        if is_p.any():
+            vp = v[is_p]
+            s = np.searchsorted(self.planner_offset, vp, side="right") - 1
+            rest = vp - self.planner_offset[s]
+            kind[is_p] = KIND_PLANNER
+            state[is_p] = s
+            counter[is_p] = rest // n_f
+            cell[is_p] = self.free_cells[rest % n_f]
+        for j in range(self.n_stages):
+            lo = self.stage_offset[j]
+            hi = self.stage_offset[j + 1] if j + 1 < self.n_stages else (self.sink if self.sink >= 0 else self.n_vertices)
+            m = (v >= lo) & (v < hi)
+            if not m.any():
+                continue
+            rest = v[m] - lo
+            kind[m] = KIND_ENVIRONMENT
+            stage[m] = j
+            cell[m] = self.free_cells[rest % n_f]
+            if self.stage_shared:
+                state[m] = -1  # shared by every state
+            else:
+                which = rest // n_f
+                states_with = np.flatnonzero(self.stage_index[j] >= 0)
+                state[m] = states_with[which]
+        return {"kind": kind, "cell": cell, "state": state, "counter": counter, "stage": stage}
+
+
+def _layout(env: EnvModel, n_free: int, period: int):
+    """State flags, planner offsets, stages: everything sizes depend on."""
+    n_states = env.n_states
+    k = len(env.components)
+    values = env.decode(np.arange(n_states)) if k else np.zeros((1, 0), np.int64)
+    present = np.zeros((k, n_states), dtype=bool)
+    for j, comp in enumerate(env.components):
+        present[j] = ~comp.settled[values[:, j]]
+    settled = ~present.any(axis=0) if k else np.ones(n_states, dtype=bool)
+    slots = np.where(settled, 1, period).astype(np.int64)
+    offset = np.concatenate([[0], np.cumsum(slots * n_free)[:-1]]).astype(np.int64)
+    n_planner = int((slots * n_free).sum())
+    shared = k == 1 and env.components[0].memoryless
+    stage_index = np.where(present, np.cumsum(present, axis=1) - 1, -1)
+    stage_sizes = np.array([n_free if shared else int(present[j].sum()) * n_free for j in range(k)], dtype=np.int64)
+    stage_offset = n_planner + np.concatenate([[0], np.cumsum(stage_sizes)[:-1]]).astype(np.int64)
+    first_stage = np.where(present.any(axis=0), np.argmax(present, axis=0), k) if k else np.zeros(1, np.int64)
+    return values, present, settled, slots, offset, n_planner, shared, stage_index, stage_sizes, stage_offset, first_stage
+
+
+def estimate_product_size(env: EnvModel, grid: Grid, static_blocked: np.ndarray, period: int,
+                          connectivity: Connectivity = "full") -> GameSize:
+    """Vertices and edges of the product game, without building it.
+
+    Edges are an upper bound: every move of every free cell counted
+    (obstacles only remove moves) and every successor of the environment.
+    """
+    n_free = int((~static_blocked).sum())
+    m = move_set(grid.ndim, connectivity).n_moves
+    _, present, settled, slots, _, n_planner, shared, _, stage_sizes, _, _ = _layout(env, n_free, period)
+    edges = n_planner * m
+    vertices = n_planner + int(stage_sizes.sum()) + 1
+    for j, comp in enumerate(env.components):
+        deg = np.diff(comp.succ_indptr)
+        if shared:
+            edges += n_free * int(deg[0])
+        else:
+            values = env.decode(np.flatnonzero(present[j]))[:, j] if present[j].any() else np.zeros(0, np.int64)
+            edges += n_free * int(deg[values].sum())
+    return GameSize(vertices=vertices, edges=int(edges), env_states=env.n_states)
+
+
+def estimate_states_edges_raw(n_states: int, n_free: int, period: int, moves: int, env_edges_per_cell: int) -> GameSize:
+    """A size estimate from counts alone (before the environment model exists)."""
+    planner = n_states * period * n_free
+    return GameSize(vertices=planner + n_states * n_free + 1,
+                    edges=planner * moves + n_free * env_edges_per_cell, env_states=n_states)
+
+
+def check_size(size: GameSize, max_bytes: int, hint: str = "") -> None:
+    """Refuse a game over the memory ceiling, before anything is allocated."""
+    if size.bytes > max_bytes or size.vertices >= np.iinfo(np.int32).max - 1:
+        raise GameTooLargeError(
+            f"the game would have {size.describe()}, over the ceiling of {max_bytes / 1024**3:.2f} GiB; "
+            f"reduce it: {hint or 'a coarser h, a smaller region, fewer or smaller obstacles'}"
+        )
+
+
+def build_product_game(
+    env: EnvModel,
+    grid: Grid,
+    static_blocked: np.ndarray,
+    start_cell: int,
+    goal_cell: int,
+    period: int = 1,
+    *,
+    collision: Collision = "forbid",
+    connectivity: Connectivity = "full",
+    corner_cutting: bool = False,
+    max_bytes: int = DEFAULT_MAX_BYTES,
+    size_hint: str = "",
+) -> tuple[GameGraph, GameEncoding]:
+    """Build the product game of an environment model on a grid.
+
+    Parameters
+    ----------
+    env : EnvModel
+    grid, static_blocked : the world's grid and static obstacle mask
+    start_cell, goal_cell : flat cells
+    period : int
+        T, agent moves between environment changes.
+    collision : {"forbid", "lose"}
+        "forbid": the environment may not move onto the agent (the paper's
+        cases).  "lose": it may, and the planner then loses.
+    connectivity, corner_cutting : the agent's move set.
+    max_bytes : int
+        Memory ceiling; :class:`GameTooLargeError` is raised before
+        allocating when the estimate exceeds it.
+
+    Returns
+    -------
+    game : GameGraph
+    encoding : GameEncoding
+
+    Notes
+    -----
+    O(|V| + |E|) array work; loops run over chunks of environment states
+    and over the (at most k) environment components, never over vertices
+    or edges.
+    """
+    if collision not in ("forbid", "lose"):
+        raise InputError(f"collision must be 'forbid' or 'lose', got {collision!r}")
+    if isinstance(period, bool) or not isinstance(period, (int, np.integer)) or period < 1:
+        raise InputError(f"period must be a positive whole number, got {period!r}")
+    static_blocked = np.asarray(static_blocked, dtype=bool)
+    size = estimate_product_size(env, grid, static_blocked, period, connectivity)
+    check_size(size, max_bytes, size_hint)
+
+    free_cells = np.flatnonzero(~static_blocked).astype(np.int64)
+    n_free = free_cells.shape[0]
+    free_index = np.full(grid.n_cells, -1, dtype=np.int64)
+    free_index[free_cells] = np.arange(n_free)
+    (values, present, settled, slots, offset, n_planner, shared, stage_index, stage_sizes,
+     stage_offset, first_stage) = _layout(env, n_free, period)
+    k = len(env.components)
+    n_states = env.n_states
+    sink = int(stage_offset[-1] + stage_sizes[-1]) if (collision == "lose" and k) else -1
+    n_vertices = n_planner + int(stage_sizes.sum()) + (1 if sink >= 0 else 0)
+    goal_c = int(free_index[goal_cell])
+    if goal_c < 0 or free_index[start_cell] < 0:
+        raise InputError("start and goal must be free of static obstacles")
+
+    # ---------------------------------------------------------- planner
+    offsets = flat_offsets(grid, connectivity)
+    dest_cell = free_index[np.clip(free_cells[:, None] + offsets[None, :], 0, grid.n_cells - 1)]
+    counts_p: list[np.ndarray] = []
+    indices_p: list[np.ndarray] = []
+    n_moves = offsets.shape[0]
+    chunk = max(1, int(2e7 // max(1, grid.n_cells * n_moves)))
+    for lo in range(0, n_states, chunk):
+        states = np.arange(lo, min(n_states, lo + chunk))
+        occ = env.occupancy(states) | static_blocked[None, :]
+        legal = legal_moves_batch(grid, occ, corner_cutting=corner_cutting, connectivity=connectivity)
+        legal = legal[:, free_cells, :]
+        legal[:, goal_c, :] = False  # the target is absorbing
+        # the next vertex after a move, per (state, counter): a planner slot or the first stage
+        rows_state = np.repeat(states, slots[states])
+        rows_counter = np.arange(rows_state.shape[0]) - np.repeat(np.cumsum(slots[states]) - slots[states],
+                                                                   slots[states])
+        nxt_counter = rows_counter + 1
+        base = np.empty(rows_state.shape[0], dtype=np.int64)
+        stay_planner = nxt_counter < slots[rows_state]
+        base[stay_planner] = offset[rows_state[stay_planner]] + nxt_counter[stay_planner] * n_free
+        wrap = ~stay_planner
+        rs = rows_state[wrap]
+        fs = first_stage[rs]
+        to_planner = fs >= k
+        b = np.empty(rs.shape[0], dtype=np.int64)
+        b[to_planner] = offset[rs[to_planner]]
+        if (~to_planner).any():
+            j = fs[~to_planner]
+            idx = 0 if shared else stage_index[j, rs[~to_planner]]
+            b[~to_planner] = stage_offset[j] + idx * n_free
+        base[wrap] = b
+        row_legal = np.repeat(legal, slots[states], axis=0)  # (rows, n_free, m)
+        counts_p.append(row_legal.sum(axis=2).reshape(-1))
+        dst = base[:, None, None] + dest_cell[None, :, :]
+        indices_p.append(dst[row_legal])
+    counts = [np.concatenate(counts_p)]
+    indices = [np.concatenate(indices_p)]
+
+    # ------------------------------------------------------ environment
+    radix = env.radix
+    for j, comp in enumerate(env.components):
+        states_j = np.zeros(1, np.int64) if shared else np.flatnonzero(present[j])
+        if states_j.shape[0] == 0:
+            continue
+        vj = np.zeros(1, np.int64) if shared else values[states_j, j]
+        row = np.zeros_like(vj) if comp.memoryless else vj
+        starts = comp.succ_indptr[row]
+        deg = comp.succ_indptr[row + 1] - starts
+        pair_state = np.repeat(np.arange(states_j.shape[0]), deg)   # which row of states_j
+        first = np.cumsum(deg) - deg
+        safe_first = np.minimum(first, max(int(deg.sum()) - 1, 0))  # rows without moves repeat 0 times
+        new_value = comp.succ_indices[np.arange(deg.sum()) - np.repeat(first - starts, deg)]
+        if shared:
+            s_next = new_value * radix[j]  # the lone component: state = value
+        else:
+            s_next = states_j[pair_state] + (new_value - vj[pair_state]) * radix[j]
+        # where the play goes next: the next stage with a real choice, or the planner
+        later = present[j + 1 :, :][:, s_next] if j + 1 < k else np.zeros((0, s_next.shape[0]), bool)
+        nxt_stage = np.where(later.any(axis=0), j + 1 + np.argmax(later, axis=0), k) if later.shape[0] else np.full(
+            s_next.shape[0], k)
+        dest_base = np.where(nxt_stage >= k, offset[s_next], 0)
+        if (nxt_stage < k).any():
+            m_ = nxt_stage < k
+            dest_base[m_] = stage_offset[nxt_stage[m_]] + stage_index[nxt_stage[m_], s_next[m_]] * n_free
+        # (pairs, cells): may the environment take this move with the agent at that cell?
+        on_agent = comp.core[new_value][:, free_cells]
+        dst = dest_base[:, None] + np.arange(n_free)[None, :]
+        if collision == "lose":
+            dst = np.where(on_agent, sink, dst)
+            allowed = np.ones_like(on_agent)
+            # keep one sink edge per vertex: drop repeats after the first
+            hit = on_agent.astype(np.int64)
+            seg = np.cumsum(hit, axis=0)
+            seg_start = np.repeat(seg[safe_first] - hit[safe_first], deg, axis=0)
+            allowed &= ~on_agent | (seg - seg_start == 1)
+        else:
+            allowed = ~on_agent
+        allowed[:, goal_c] = False  # the target is absorbing
+        # edges of vertex (row r, cell a) in successor order: a segmented rank
+        c = np.cumsum(allowed, axis=0)
+        before = np.repeat(c[safe_first] - allowed[safe_first], deg, axis=0)
+        rank = c - before - 1
+        vcount = np.zeros((states_j.shape[0], n_free), dtype=np.int64)
+        nz = deg > 0
+        if nz.any():
+            vcount[nz] = np.add.reduceat(allowed.astype(np.int64), first[nz], axis=0)
+        vstart = np.concatenate([[0], np.cumsum(vcount.reshape(-1))[:-1]]).reshape(vcount.shape)
+        pos = vstart[pair_state] + rank
+        block = np.empty(int(vcount.sum()), dtype=np.int64)
+        block[pos[allowed]] = dst[allowed]
+        counts.append(vcount.reshape(-1))
+        indices.append(block)
+    if sink >= 0:
+        counts.append(np.zeros(1, dtype=np.int64))
+    count = np.concatenate(counts)
+    if count.shape[0] != n_vertices:
+        raise AssertionError(f"internal: {count.shape[0]} rows for {n_vertices} vertices")
+    indptr = np.zeros(n_vertices + 1, dtype=np.int64)
+    np.cumsum(count, out=indptr[1:])
+    owner = np.zeros(n_vertices, dtype=np.int8)
+    owner[n_planner : n_planner + int(stage_sizes.sum())] = 1
+    game = GameGraph(owner, indptr, np.concatenate(indices).astype(np.int32))
+
+    target = np.zeros(n_vertices, dtype=bool)
+    target[:n_planner] = (np.arange(n_planner) - np.repeat(offset, slots * n_free)) % n_free == goal_c
+    for j in range(k):
+        lo, size_j = int(stage_offset[j]), int(stage_sizes[j])
+        target[lo : lo + size_j] = (np.arange(size_j) % n_free) == goal_c
+    encoding = GameEncoding(
+        env=env, grid=grid, free_cells=free_cells, free_index=free_index, period=int(period),
+        planner_offset=offset, planner_slots=slots, n_planner=n_planner, stage_index=stage_index,
+        stage_offset=stage_offset, stage_shared=shared, first_stage=first_stage, sink=sink,
+        n_vertices=n_vertices, start_cell=int(start_cell), goal_cell=int(goal_cell), collision=collision,
+        connectivity=connectivity, corner_cutting=corner_cutting, target=target,
+    )
+    return game, encoding

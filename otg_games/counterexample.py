@@ -1,0 +1,266 @@
+"""Counterexample blockages: why the robot cannot always reach the goal.
+
+When the planner does not win the game from the start, the environment
+does: its strategy (from :func:`solvers.solve_reachability`) keeps every
+play out of the planner's attractor.  :func:`find_counterexample` plays it
+against the robot's *best effort*, which here is the paper's own planner:
+greedy on the wavefront of the current (abstract) occupancy, waiting in
+place when no path exists.  Both strategies are positional, so the play is
+a lasso: a prefix and a cycle that repeats forever; the blockage is the set
+of cells the environment occupies on the cycle.
+
+The play is then replayed under the real case rules (the simulator face):
+every environment change must be one the simulator can make from that
+state with that covered path (exact counts in cases 1-3, case 3 off the
+covered path, case-4 movers realisable by a concrete box within ``step``,
+inside the region, off static obstacles, the covered path and the goal).
+A play that needs a forbidden move is reported as *spurious*, naming the
+first change that breaks a rule.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from abstraction import KIND_ENVIRONMENT, KIND_PLANNER, KIND_SINK, legal_moves
+from cases import CaseSpec, World, build_case
+from otg_games.planners import WavefrontPlanner
+from otg_games.trace import Outcome, PlanRecord, Trace
+from otg_games.verdict import Verdict, solve_case
+
+__all__ = ["Counterexample", "find_counterexample", "replay_under_case_rules"]
+
+
+@dataclass(frozen=True, eq=False)
+class Counterexample:
+    """An environment strategy's play that keeps the robot from the goal."""
+
+    verdict: Verdict
+    vertices: list[int]           # the game play, a lasso
+    cycle_start: int              # index in `vertices` where the cycle begins
+    trace: Trace                  # the play as a trace the plotting layer draws
+    blockage_cells: list[int]     # cells occupied by the environment on the cycle
+    spurious: bool
+    reason: str
+    robot_policy: str = "greedy on the wavefront of the current occupancy (waits when blocked)"
+    extra: dict = field(default_factory=dict)
+
+    def summary(self) -> dict[str, Any]:
+        grid = self.verdict.encoding.grid
+        return {
+            "world": self.verdict.world, "case": self.verdict.case, "winnable": False,
+            "spurious": self.spurious, "reason": self.reason, "robot_policy": self.robot_policy,
+            "prefix_moves": self.trace.extra.get("prefix_moves"), "cycle_moves": self.trace.extra.get("cycle_moves"),
+            "blockage_cells": self.blockage_cells,
+            "blockage_centres": grid.flat_centre(np.asarray(self.blockage_cells, dtype=np.int64)).round(6).tolist()
+            if self.blockage_cells else [],
+            "vertices": self.verdict.vertices, "edges": self.verdict.edges,
+        }
+
+    def describe(self) -> str:
+        s = self.summary()
+        kind = "SPURIOUS (" + self.reason + ")" if self.spurious else "real under the case rules"
+        return (f"The environment traps the robot after {s['prefix_moves']} moves in a cycle of "
+                f"{s['cycle_moves']} moves, occupying cells {s['blockage_cells']}; the play is {kind}.")
+
+
+def _greedy_moves(verdict: Verdict):
+    """The robot's best-effort move at every planner vertex, as a function."""
+    enc = verdict.encoding
+    grid = enc.grid
+    planner = WavefrontPlanner()
+    cache: dict[int, np.ndarray] = {}
+
+    def move(vertex: int) -> int:
+        info = enc.decode([vertex])
+        cell, state, counter = int(info["cell"][0]), int(info["state"][0]), int(info["counter"][0])
+        if state not in cache:
+            occ = enc.env.occupancy([state])[0] | (enc.free_index < 0)
+            cache[state] = occ
+        blocked = cache[state].copy()
+        blocked[cell] = False
+        path = planner.plan(grid, blocked, cell, enc.goal_cell)
+        nxt = cell if path is None or len(path) < 2 else int(path[1])
+        # the game vertex that this move leads to
+        succ = verdict.game.successors(vertex)
+        cells = enc.decode(succ)["cell"]
+        hit = succ[cells == nxt]
+        return int(hit[0]) if hit.shape[0] else int(succ[cells == cell][0])
+
+    return move
+
+
+def find_counterexample(world: World, case: CaseSpec, *, seed: int | None = 0, max_gib: float | None = None,
+                        max_moves: int = 10_000) -> Counterexample | None:
+    """The environment's blocking play against the robot, or None when winnable.
+
+    Examples
+    --------
+    >>> from cases import build_case_spec, build_world
+    >>> w = build_world([[0, 2.0], [0, 1.2]], 0.2, [0.2, 0.2], [1.8, 0.2], [[[0.8, 1.2], [0.4, 1.2]]])
+    >>> spec = build_case_spec(w, "2a", region=[[0.8, 1.2], [0.0, 0.4]], count=1)
+    >>> cx = find_counterexample(w, spec)
+    >>> cx.blockage_cells, cx.spurious
+    ([6], False)
+    """
+    verdict = solve_case(world, case, max_gib=max_gib)
+    if verdict.winnable:
+        return None
+    enc = verdict.encoding
+    game = verdict.game
+    env_strategy = verdict.solution.strategy[1]
+    robot = _greedy_moves(verdict)
+    v = enc.initial_vertex
+    seen: dict[int, int] = {}
+    play: list[int] = []
+    while v not in seen and len(play) < max_moves:
+        seen[v] = len(play)
+        play.append(v)
+        if game.owner[v] == 0:
+            if v == enc.sink or game.out_degree[v] == 0:
+                break
+            v = robot(v)
+        else:
+            v = int(env_strategy[v])
+    cycle_start = seen.get(v, len(play))
+    trace, blockage = _play_to_trace(verdict, world, case, play, cycle_start, seed)
+    spurious, reason = replay_under_case_rules(world, case, verdict, play)
+    return Counterexample(verdict=verdict, vertices=play, cycle_start=cycle_start, trace=trace,
+                          blockage_cells=blockage, spurious=spurious, reason=reason)
+
+
+def _play_to_trace(verdict: Verdict, world: World, case: CaseSpec, play: list[int], cycle_start: int, seed):
+    enc = verdict.encoding
+    info = enc.decode(play)
+    trace = Trace(world=world.name, case=case.kind, planner="counterexample", seed=seed, period=case.period,
+                  schedule=case.schedule)
+    grid = world.grid
+    last_state = None
+    planner_idx = [i for i in range(len(play)) if info["kind"][i] == KIND_PLANNER]
+    cycle_cells: set[int] = set()
+    for i in planner_idx:
+        state = int(info["state"][i])
+        if state != last_state:
+            occ = enc.env.occupancy([state])[0]
+            trace.env_states.append({"game_state": state})
+            trace.obstacles.append(np.flatnonzero(occ).tolist())
+            last_state = state
+        cell = int(info["cell"][i])
+        trace.cells.append(cell)
+        trace.positions.append(grid.flat_centre(cell).round(9).tolist())
+        trace.env_index.append(len(trace.env_states) - 1)
+        if i >= cycle_start:
+            cycle_cells.update(trace.obstacles[-1])
+    trace.plans.append(PlanRecord(step=0, path=list(trace.cells), seconds=0.0))
+    trace.outcome = Outcome.BLOCKED
+    trace.message = "counterexample: the environment keeps the robot from the goal forever"
+    prefix = sum(1 for i in planner_idx if i < cycle_start)
+    trace.extra = {"prefix_moves": max(0, prefix - 1) if prefix else 0,
+                   "cycle_moves": len(planner_idx) - prefix, "cycle_start_step": prefix}
+    return trace, sorted(cycle_cells)
+
+
+def replay_under_case_rules(world: World, case: CaseSpec, verdict: Verdict, play: list[int]) -> tuple[bool, str]:
+    """Check every environment change of a game play against the simulator's rules.
+
+    Returns ``(spurious, reason)``; ``reason`` names the first broken rule.
+    """
+    enc = verdict.encoding
+    model = build_case(world, case)
+    info = enc.decode(play)
+    covered: list[int] = []
+    prev_state = None
+    prev_boxes = None if case.kind != "4" else np.asarray([m.box for m in case.movers], dtype=float)
+    changes = 0
+    env_turn = False  # an environment vertex since the last planner vertex: a change happened
+    for i in range(len(play)):
+        if info["kind"][i] == KIND_ENVIRONMENT:
+            env_turn = True
+            continue
+        if info["kind"][i] != KIND_PLANNER:
+            continue
+        state = int(info["state"][i])
+        if prev_state is not None and (env_turn or state != prev_state):
+            changes += 1
+            ok, why, prev_boxes = _legal_change(model, enc, prev_state, state, covered, prev_boxes, changes)
+            if not ok:
+                return True, f"change {changes}: {why}"
+        env_turn = False
+        covered.append(int(info["cell"][i]))
+        prev_state = state
+    return False, "every environment change is one the real case can make"
+
+
+def _cells(enc, state: int) -> set[int]:
+    return set(np.flatnonzero(enc.env.occupancy([state])[0]).tolist())
+
+
+def _legal_change(model, enc, old: int, new: int, covered: list[int], boxes, n_change: int):
+    spec = model.spec
+    kind = spec.kind
+    agent = covered[-1]
+    protected = model.protected
+    if kind in ("1", "2a", "2b", "3"):
+        old_c, new_c = _cells(enc, old), _cells(enc, new)
+        if kind == "1":
+            if n_change > 1:
+                return (new_c == old_c), "case 1 changes only once", boxes
+            pool = np.flatnonzero(model.region_cells & ~protected)
+            want = min(spec.count, int(pool.shape[0]) - (1 if model.region_cells[agent] and not protected[agent] else 0))
+            return (len(new_c) == want, f"case 1 places exactly {want} cells, the play places {len(new_c)}", boxes)
+        if kind == "2a":
+            pool = np.flatnonzero(model.region_cells & ~protected)
+            want = min(spec.count, int(pool.shape[0]) - int(bool(model.region_cells[agent])))
+            return (len(new_c) == want, f"case 2a draws exactly {want} cells, the play draws {len(new_c)}", boxes)
+        added = new_c - old_c
+        room = spec.max_total - len(old_c)
+        if not old_c <= new_c:
+            return False, "accumulated obstacles vanished", boxes
+        if kind == "3" and added & set(covered):
+            return False, f"case 3 puts no obstacle on the covered path, the play puts one on {sorted(added & set(covered))}", boxes
+        pool = (np.flatnonzero(model.region_cells & ~protected) if kind == "2b"
+                else np.flatnonzero(~protected))
+        free_pool = len(set(pool.tolist()) - old_c - ({agent} if kind == "2b" else set(covered)))
+        want = min(spec.count, room, free_pool)
+        return (len(added) == want, f"case {kind} adds exactly {want} cells, the play adds {len(added)}", boxes)
+    if kind == "4":
+        return _realise_movers(model, enc, new, covered, boxes)
+    return True, "", boxes
+
+
+def _realise_movers(model, enc, new: int, covered: list[int], boxes):
+    """Find concrete boxes in the new anchors that the simulator could reach."""
+    grid = model.grid
+    w = grid.cell_width
+    values = enc.env.decode(new)
+    banned = model.world.static_blocked.copy()
+    banned[covered] = True
+    banned[model.world.goal_cell] = True
+    out = boxes.copy()
+    for i, spec in enumerate(model.spec.movers):
+        anchor = np.asarray(enc.env.components[i].labels[values[i]], dtype=float)
+        size = spec.box[:, 1] - spec.box[:, 0]
+        lo_cell = grid.lo + anchor * w
+        old_lo = boxes[i][:, 0]
+        lo_min = np.maximum.reduce([lo_cell, spec.region[:, 0], old_lo - spec.step])
+        lo_max = np.minimum.reduce([lo_cell + w * (1 - 1e-9), spec.region[:, 1] - size, old_lo + spec.step])
+        if np.any(lo_min > lo_max + 1e-12):
+            return False, f"mover {i} cannot reach anchor {anchor.astype(int).tolist()} within its step", boxes
+        if np.allclose(lo_min, old_lo) and np.allclose(lo_max, old_lo):
+            continue
+        found = None
+        axes = [np.linspace(a, b, 5) for a, b in zip(lo_min, lo_max)]
+        for lo in itertools.product(*axes):
+            box = np.stack([np.asarray(lo), np.asarray(lo) + size], axis=1)
+            if not banned[grid.blocked_by_boxes([box])].any():
+                found = box
+                break
+        if found is None and not np.all((old_lo >= lo_min - 1e-12) & (old_lo <= lo_max + 1e-12)):
+            return False, (f"mover {i} has no position in anchor {anchor.astype(int).tolist()} off the covered "
+                           "path, the static obstacles and the goal"), boxes
+        out[i] = found if found is not None else boxes[i]
+    return True, "", out

@@ -1,0 +1,199 @@
+"""Verdicts, strategies and counterexamples on scenarios with known answers."""
+
+import itertools
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from abstraction import GameTooLargeError, neighbour_table
+from cases import build_case_spec, build_world, get_world, paper_case, resolve_scenario
+from otg_games import Outcome, run_on_the_go
+from otg_games.counterexample import find_counterexample
+from otg_games.game_planner import GamePlanner
+from otg_games.verdict import solve_case
+from solvers import Reachability, verify_solution
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+
+
+def scenario(name, **options):
+    return resolve_scenario(str(DATA / name), None, **options)
+
+
+@pytest.mark.parametrize(
+    "name, options, winnable",
+    [
+        ("doorway-mover-blocks.toml", {}, False),
+        ("doorway-mover-penned.toml", {}, True),
+        ("doorway-2a.toml", {}, False),
+        ("doorway-2a.toml", {"count": 1}, True),
+    ],
+)
+def test_known_verdicts(name, options, winnable):
+    world, spec = scenario(name, **options)
+    verdict = solve_case(world, spec, verify=True)
+    assert verdict.winnable is winnable
+    assert (verdict.worst_case_steps is not None) is winnable
+
+
+def test_static_verdict_is_the_bfs_distance():
+    w = get_world("paper-2d")
+    verdict = solve_case(w, paper_case("static", w))
+    assert verdict.winnable and verdict.worst_case_steps == 43
+    assert run_on_the_go(w, paper_case("static", w)).steps == 43
+
+
+# ----------------------------------------------------------- brute force
+def brute_force_winning_cells(world, spec):
+    """Naive: explicit (agent, obstacle set, counter) positions from the case
+    rules, Python sets, a fixed point on "the planner can force the goal"."""
+    grid = world.grid
+    static = world.static_blocked
+    n = grid.n_cells
+    free = [c for c in range(n) if not static[c]]
+    if spec.kind in ("2a", "2b", "3"):
+        pool = [c for c in range(n) if not static[c] and c not in (world.start_cell, world.goal_cell)]
+        if spec.kind != "3":
+            region = set(np.flatnonzero(grid.blocked_by_boxes([spec.region])).tolist())
+            pool = [c for c in pool if c in region]
+        cap = spec.count if spec.kind == "2a" else spec.max_total
+        states = [frozenset(s) for k in range(cap + 1) for s in itertools.combinations(pool, k)]
+    else:
+        raise ValueError
+
+    def env_moves(obst, agent):
+        if spec.kind == "2a":
+            return [s for s in states if agent not in s]
+        return [s for s in states if obst <= s and len(s - obst) <= spec.count and agent not in s]
+
+    def agent_moves(agent, obst):
+        blocked = static.copy()
+        blocked[list(obst)] = True
+        row = neighbour_table(grid, blocked)[agent]
+        return [agent] + [int(v) for v in row[1:] if v >= 0]
+
+    T = spec.period
+    win = set()
+    positions = [(a, s, c) for a in free for s in states for c in range(T) if a not in s]
+    changed = True
+    while changed:
+        changed = False
+        for a, s, c in positions:
+            if (a, s, c) in win:
+                continue
+            ok = a == world.goal_cell
+            for b in ([] if ok else agent_moves(a, s)):
+                if b == world.goal_cell:
+                    ok = True
+                elif c + 1 < T:
+                    ok = (b, s, c + 1) in win
+                else:
+                    ok = all((b, s2, 0) in win for s2 in env_moves(s, b))
+                if ok:
+                    break
+            if ok:
+                win.add((a, s, c))
+                changed = True
+    return {a for a in free if (a, frozenset(), 0) in win}
+
+
+TINY = build_world([[0, 1.6], [0, 1.2]], 0.2, [0.2, 0.2], [1.4, 1.0], [[[0.4, 0.8], [0.0, 0.8]]], name="tiny")
+
+
+@pytest.mark.parametrize(
+    "kind, options",
+    [
+        ("2a", dict(region=[[0.8, 1.2], [0.0, 1.2]], count=1)),
+        ("2a", dict(region=[[0.8, 1.2], [0.0, 1.2]], count=1, period=2)),
+        ("2b", dict(region=[[0.8, 1.6], [0.0, 1.2]], count=1, max_total=2)),
+        ("3", dict(count=1, max_total=1)),
+        ("3", dict(count=1, max_total=2, period=2)),
+    ],
+)
+def test_game_agrees_with_brute_force_on_tiny_worlds(kind, options):
+    spec = build_case_spec(TINY, kind, **options)
+    verdict = solve_case(TINY, spec, verify=True)
+    expected = brute_force_winning_cells(TINY, spec)
+    got = set(np.flatnonzero(verdict.winning_cells()).tolist())
+    assert got == expected
+
+
+# ------------------------------------------------------------- strategies
+@pytest.mark.parametrize("name, options", [("doorway-mover-penned.toml", {}), ("doorway-2a.toml", {"count": 1})])
+def test_game_strategy_always_wins_within_worst_case_steps(name, options):
+    world, spec = scenario(name, **options)
+    planner = GamePlanner.for_case(world, spec)
+    bound = planner.verdict.worst_case_steps
+    for seed in range(40):
+        trace = run_on_the_go(world, spec, planner, seed=seed)
+        assert trace.outcome is Outcome.REACHED, (seed, trace.message)
+        assert trace.steps <= bound
+        for t, cell in enumerate(trace.cells):
+            assert cell not in set(trace.obstacles_at(t))
+    assert planner.fallbacks == 0
+
+
+def test_game_strategy_on_paper_case_1():
+    w = get_world("paper-2d")
+    spec = paper_case("1", w, count=2)
+    planner = GamePlanner.for_case(w, spec)
+    verify_solution(planner.verdict.game, Reachability(planner.verdict.encoding.target), planner.verdict.solution)
+    for seed in range(25):
+        trace = run_on_the_go(w, spec, planner, seed=seed)
+        assert trace.outcome is Outcome.REACHED and trace.steps <= planner.verdict.worst_case_steps
+
+
+# --------------------------------------------------------- counterexamples
+def test_counterexample_names_the_doorway():
+    world, spec = scenario("doorway-2a.toml")
+    cx = find_counterexample(world, spec)
+    assert cx is not None and not cx.spurious
+    doorway = set(np.flatnonzero(world.grid.blocked_by_boxes([spec.region])).tolist())
+    assert set(cx.blockage_cells) == doorway
+    trace = cx.trace
+    assert world.goal_cell not in trace.cells
+    for t, cell in enumerate(trace.cells):
+        assert cell not in set(trace.obstacles_at(t))
+    # the play is a lasso: the last planner position repeats an earlier one
+    assert trace.extra["cycle_moves"] >= 1
+
+
+def test_counterexample_is_none_when_winnable():
+    world, spec = scenario("doorway-mover-penned.toml")
+    assert find_counterexample(world, spec) is None
+
+
+def test_case_3_blocks_a_corridor_for_real():
+    # A one-cell-wide corridor: one case-3 obstacle ahead of the robot cuts it for good.
+    w = build_world([[0, 2.0], [0, 0.4]], 0.2, [0.2, 0.2], [1.8, 0.2], name="corridor")
+    cx = find_counterexample(w, build_case_spec(w, "3", count=1, max_total=1))
+    assert cx is not None and not cx.spurious
+    assert len(cx.blockage_cells) == 1 and cx.blockage_cells[0] > max(cx.trace.cells)
+
+
+def test_mover_parked_at_the_doorway_is_a_real_trap():
+    world, spec = scenario("doorway-mover-blocks.toml")
+    cx = find_counterexample(world, spec)
+    assert cx is not None and not cx.spurious
+
+
+def test_paper_case_4_counterexample_is_spurious_and_says_why():
+    # The anchor abstraction lets a mover reach the next cell in y from
+    # anywhere in its anchor; from its real initial position it cannot.
+    w = get_world("paper-2d")
+    cx = find_counterexample(w, paper_case("4", w))
+    assert cx is not None and cx.spurious
+    assert "mover 0" in cx.reason and "step" in cx.reason
+
+
+# ---------------------------------------------------------------- sizes
+def test_size_guard_refuses_before_allocating():
+    w = get_world("paper-2d")
+    tracemalloc.start()
+    with pytest.raises(GameTooLargeError, match="over the ceiling .* reduce it"):
+        solve_case(w, paper_case("1", w, count=2), max_gib=0.01)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    assert peak < 50 * 1024**2  # the 340k-vertex game itself would need far more
