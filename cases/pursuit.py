@@ -1,0 +1,102 @@
+"""The pursuit game of shared/BENCHMARKS.md section 1, as a scenario of the builder.
+
+An N x M grid (row r = axis 0, column c = axis 1, unit cells); a wall fills
+column w = M // 2 but for its doorway(s): ``1door`` one doorway at row
+N // 2, ``2door`` a second at row N - 1, ``free`` one doorway and an
+obstacle that roams every free cell.  The agent starts at (0, 0), the goal
+is (N - 1, M - 1).  One obstacle starts in the doorway (N // 2, w) and
+roams the free cells of the square of radius R = max(1, min(N, M) // 4)
+around it (``free``: everywhere).  Each round the agent moves first (stay
+or a neighbour), then the obstacle (stay or a neighbour).  The obstacle
+*may* move onto the agent, which loses (``collision="lose"``); the agent
+wins as soon as its own move lands on the goal while the obstacle is not
+there.  Expected: ``1door`` not winnable, ``2door`` winnable, ``free`` not.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from abstraction import EnvComponent, EnvModel, GameEncoding, InputError, build_product_game, flat_offsets, legal_moves
+from cases.world import World, build_world
+from solvers import GameGraph
+
+__all__ = ["pursuit_world", "cell_walker", "build_pursuit_game", "LAYOUTS"]
+
+LAYOUTS = ("1door", "2door", "free")
+Layout = Literal["1door", "2door", "free"]
+
+
+def pursuit_world(n_rows: int, n_cols: int, layout: Layout = "1door") -> World:
+    """The static part: bounds, wall with doorway(s), start and goal."""
+    if layout not in LAYOUTS:
+        raise InputError(f"layout must be one of {', '.join(LAYOUTS)}, got {layout!r}")
+    if n_rows < 3 or n_cols < 3:
+        raise InputError(f"the pursuit grid needs at least 3 x 3 cells, got {n_rows} x {n_cols}")
+    w = n_cols // 2
+    doors = [n_rows // 2] + ([n_rows - 1] if layout == "2door" else [])
+    walls = []
+    row = 0
+    for door in sorted(doors):
+        if door > row:
+            walls.append([[row, door], [w, w + 1]])
+        row = door + 1
+    if row < n_rows:
+        walls.append([[row, n_rows], [w, w + 1]])
+    return build_world([[0, n_rows], [0, n_cols]], 0.5, [0.5, 0.5], [n_rows - 0.5, n_cols - 0.5], walls,
+                       name=f"pursuit-{layout}-{n_rows}x{n_cols}")
+
+
+def cell_walker(world: World, zone: np.ndarray, start_cell: int, connectivity: str = "axis",
+                name: str = "walker") -> tuple[EnvComponent, int]:
+    """A one-cell obstacle that stays or steps to a neighbour inside ``zone``.
+
+    Returns the component and the value of ``start_cell``.  Occupancy and
+    core are the cell itself (a discrete obstacle).
+    """
+    cells = np.flatnonzero(zone & ~world.static_blocked)
+    index = np.full(world.grid.n_cells, -1, dtype=np.int64)
+    index[cells] = np.arange(cells.shape[0])
+    blocked = ~zone | world.static_blocked
+    legal = legal_moves(world.grid, blocked, connectivity=connectivity)[cells]
+    dest = cells[:, None] + flat_offsets(world.grid, connectivity)[None, :]
+    succ = index[np.where(legal, dest, 0)]
+    indptr = np.concatenate([[0], np.cumsum(legal.sum(axis=1))]).astype(np.int64)
+    occ = np.zeros((cells.shape[0], world.grid.n_cells), dtype=bool)
+    occ[np.arange(cells.shape[0]), cells] = True
+    comp = EnvComponent(name=name, occupancy=occ, core=occ.copy(), succ_indptr=indptr,
+                        succ_indices=succ[legal].astype(np.int64), labels=cells.tolist())
+    if index[start_cell] < 0:
+        raise InputError("the walker's start cell is not in its zone")
+    return comp, int(index[start_cell])
+
+
+def build_pursuit_game(n_rows: int, n_cols: int, layout: Layout = "1door", connectivity: str = "axis"
+                       ) -> tuple[GameGraph, GameEncoding, World]:
+    """The pursuit game built by :func:`abstraction.build_product_game`.
+
+    Examples
+    --------
+    >>> from solvers import attractor
+    >>> game, enc, world = build_pursuit_game(10, 10, "2door")
+    >>> bool(attractor(game, enc.target, 0).region[enc.initial_vertex])
+    True
+    """
+    world = pursuit_world(n_rows, n_cols, layout)
+    grid = world.grid
+    w = n_cols // 2
+    door = (n_rows // 2, w)
+    radius = max(1, min(n_rows, n_cols) // 4)
+    idx = grid.unravel(np.arange(grid.n_cells))
+    if layout == "free":
+        zone = np.ones(grid.n_cells, dtype=bool)
+    else:
+        zone = np.all(np.abs(idx - np.asarray(door)) <= radius, axis=1)
+    start = int(grid.ravel(door))
+    walker, value = cell_walker(world, zone, start, connectivity)
+    env = EnvModel((walker,), (value,), grid.n_cells)
+    game, enc = build_product_game(env, grid, world.static_blocked, world.start_cell, world.goal_cell, 1,
+                                   collision="lose", connectivity=connectivity)
+    return game, enc, world

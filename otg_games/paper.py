@@ -1,0 +1,143 @@
+"""``otg paper``: regenerate every figure of the paper's experiments from seeded runs.
+
+Figures (all PNG unless said), listed with captions in ``index.html`` and
+``README.md`` inside the output folder:
+
+* the setup: paper-2d, paper-3d-a, paper-3d-b;
+* 2D runs (strips of evenly spaced frames): static, cases 1, 2a, 2b, 3, 4,
+  and a GIF of case 4 (one frame per step);
+* the case-1 comparison: one big static obstacle filling R versus random
+  small obstacles appearing in R;
+* 3D runs: cases 1 and 4 on both 3D worlds, without kinodynamics, and with
+  the drone model when it is available (motion + control inputs);
+* the game view: worst-case steps (attractor rank) over paper-2d for case 1,
+  and the counterexample blockage of case 2a (count 1) as a GIF.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from cases import build_world, get_world, paper_case
+from otg_games import plotting
+from otg_games.loop import run_on_the_go
+from otg_games.trace import Trace
+
+__all__ = ["make_paper_figures", "FIGURES"]
+
+
+def _write_index(out: Path, entries: list[tuple[str, str]]) -> None:
+    rows = "\n".join(
+        f'<figure><img src="{name}" style="max-width: 100%"><figcaption>{caption}</figcaption></figure>'
+        for name, caption in entries)
+    (out / "index.html").write_text(
+        "<!doctype html><meta charset='utf-8'><title>otg-games: the paper's figures</title>\n"
+        "<h1>otg-games: the paper's figures</h1>\n" + rows + "\n")
+    md = ["# otg-games: the paper's figures", ""]
+    for name, caption in entries:
+        md += [f"## {name}", "", caption, "", f"![{name}]({name})", ""]
+    (out / "README.md").write_text("\n".join(md))
+
+
+def _setup_trace(world) -> Trace:
+    return run_on_the_go(world, paper_case("static", world), max_steps=1)
+
+
+FIGURES: list[str] = []
+
+
+def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[str], None] | None = None,
+                       kinodynamic: bool = True) -> list[Path]:
+    """Write every figure into ``out`` and return their paths.
+
+    ``progress`` gets one line per figure (the CLI prints them).
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    say = progress or (lambda line: None)
+    entries: list[tuple[str, str]] = []
+    written: list[Path] = []
+    started = time.perf_counter()
+
+    def emit(name: str, caption: str, make: Callable[[Path], object]) -> None:
+        t0 = time.perf_counter()
+        path = out / name
+        make(path)
+        entries.append((name, caption))
+        written.append(path)
+        say(f"[{len(written):2d}] {name:<34} {time.perf_counter() - t0:5.1f} s  {caption}")
+
+    w2 = get_world("paper-2d")
+    for name in ("paper-2d", "paper-3d-a", "paper-3d-b"):
+        world = get_world(name)
+        emit(f"setup-{name}.png", f"The setup of {name}: static obstacles (red), start (purple), goal (green).",
+             lambda p, world=world: plotting.save_frame(_setup_trace(world), world, p, step=0))
+    traces = {}
+    for kind in ("static", "1", "2a", "2b", "3", "4"):
+        trace = run_on_the_go(w2, paper_case(kind, w2), seed=seed)
+        traces[kind] = trace
+        label = "the static world" if kind == "static" else f"case {kind}"
+        emit(f"2d-{'static' if kind == 'static' else 'case-' + kind}.png",
+             f"paper-2d, {label}, wavefront replanned every period (seed {seed}): {trace.outcome.value} after "
+             f"{trace.steps} steps, {trace.replans} replans, {trace.path_length:.2f} m.",
+             lambda p, trace=trace: plotting.save_strip(trace, w2, p, n_frames=4))
+    emit("2d-case-4.gif", "paper-2d, case 4 (two adversarially moving obstacles), one frame per step.",
+         lambda p: plotting.save_gif(traces["4"], w2, p, every=1, fps=8))
+
+    # case-1 comparison: a big static obstacle filling R vs random small ones in R
+    region = paper_case("1", w2).region
+    big = build_world(w2.grid.bounds, w2.grid.h, w2.start, w2.goal, list(w2.obstacles) + [region],
+                      name="paper-2d + R as one obstacle")
+
+    def comparison(p: Path) -> None:
+        fig = plotting.new_figure(12, 4.8)
+        plotting.plot_frame(run_on_the_go(big, paper_case("static", big)), big, ax=fig.add_subplot(1, 2, 1))
+        plotting.plot_frame(traces["1"], w2, ax=fig.add_subplot(1, 2, 2))
+        plotting.save_figure(fig, p)
+
+    emit("2d-case-1-comparison.png", "Case 1 comparison: one big static obstacle filling R (left) versus "
+         "random small obstacles appearing in R (right).", comparison)
+
+    for name in ("paper-3d-a", "paper-3d-b"):
+        world = get_world(name)
+        for kind in ("1", "4"):
+            trace = run_on_the_go(world, paper_case(kind, world), seed=seed)
+            emit(f"3d-{name[-1]}-case-{kind}.png",
+                 f"{name}, case {kind}, no kinodynamics: {trace.outcome.value} after {trace.steps} steps.",
+                 lambda p, trace=trace, world=world: plotting.save_strip(trace, world, p, n_frames=3))
+            if kinodynamic:
+                try:
+                    from otg_games.kinodynamics import run_kinodynamic
+                except ImportError:  # pragma: no cover - kinodynamics not built yet
+                    continue
+                kt = run_kinodynamic(world, paper_case(kind, world), seed=seed)
+                emit(f"3d-{name[-1]}-case-{kind}-kinodynamic.png",
+                     f"{name}, case {kind}, with the drone's kinodynamics: {kt.outcome.value} after "
+                     f"{len(kt.inputs)} control intervals; motion (left) and inputs (right).",
+                     lambda p, kt=kt, world=world: plotting.save_figure(plotting.plot_kinodynamic(kt, world)["fig"], p))
+
+    from otg_games.counterexample import find_counterexample
+    from otg_games.verdict import solve_case
+
+    verdict = solve_case(w2, paper_case("1", w2, count=2))
+
+    def heat(p: Path) -> None:
+        fig = plotting.new_figure(7, 4.8)
+        plotting.plot_heatmap(verdict, ax=fig.add_subplot(1, 1, 1))
+        plotting.save_figure(fig, p)
+
+    emit("game-case-1-heatmap.png", f"The game of case 1 (count 2): worst-case agent moves to the goal from each "
+         f"cell before the change (attractor rank); winnable from the start in {verdict.worst_case_steps} moves.",
+         heat)
+    cx = find_counterexample(w2, paper_case("2a", w2, count=1), seed=seed)
+    emit("game-case-2a-counterexample.gif",
+         "Counterexample blockage, case 2a with one obstacle per period: " + cx.describe(),
+         lambda p: plotting.save_gif(cx.trace, w2, p, every=1, fps=4))
+    _write_index(out, entries)
+    say(f"wrote {len(written)} figures and index.html / README.md to {out}/ in "
+        f"{time.perf_counter() - started:.1f} s")
+    return written

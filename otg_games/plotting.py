@@ -1,0 +1,351 @@
+"""Pictures of runs: 2D and 3D frames, strips, GIFs, game heat maps, drone runs.
+
+Import this submodule explicitly (``from otg_games import plotting``);
+``import otg_games`` does not import matplotlib.  Figures are built with
+``matplotlib.figure.Figure`` and the Agg canvas, never pyplot, so nothing
+here needs a display.  Every ``plot_*`` function takes ``ax=None`` and
+returns a dict of the artists it drew; the ``save_*`` functions write
+files.
+
+The look follows the paper's figures: a light cell grid, static obstacles
+as red bars, dynamic obstacles (appeared cells, or moving boxes) in orange,
+the start purple, the goal green, the path covered so far solid blue and
+the planned path not yet covered faint blue, the step and case in the
+title.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.animation import FuncAnimation, PillowWriter
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import LineCollection
+from matplotlib.colors import ListedColormap
+from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
+from mpl_toolkits.mplot3d.art3d import Line3D, Poly3DCollection
+
+from cases import World
+from otg_games.trace import Trace
+
+__all__ = [
+    "COLOURS", "new_figure", "plot_frame", "plot_strip", "plot_heatmap", "plot_kinodynamic",
+    "save_frame", "save_strip", "save_gif", "save_figure", "gif_frame_steps",
+]
+
+COLOURS = {
+    "static": "#d62728",      # red bars
+    "dynamic": "#ff9f1c",     # appeared / moving obstacles
+    "start": "#7b2cbf",       # purple
+    "goal": "#2ca02c",        # green
+    "path": "#1f4fd1",        # covered path
+    "plan": "#8fb3ff",        # planned, not yet covered
+    "grid": "#e4e4e4",
+}
+
+
+def new_figure(width: float = 6.0, height: float = 4.8) -> Figure:
+    """A figure on the Agg canvas (no display needed)."""
+    fig = Figure(figsize=(width, height), dpi=100)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _step(trace: Trace, step: int | None) -> int:
+    if not trace.cells:
+        raise ValueError("the trace has no steps to draw")
+    last = len(trace.cells) - 1
+    step = last if step is None else int(step)
+    if not 0 <= step <= last:
+        raise ValueError(f"step must be in [0, {last}], got {step}")
+    return step
+
+
+def _plan_ahead(trace: Trace, step: int) -> list[int]:
+    """The latest plan made at or before ``step``, from the agent's cell on."""
+    plans = [p for p in trace.plans if p.step <= step and p.path]
+    if not plans:
+        return []
+    path = plans[-1].path
+    cell = trace.cells[step]
+    return path[path.index(cell):] if cell in path else []
+
+
+def _movers_at(trace: Trace, step: int) -> np.ndarray:
+    if not trace.env_states:
+        return np.zeros((0, 2, 2))
+    state = trace.env_states[trace.env_index[step]]
+    return np.asarray(state.get("movers", []), dtype=float)
+
+
+def _centres(world: World, cells) -> np.ndarray:
+    return world.grid.flat_centre(np.asarray(cells, dtype=np.int64)).reshape(-1, world.ndim)
+
+
+def _title(trace: Trace, step: int) -> str:
+    case = "static" if trace.case == "static" else f"case {trace.case}"
+    return f"{trace.world} — {case}, step {step} ({trace.planner})"
+
+
+def plot_frame(trace: Trace, world: World, step: int | None = None, ax=None) -> dict[str, Any]:
+    """Draw one step of a run (2D or 3D, chosen by the world).
+
+    Returns
+    -------
+    dict
+        ``static`` (obstacle patches or 3D collections), ``dynamic`` (the
+        dynamic obstacle patches), ``covered`` and ``planned`` (path lines),
+        ``start``, ``goal`` (markers), ``ax``.
+    """
+    step = _step(trace, step)
+    if world.ndim == 3:
+        return _plot_frame_3d(trace, world, step, ax)
+    return _plot_frame_2d(trace, world, step, ax)
+
+
+def _plot_frame_2d(trace: Trace, world: World, step: int, ax) -> dict[str, Any]:
+    if ax is None:
+        ax = new_figure().add_subplot(1, 1, 1)
+    grid = world.grid
+    (x0, x1), (y0, y1) = grid.bounds
+    w = grid.cell_width
+    xs = np.arange(grid.shape[0] + 1) * w + x0
+    ys = np.arange(grid.shape[1] + 1) * w + y0
+    lines = [[(x, y0), (x, y1)] for x in xs] + [[(x0, y), (x1, y)] for y in ys]
+    ax.add_collection(LineCollection(lines, colors=COLOURS["grid"], linewidths=0.6, zorder=0))
+    static = []
+    for box in world.obstacles:
+        patch = Rectangle((box[0, 0], box[1, 0]), box[0, 1] - box[0, 0], box[1, 1] - box[1, 0],
+                          facecolor=COLOURS["static"], edgecolor="none", zorder=2)
+        ax.add_patch(patch)
+        static.append(patch)
+    dynamic = []
+    movers = _movers_at(trace, step)
+    if movers.shape[0]:
+        for box in movers:
+            patch = Rectangle((box[0, 0], box[1, 0]), box[0, 1] - box[0, 0], box[1, 1] - box[1, 0],
+                              facecolor=COLOURS["dynamic"], edgecolor="black", linewidth=0.5, zorder=3)
+            ax.add_patch(patch)
+            dynamic.append(patch)
+    else:
+        for c in _centres(world, trace.obstacles_at(step)):
+            patch = Rectangle((c[0] - grid.h, c[1] - grid.h), w, w, facecolor=COLOURS["dynamic"],
+                              edgecolor="black", linewidth=0.5, zorder=3)
+            ax.add_patch(patch)
+            dynamic.append(patch)
+    covered_pts = np.asarray(trace.positions[: step + 1], dtype=float)
+    (covered,) = ax.plot(covered_pts[:, 0], covered_pts[:, 1], "-", color=COLOURS["path"], linewidth=2.2, zorder=5)
+    ahead = _centres(world, _plan_ahead(trace, step))
+    (planned,) = ax.plot(ahead[:, 0] if ahead.size else [], ahead[:, 1] if ahead.size else [], "-",
+                         color=COLOURS["plan"], linewidth=1.6, alpha=0.8, zorder=4)
+    start = ax.scatter(*world.start, s=90, color=COLOURS["start"], zorder=6, label="start")
+    goal = ax.scatter(*world.goal, s=90, color=COLOURS["goal"], zorder=6, label="goal")
+    # below the start and goal markers, so both stay visible when the agent stands on them
+    (agent,) = ax.plot(*covered_pts[-1], "o", color=COLOURS["path"], markersize=6, zorder=5.5)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    ax.set_title(_title(trace, step), fontsize=9)
+    return {"ax": ax, "static": static, "dynamic": dynamic, "covered": covered, "planned": planned,
+            "start": start, "goal": goal, "agent": agent}
+
+
+def _box_faces(box: np.ndarray) -> list[list[tuple[float, float, float]]]:
+    (x0, x1), (y0, y1), (z0, z1) = box
+    corners = np.array([[x, y, z] for x in (x0, x1) for y in (y0, y1) for z in (z0, z1)])
+    faces_idx = [(0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5)]
+    return [[tuple(corners[i]) for i in f] for f in faces_idx]
+
+
+def _view_direction(elev: float, azim: float) -> np.ndarray:
+    """Unit vector from the scene towards the camera."""
+    e, a = np.radians(elev), np.radians(azim)
+    return np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+
+
+def _plot_frame_3d(trace: Trace, world: World, step: int, ax, elev: float = 24.0, azim: float = -58.0):
+    """3D frame with a painter's-order zorder (the paper's occlusion fix).
+
+    Matplotlib's 3D axes cannot depth-sort lines against polygons, so a
+    path behind a bar may be drawn over it.  Here ``computed_zorder`` is off
+    and every bar and every path segment gets ``zorder`` = its depth along
+    the fixed camera's view direction: nearer things are drawn later.
+    """
+    if ax is None:
+        ax = new_figure(6.4, 5.6).add_subplot(1, 1, 1, projection="3d")
+    ax.computed_zorder = False
+    view = _view_direction(elev, azim)
+    span = world.grid.hi - world.grid.lo
+
+    def zorder(points: np.ndarray) -> float:
+        return 10.0 + float((np.asarray(points).reshape(-1, 3).mean(axis=0) - world.grid.lo) @ view / span.max())
+
+    static = []
+    for box in world.obstacles:
+        coll = Poly3DCollection(_box_faces(box), facecolor=COLOURS["static"], edgecolor="#7a1010",
+                                linewidths=0.3, alpha=0.85)
+        coll.set_zorder(zorder(box.mean(axis=1)))
+        ax.add_collection3d(coll)
+        static.append(coll)
+    dynamic = []
+    movers = _movers_at(trace, step)
+    boxes = movers if movers.shape[0] else [world.grid.cell_box(c) for c in trace.obstacles_at(step)]
+    for box in boxes:
+        coll = Poly3DCollection(_box_faces(np.asarray(box)), facecolor=COLOURS["dynamic"], edgecolor="black",
+                                linewidths=0.3, alpha=0.95)
+        coll.set_zorder(zorder(np.asarray(box).mean(axis=1)))
+        ax.add_collection3d(coll)
+        dynamic.append(coll)
+    pts = np.asarray(trace.positions[: step + 1], dtype=float)
+    covered = []
+    for a, b in zip(pts[:-1], pts[1:]):
+        seg = Line3D([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color=COLOURS["path"], linewidth=2.2)
+        seg.set_zorder(zorder(np.stack([a, b])) + 1e-3)
+        ax.add_line(seg)
+        covered.append(seg)
+    ahead = _centres(world, _plan_ahead(trace, step))
+    planned = []
+    for a, b in zip(ahead[:-1], ahead[1:]):
+        seg = Line3D([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color=COLOURS["plan"], linewidth=1.4, alpha=0.8)
+        seg.set_zorder(zorder(np.stack([a, b])))
+        ax.add_line(seg)
+        planned.append(seg)
+    start = ax.scatter(*world.start, s=60, color=COLOURS["start"], depthshade=False)
+    start.set_zorder(100)
+    goal = ax.scatter(*world.goal, s=60, color=COLOURS["goal"], depthshade=False)
+    goal.set_zorder(100)
+    (x0, x1), (y0, y1), (z0, z1) = world.grid.bounds
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_zlim(z0, z1)
+    ax.view_init(elev=elev, azim=azim)
+    ax.set_box_aspect(tuple(span))
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z")
+    ax.set_title(_title(trace, step), fontsize=9)
+    return {"ax": ax, "static": static, "dynamic": dynamic, "covered": covered, "planned": planned,
+            "start": start, "goal": goal}
+
+
+def gif_frame_steps(trace: Trace, every: int = 1) -> list[int]:
+    """The steps a GIF shows: every ``every``-th step, always the last one."""
+    last = len(trace.cells) - 1
+    steps = list(range(0, last + 1, max(1, every)))
+    if steps[-1] != last:
+        steps.append(last)
+    return steps
+
+
+def plot_strip(trace: Trace, world: World, n_frames: int = 6, fig: Figure | None = None) -> dict[str, Any]:
+    """``n_frames`` evenly spaced frames of a run side by side."""
+    last = len(trace.cells) - 1
+    steps = sorted(set(np.linspace(0, last, min(n_frames, last + 1)).round().astype(int).tolist()))
+    if fig is None:
+        fig = new_figure(3.2 * len(steps), 3.2 if world.ndim == 2 else 3.6)
+    frames = []
+    for i, step in enumerate(steps):
+        kw = {"projection": "3d"} if world.ndim == 3 else {}
+        ax = fig.add_subplot(1, len(steps), i + 1, **kw)
+        frames.append(plot_frame(trace, world, step, ax=ax))
+        ax.set_title(f"step {step}", fontsize=9)
+    fig.suptitle(_title(trace, steps[-1]).rsplit(",", 1)[0] + f" — {trace.outcome.value} after {trace.steps} steps",
+                 fontsize=10)
+    return {"fig": fig, "frames": frames, "steps": steps}
+
+
+def plot_heatmap(verdict, state: int | None = None, ax=None) -> dict[str, Any]:
+    """Worst-case agent moves to the goal from every cell, for one environment state.
+
+    Cells from which the environment wins are grey; static obstacles red.
+    2D worlds only.
+    """
+    enc = verdict.encoding
+    grid = enc.grid
+    if grid.ndim != 2:
+        raise ValueError("heat maps are drawn for 2D worlds")
+    if ax is None:
+        ax = new_figure().add_subplot(1, 1, 1)
+    steps = verdict.steps_map(state).astype(float)
+    static = enc.free_index < 0
+    lost = (steps < 0) & ~static
+    image = np.where(steps >= 0, steps, np.nan).reshape(grid.shape).T
+    (x0, x1), (y0, y1) = grid.bounds
+    img = ax.imshow(image, origin="lower", extent=(x0, x1, y0, y1), cmap="viridis_r", zorder=1)
+    overlay = np.where(lost, 1.0, np.where(static, 2.0, np.nan)).reshape(grid.shape).T
+    ax.imshow(overlay, origin="lower", extent=(x0, x1, y0, y1), zorder=2,
+              cmap=ListedColormap(["#b0b0b0", COLOURS["static"]]), vmin=1, vmax=2)
+    bar = ax.figure.colorbar(img, ax=ax, fraction=0.046, pad=0.04, label="worst-case moves to the goal")
+    ax.set_title(f"{verdict.world} case {verdict.case}: winning region (grey = lost)", fontsize=9)
+    return {"ax": ax, "image": img, "colorbar": bar}
+
+
+def plot_kinodynamic(trace: Trace, world: World, fig: Figure | None = None) -> dict[str, Any]:
+    """The drone's motion (left) and its control inputs over time (right), as in the paper."""
+    if not trace.states:
+        raise ValueError("this trace has no kinodynamic states (run with --kinodynamic)")
+    if fig is None:
+        fig = new_figure(11, 4.8)
+    left = fig.add_subplot(1, 2, 1, projection="3d")
+    frame = plot_frame(trace, world, ax=left)
+    states = np.asarray(trace.states, dtype=float)
+    (flight,) = left.plot(states[:, 0], states[:, 1], states[:, 2], color="black", linewidth=1.0)
+    flight.set_zorder(200)
+    right = fig.add_subplot(1, 2, 2)
+    inputs = np.asarray(trace.inputs, dtype=float).reshape(-1, 3)
+    dt = float(trace.extra.get("tau", 0.3))
+    t = np.arange(inputs.shape[0]) * dt
+    lines = []
+    for k, name in enumerate(("omega (yaw rate)", "alpha (pitch rate)", "a (acceleration)")):
+        (ln,) = right.step(t, inputs[:, k], where="post", label=name)
+        lines.append(ln)
+    right.set_xlabel("time [s]")
+    right.set_title("control inputs", fontsize=9)
+    right.legend(fontsize=8)
+    return {"fig": fig, "frame": frame, "flight": flight, "inputs": lines}
+
+
+def save_figure(fig: Figure, path: str | os.PathLike) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100, bbox_inches="tight")
+    return path
+
+
+def save_frame(trace: Trace, world: World, path: str | os.PathLike, step: int | None = None) -> Path:
+    """Write one frame (the last step by default) as a PNG."""
+    fig = new_figure(6.0, 4.8) if world.ndim == 2 else new_figure(6.4, 5.6)
+    kw = {"projection": "3d"} if world.ndim == 3 else {}
+    plot_frame(trace, world, step, ax=fig.add_subplot(1, 1, 1, **kw))
+    return save_figure(fig, path)
+
+
+def save_strip(trace: Trace, world: World, path: str | os.PathLike, n_frames: int = 6) -> Path:
+    """Write ``n_frames`` evenly spaced frames in one PNG."""
+    return save_figure(plot_strip(trace, world, n_frames)["fig"], path)
+
+
+def save_gif(trace: Trace, world: World, path: str | os.PathLike, every: int = 1, fps: int = 6) -> Path:
+    """Animate a whole run: one GIF frame per ``every`` steps (and the last step).
+
+    Uses matplotlib's animation with the Pillow writer (Pillow comes with
+    matplotlib).
+    """
+    steps = gif_frame_steps(trace, every)
+    fig = new_figure(6.0, 4.8) if world.ndim == 2 else new_figure(6.4, 5.6)
+    kw = {"projection": "3d"} if world.ndim == 3 else {}
+    ax = fig.add_subplot(1, 1, 1, **kw)
+
+    def draw(i: int):
+        ax.clear()
+        return list(plot_frame(trace, world, steps[i], ax=ax).values())[1:2]
+
+    anim = FuncAnimation(fig, draw, frames=len(steps), blit=False)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    anim.save(path, writer=PillowWriter(fps=fps))
+    return path
