@@ -93,7 +93,7 @@ def test_otg_paper_writes_every_figure(tmp_path, capsys):
     assert main(["paper", "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     index = (out / "index.html").read_text()
-    names = [line.split()[1] for line in printed.splitlines() if line.startswith("[")]
+    names = [line.split("]", 1)[1].split()[0] for line in printed.splitlines() if line.startswith("[")]
     assert len(names) >= 17
     for name in names:
         assert (out / name).stat().st_size > 1000
