@@ -59,7 +59,7 @@ def _check_cells(grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.n
 
 
 def wavefront_labels(grid: Grid, blocked: np.ndarray, goal: int, *, corner_cutting: bool = False,
-                     legal: np.ndarray | None = None) -> np.ndarray:
+                     legal: np.ndarray | None = None, offsets: np.ndarray | None = None) -> np.ndarray:
     """The paper's wavefront labels L (Algorithm 2).
 
     Goal = 2, a free cell n moves from the goal = n + 2, obstacles = 1,
@@ -74,19 +74,23 @@ def wavefront_labels(grid: Grid, blocked: np.ndarray, goal: int, *, corner_cutti
     [[6, 1, 2], [5, 4, 3]]
 
     No corner cutting: the diagonals past the blocked cell are not moves.
+
+    ``legal`` and ``offsets`` may describe another (symmetric) move set, such
+    as the drone's (:mod:`otg_games.kinodynamics`); by default the grid's.
     """
     blocked = np.asarray(blocked, dtype=bool)
     if legal is None:
         legal = legal_moves(grid, blocked, corner_cutting=corner_cutting)
     if blocked[goal]:
         return np.where(blocked, LABEL_OBSTACLE, LABEL_UNREACHABLE).astype(np.int32)
-    dist = bfs_distances(legal, flat_offsets(grid), goal)
+    dist = bfs_distances(legal, flat_offsets(grid) if offsets is None else offsets, goal)
     labels = np.where(dist >= 0, dist + LABEL_GOAL, LABEL_UNREACHABLE).astype(np.int32)
     labels[blocked] = LABEL_OBSTACLE
     return labels
 
 
-def descent_successors(grid: Grid, labels: np.ndarray, legal: np.ndarray, goal: int) -> np.ndarray:
+def descent_successors(grid: Grid, labels: np.ndarray, legal: np.ndarray, goal: int,
+                       offsets: np.ndarray | None = None) -> np.ndarray:
     """For every cell, the neighbour the descent moves to (-1 where none).
 
     From a cell labelled L > 2 go to a neighbour labelled L - 1; ties go to
@@ -95,7 +99,7 @@ def descent_successors(grid: Grid, labels: np.ndarray, legal: np.ndarray, goal: 
     are integers, so ``d2 * n + index`` orders the candidates exactly.
     """
     n = grid.n_cells
-    offsets = flat_offsets(grid)[1:]
+    offsets = (flat_offsets(grid) if offsets is None else np.asarray(offsets))[1:]
     ok = legal[:, 1:]
     dest = np.arange(n, dtype=np.int64)[:, None] + offsets[None, :]
     dest = np.where(ok, dest, 0)

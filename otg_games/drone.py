@@ -1,0 +1,138 @@
+"""The paper's drone: six states, three inputs, bounds, and two integrators.
+
+State x = (x, y, z, ψ, θ, v), inputs u = (ω, α, a)::
+
+    ẋ = v cosψ cosθ,  ẏ = v sinψ cosθ,  ż = v sinθ,  ψ̇ = ω,  θ̇ = α,  v̇ = a
+
+with ψ, θ ∈ [−π/6, π/6], v ∈ [−½, ½], ω, α ∈ [−π/2, π/2], a ∈ [−1, 1]
+(the defaults of :class:`DroneParams`).  Inputs are held constant over a
+control interval τ = 0.3 s.
+
+Two integrators: :func:`integrate_reference` (scipy ``solve_ivp``, RK45,
+rtol = atol = 1e-10) and :func:`integrate_rk4`, a fixed-step RK4 that
+integrates many (state, input) pairs at once by broadcasting.  With the
+default 6 sub-steps per interval they agree to better than
+``RK4_TOLERANCE`` = 1e-6 m (tested on random admissible inputs).
+
+Because the inputs are constant, ψ, θ and v are linear in time over an
+interval; their bounds hold on the whole interval when they hold at both
+ends, which is what :func:`admissible` checks.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+__all__ = ["DroneParams", "dynamics", "integrate_rk4", "integrate_reference", "admissible", "RK4_TOLERANCE",
+           "input_grid"]
+
+RK4_TOLERANCE = 1e-6
+
+
+@dataclass(frozen=True)
+class DroneParams:
+    """Bounds and timing of the drone model (the paper's values by default)."""
+
+    psi_max: float = np.pi / 6
+    theta_max: float = np.pi / 6
+    v_max: float = 0.5
+    omega_max: float = np.pi / 2
+    alpha_max: float = np.pi / 2
+    a_max: float = 1.0
+    tau: float = 0.3
+    substeps: int = 6
+
+
+def dynamics(t: float, x: np.ndarray, u: np.ndarray, params: DroneParams | None = None) -> np.ndarray:
+    """f(t, x, u, params): the state derivative; broadcasts over leading axes.
+
+    Examples
+    --------
+    >>> dynamics(0.0, np.array([0, 0, 0, 0, 0, 0.5]), np.array([0, 0, 0])).tolist()
+    [0.5, 0.0, 0.0, 0.0, 0.0, 0.0]
+    """
+    x = np.asarray(x, dtype=float)
+    u = np.asarray(u, dtype=float)
+    psi, theta, v = x[..., 3], x[..., 4], x[..., 5]
+    ct = np.cos(theta)
+    return np.stack([v * np.cos(psi) * ct, v * np.sin(psi) * ct, v * np.sin(theta),
+                     u[..., 0] * np.ones_like(v), u[..., 1] * np.ones_like(v), u[..., 2] * np.ones_like(v)], axis=-1)
+
+
+def integrate_rk4(x0: np.ndarray, u: np.ndarray, params: DroneParams = DroneParams(),
+                  substeps: int | None = None) -> np.ndarray:
+    """Fixed-step RK4 over one interval for many (x0, u) pairs at once.
+
+    Parameters
+    ----------
+    x0 : float[..., 6]
+    u : float[..., 3]   (broadcast against x0)
+
+    Returns
+    -------
+    float[..., substeps + 1, 6]
+        The states at every sub-step, x0 first, the interval's end last.
+
+    Examples
+    --------
+    >>> traj = integrate_rk4(np.array([0, 0, 0, 0, 0, 0.5]), np.zeros(3))
+    >>> traj.shape, round(float(traj[-1, 0]), 6)      # 0.5 m/s for 0.3 s
+    ((7, 6), 0.15)
+    """
+    n = params.substeps if substeps is None else substeps
+    h = params.tau / n
+    x0, u = np.asarray(x0, dtype=float), np.asarray(u, dtype=float)
+    shape = np.broadcast_shapes(x0.shape[:-1], u.shape[:-1])
+    x = np.broadcast_to(x0, shape + (6,)).astype(float)
+    u = np.broadcast_to(u, shape + (3,))
+    out = np.empty(shape + (n + 1, 6))
+    out[..., 0, :] = x
+    for i in range(n):
+        k1 = dynamics(0.0, x, u)
+        k2 = dynamics(0.0, x + 0.5 * h * k1, u)
+        k3 = dynamics(0.0, x + 0.5 * h * k2, u)
+        k4 = dynamics(0.0, x + h * k3, u)
+        x = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+        out[..., i + 1, :] = x
+    return out
+
+
+def integrate_reference(x0: np.ndarray, u: np.ndarray, params: DroneParams = DroneParams(),
+                        samples: int | None = None) -> np.ndarray:
+    """scipy ``solve_ivp`` (RK45, rtol = atol = 1e-10) over one interval.
+
+    Returns the states at ``samples + 1`` evenly spaced times (default: the
+    RK4 sub-steps), shape (samples + 1, 6).
+    """
+    n = params.substeps if samples is None else samples
+    times = np.linspace(0.0, params.tau, n + 1)
+    sol = solve_ivp(lambda t, x: dynamics(t, x, u, params), (0.0, params.tau), np.asarray(x0, dtype=float),
+                    method="RK45", t_eval=times, rtol=1e-10, atol=1e-10)
+    return sol.y.T
+
+
+def admissible(x0: np.ndarray, u: np.ndarray, params: DroneParams = DroneParams()) -> np.ndarray:
+    """bool[...]: inputs within their bounds and ψ, θ, v within theirs over the interval."""
+    x0 = np.asarray(x0, dtype=float)
+    u = np.asarray(u, dtype=float)
+    shape = np.broadcast_shapes(x0.shape[:-1], u.shape[:-1])
+    x0 = np.broadcast_to(x0, shape + (6,))
+    u = np.broadcast_to(u, shape + (3,))
+    tol = 1e-9
+    ok = (np.abs(u[..., 0]) <= params.omega_max + tol) & (np.abs(u[..., 1]) <= params.alpha_max + tol) & (
+        np.abs(u[..., 2]) <= params.a_max + tol)
+    end = x0[..., 3:] + params.tau * u  # ψ, θ, v are linear in time
+    for k, bound in enumerate((params.psi_max, params.theta_max, params.v_max)):
+        ok &= (np.abs(x0[..., 3 + k]) <= bound + tol) & (np.abs(end[..., k]) <= bound + tol)
+    return ok
+
+
+def input_grid(params: DroneParams = DroneParams(), n_rate: int = 7, n_acc: int = 5) -> np.ndarray:
+    """Candidate inputs: an even grid over the input box, float[K, 3]."""
+    w = np.linspace(-params.omega_max, params.omega_max, n_rate)
+    al = np.linspace(-params.alpha_max, params.alpha_max, n_rate)
+    a = np.linspace(-params.a_max, params.a_max, n_acc)
+    return np.stack(np.meshgrid(w, al, a, indexing="ij"), axis=-1).reshape(-1, 3)

@@ -1,0 +1,112 @@
+"""The drone: integrators agree, bounds hold, trajectories stay clear, runs reach."""
+
+import numpy as np
+import pytest
+
+from cases import build_case_spec, build_world, get_world, paper_case
+from otg_games import Outcome
+from otg_games.cli import main
+from otg_games.drone import (
+    RK4_TOLERANCE, DroneParams, admissible, input_grid, integrate_reference, integrate_rk4,
+)
+from otg_games.kinodynamics import _cells_of, drone_moves, run_kinodynamic
+
+P = DroneParams()
+
+
+def random_admissible(rng, n):
+    x = np.column_stack([rng.uniform(0, 10, (n, 3)), rng.uniform(-P.psi_max, P.psi_max, n),
+                         rng.uniform(-P.theta_max, P.theta_max, n), rng.uniform(-P.v_max, P.v_max, n)])
+    u = rng.uniform([-P.omega_max, -P.alpha_max, -P.a_max], [P.omega_max, P.alpha_max, P.a_max], (n, 3))
+    return x, u
+
+
+def test_rk4_agrees_with_solve_ivp():
+    rng = np.random.default_rng(0)
+    x, u = random_admissible(rng, 40)
+    batch = integrate_rk4(x, u)  # all at once
+    for i in range(40):
+        ref = integrate_reference(x[i], u[i])
+        assert np.abs(batch[i] - ref).max() < RK4_TOLERANCE
+
+
+def test_straight_flight_matches_the_closed_form():
+    psi, theta, v = 0.3, -0.2, 0.4
+    x0 = np.array([1.0, 2.0, 3.0, psi, theta, v])
+    end = integrate_rk4(x0, np.zeros(3))[-1]
+    t = P.tau
+    expected = x0[:3] + v * t * np.array([np.cos(psi) * np.cos(theta), np.sin(psi) * np.cos(theta), np.sin(theta)])
+    assert np.allclose(end[:3], expected, atol=1e-12) and np.allclose(end[3:], x0[3:])
+
+
+def test_admissible_checks_the_linear_state_bounds():
+    x0 = np.array([0, 0, 0, P.psi_max - 0.01, 0, 0.0])
+    assert admissible(x0, np.array([0.0, 0, 0]))
+    assert not admissible(x0, np.array([1.0, 0, 0]))        # yaw leaves its bound within the interval
+    assert not admissible(x0, np.array([0.0, 0, 2.0]))      # acceleration over its bound
+    assert admissible(x0, input_grid()).sum() > 0
+
+
+def test_drone_moves_fit_the_yaw_and_pitch_cone():
+    offsets, sweeps = drone_moves()
+    for off in offsets[1:]:
+        horizontal = np.hypot(off[0], off[1])
+        assert abs(np.degrees(np.arctan2(abs(off[1]), abs(off[0])))) <= 30
+        assert np.degrees(np.arctan2(abs(off[2]), horizontal)) <= 30
+    assert all((s == 0).all(axis=1).any() for s in sweeps)  # every move sweeps its own start cell
+
+
+def check_run(world, trace):
+    grid = world.grid
+    states = np.asarray([trace.extra["initial_state"]] + trace.states)
+    inputs = np.asarray(trace.inputs).reshape(-1, 3)
+    assert states.shape[0] == inputs.shape[0] + 1
+    assert (np.abs(states[:, 3]) <= P.psi_max + 1e-9).all() and (np.abs(states[:, 4]) <= P.theta_max + 1e-9).all()
+    assert (np.abs(states[:, 5]) <= P.v_max + 1e-9).all()
+    assert (np.abs(inputs[:, :2]) <= P.omega_max + 1e-9).all() and (np.abs(inputs[:, 2]) <= P.a_max + 1e-9).all()
+    # re-integrate every interval finely: never inside a blocked cell, and the record is the dynamics'
+    for i in range(inputs.shape[0]):
+        fine = integrate_rk4(states[i], inputs[i], substeps=24)
+        assert np.allclose(fine[-1], states[i + 1], atol=1e-6)
+        cells, inside = _cells_of(grid, fine[:, :3])
+        assert inside.all()
+        blocked = world.static_blocked.copy()
+        blocked[trace.obstacles[trace.env_index[i]]] = True
+        assert not blocked[cells].any(), f"interval {i} enters an obstacle"
+    if trace.outcome is Outcome.REACHED:
+        assert trace.cells[-1] == world.goal_cell
+        assert int(world.grid.point_to_flat(states[-1, :3])) == world.goal_cell
+
+
+@pytest.mark.parametrize("world", ["paper-3d-a", "paper-3d-b"])
+@pytest.mark.parametrize("kind", ["1", "4"])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_3d_cases_with_kinodynamics_reach_the_goal(world, kind, seed):
+    w = get_world(world)
+    trace = run_kinodynamic(w, paper_case(kind, w), seed=seed)
+    assert trace.outcome is Outcome.REACHED, trace.message
+    check_run(w, trace)
+
+
+def test_an_infeasible_world_is_reported_with_the_reason():
+    # A corridor along y, one cell wide in x: the drone would need 90° of yaw.
+    w = build_world([[0, 1.2], [0, 6.0], [0, 1.2]], 0.2, [0.6, 0.6, 0.6], [0.6, 5.4, 0.6],
+                    [[[0, 0.4], [0, 6], [0, 1.2]], [[0.8, 1.2], [0, 6], [0, 1.2]]], name="y-corridor")
+    trace = run_kinodynamic(w, build_case_spec(w, "static"))
+    assert trace.outcome is Outcome.BLOCKED
+    assert "no drone-feasible path" in trace.message
+
+
+def test_cli_kinodynamic_trace_has_states_and_inputs(tmp_path, capsys):
+    import json
+
+    path = tmp_path / "k.json"
+    assert main(["simulate", "paper-3d-b", "--case", "1", "--kinodynamic", "--trace", str(path), "--json"]) == 0
+    data = json.loads(path.read_text())
+    assert len(data["states"]) == len(data["inputs"]) > 0
+    assert len(data["states"][0]) == 6 and len(data["inputs"][0]) == 3
+
+
+def test_kinodynamic_needs_a_3d_world(capsys):
+    assert main(["simulate", "paper-2d", "--kinodynamic"]) == 2
+    assert "3D world" in capsys.readouterr().err
