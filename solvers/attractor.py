@@ -127,8 +127,9 @@ def strategy_depth(game: GameGraph, attr: Attractor, counted: Any = None) -> np.
     rank = attr.rank
     inside = rank >= 0
     depth[rank == 0] = 0
-    order = np.argsort(np.where(inside, rank, np.iinfo(np.int32).max), kind="stable")
-    bounds = np.searchsorted(rank[order], np.arange(1, (rank.max() if inside.any() else 0) + 2))
+    key = np.where(inside, rank, np.iinfo(np.int32).max)  # vertices outside sort last
+    order = np.argsort(key, kind="stable")
+    bounds = np.searchsorted(key[order], np.arange(1, (rank.max() if inside.any() else 0) + 2))
     mine = game.owner == attr.player
     for r in range(1, bounds.shape[0]):
         layer = order[bounds[r - 1] : bounds[r]]

@@ -139,3 +139,31 @@ def test_monotone_in_the_target(seed):
         a, b = attractor(game, small, player), attractor(game, big, player)
         assert not (a.region & ~b.region).any()
         assert (b.rank[a.region] <= a.rank[a.region]).all()
+
+
+@pytest.mark.parametrize("seed", range(15))
+def test_strategy_depth_is_the_worst_case_over_plays(seed):
+    from functools import lru_cache
+
+    from solvers import strategy_depth
+
+    rng = np.random.default_rng(3000 + seed)
+    n = 60
+    owner, edges = random_edges(rng, n, max_out=3, dead_fraction=0.1)
+    game = to_game(owner, edges)
+    succ = adjacency(owner, edges)
+    target = rng.random(n) < 0.1
+    attr = attractor(game, target, 0)
+    depth = strategy_depth(game, attr)
+
+    @lru_cache(maxsize=None)
+    def worst(v):  # naive: recursion over every play the strategy allows
+        if target[v]:
+            return 0
+        if owner[v] == 0:
+            return 1 + worst(int(attr.strategy[v]))
+        return max((worst(w) for w in succ[v]), default=0)
+
+    for v in np.flatnonzero(attr.region):
+        assert depth[v] == worst(int(v))
+    assert (depth[~attr.region] == -1).all()
