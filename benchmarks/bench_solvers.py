@@ -118,8 +118,10 @@ def main(argv=None) -> int:
     print("| parity game | vertices | edges | priorities | Zielonka s |")
     print("|---|---|---|---|---|")
     for n in (10**4, 10**5):
-        owner, src, dst = random_game(3 * n, rng)
-        game = GameGraph.from_edges(owner, src, dst)
+        # no dead ends here, so Zielonka works on the whole game
+        degree = rng.integers(1, 6, size=n)
+        src = np.repeat(np.arange(n), degree)
+        game = GameGraph.from_edges(rng.integers(0, 2, size=n), src, rng.integers(0, n, size=src.shape[0]))
         for n_prio in (10, n // 10):
             prio = rng.integers(0, n_prio, size=game.n_vertices)
             t, _ = median_time(lambda: solve_parity(game, prio), args.repeat)
