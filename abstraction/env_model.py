@@ -90,6 +90,17 @@ class EnvComponent:
         only[single] = self.succ_indices[self.succ_indptr[:-1][single]]
         return single & (only == np.arange(self.n_values))
 
+    def value_of(self, label) -> int:
+        """The value whose label is ``label`` (a dict built once)."""
+        index = self.__dict__.get("_label_index")
+        if index is None:
+            index = {lab: i for i, lab in enumerate(self.labels)}
+            object.__setattr__(self, "_label_index", index)
+        try:
+            return index[label]
+        except KeyError:
+            raise InputError(f"{self.name}: {label!r} is not a value of this component") from None
+
     def successors(self, value: int) -> np.ndarray:
         row = 0 if self.memoryless else value
         return self.succ_indices[self.succ_indptr[row] : self.succ_indptr[row + 1]]

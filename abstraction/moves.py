@@ -118,31 +118,17 @@ def legal_moves(
 ) -> np.ndarray:
     """bool[n_cells, n_moves]: which moves are legal from which cell.
 
-    Built by slicing a padded free-cell image once per offset (no integer
-    tables): a move is legal when its start and destination are free and
-    inside X and, without corner cutting, every cell it sweeps is free.
-    The destination of a legal move m from cell c is
-    ``c + flat_offsets(grid)[m]``.
+    A move is legal when its start and destination are free and inside X
+    and, without corner cutting, every cell it sweeps is free ("stay" is
+    legal from every free cell).  The destination of a legal move m from
+    cell c is ``c + flat_offsets(grid)[m]``.
     """
     blocked = np.asarray(blocked, dtype=bool)
     if blocked.shape != (grid.n_cells,):
         raise InputError(f"blocked must be a bool mask of shape ({grid.n_cells},), got {blocked.shape}")
-    moves = move_set(grid.ndim, connectivity)
-    free = ~blocked.reshape(grid.shape)
-    padded = np.pad(free, 1, constant_values=False)
-    shape = grid.shape
-
-    def shifted(offset: np.ndarray) -> np.ndarray:
-        return padded[tuple(slice(1 + o, 1 + o + n) for o, n in zip(offset, shape))]
-
-    dest_free = [shifted(off) for off in moves.offsets]
-    legal = np.empty((moves.n_moves,) + shape, dtype=bool)
-    for m in range(moves.n_moves):
-        np.logical_and(free, dest_free[m], out=legal[m])
-        if not corner_cutting:
-            for sub in moves.sweeps[m]:
-                legal[m] &= dest_free[sub]
-    return np.ascontiguousarray(legal.reshape(moves.n_moves, -1).T)
+    legal = legal_moves_batch(grid, blocked[None, :], corner_cutting=corner_cutting, connectivity=connectivity)[0]
+    legal &= ~blocked[:, None]
+    return legal
 
 
 def legal_moves_batch(
@@ -162,31 +148,33 @@ def legal_moves_batch(
     -------
     bool[n_states, n_cells, n_moves]
         Move m from cell c is legal under occupancy s when its destination
-        and (without corner cutting) every swept cell are free.  "Stay" is
-        always legal: the caller decides where the agent may stand (a
-        conservative footprint may cover the agent's own cell).
+        is inside X and free and (without corner cutting) every swept cell
+        is free.  "Stay" is always legal here: the caller decides where the
+        agent may stand (a conservative footprint may cover its own cell).
+
+    Notes
+    -----
+    One slice of a padded free-cell image per offset: no integer tables.
     """
     blocked = np.asarray(blocked, dtype=bool)
     n_states = blocked.shape[0]
     moves = move_set(grid.ndim, connectivity)
     shape = grid.shape
     free = ~blocked.reshape((n_states,) + shape)
-    pad = [(0, 0)] + [(1, 1)] * grid.ndim
-    padded = np.pad(free, pad, constant_values=False)
+    padded = np.pad(free, [(0, 0)] + [(1, 1)] * grid.ndim, constant_values=False)
 
     def shifted(offset: np.ndarray) -> np.ndarray:
         return padded[(slice(None),) + tuple(slice(1 + o, 1 + o + n) for o, n in zip(offset, shape))]
 
     dest_free = [shifted(off) for off in moves.offsets]
-    legal = np.empty((n_states, grid.n_cells, moves.n_moves), dtype=bool)
-    legal[:, :, 0] = True
+    legal = np.empty((n_states, moves.n_moves) + shape, dtype=bool)
+    legal[:, 0] = True
     for m in range(1, moves.n_moves):
-        ok = dest_free[m].copy()
+        legal[:, m] = dest_free[m]
         if not corner_cutting:
             for sub in moves.sweeps[m]:
-                ok &= dest_free[sub]
-        legal[:, :, m] = ok.reshape(n_states, -1)
-    return legal
+                legal[:, m] &= dest_free[sub]
+    return np.ascontiguousarray(legal.reshape(n_states, moves.n_moves, -1).transpose(0, 2, 1))
 
 
 def neighbour_table(

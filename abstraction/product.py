@@ -191,13 +191,6 @@ def estimate_product_size(env: EnvModel, grid: Grid, static_blocked: np.ndarray,
     return GameSize(vertices=vertices, edges=int(edges), env_states=env.n_states)
 
 
-def estimate_states_edges_raw(n_states: int, n_free: int, period: int, moves: int, env_edges_per_cell: int) -> GameSize:
-    """A size estimate from counts alone (before the environment model exists)."""
-    planner = n_states * period * n_free
-    return GameSize(vertices=planner + n_states * n_free + 1,
-                    edges=planner * moves + n_free * env_edges_per_cell, env_states=n_states)
-
-
 def check_size(size: GameSize, max_bytes: int, hint: str = "") -> None:
     """Refuse a game over the memory ceiling, before anything is allocated."""
     if size.bytes > max_bytes or size.vertices >= np.iinfo(np.int32).max - 1:

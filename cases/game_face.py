@@ -189,8 +189,8 @@ def _mover_value(model: CaseModel, comp: EnvComponent, box: np.ndarray) -> int:
     grid = model.grid
     anchor = tuple(np.floor((box[:, 0] - grid.lo) / grid.cell_width + 1e-9).astype(np.int64).tolist())
     try:
-        return list(comp.labels).index(anchor)
-    except ValueError:
+        return comp.value_of(anchor)
+    except InputError:
         raise InputError(f"{comp.name}: box {box.tolist()} lies outside its game abstraction") from None
 
 
@@ -203,9 +203,8 @@ def abstract_state(model: CaseModel, env: EnvModel, state: EnvState) -> int:
         values = [_mover_value(model, comp, state.movers[i]) for i, comp in enumerate(env.components)]
         return int(env.encode(values))
     key = tuple(sorted(int(c) for c in state.cells))
-    labels = list(env.components[0].labels)
-    if kind == "1":
-        if state.changes == 0:
-            return 0
-        return labels.index(key, 1)
-    return labels.index(key)
+    if kind == "1" and state.changes == 0:
+        return 0  # before the change (value 0 and the empty placement share a label)
+    if kind == "1" and not key:
+        return 1  # the empty placement after the change
+    return env.components[0].value_of(key)
