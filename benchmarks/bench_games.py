@@ -2,10 +2,12 @@
 
     python benchmarks/bench_games.py [--repeat 3] [--quick] [--seeds 100]
 
-1. The pursuit game of shared/BENCHMARKS.md section 1, built by the
-   project's product builder (``cases.build_pursuit_game``), 4-connected:
-   vertices, edges, build and solve seconds (medians) and the verdict, for
-   10x10 up to 100x80, layouts 1door and 2door (and free at 50 x 40).
+1. The pursuit game of shared/BENCHMARKS.md section 1, 4-connected, both
+   ways: ``shift`` (``abstraction.shift_game``: bitsets and shifts, no
+   edges stored; its time is the whole call) and ``explicit`` (the product
+   builder's CSR game + ``solvers.attractor``): vertices, edges, build and
+   solve seconds and the verdict, 10x10 up to 100x80, layouts 1door and
+   2door (and free at 50 x 40).
 2. paper-2d scenarios: one 1-cell mover roaming all free space, the two
    movers of case 4, case 1 and 2a with count 2, case 2b with a small
    budget.
@@ -24,38 +26,32 @@ import time
 import numpy as np
 
 from abstraction import GameTooLargeError
-from cases import build_case_spec, build_pursuit_game, build_world, get_world, paper_case
+from cases import build_case_spec, build_world, get_world, paper_case, solve_pursuit
 from otg_games import run_on_the_go
 from otg_games.game_planner import GamePlanner
 from otg_games.verdict import solve_case
-from solvers import attractor
 
 
 def pursuit_table(repeat: int, quick: bool) -> None:
     sizes = [(10, 10), (20, 20), (30, 30), (50, 40)] + ([] if quick else [(100, 80)])
-    print("| pursuit | layout | vertices | edges | build s | solve s | total s | winnable |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| pursuit | layout | method | vertices | edges | build s | solve s | total s (median) | winnable |")
+    print("|---|---|---|---|---|---|---|---|---|")
     runs = [(n, m, lay) for n, m in sizes for lay in ("1door", "2door")] + [(50, 40, "free")]
     for n, m, layout in runs:
-        builds, solves = [], []
-        reps = repeat if n * m <= 2000 else 1
-        try:
-            for _ in range(reps):
-                t0 = time.perf_counter()
-                game, enc, _ = build_pursuit_game(n, m, layout)
-                t1 = time.perf_counter()
-                attr = attractor(game, enc.target, 0)
-                t2 = time.perf_counter()
-                builds.append(t1 - t0)
-                solves.append(t2 - t1)
-                win = bool(attr.region[enc.initial_vertex])
-                nv, ne = game.n_vertices, game.n_edges
-                del game, attr
-        except GameTooLargeError as exc:
-            print(f"| {n} x {m} | {layout} | - | - | - | - | - | refused: {exc} |")
-            continue
-        b, s = statistics.median(builds), statistics.median(solves)
-        print(f"| {n} x {m} | {layout} | {nv:,} | {ne:,} | {b:.3f} | {s:.3f} | {b + s:.3f} | {win} |")
+        for method in ("shift", "explicit"):
+            reps = repeat if n * m <= 2000 else 1
+            try:
+                results = [solve_pursuit(n, m, layout, method) for _ in range(reps)]
+            except GameTooLargeError as exc:
+                print(f"| {n} x {m} | {layout} | {method} | - | - | - | - | - | refused: {exc} |")
+                continue
+            r = results[0]
+            b = statistics.median(x.build_seconds for x in results)
+            s_ = statistics.median(x.solve_seconds for x in results)
+            tot = statistics.median(x.seconds for x in results)
+            edges = f"{r.edges:,}" if r.edges is not None else "not stored"
+            print(f"| {n} x {m} | {layout} | {method} | {r.vertices:,} | {edges} | {b:.3f} | {s_:.3f} | {tot:.3f} | "
+                  f"{r.winnable} |")
 
 
 def scenario_table() -> None:

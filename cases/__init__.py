@@ -19,7 +19,7 @@ from cases.check import CaseContractError, check_case
 from cases.game import build_game, estimate_game_size
 from cases.game_face import abstract_state, game_face
 from cases.models import MOVER_RETRIES, CaseModel, EnvState, build_case
-from cases.pursuit import build_pursuit_game, cell_walker, pursuit_world
+from cases.pursuit import PursuitResult, build_pursuit_game, cell_walker, pursuit_world, pursuit_zone, solve_pursuit
 from cases.movingai import MovingAIMap, MovingAIScenario, read_map, read_scenarios
 from cases.scenario import Scenario, load_scenario, parse_scenario, resolve_scenario
 from cases.spec import CASE_KINDS, SCHEDULES, CaseSpec, MoverSpec, build_case_spec
@@ -58,4 +58,7 @@ __all__ = [
     "build_pursuit_game",
     "pursuit_world",
     "cell_walker",
+    "pursuit_zone",
+    "solve_pursuit",
+    "PursuitResult",
 ]

@@ -15,15 +15,19 @@ there.  Expected: ``1door`` not winnable, ``2door`` winnable, ``free`` not.
 
 from __future__ import annotations
 
+import time
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
 from abstraction import EnvComponent, EnvModel, GameEncoding, InputError, build_product_game, flat_offsets, legal_moves
+from abstraction.shift_game import solve_walker_game
 from cases.world import World, build_world
-from solvers import GameGraph
+from solvers import GameGraph, attractor
 
-__all__ = ["pursuit_world", "cell_walker", "build_pursuit_game", "LAYOUTS"]
+__all__ = ["pursuit_world", "pursuit_zone", "cell_walker", "build_pursuit_game", "solve_pursuit", "PursuitResult",
+           "LAYOUTS"]
 
 LAYOUTS = ("1door", "2door", "free")
 Layout = Literal["1door", "2door", "free"]
@@ -73,6 +77,18 @@ def cell_walker(world: World, zone: np.ndarray, start_cell: int, connectivity: s
     return comp, int(index[start_cell])
 
 
+def pursuit_zone(world: World, layout: Layout) -> tuple[np.ndarray, int]:
+    """The obstacle's zone (bool[n_cells]) and its start cell, the doorway."""
+    grid = world.grid
+    n_rows, n_cols = grid.shape
+    door = (n_rows // 2, n_cols // 2)
+    if layout == "free":
+        return np.ones(grid.n_cells, dtype=bool), int(grid.ravel(door))
+    radius = max(1, min(n_rows, n_cols) // 4)
+    idx = grid.unravel(np.arange(grid.n_cells))
+    return np.all(np.abs(idx - np.asarray(door)) <= radius, axis=1), int(grid.ravel(door))
+
+
 def build_pursuit_game(n_rows: int, n_cols: int, layout: Layout = "1door", connectivity: str = "axis"
                        ) -> tuple[GameGraph, GameEncoding, World]:
     """The pursuit game built by :func:`abstraction.build_product_game`.
@@ -86,17 +102,61 @@ def build_pursuit_game(n_rows: int, n_cols: int, layout: Layout = "1door", conne
     """
     world = pursuit_world(n_rows, n_cols, layout)
     grid = world.grid
-    w = n_cols // 2
-    door = (n_rows // 2, w)
-    radius = max(1, min(n_rows, n_cols) // 4)
-    idx = grid.unravel(np.arange(grid.n_cells))
-    if layout == "free":
-        zone = np.ones(grid.n_cells, dtype=bool)
-    else:
-        zone = np.all(np.abs(idx - np.asarray(door)) <= radius, axis=1)
-    start = int(grid.ravel(door))
+    zone, start = pursuit_zone(world, layout)
     walker, value = cell_walker(world, zone, start, connectivity)
     env = EnvModel((walker,), (value,), grid.n_cells)
     game, enc = build_product_game(env, grid, world.static_blocked, world.start_cell, world.goal_cell, 1,
                                    collision="lose", connectivity=connectivity)
     return game, enc, world
+
+
+@dataclass(frozen=True)
+class PursuitResult:
+    """Verdict and timings of one pursuit game."""
+
+    layout: str
+    shape: tuple[int, int]
+    method: str
+    winnable: bool
+    vertices: int
+    edges: int | None            # None: the shift solver stores no edges
+    build_seconds: float
+    solve_seconds: float
+    start_rank: int
+
+    @property
+    def seconds(self) -> float:
+        return self.build_seconds + self.solve_seconds
+
+
+def solve_pursuit(n_rows: int, n_cols: int, layout: Layout = "1door",
+                  method: Literal["shift", "explicit"] = "shift") -> PursuitResult:
+    """Build and solve the pursuit game; both methods give the same answer.
+
+    ``explicit`` builds the CSR product game and runs :func:`solvers.attractor`;
+    ``shift`` runs :func:`abstraction.shift_game.solve_walker_game`, which
+    never stores an edge (its "build" is the bitset setup, timed inside).
+
+    Examples
+    --------
+    >>> solve_pursuit(10, 10, "2door").winnable, solve_pursuit(10, 10, "1door", "explicit").winnable
+    (True, False)
+    """
+    if method not in ("shift", "explicit"):
+        raise InputError(f"method must be 'shift' or 'explicit', got {method!r}")
+    t0 = time.perf_counter()
+    if method == "explicit":
+        game, enc, world = build_pursuit_game(n_rows, n_cols, layout)
+        t1 = time.perf_counter()
+        attr = attractor(game, enc.target, 0)
+        t2 = time.perf_counter()
+        rank = int(attr.rank[enc.initial_vertex])
+        return PursuitResult(layout, (n_rows, n_cols), method, rank >= 0, game.n_vertices, game.n_edges,
+                             t1 - t0, t2 - t1, rank)
+    world = pursuit_world(n_rows, n_cols, layout)
+    zone, start = pursuit_zone(world, layout)
+    sol = solve_walker_game(world.grid, world.static_blocked, zone, world.goal_cell, collision="lose")
+    t2 = time.perf_counter()
+    rank = int(sol.planner_rank(start, world.start_cell))
+    valid = int((zone & ~world.static_blocked).sum()) * int((~world.static_blocked).sum())
+    return PursuitResult(layout, (n_rows, n_cols), method, rank >= 0, 2 * valid, None, 0.0, t2 - t0, rank)
