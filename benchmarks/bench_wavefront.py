@@ -24,7 +24,7 @@ from collections import deque
 
 import numpy as np
 
-from abstraction import Grid, legal_moves
+from abstraction import Grid
 from cases import CASE_KINDS, get_world, paper_case
 from otg_games.loop import run_on_the_go
 from otg_games.planners import AStarPlanner, WavefrontPlanner, wavefront_labels
@@ -72,26 +72,39 @@ def labelling_table(repeat, quick):
     if quick:
         sizes = sizes[:3] + sizes[4:5]
     rng = np.random.default_rng(0)
-    print("| grid | cells | full recompute ms (legal moves + BFS) | BFS only ms | plain-Python BFS ms | speed-up |")
-    print("|---|---|---|---|---|---|")
+    print("| grid | cells | BFS layers | full recompute ms (auto) | bitset BFS ms | frontier BFS ms (mask + BFS) "
+          "| plain-Python BFS ms | speed-up (auto) |")
+    print("|---|---|---|---|---|---|---|---|")
+    worlds = []
     for shape in sizes:
         grid = Grid([[0, s * 0.4] for s in shape], 0.2)
         blocked = rng.random(grid.n_cells) < 0.2
-        goal = grid.n_cells - 1
-        blocked[goal] = False
-        reps = repeat if grid.n_cells <= 10**5 else max(1, repeat // 2)
+        # keep the two far corners and their neighbours free, so the wave crosses the grid
+        corner = np.zeros(shape, dtype=bool)
+        corner[tuple(slice(0, 2) for _ in shape)] = True
+        corner[tuple(slice(s - 2, s) for s in shape)] = True
+        blocked &= ~corner.reshape(-1)
+        worlds.append((" x ".join(map(str, shape)) + " random 20 %", grid, blocked, grid.n_cells - 1))
+    two_walls = Grid([[0, 20], [0, 16]], 0.2)
+    worlds.insert(2, ("50 x 40 two walls (BENCHMARKS 2)", two_walls,
+                      two_walls.blocked_by_boxes([[[5.6, 6.0], [0.0, 12.0]], [[12.8, 13.2], [4.0, 16.0]]]),
+                      int(two_walls.point_to_flat([19.4, 15.4]))))
+    for name, grid, blocked, goal in worlds:
+        shape = grid.shape
+        reps = repeat * 20 if grid.n_cells <= 10**4 else (repeat if grid.n_cells <= 10**5 else max(1, repeat // 2))
         full = median_ms(lambda: wavefront_labels(grid, blocked, goal), reps)
-        legal = legal_moves(grid, blocked)
-        bfs_only = median_ms(lambda: wavefront_labels(grid, blocked, goal, legal=legal), reps)
+        bits = (median_ms(lambda: wavefront_labels(grid, blocked, goal, method="bitset"), reps)
+                if grid.n_cells <= 10**5 else float("nan"))
+        front = median_ms(lambda: wavefront_labels(grid, blocked, goal, method="frontier"), reps)
         blocked_nd = blocked.reshape(shape)
         goal_nd = tuple(int(v) for v in grid.unravel(goal))
-        naive = median_ms(lambda: python_bfs(shape, blocked_nd, goal_nd), 1 if grid.n_cells > 10**5 else reps)
-        # correctness: the same reachable set and distances
+        naive = median_ms(lambda: python_bfs(shape, blocked_nd, goal_nd), 1 if grid.n_cells > 10**5 else 3)
         labels = wavefront_labels(grid, blocked, goal)
         dist = python_bfs(shape, blocked_nd, goal_nd)
-        assert len(dist) == int((labels >= 2).sum())
-        name = " x ".join(map(str, shape))
-        print(f"| {name} | {grid.n_cells:,} | {full:.3f} | {bfs_only:.3f} | {naive:.1f} | {naive / full:.0f}x |")
+        assert len(dist) == int((labels >= 2).sum()) and max(dist.values()) == labels.max() - 2
+        bits_s = f"{bits:.3f}" if bits == bits else "-"
+        print(f"| {name} | {grid.n_cells:,} | {labels.max() - 2} | {full:.3f} | {bits_s} | {front:.3f} | "
+              f"{naive:.1f} | {naive / full:.0f}x |")
 
 
 def replanning_table(repeat):

@@ -16,6 +16,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from abstraction import Grid, InputError, flat_offsets, legal_moves, move_set, neighbour_table
+from abstraction.bitbfs import BITSET_LIMIT, bitset_distances
 from abstraction.search import bfs_distances
 
 __all__ = [
@@ -59,7 +60,8 @@ def _check_cells(grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.n
 
 
 def wavefront_labels(grid: Grid, blocked: np.ndarray, goal: int, *, corner_cutting: bool = False,
-                     legal: np.ndarray | None = None, offsets: np.ndarray | None = None) -> np.ndarray:
+                     legal: np.ndarray | None = None, offsets: np.ndarray | None = None,
+                     method: str = "auto") -> np.ndarray:
     """The paper's wavefront labels L (Algorithm 2).
 
     Goal = 2, a free cell n moves from the goal = n + 2, obstacles = 1,
@@ -77,13 +79,26 @@ def wavefront_labels(grid: Grid, blocked: np.ndarray, goal: int, *, corner_cutti
 
     ``legal`` and ``offsets`` may describe another (symmetric) move set, such
     as the drone's (:mod:`otg_games.kinodynamics`); by default the grid's.
+    ``method``: "bitset" (bit-parallel BFS, :mod:`abstraction.bitbfs`,
+    fastest on small grids), "frontier" (numpy frontier BFS, fastest on
+    large grids) or "auto" (bitset up to ``BITSET_LIMIT`` cells, and only
+    for the grid's own move set).
     """
     blocked = np.asarray(blocked, dtype=bool)
-    if legal is None:
-        legal = legal_moves(grid, blocked, corner_cutting=corner_cutting)
     if blocked[goal]:
         return np.where(blocked, LABEL_OBSTACLE, LABEL_UNREACHABLE).astype(np.int32)
-    dist = bfs_distances(legal, flat_offsets(grid) if offsets is None else offsets, goal)
+    if method not in ("auto", "bitset", "frontier"):
+        raise InputError(f"method must be 'auto', 'bitset' or 'frontier', got {method!r}")
+    if method == "auto":
+        method = "bitset" if offsets is None and grid.n_cells <= BITSET_LIMIT else "frontier"
+    if method == "bitset":
+        if offsets is not None:
+            raise InputError("the bitset BFS runs on the grid's own move set; use method='frontier'")
+        dist = bitset_distances(grid, blocked, goal, corner_cutting=corner_cutting)
+    else:
+        if legal is None:
+            legal = legal_moves(grid, blocked, corner_cutting=corner_cutting)
+        dist = bfs_distances(legal, flat_offsets(grid) if offsets is None else offsets, goal)
     labels = np.where(dist >= 0, dist + LABEL_GOAL, LABEL_UNREACHABLE).astype(np.int32)
     labels[blocked] = LABEL_OBSTACLE
     return labels
@@ -148,7 +163,7 @@ class WavefrontPlanner:
         if blocked[start] or blocked[goal]:
             return None
         legal = legal_moves(grid, blocked, corner_cutting=self.corner_cutting)
-        labels = wavefront_labels(grid, blocked, goal, legal=legal)
+        labels = wavefront_labels(grid, blocked, goal, corner_cutting=self.corner_cutting, legal=legal)
         if labels[start] < LABEL_GOAL:
             return None
         return follow_successors(descent_successors(grid, labels, legal, goal), start, goal)

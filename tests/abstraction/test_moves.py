@@ -70,3 +70,23 @@ def test_adjacency_is_symmetric_and_sparse():
     assert adj.shape == (100, 100)
     assert (adj != adj.T).nnz == 0
     assert adj[np.flatnonzero(blocked)].nnz == 0
+
+
+@pytest.mark.parametrize("ndim", [2, 3])
+@pytest.mark.parametrize("corner_cutting", [False, True])
+@pytest.mark.parametrize("connectivity", ["full", "axis"])
+@pytest.mark.parametrize("seed", range(6))
+def test_bitset_bfs_equals_the_frontier_bfs(ndim, corner_cutting, connectivity, seed):
+    from abstraction import flat_offsets, legal_moves
+    from abstraction.bitbfs import bitset_distances
+    from abstraction.search import bfs_distances
+
+    rng = np.random.default_rng(seed)
+    grid = Grid([[0, 0.4 * int(rng.integers(3, 13))] for _ in range(ndim)], 0.2)
+    blocked = rng.random(grid.n_cells) < 0.3
+    source = int(rng.integers(grid.n_cells))
+    blocked[source] = False
+    frontier = bfs_distances(legal_moves(grid, blocked, corner_cutting=corner_cutting, connectivity=connectivity),
+                             flat_offsets(grid, connectivity), source)
+    bitset = bitset_distances(grid, blocked, source, corner_cutting=corner_cutting, connectivity=connectivity)
+    assert frontier.tolist() == bitset.tolist()
