@@ -21,9 +21,7 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import time
 
-import numpy as np
 
 from abstraction import GameTooLargeError
 from cases import build_case_spec, build_world, get_world, paper_case, solve_pursuit

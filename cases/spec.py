@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
@@ -53,10 +53,6 @@ class CaseSpec:
     count: int = 3
     max_total: int = 12
     movers: tuple[MoverSpec, ...] = field(default=())
-
-    def with_options(self, **changes: Any) -> "CaseSpec":
-        """A copy with some fields replaced (``None`` values are ignored)."""
-        return replace(self, **{k: v for k, v in changes.items() if v is not None})
 
 
 def _positive_int(value: Any, name: str) -> int:

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from abstraction import KIND_ENVIRONMENT, KIND_PLANNER, KIND_SINK, legal_moves
+from abstraction import KIND_ENVIRONMENT, KIND_PLANNER
 from cases import CaseSpec, World, build_case
 from otg_games.planners import WavefrontPlanner
 from otg_games.trace import Outcome, PlanRecord, Trace
@@ -77,7 +77,7 @@ def _greedy_moves(verdict: Verdict):
 
     def move(vertex: int) -> int:
         info = enc.decode([vertex])
-        cell, state, counter = int(info["cell"][0]), int(info["state"][0]), int(info["counter"][0])
+        cell, state = int(info["cell"][0]), int(info["state"][0])
         if state not in cache:
             occ = enc.env.occupancy([state])[0] | (enc.free_index < 0)
             cache[state] = occ

@@ -20,7 +20,6 @@ import time
 from pathlib import Path
 from typing import Callable
 
-import numpy as np
 
 from cases import build_world, get_world, paper_case
 from otg_games import plotting

@@ -8,9 +8,9 @@ from typing import Any
 
 import numpy as np
 
-from abstraction import KIND_PLANNER, GameEncoding
+from abstraction import GameEncoding
 from cases import CaseSpec, World, build_game
-from solvers import GameGraph, Reachability, Solution, attractor, solve_reachability, strategy_depth, verify_solution
+from solvers import GameGraph, Reachability, Solution, solve_reachability, strategy_depth, verify_solution
 
 __all__ = ["Verdict", "solve_case"]
 
