@@ -35,15 +35,24 @@ import numpy as np
 from abstraction import EnvComponent, EnvModel, GameTooLargeError, InputError
 from cases.models import CaseModel, EnvState
 
-__all__ = ["game_face", "abstract_state", "count_subsets", "MAX_ENV_STATES"]
+__all__ = ["game_face", "abstract_state", "count_subsets", "count_growth_moves", "MAX_ENV_STATES", "MAX_ENV_MOVES"]
 
 #: Refuse environment models with more states than this (before enumerating).
 MAX_ENV_STATES = 2_000_000
+#: ... or with more environment moves than this (cases 2b and 3 enumerate them).
+MAX_ENV_MOVES = 3_000_000
 
 
 def count_subsets(n: int, k: int) -> int:
     """Number of subsets of an n-set with at most k elements."""
     return sum(math.comb(n, j) for j in range(min(n, k) + 1))
+
+
+def count_growth_moves(n: int, per_change: int, cap: int) -> int:
+    """Moves of the accumulating environment: from each set of j <= cap cells,
+    every way to add up to min(per_change, cap - j) of the other n - j."""
+    return sum(math.comb(n, j) * sum(math.comb(n - j, i) for i in range(min(per_change, cap - j) + 1))
+               for j in range(min(n, cap) + 1))
 
 
 def _placement_cells(model: CaseModel) -> np.ndarray:
@@ -178,8 +187,13 @@ def game_face(model: CaseModel) -> EnvModel:
     if kind == "3":
         cells = np.flatnonzero(~model.protected)
     n_states = count_subsets(cells.shape[0], spec.max_total)
-    _too_many(n_states, f"case {kind} with max_total = {spec.max_total} over {cells.shape[0]} cells",
-              "lower max_total (and count), or use a smaller region or a coarser h")
+    hint = "lower max_total (and count), or use a smaller region or a coarser h"
+    _too_many(n_states, f"case {kind} with max_total = {spec.max_total} over {cells.shape[0]} cells", hint)
+    n_moves = count_growth_moves(cells.shape[0], spec.count, spec.max_total)
+    if n_moves > MAX_ENV_MOVES:
+        raise GameTooLargeError(
+            f"case {kind} with count = {spec.count}, max_total = {spec.max_total} over {cells.shape[0]} cells "
+            f"gives {n_moves:,} environment moves (limit {MAX_ENV_MOVES:,}); {hint}")
     sets = _subsets(cells, spec.max_total)
     succ = _growth_successors(sets, cells, spec.count, spec.max_total)
     return EnvModel((_set_component("accumulated", sets, n_cells, succ, False),), (0,), n_cells)

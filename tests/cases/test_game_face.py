@@ -56,3 +56,13 @@ def test_accumulating_cases_refuse_huge_budgets_by_counting():
         game_face(build_case(w, paper_case("2b", w)))
     with pytest.raises(GameTooLargeError, match="case 3"):
         game_face(build_case(w, paper_case("3", w)))
+
+
+def test_growth_moves_are_counted_exactly_and_refused_before_enumerating():
+    from cases.game_face import count_growth_moves
+
+    w = get_world("paper-2d")
+    env = game_face(build_case(w, paper_case("2b", w, count=1, max_total=2)))
+    assert env.components[0].n_successor_edges() == count_growth_moves(40, 1, 2)
+    with pytest.raises(GameTooLargeError, match="environment moves"):
+        game_face(build_case(w, paper_case("2b", w, count=4, max_total=4)))
