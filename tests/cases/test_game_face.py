@@ -65,4 +65,4 @@ def test_growth_moves_are_counted_exactly_and_refused_before_enumerating():
     env = game_face(build_case(w, paper_case("2b", w, count=1, max_total=2)))
     assert env.components[0].n_successor_edges() == count_growth_moves(40, 1, 2)
     with pytest.raises(GameTooLargeError, match="environment moves"):
-        game_face(build_case(w, paper_case("2b", w, count=5, max_total=5)))  # 760k states, 24M moves
+        game_face(build_case(w, paper_case("2b", w, count=5, max_total=5)))  # 760k states, 22.6M moves
