@@ -222,14 +222,11 @@ class GameGraph:
         return cls(owner, indptr, dst_u.astype(np.int32))
 
     @classmethod
-    def from_networkx(cls, graph: "nx.DiGraph", player: str = "player") -> tuple["GameGraph", list]:
+    def from_networkx(cls, graph: "nx.DiGraph", player: str = "player") -> "GameGraph":
         """Build a game from a networkx ``DiGraph`` whose nodes carry ``player``.
 
-        Returns
-        -------
-        game : GameGraph
-        nodes : list
-            ``nodes[v]`` is the networkx node that became vertex ``v``.
+        Vertex ``v`` of the game is ``list(graph.nodes)[v]`` (networkx's
+        node order).
 
         Examples
         --------
@@ -237,9 +234,9 @@ class GameGraph:
         >>> G = nx.DiGraph()
         >>> G.add_node("a", player=0); G.add_node("b", player=1)
         >>> G.add_edge("a", "b")
-        >>> game, nodes = GameGraph.from_networkx(G)
-        >>> game.n_edges, nodes
-        (1, ['a', 'b'])
+        >>> game = GameGraph.from_networkx(G)
+        >>> game.n_edges, game.owner.tolist(), list(G.nodes)
+        (1, [0, 1], ['a', 'b'])
         """
         nodes = list(graph.nodes)
         index = {node: i for i, node in enumerate(nodes)}
@@ -251,7 +248,7 @@ class GameGraph:
             owner.append(data[player])
         src = np.fromiter((index[u] for u, _ in graph.edges), dtype=np.int64, count=graph.number_of_edges())
         dst = np.fromiter((index[v] for _, v in graph.edges), dtype=np.int64, count=graph.number_of_edges())
-        return cls.from_edges(np.asarray(owner), src, dst), nodes
+        return cls.from_edges(np.asarray(owner), src, dst)
 
     def to_networkx(self, player: str = "player") -> "nx.DiGraph":
         """The game as a networkx ``DiGraph`` with node attribute ``player``."""

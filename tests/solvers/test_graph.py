@@ -53,7 +53,8 @@ def test_networkx_round_trip():
     G.add_node("b", player=1)
     G.add_node("c", player=0)
     G.add_edges_from([("a", "b"), ("b", "c"), ("c", "a"), ("b", "a")])
-    game, nodes = GameGraph.from_networkx(G)
+    game = GameGraph.from_networkx(G)
+    nodes = list(G.nodes)
     back = game.to_networkx()
     assert {(nodes[u], nodes[v]) for u, v in back.edges} == set(G.edges)
     assert [back.nodes[i]["player"] for i in range(3)] == [G.nodes[n]["player"] for n in nodes]
