@@ -40,8 +40,8 @@ from otg_games.drone import DroneParams, admissible, input_grid, integrate_rk4
 from otg_games.planners import LABEL_GOAL, descent_successors, follow_successors, wavefront_labels
 from otg_games.trace import Outcome, PlanRecord, Trace
 
-__all__ = ["drone_moves", "drone_legal_moves", "satisfy_dynamic_constraint", "Decision", "run_kinodynamic",
-           "MAX_INTERVALS_PER_WAYPOINT"]
+__all__ = ["drone_moves", "drone_legal_moves", "satisfy_dynamic_constraint", "fly_to_cell", "Decision", "Flight",
+           "run_kinodynamic", "MAX_INTERVALS_PER_WAYPOINT"]
 
 MAX_INTERVALS_PER_WAYPOINT = 14
 MAX_REPAIRS = 200
@@ -163,6 +163,52 @@ def satisfy_dynamic_constraint(state: np.ndarray, target_cell: int, grid: Grid, 
     total = np.where(viable, np.minimum(score1[first], best2 + 0.05), np.inf)
     pick = first[int(np.argmin(total))]
     return Decision(True, u[pick], traj1[pick], bool(cell1[pick] == target_cell))
+
+
+@dataclass(frozen=True)
+class Flight:
+    """The answer of :func:`fly_to_cell`: reached or not, and the flight itself."""
+
+    reached: bool
+    states: np.ndarray        # (k + 1, 6): the initial state, then each interval's end
+    inputs: np.ndarray        # (k, 3)
+    reason: str
+
+
+def fly_to_cell(state: np.ndarray, target_cell: int, grid: Grid, blocked: np.ndarray,
+                params: DroneParams = DroneParams(), max_intervals: int = MAX_INTERVALS_PER_WAYPOINT) -> Flight:
+    """IsSatisfiesDynamicConstraint(x, Φ_h(x_d)) in full: fly interval after interval into the cell.
+
+    Applies :func:`satisfy_dynamic_constraint` until the drone is inside
+    ``target_cell`` or ``max_intervals`` have passed; every interval is
+    integrated, admissible and clear of ``blocked``.  A cell it cannot
+    reach is reported (``reached=False`` and the reason), never faked.
+
+    Examples
+    --------
+    >>> from cases import get_world
+    >>> w = get_world("paper-3d-b")
+    >>> x0 = np.array([*w.start, 0.0, 0.0, 0.0])
+    >>> ahead = int(w.grid.point_to_flat(w.start + np.array([0.8, 0.0, 0.0])))
+    >>> flight = fly_to_cell(x0, ahead, w.grid, w.static_blocked)
+    >>> flight.reached, flight.inputs.shape[1]
+    (True, 3)
+    """
+    x = np.asarray(state, dtype=float)
+    states, inputs = [x], []
+    for _ in range(max_intervals):
+        if int(_cells_of(grid, x[None, :3])[0][0]) == target_cell:
+            return Flight(True, np.asarray(states), np.asarray(inputs).reshape(-1, 3), "reached")
+        decision = satisfy_dynamic_constraint(x, target_cell, grid, blocked, params)
+        if not decision.feasible:
+            return Flight(False, np.asarray(states), np.asarray(inputs).reshape(-1, 3), decision.reason)
+        x = decision.samples[-1]
+        states.append(x)
+        inputs.append(decision.inputs)
+    if int(_cells_of(grid, x[None, :3])[0][0]) == target_cell:
+        return Flight(True, np.asarray(states), np.asarray(inputs).reshape(-1, 3), "reached")
+    return Flight(False, np.asarray(states), np.asarray(inputs).reshape(-1, 3),
+                  f"the cell was not reached within {max_intervals} control intervals under the drone's bounds")
 
 
 def run_kinodynamic(world: World, case: CaseSpec, *, seed: int | None = 0, max_steps: int = 2000,

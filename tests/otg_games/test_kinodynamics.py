@@ -110,3 +110,18 @@ def test_cli_kinodynamic_trace_has_states_and_inputs(tmp_path, capsys):
 def test_kinodynamic_needs_a_3d_world(capsys):
     assert main(["simulate", "paper-2d", "--kinodynamic"]) == 2
     assert "3D world" in capsys.readouterr().err
+
+
+def test_fly_to_cell_reaches_ahead_and_reports_what_it_cannot():
+    from otg_games.kinodynamics import fly_to_cell
+
+    w = get_world("paper-3d-b")
+    x0 = np.array([*w.start, 0.0, 0.0, 0.0])
+    ahead = int(w.grid.point_to_flat(w.start + np.array([0.8, 0.0, 0.0])))
+    flight = fly_to_cell(x0, ahead, w.grid, w.static_blocked)
+    assert flight.reached and int(w.grid.point_to_flat(flight.states[-1, :3])) == ahead
+    assert (admissible(flight.states[:-1], flight.inputs)).all()
+    # a cell straight to the side needs 90° of yaw: not reachable in a few intervals
+    side = int(w.grid.point_to_flat(w.start + np.array([0.0, 0.8, 0.0])))
+    miss = fly_to_cell(x0, side, w.grid, w.static_blocked, max_intervals=4)
+    assert not miss.reached and "not reached" in miss.reason
