@@ -5,16 +5,21 @@ What users touch: the on-the-go loop (:func:`run_on_the_go`), the planners
 ``otg`` command line.  Plotting lives in :mod:`otg_games.plotting`
 (imported on demand: ``import otg_games`` does not import matplotlib).
 
->>> from otg_games import get_world, paper_case, run_on_the_go
+>>> from otg_games import get_world, paper_case, run_on_the_go, solve_case
 >>> run_on_the_go(get_world("paper-2d"), paper_case("3"), seed=1).outcome.value
 'reached'
+>>> solve_case(get_world("paper-2d"), paper_case("1", count=2)).worst_case_steps
+47
 """
 
 from abstraction import GameTooLargeError, Grid, InputError
 from cases import CaseSpec, World, build_world, get_world, list_worlds, load_scenario, paper_case
 from otg_games.loop import run_on_the_go, simulate
 from otg_games.planners import AStarPlanner, Planner, WavefrontPlanner, get_planner, wavefront_labels
+from otg_games.counterexample import Counterexample, find_counterexample
+from otg_games.game_planner import GamePlanner
 from otg_games.trace import Outcome, Trace, load_trace
+from otg_games.verdict import Verdict, solve_case
 
 __version__ = "0.1.0"
 
@@ -37,6 +42,11 @@ __all__ = [
     "Trace",
     "Outcome",
     "load_trace",
+    "solve_case",
+    "Verdict",
+    "find_counterexample",
+    "Counterexample",
+    "GamePlanner",
     "InputError",
     "GameTooLargeError",
 ]
