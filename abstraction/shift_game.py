@@ -35,6 +35,7 @@ from abstraction.grid import Grid
 __all__ = ["WalkerGameSolution", "solve_walker_game"]
 
 _AGENT_MOVES = ((0, 0), (1, 0), (-1, 0), (0, 1), (0, -1))
+_DIAGONALS = ((1, 1), (1, -1), (-1, 1), (-1, -1))
 _ONES = np.uint64(0xFFFFFFFFFFFFFFFF)
 
 
@@ -58,6 +59,7 @@ class WalkerGameSolution:
     rank_p: np.ndarray = field(repr=False)
     rank_e: np.ndarray = field(repr=False)
     layers: int = 0
+    diagonal: bool = False
 
     def _lookup(self, rank: np.ndarray, walker_cells, agent_cells) -> np.ndarray:
         ncol = self.grid.shape[1]
@@ -91,7 +93,7 @@ class WalkerGameSolution:
         nrow, ncol = self.grid.shape
         row, col = divmod(int(agent_cell), ncol)
         best, best_rank = -1, r
-        for dr, dc in _AGENT_MOVES:
+        for dr, dc in _AGENT_MOVES + (_DIAGONALS if self.diagonal else ()):
             rr, cc = row + dr, col + dc
             if 0 <= rr < nrow and 0 <= cc < ncol:
                 nxt = rr * ncol + cc
@@ -117,18 +119,25 @@ def _window(size: int, d: int) -> tuple[slice, slice]:
     return slice(min(-d, size), size), slice(0, max(0, size + d))
 
 
-def _agent_predecessors(won: np.ndarray) -> np.ndarray:
-    """Pairs from which one agent move (stay or a neighbour) lands in ``won``."""
-    out = won.copy()
+def _column_shifts(won: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(plus, minus)``: plus[.., j] = won[.., j + 1] and minus[.., j] = won[.., j - 1] (bitwise, with carries)."""
     one, sixty_three = np.uint64(1), np.uint64(63)
-    # column + 1 (bit j+1 -> j, with the carry from the next word) and column - 1
-    out |= won >> one
-    out[..., :-1] |= won[..., 1:] << sixty_three
-    out |= won << one
-    out[..., 1:] |= won[..., :-1] >> sixty_three
-    # row + 1 and row - 1: whole words
-    out[..., :-1, :] |= won[..., 1:, :]
-    out[..., 1:, :] |= won[..., :-1, :]
+    plus = won >> one
+    plus[..., :-1] |= won[..., 1:] << sixty_three
+    minus = won << one
+    minus[..., 1:] |= won[..., :-1] >> sixty_three
+    return plus, minus
+
+
+def _agent_predecessors(won: np.ndarray, diagonal: bool) -> np.ndarray:
+    """Pairs from which one agent move (stay, a neighbour, a diagonal) lands in ``won``."""
+    plus, minus = _column_shifts(won)
+    out = won | plus | minus
+    # row + 1 and row - 1 are whole words; with diagonals, of the column-shifted sets too
+    rows = (won, plus, minus) if diagonal else (won,)
+    for x in rows:
+        out[..., :-1, :] |= x[..., 1:, :]
+        out[..., 1:, :] |= x[..., :-1, :]
     return out
 
 
@@ -166,6 +175,7 @@ def solve_walker_game(
     goal_cell: int,
     *,
     collision: Literal["forbid", "lose"] = "lose",
+    connectivity: Literal["axis", "full"] = "axis",
 ) -> WalkerGameSolution:
     """Attractor of "agent reaches the goal" in the agent-vs-walker game, by shifts.
 
@@ -180,6 +190,8 @@ def solve_walker_game(
     collision : {"forbid", "lose"}
         "lose": the walker may step onto the agent, which loses (the
         pursuit benchmark); "forbid": it may not (the paper's rule).
+    connectivity : {"axis", "full"}
+        4 neighbours, or 8 with diagonals and no corner rule (both players).
 
     Returns
     -------
@@ -205,6 +217,9 @@ def solve_walker_game(
         raise InputError("the shift solver handles 2D grids")
     if collision not in ("forbid", "lose"):
         raise InputError(f"collision must be 'forbid' or 'lose', got {collision!r}")
+    if connectivity not in ("axis", "full"):
+        raise InputError(f"connectivity must be 'axis' or 'full', got {connectivity!r}")
+    diagonal = connectivity == "full"
     nrow, ncol = grid.shape
     free = ~np.asarray(static_blocked, dtype=bool).reshape(nrow, ncol)
     zone2 = np.asarray(zone, dtype=bool).reshape(nrow, ncol) & free
@@ -226,7 +241,7 @@ def solve_walker_game(
     target = _pack(np.broadcast_to(goal, (zr, zc, nrow, ncol)), words) & valid_bits
     # walker moves: (dr, dc, available at each walker position, pairs it would land on the agent)
     walker_moves = []
-    for dr, dc in _AGENT_MOVES:
+    for dr, dc in _AGENT_MOVES + (_DIAGONALS if diagonal else ()):
         (dst_r, src_r), (dst_c, src_c) = _window(zr, dr), _window(zc, dc)
         ok = np.zeros((zr, zc), dtype=bool)
         ok[dst_r, dst_c] = in_zone[dst_r, dst_c] & in_zone[src_r, src_c]
@@ -249,7 +264,7 @@ def solve_walker_game(
     moved = np.zeros_like(won_p)
     while True:
         layer += 1
-        new_p = _agent_predecessors(won_e) & valid_bits & ~won_p
+        new_p = _agent_predecessors(won_e, diagonal) & valid_bits & ~won_p
         all_ok.fill(_ONES)
         for dst, src, pass_mask in walker_moves:
             moved[dst] = won_p[src]  # moved[o] = won_p[o + move]; outside the window pass_mask is all ones
@@ -263,4 +278,4 @@ def solve_walker_game(
         rank_p.add(new_p, layer)
         rank_e.add(new_e, layer)
     return WalkerGameSolution(grid=grid, origin=(int(r0), int(c0)), rank_p=rank_p.decode(won_p, ncol),
-                              rank_e=rank_e.decode(won_e, ncol), layers=layer - 1)
+                              rank_e=rank_e.decode(won_e, ncol), layers=layer - 1, diagonal=diagonal)

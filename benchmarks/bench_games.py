@@ -34,12 +34,13 @@ def pursuit_table(repeat: int, quick: bool) -> None:
     sizes = [(10, 10), (20, 20), (30, 30), (50, 40)] + ([] if quick else [(100, 80)])
     print("| pursuit | layout | method | vertices | edges | build s | solve s | total s (median) | winnable |")
     print("|---|---|---|---|---|---|---|---|---|")
-    runs = [(n, m, lay) for n, m in sizes for lay in ("1door", "2door")] + [(50, 40, "free")]
-    for n, m, layout in runs:
+    runs = [(n, m, lay, "axis") for n, m in sizes for lay in ("1door", "2door")] + [
+        (50, 40, "free", "axis"), (50, 40, "clutter", "axis"), (50, 40, "1door", "full"), (50, 40, "2door", "full")]
+    for n, m, layout, conn in runs:
         for method in ("shift", "explicit"):
             reps = repeat if n * m <= 2000 else 1
             try:
-                results = [solve_pursuit(n, m, layout, method) for _ in range(reps)]
+                results = [solve_pursuit(n, m, layout, method, conn) for _ in range(reps)]
             except GameTooLargeError as exc:
                 print(f"| {n} x {m} | {layout} | {method} | - | - | - | - | - | refused: {exc} |")
                 continue
@@ -48,7 +49,8 @@ def pursuit_table(repeat: int, quick: bool) -> None:
             s_ = statistics.median(x.solve_seconds for x in results)
             tot = statistics.median(x.seconds for x in results)
             edges = f"{r.edges:,}" if r.edges is not None else "not stored"
-            print(f"| {n} x {m} | {layout} | {method} | {r.vertices:,} | {edges} | {b:.3f} | {s_:.3f} | {tot:.3f} | "
+            name = layout if conn == "axis" else f"{layout}, 8-connected"
+            print(f"| {n} x {m} | {name} | {method} | {r.vertices:,} | {edges} | {b:.3f} | {s_:.3f} | {tot:.3f} | "
                   f"{r.winnable} |")
 
 

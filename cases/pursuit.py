@@ -29,18 +29,24 @@ from solvers import GameGraph, attractor
 __all__ = ["pursuit_world", "pursuit_zone", "cell_walker", "build_pursuit_game", "solve_pursuit", "PursuitResult",
            "LAYOUTS"]
 
-LAYOUTS = ("1door", "2door", "free")
-Layout = Literal["1door", "2door", "free"]
+LAYOUTS = ("1door", "2door", "free", "clutter")
+Layout = Literal["1door", "2door", "free", "clutter"]
+#: Fraction of extra random walls in the ``clutter`` layout (2door + 10 %), seeded.
+CLUTTER = 0.10
 
 
-def pursuit_world(n_rows: int, n_cols: int, layout: Layout = "1door") -> World:
-    """The static part: bounds, wall with doorway(s), start and goal."""
+def pursuit_world(n_rows: int, n_cols: int, layout: Layout = "1door", seed: int = 0) -> World:
+    """The static part: bounds, wall with doorway(s), start and goal.
+
+    ``clutter`` is ``2door`` plus ``CLUTTER`` random one-cell walls (seeded),
+    never on the start, the goal or the doorways.
+    """
     if layout not in LAYOUTS:
         raise InputError(f"layout must be one of {', '.join(LAYOUTS)}, got {layout!r}")
     if n_rows < 3 or n_cols < 3:
         raise InputError(f"the pursuit grid needs at least 3 x 3 cells, got {n_rows} x {n_cols}")
     w = n_cols // 2
-    doors = [n_rows // 2] + ([n_rows - 1] if layout == "2door" else [])
+    doors = [n_rows // 2] + ([n_rows - 1] if layout in ("2door", "clutter") else [])
     walls = []
     row = 0
     for door in sorted(doors):
@@ -49,12 +55,19 @@ def pursuit_world(n_rows: int, n_cols: int, layout: Layout = "1door") -> World:
         row = door + 1
     if row < n_rows:
         walls.append([[row, n_rows], [w, w + 1]])
+    if layout == "clutter":
+        doors = [n_rows // 2, n_rows - 1]
+        keep = {(0, 0), (n_rows - 1, n_cols - 1), (n_rows // 2, w)} | {(d, w) for d in doors}
+        rng = np.random.default_rng(seed)
+        cells = [(r, c) for r in range(n_rows) for c in range(n_cols)
+                 if c != w and (r, c) not in keep and rng.random() < CLUTTER]
+        walls += [[[r, r + 1], [c, c + 1]] for r, c in cells]
     return build_world([[0, n_rows], [0, n_cols]], 0.5, [0.5, 0.5], [n_rows - 0.5, n_cols - 0.5], walls,
                        name=f"pursuit-{layout}-{n_rows}x{n_cols}")
 
 
 def cell_walker(world: World, zone: np.ndarray, start_cell: int, connectivity: str = "axis",
-                name: str = "walker") -> tuple[EnvComponent, int]:
+                name: str = "walker", corner_cutting: bool = False) -> tuple[EnvComponent, int]:
     """A one-cell obstacle that stays or steps to a neighbour inside ``zone``.
 
     Returns the component and the value of ``start_cell``.  Occupancy and
@@ -64,7 +77,7 @@ def cell_walker(world: World, zone: np.ndarray, start_cell: int, connectivity: s
     index = np.full(world.grid.n_cells, -1, dtype=np.int64)
     index[cells] = np.arange(cells.shape[0])
     blocked = ~zone | world.static_blocked
-    legal = legal_moves(world.grid, blocked, connectivity=connectivity)[cells]
+    legal = legal_moves(world.grid, blocked, connectivity=connectivity, corner_cutting=corner_cutting)[cells]
     dest = cells[:, None] + flat_offsets(world.grid, connectivity)[None, :]
     succ = index[np.where(legal, dest, 0)]
     indptr = np.concatenate([[0], np.cumsum(legal.sum(axis=1))]).astype(np.int64)
@@ -93,6 +106,9 @@ def build_pursuit_game(n_rows: int, n_cols: int, layout: Layout = "1door", conne
                        ) -> tuple[GameGraph, GameEncoding, World]:
     """The pursuit game built by :func:`abstraction.build_product_game`.
 
+    ``connectivity="full"`` is the 8-connected variant: diagonals for both
+    players, with no corner rule (as in BENCHMARKS.md).
+
     Examples
     --------
     >>> from solvers import attractor
@@ -103,10 +119,11 @@ def build_pursuit_game(n_rows: int, n_cols: int, layout: Layout = "1door", conne
     world = pursuit_world(n_rows, n_cols, layout)
     grid = world.grid
     zone, start = pursuit_zone(world, layout)
-    walker, value = cell_walker(world, zone, start, connectivity)
+    diagonal = connectivity == "full"
+    walker, value = cell_walker(world, zone, start, connectivity, corner_cutting=diagonal)
     env = EnvModel((walker,), (value,), grid.n_cells)
     game, enc = build_product_game(env, grid, world.static_blocked, world.start_cell, world.goal_cell, 1,
-                                   collision="lose", connectivity=connectivity)
+                                   collision="lose", connectivity=connectivity, corner_cutting=diagonal)
     return game, enc, world
 
 
@@ -130,10 +147,11 @@ class PursuitResult:
 
 
 def solve_pursuit(n_rows: int, n_cols: int, layout: Layout = "1door",
-                  method: Literal["shift", "explicit"] = "shift") -> PursuitResult:
+                  method: Literal["shift", "explicit"] = "shift", connectivity: str = "axis") -> PursuitResult:
     """Build and solve the pursuit game; both methods give the same answer.
 
-    ``explicit`` builds the CSR product game and runs :func:`solvers.attractor`;
+    ``explicit`` builds the CSR product game and runs :func:`solvers.attractor`
+    (4- or 8-connected);
     ``shift`` runs :func:`abstraction.shift_game.solve_walker_game`, which
     never stores an edge (its "build" is the bitset setup, timed inside).
 
@@ -146,7 +164,7 @@ def solve_pursuit(n_rows: int, n_cols: int, layout: Layout = "1door",
         raise InputError(f"method must be 'shift' or 'explicit', got {method!r}")
     t0 = time.perf_counter()
     if method == "explicit":
-        game, enc, world = build_pursuit_game(n_rows, n_cols, layout)
+        game, enc, world = build_pursuit_game(n_rows, n_cols, layout, connectivity)
         t1 = time.perf_counter()
         attr = attractor(game, enc.target, 0)
         t2 = time.perf_counter()
@@ -155,7 +173,8 @@ def solve_pursuit(n_rows: int, n_cols: int, layout: Layout = "1door",
                              t1 - t0, t2 - t1, rank)
     world = pursuit_world(n_rows, n_cols, layout)
     zone, start = pursuit_zone(world, layout)
-    sol = solve_walker_game(world.grid, world.static_blocked, zone, world.goal_cell, collision="lose")
+    sol = solve_walker_game(world.grid, world.static_blocked, zone, world.goal_cell, collision="lose",
+                            connectivity=connectivity)
     t2 = time.perf_counter()
     rank = int(sol.planner_rank(start, world.start_cell))
     valid = int((zone & ~world.static_blocked).sum()) * int((~world.static_blocked).sum())

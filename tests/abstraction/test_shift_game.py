@@ -9,21 +9,25 @@ from cases import cell_walker, pursuit_world, pursuit_zone, solve_pursuit
 from solvers import attractor
 
 
-def explicit_ranks(world, zone, start, collision):
-    comp, v0 = cell_walker(world, zone, start)
+def explicit_ranks(world, zone, start, collision, connectivity="axis"):
+    diagonal = connectivity == "full"
+    comp, v0 = cell_walker(world, zone, start, connectivity, corner_cutting=diagonal)
     game, enc = build_product_game(EnvModel((comp,), (v0,), world.grid.n_cells), world.grid, world.static_blocked,
-                                   world.start_cell, world.goal_cell, 1, collision=collision, connectivity="axis")
+                                   world.start_cell, world.goal_cell, 1, collision=collision,
+                                   connectivity=connectivity, corner_cutting=diagonal)
     return comp, enc, attractor(game, enc.target, 0)
 
 
 @pytest.mark.parametrize("shape", [(8, 7), (10, 10), (13, 11)])
-@pytest.mark.parametrize("layout", ["1door", "2door", "free"])
+@pytest.mark.parametrize("layout", ["1door", "2door", "free", "clutter"])
 @pytest.mark.parametrize("collision", ["lose", "forbid"])
-def test_ranks_equal_the_explicit_attractor(shape, layout, collision):
+@pytest.mark.parametrize("connectivity", ["axis", "full"])
+def test_ranks_equal_the_explicit_attractor(shape, layout, collision, connectivity):
     world = pursuit_world(*shape, layout)
     zone, start = pursuit_zone(world, layout)
-    comp, enc, attr = explicit_ranks(world, zone, start, collision)
-    sol = solve_walker_game(world.grid, world.static_blocked, zone, world.goal_cell, collision=collision)
+    comp, enc, attr = explicit_ranks(world, zone, start, collision, connectivity)
+    sol = solve_walker_game(world.grid, world.static_blocked, zone, world.goal_cell, collision=collision,
+                            connectivity=connectivity)
     cells = enc.free_cells
     checked = 0
     for value, walker in enumerate(comp.labels):
