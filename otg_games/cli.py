@@ -126,6 +126,9 @@ def _run_simulation(args: argparse.Namespace, world, spec):
     if args.kinodynamic:
         from otg_games.kinodynamics import run_kinodynamic
 
+        if args.planner != "wavefront":
+            raise InputError("--kinodynamic plans with the wavefront over the drone's feasible moves; "
+                             f"--planner {args.planner} cannot be combined with it")
         return run_kinodynamic(world, spec, seed=args.seed, max_steps=args.max_steps)
     planner = args.planner
     if planner == "game":

@@ -125,3 +125,8 @@ def test_fly_to_cell_reaches_ahead_and_reports_what_it_cannot():
     side = int(w.grid.point_to_flat(w.start + np.array([0.0, 0.8, 0.0])))
     miss = fly_to_cell(x0, side, w.grid, w.static_blocked, max_intervals=4)
     assert not miss.reached and "not reached" in miss.reason
+
+
+def test_kinodynamic_refuses_another_planner(capsys):
+    assert main(["simulate", "paper-3d-b", "--kinodynamic", "--planner", "astar"]) == 2
+    assert "cannot be combined" in capsys.readouterr().err
