@@ -1,0 +1,16 @@
+"""The example scripts run headless, as a user would run them."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def test_doorway_game_example(tmp_path):
+    proc = subprocess.run([sys.executable, str(REPO / "examples" / "doorway_game.py"), str(tmp_path)],
+                          capture_output=True, text=True, env={**os.environ, "MPLBACKEND": "Agg"}, cwd=REPO)
+    assert proc.returncode == 0, proc.stderr
+    assert "count = 1: winnable" in proc.stdout and "count = 2: not winnable" in proc.stdout
+    assert (tmp_path / "blockage.json").exists() and (tmp_path / "blockage.gif").exists()
