@@ -197,3 +197,49 @@ def test_size_guard_refuses_before_allocating():
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     assert peak < 50 * 1024**2  # the 340k-vertex game itself would need far more
+
+
+# ------------------------------------------------------- property tests
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**31 - 1), kind=st.sampled_from(["2a", "3"]), period=st.integers(1, 2))
+def test_strategies_win_and_counter_strategies_trap(seed, kind, period):
+    """On random small walled worlds: the planner's strategy reaches the target
+    against every environment move (random plays), the environment's strategy
+    keeps every random planner play out of it."""
+    rng = np.random.default_rng(seed)
+    walls = [[[float(x), float(x) + 0.4], [float(y), float(y) + 0.4]]
+             for x, y in (rng.integers(1, 4, size=(3, 2)) * 0.4).tolist()]
+    try:
+        world = build_world([[0, 2.0], [0, 1.6]], 0.2, [0.2, 0.2], [1.8, 1.4], walls, name="random")
+    except ValueError:
+        return  # a wall on the start or goal: not a world
+    region = [[0.4, 1.6], [0.0, 1.6]] if kind == "2a" else None
+    spec = build_case_spec(world, kind, region=region, count=1, max_total=1, period=period)
+    verdict = solve_case(world, spec, verify=True)
+    game, enc, sol = verdict.game, verdict.encoding, verdict.solution
+    depth = verdict.depth
+    starts = enc.planner_vertex(enc.free_cells, np.full(enc.free_cells.shape, enc.env.initial_state))
+    for v0 in starts[:12]:
+        winner = sol.winner[v0]
+        for _ in range(5):
+            v, planner_moves = int(v0), 0
+            for _ in range(4 * game.n_vertices):
+                if enc.target[v] or game.out_degree[v] == 0:
+                    break
+                succ = game.successors(v)
+                planner_moves += int(v < enc.n_planner)  # the agent moves from planner vertices
+                if game.owner[v] == winner:
+                    nxt = int(sol.strategy[winner][v])
+                    assert nxt in succ  # a strategy move is a move of the game
+                    v = nxt
+                else:
+                    v = int(rng.choice(succ))
+            if winner == 0:
+                assert enc.target[v], "the planner's strategy failed to reach the goal"
+                assert planner_moves <= depth[v0]  # within the proven worst case
+            else:
+                assert not enc.target[v], "the environment's strategy let the planner through"
