@@ -145,28 +145,38 @@ class CaseModel:
         history = np.asarray(agent_history, dtype=np.int64).reshape(-1)
         if history.size == 0:
             raise ValueError("agent_history must hold at least the agent's current cell")
-        agent = int(history[-1])
         kind = self.kind
         nxt = state.changes + 1
         if kind == "static" or (kind == "1" and state.changes > 0):
             return EnvState(state.cells, state.movers, nxt)
         if kind == "4":
             return EnvState(state.cells, self._move_all(rng, state.movers, history), nxt)
+        candidates, size = self.appearing(state, history)
+        new = _sample(rng, candidates, size)
+        kept = state.cells if kind in ("2b", "3") else state.cells[:0]
+        return EnvState(np.sort(np.concatenate([kept, new])), state.movers, nxt)
+
+    def appearing(self, state: EnvState, agent_history) -> tuple[np.ndarray, int]:
+        """Cases 1-3: the cells new obstacles may take at the next change, and how many appear.
+
+        The simulator draws ``min(size, len(cells))`` of them; the
+        counterexample replay checks a play against the same rule.
+        """
+        history = np.asarray(agent_history, dtype=np.int64).reshape(-1)
         forbidden = self.protected.copy()
-        forbidden[agent] = True
-        if kind in ("1", "2a"):
-            candidates = np.flatnonzero(self.region_cells & ~forbidden)
-            new = _sample(rng, candidates, self.spec.count)
-            return EnvState(np.sort(new), state.movers, nxt)
-        # 2b and 3 accumulate
-        if kind == "3":
-            forbidden[history] = True
+        forbidden[history[-1]] = True  # never onto the agent
+        size = self.spec.count
+        if self.kind in ("2b", "3"):
+            if self.kind == "3":
+                forbidden[history] = True  # off the covered path
+            else:
+                forbidden |= ~self.region_cells
+            forbidden[state.cells] = True
+            size = min(size, max(0, self.spec.max_total - state.cells.shape[0]))
         else:
             forbidden |= ~self.region_cells
-        forbidden[state.cells] = True
-        room = max(0, self.spec.max_total - state.cells.shape[0])
-        new = _sample(rng, np.flatnonzero(~forbidden), min(self.spec.count, room))
-        return EnvState(np.sort(np.concatenate([state.cells, new])), state.movers, nxt)
+        candidates = np.flatnonzero(~forbidden)
+        return candidates, min(size, int(candidates.shape[0]))
 
     def _move_all(self, rng: np.random.Generator, movers: np.ndarray, history: np.ndarray) -> np.ndarray:
         covered = np.zeros(self.grid.n_cells, dtype=bool)

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from abstraction import KIND_ENVIRONMENT, KIND_PLANNER
-from cases import CaseSpec, World, build_case
+from cases import CaseSpec, EnvState, World, build_case
 from otg_games.planners import WavefrontPlanner
 from otg_games.trace import Outcome, PlanRecord, Trace
 from otg_games.verdict import Verdict, solve_case
@@ -200,36 +200,27 @@ def _cells(enc, state: int) -> set[int]:
 
 
 def _legal_change(model, enc, old: int, new: int, covered: list[int], boxes, n_change: int):
-    spec = model.spec
-    kind = spec.kind
-    agent = covered[-1]
-    protected = model.protected
-    if kind in ("1", "2a", "2b", "3"):
-        old_c, new_c = _cells(enc, old), _cells(enc, new)
-        if kind == "1":
-            if n_change > 1:
-                return (new_c == old_c), "case 1 changes only once", boxes
-            pool = np.flatnonzero(model.region_cells & ~protected)
-            want = min(spec.count, int(pool.shape[0]) - (1 if model.region_cells[agent] and not protected[agent] else 0))
-            return (len(new_c) == want, f"case 1 places exactly {want} cells, the play places {len(new_c)}", boxes)
-        if kind == "2a":
-            pool = np.flatnonzero(model.region_cells & ~protected)
-            want = min(spec.count, int(pool.shape[0]) - int(bool(model.region_cells[agent])))
-            return (len(new_c) == want, f"case 2a draws exactly {want} cells, the play draws {len(new_c)}", boxes)
-        added = new_c - old_c
-        room = spec.max_total - len(old_c)
-        if not old_c <= new_c:
-            return False, "accumulated obstacles vanished", boxes
-        if kind == "3" and added & set(covered):
-            return False, f"case 3 puts no obstacle on the covered path, the play puts one on {sorted(added & set(covered))}", boxes
-        pool = (np.flatnonzero(model.region_cells & ~protected) if kind == "2b"
-                else np.flatnonzero(~protected))
-        free_pool = len(set(pool.tolist()) - old_c - ({agent} if kind == "2b" else set(covered)))
-        want = min(spec.count, room, free_pool)
-        return (len(added) == want, f"case {kind} adds exactly {want} cells, the play adds {len(added)}", boxes)
+    """Is the change old -> new one the simulator can make with this covered path?"""
+    kind = model.spec.kind
     if kind == "4":
         return _realise_movers(model, enc, new, covered, boxes)
-    return True, "", boxes
+    if kind == "static":
+        return True, "", boxes
+    old_c, new_c = _cells(enc, old), _cells(enc, new)
+    if kind == "1" and n_change > 1:
+        return new_c == old_c, "case 1 changes only once", boxes
+    kept = old_c if kind in ("2b", "3") else set()
+    if not kept <= new_c:
+        return False, "accumulated obstacles vanished", boxes
+    added = new_c - kept
+    state = EnvState(cells=np.asarray(sorted(old_c), dtype=np.int64), movers=np.zeros((0, model.world.ndim, 2)),
+                     changes=n_change - 1)
+    candidates, size = model.appearing(state, covered)
+    outside = added - set(candidates.tolist())
+    if outside:
+        rule = ("off the covered path" if kind == "3" else "in the region") + ", never on the agent, start or goal"
+        return False, f"case {kind} puts new obstacles only {rule}; the play puts one on {sorted(outside)}", boxes
+    return (len(added) == size, f"case {kind} adds exactly {size} cells, the play adds {len(added)}", boxes)
 
 
 def _realise_movers(model, enc, new: int, covered: list[int], boxes):
