@@ -14,23 +14,17 @@
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
 import numpy as np
 
+from _timing import median_time
 from cases import get_world, paper_case
 from otg_games.drone import DroneParams, input_grid, integrate_reference, integrate_rk4
 from otg_games.kinodynamics import run_kinodynamic, satisfy_dynamic_constraint
 
 
 def median(fn, repeat):
-    ts = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts)
+    return median_time(fn, repeat)[0]
 
 
 def main(argv=None) -> int:

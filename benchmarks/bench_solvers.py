@@ -13,12 +13,11 @@ Zielonka on random parity games.  Medians of --repeat runs.
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 from collections import deque
 
 import numpy as np
 
+from _timing import median_time
 from solvers import GameGraph, attractor, solve_parity
 
 
@@ -72,15 +71,6 @@ def naive_attractor(game: GameGraph, target: np.ndarray, player: int) -> np.ndar
     mask = np.zeros(game.n_vertices, dtype=bool)
     mask[list(region)] = True
     return mask
-
-
-def median_time(fn, repeat: int) -> tuple[float, object]:
-    times, out = [], None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
 
 
 def main(argv=None) -> int:

@@ -19,11 +19,11 @@ from __future__ import annotations
 import argparse
 import itertools
 import statistics
-import time
 from collections import deque
 
 import numpy as np
 
+from _timing import median_time
 from abstraction import Grid
 from cases import CASE_KINDS, get_world, paper_case
 from otg_games.loop import run_on_the_go
@@ -31,12 +31,7 @@ from otg_games.planners import AStarPlanner, WavefrontPlanner, wavefront_labels
 
 
 def median_ms(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
+    return 1e3 * median_time(fn, repeat)[0]
 
 
 def python_bfs(shape, blocked_nd, goal):
