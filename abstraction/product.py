@@ -149,6 +149,17 @@ class GameEncoding:
         return {"kind": kind, "cell": cell, "state": state, "counter": counter, "stage": stage}
 
 
+def _within_rows(x: np.ndarray, deg: np.ndarray, first: np.ndarray) -> np.ndarray:
+    """Inclusive cumulative sum of ``x`` down its rows, restarting at each block.
+
+    The rows of ``x`` come in consecutive blocks of ``deg[r]`` rows (block r
+    starts at row ``first[r]``): the successor moves of one environment
+    vertex per column.
+    """
+    c = np.cumsum(x, axis=0, dtype=np.int64)
+    return c - np.repeat(c[first] - x[first], deg, axis=0)
+
+
 def _layout(env: EnvModel, n_free: int, period: int):
     """State flags, planner offsets, stages: everything sizes depend on."""
     n_states = env.n_states
@@ -334,23 +345,17 @@ def build_product_game(
         dst = dest_base[:, None] + np.arange(n_free)[None, :]
         if collision == "lose":
             dst = np.where(on_agent, sink, dst)
-            allowed = np.ones_like(on_agent)
-            # keep one sink edge per vertex: drop repeats after the first
-            hit = on_agent.astype(np.int64)
-            seg = np.cumsum(hit, axis=0)
-            seg_start = np.repeat(seg[safe_first] - hit[safe_first], deg, axis=0)
-            allowed &= ~on_agent | (seg - seg_start == 1)
+            # one sink edge per vertex: keep the first move onto the agent of each vertex
+            allowed = ~on_agent | (_within_rows(on_agent, deg, safe_first) == 1)
         else:
             allowed = ~on_agent
         allowed[:, goal_c] = False  # the target is absorbing
-        # edges of vertex (row r, cell a) in successor order: a segmented rank
-        c = np.cumsum(allowed, axis=0)
-        before = np.repeat(c[safe_first] - allowed[safe_first], deg, axis=0)
-        rank = c - before - 1
+        # edges of vertex (row r, cell a) in successor order: their rank within the vertex
+        within = _within_rows(allowed, deg, safe_first)
+        rank = within - 1
         vcount = np.zeros((states_j.shape[0], n_free), dtype=np.int64)
         nz = deg > 0
-        if nz.any():
-            vcount[nz] = np.add.reduceat(allowed.astype(np.int64), first[nz], axis=0)
+        vcount[nz] = within[(first + deg - 1)[nz]]
         vstart = np.concatenate([[0], np.cumsum(vcount.reshape(-1))[:-1]]).reshape(vcount.shape)
         pos = vstart[pair_state] + rank
         block = np.empty(int(vcount.sum()), dtype=np.int64)
