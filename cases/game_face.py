@@ -74,8 +74,12 @@ def _subsets(cells: np.ndarray, max_size: int) -> list[tuple[int, ...]]:
     return out
 
 
+#: The label of case 1's value 0, the environment before its one change.
+BEFORE_CHANGE = "before the change"
+
+
 def _set_component(name: str, sets: list[tuple[int, ...]], n_cells: int, succ: list[list[int]] | None,
-                   memoryless: bool) -> EnvComponent:
+                   memoryless: bool, labels: list | None = None) -> EnvComponent:
     occ = np.zeros((len(sets), n_cells), dtype=bool)
     rows = np.repeat(np.arange(len(sets)), [len(s) for s in sets])
     cols = np.fromiter(itertools.chain.from_iterable(sets), dtype=np.int64, count=rows.shape[0])
@@ -87,7 +91,7 @@ def _set_component(name: str, sets: list[tuple[int, ...]], n_cells: int, succ: l
         indptr = np.concatenate([[0], np.cumsum([len(x) for x in succ])]).astype(np.int64)
         indices = np.fromiter(itertools.chain.from_iterable(succ), dtype=np.int64, count=int(indptr[-1]))
     return EnvComponent(name=name, occupancy=occ, core=occ.copy(), succ_indptr=indptr, succ_indices=indices,
-                        memoryless=memoryless, labels=sets)
+                        memoryless=memoryless, labels=sets if labels is None else labels)
 
 
 def _growth_successors(sets: list[tuple[int, ...]], cells: np.ndarray, per_change: int, cap: int) -> list[list[int]]:
@@ -180,9 +184,10 @@ def game_face(model: CaseModel) -> EnvModel:
         sets = _subsets(cells, spec.count)
         if kind == "2a":
             return EnvModel((_set_component("placement", sets, n_cells, None, True),), (0,), n_cells)
-        values = [()] + sets  # value 0: before the change
+        values = [()] + sets  # value 0: before the change (no cells yet)
         succ = [list(range(1, len(values)))] + [[i] for i in range(1, len(values))]
-        return EnvModel((_set_component("placement", values, n_cells, succ, False),), (0,), n_cells)
+        comp = _set_component("placement", values, n_cells, succ, False, labels=[BEFORE_CHANGE] + sets)
+        return EnvModel((comp,), (0,), n_cells)
     # 2b and 3 accumulate
     if kind == "3":
         cells = np.flatnonzero(~model.protected)
@@ -216,9 +221,6 @@ def abstract_state(model: CaseModel, env: EnvModel, state: EnvState) -> int:
     if kind == "4":
         values = [_mover_value(model, comp, state.movers[i]) for i, comp in enumerate(env.components)]
         return int(env.encode(values))
-    key = tuple(sorted(int(c) for c in state.cells))
     if kind == "1" and state.changes == 0:
-        return 0  # before the change (value 0 and the empty placement share a label)
-    if kind == "1" and not key:
-        return 1  # the empty placement after the change
-    return env.components[0].value_of(key)
+        return env.components[0].value_of(BEFORE_CHANGE)
+    return env.components[0].value_of(tuple(sorted(int(c) for c in state.cells)))
