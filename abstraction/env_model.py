@@ -33,6 +33,7 @@ from typing import Sequence
 import numpy as np
 
 from abstraction.errors import InputError
+from abstraction.grid import c_strides
 
 __all__ = ["EnvComponent", "EnvModel"]
 
@@ -136,8 +137,7 @@ class EnvModel:
     @property
     def radix(self) -> np.ndarray:
         """Multiplier of each component's value in the state number."""
-        sizes = self.sizes
-        return np.concatenate([np.cumprod(sizes[::-1])[::-1][1:], [1]]).astype(np.int64)
+        return c_strides(self.sizes)
 
     def encode(self, values) -> np.ndarray:
         """Component values (…, k) -> state numbers."""

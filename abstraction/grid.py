@@ -26,50 +26,32 @@ from typing import Any
 import numpy as np
 
 from abstraction.errors import InputError
+from abstraction.validation import _finite_array, check_box, check_point
 
-__all__ = ["Grid", "check_box", "check_point", "MAX_CELLS"]
+__all__ = ["Grid", "MAX_CELLS", "c_strides"]
 
 #: Refuse grids with more cells than this (memory for labels and moves).
 MAX_CELLS = 50_000_000
 
 
-def _finite_array(value: Any, name: str, shape: tuple[int, ...] | None = None) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be numbers, got {value!r}") from None
-    if shape is not None and arr.shape != shape:
-        raise InputError(f"{name} must have shape {shape}, got {arr.shape}: {value!r}")
-    if not np.isfinite(arr).all():
-        raise InputError(f"{name} must be finite (no NaN or inf), got {value!r}")
-    return arr
+def c_strides(shape) -> np.ndarray:
+    """Flat-index strides of a C-ordered array of ``shape`` (the last axis varies fastest).
 
+    Parameters
+    ----------
+    shape : sequence of int
 
-def check_box(box: Any, ndim: int, name: str = "box") -> np.ndarray:
-    """Validate an axis-aligned box given per axis as ``[lo, hi]`` pairs.
-
-    Returns a float array of shape ``(ndim, 2)``.
+    Returns
+    -------
+    int64[len(shape)]
 
     Examples
     --------
-    >>> check_box([[0, 1], [2, 3]], 2).tolist()
-    [[0.0, 1.0], [2.0, 3.0]]
+    >>> c_strides((25, 20)).tolist()
+    [20, 1]
     """
-    arr = _finite_array(box, name)
-    if arr.shape != (ndim, 2):
-        raise InputError(f"{name} must be {ndim} [lo, hi] pairs (shape ({ndim}, 2)), got shape {arr.shape}")
-    bad = np.flatnonzero(arr[:, 0] >= arr[:, 1])
-    if bad.size:
-        axis = int(bad[0])
-        raise InputError(
-            f"{name} is empty or inverted on axis {axis}: lo = {arr[axis, 0]} is not below hi = {arr[axis, 1]}"
-        )
-    return arr
-
-
-def check_point(point: Any, ndim: int, name: str = "point") -> np.ndarray:
-    """Validate a point of ``ndim`` finite coordinates."""
-    return _finite_array(point, name, (ndim,))
+    shape = np.asarray(shape, dtype=np.int64)
+    return np.concatenate([np.cumprod(shape[::-1])[::-1][1:], [1]]).astype(np.int64)
 
 
 @dataclass(frozen=True, eq=False)
@@ -191,6 +173,11 @@ class Grid:
     def point_to_flat(self, points: Any, name: str = "point") -> np.ndarray:
         """Flat index of the cell containing each point."""
         return self.ravel(self.point_to_index(points, name))
+
+    @property
+    def strides(self) -> np.ndarray:
+        """int64[n]: flat-index change of a unit step along each axis (:func:`c_strides`)."""
+        return c_strides(self.shape)
 
     def ravel(self, index: Any) -> np.ndarray:
         """Multi-index (…, n) -> flat index (C order over :attr:`shape`)."""

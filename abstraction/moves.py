@@ -103,10 +103,7 @@ def move_set(ndim: int, connectivity: Connectivity = "full") -> MoveSet:
 
 def flat_offsets(grid: Grid, connectivity: Connectivity = "full") -> np.ndarray:
     """int64[n_moves]: flat-index change of each move (valid where the move is legal)."""
-    moves = move_set(grid.ndim, connectivity)
-    shape = np.asarray(grid.shape)
-    stride = np.cumprod(np.concatenate([[1], shape[::-1][:-1]]))[::-1]  # C order
-    return moves.offsets @ stride
+    return move_set(grid.ndim, connectivity).offsets @ grid.strides
 
 
 def legal_moves(

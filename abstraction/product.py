@@ -31,6 +31,7 @@ import numpy as np
 from abstraction.env_model import EnvModel
 from abstraction.errors import GameTooLargeError, InputError
 from abstraction.grid import Grid
+from abstraction.validation import check_whole_number
 from abstraction.moves import Connectivity, flat_offsets, legal_moves_batch, move_set
 from solvers import GameGraph
 
@@ -160,7 +161,54 @@ def _within_rows(x: np.ndarray, deg: np.ndarray, first: np.ndarray) -> np.ndarra
     return c - np.repeat(c[first] - x[first], deg, axis=0)
 
 
-def _layout(env: EnvModel, n_free: int, period: int):
+@dataclass(frozen=True, eq=False)
+class ProductLayout:
+    """Where every block of vertices lies: everything the sizes depend on.
+
+    Attributes
+    ----------
+    values : int64[S, k]
+        Component values of every environment state.
+    present : bool[k, S]
+        Component j makes a real choice in state s (an environment stage).
+    settled : bool[S]
+        No component can change any more (one planner slot, no stage).
+    slots : int64[S]
+        Planner counters kept per state (T, or 1 when settled).
+    planner_offset : int64[S]
+        First planner vertex of each state.
+    n_planner : int
+    shared : bool
+        A lone memoryless component: one stage vertex per cell serves every state.
+    stage_index : int64[k, S]
+        Rank of the state among those with stage j (-1 none).
+    stage_sizes, stage_offset : int64[k]
+        Size and first vertex of each stage's block.
+    first_stage : int64[S]
+        The first stage after the agent's T-th move (k = none).
+    n_free : int
+    """
+
+    values: np.ndarray
+    present: np.ndarray
+    settled: np.ndarray
+    slots: np.ndarray
+    planner_offset: np.ndarray
+    n_planner: int
+    shared: bool
+    stage_index: np.ndarray
+    stage_sizes: np.ndarray
+    stage_offset: np.ndarray
+    first_stage: np.ndarray
+    n_free: int
+
+    @property
+    def n_stage_vertices(self) -> int:
+        """Environment vertices in all stages."""
+        return int(self.stage_sizes.sum())
+
+
+def _layout(env: EnvModel, n_free: int, period: int) -> ProductLayout:
     """State flags, planner offsets, stages: everything sizes depend on."""
     n_states = env.n_states
     k = len(env.components)
@@ -177,7 +225,9 @@ def _layout(env: EnvModel, n_free: int, period: int):
     stage_sizes = np.array([n_free if shared else int(present[j].sum()) * n_free for j in range(k)], dtype=np.int64)
     stage_offset = n_planner + np.concatenate([[0], np.cumsum(stage_sizes)[:-1]]).astype(np.int64)
     first_stage = np.where(present.any(axis=0), np.argmax(present, axis=0), k) if k else np.zeros(1, np.int64)
-    return values, present, settled, slots, offset, n_planner, shared, stage_index, stage_sizes, stage_offset, first_stage
+    return ProductLayout(values=values, present=present, settled=settled, slots=slots, planner_offset=offset,
+                         n_planner=n_planner, shared=shared, stage_index=stage_index, stage_sizes=stage_sizes,
+                         stage_offset=stage_offset, first_stage=first_stage, n_free=n_free)
 
 
 def estimate_product_size(env: EnvModel, grid: Grid, static_blocked: np.ndarray, period: int,
@@ -189,15 +239,16 @@ def estimate_product_size(env: EnvModel, grid: Grid, static_blocked: np.ndarray,
     """
     n_free = int((~static_blocked).sum())
     m = move_set(grid.ndim, connectivity).n_moves
-    _, present, settled, slots, _, n_planner, shared, _, stage_sizes, _, _ = _layout(env, n_free, period)
-    edges = n_planner * m
-    vertices = n_planner + int(stage_sizes.sum()) + 1
+    layout = _layout(env, n_free, period)
+    edges = layout.n_planner * m
+    vertices = layout.n_planner + layout.n_stage_vertices + 1
     for j, comp in enumerate(env.components):
         deg = np.diff(comp.succ_indptr)
-        if shared:
+        if layout.shared:
             edges += n_free * int(deg[0])
         else:
-            values = env.decode(np.flatnonzero(present[j]))[:, j] if present[j].any() else np.zeros(0, np.int64)
+            present = layout.present[j]
+            values = env.decode(np.flatnonzero(present))[:, j] if present.any() else np.zeros(0, np.int64)
             edges += n_free * int(deg[values].sum())
     return GameSize(vertices=vertices, edges=int(edges), env_states=env.n_states)
 
@@ -255,8 +306,7 @@ def build_product_game(
     """
     if collision not in ("forbid", "lose"):
         raise InputError(f"collision must be 'forbid' or 'lose', got {collision!r}")
-    if isinstance(period, bool) or not isinstance(period, (int, np.integer)) or period < 1:
-        raise InputError(f"period must be a positive whole number, got {period!r}")
+    period = check_whole_number(period, "period")
     static_blocked = np.asarray(static_blocked, dtype=bool)
     size = estimate_product_size(env, grid, static_blocked, period, connectivity)
     check_size(size, max_bytes, size_hint)
@@ -265,29 +315,72 @@ def build_product_game(
     n_free = free_cells.shape[0]
     free_index = np.full(grid.n_cells, -1, dtype=np.int64)
     free_index[free_cells] = np.arange(n_free)
-    (values, present, settled, slots, offset, n_planner, shared, stage_index, stage_sizes,
-     stage_offset, first_stage) = _layout(env, n_free, period)
+    layout = _layout(env, n_free, period)
     k = len(env.components)
-    n_states = env.n_states
-    sink = int(stage_offset[-1] + stage_sizes[-1]) if (collision == "lose" and k) else -1
-    n_vertices = n_planner + int(stage_sizes.sum()) + (1 if sink >= 0 else 0)
+    sink = int(layout.stage_offset[-1] + layout.stage_sizes[-1]) if (collision == "lose" and k) else -1
+    n_vertices = layout.n_planner + layout.n_stage_vertices + (1 if sink >= 0 else 0)
     goal_c = int(free_index[goal_cell])
     if goal_c < 0 or free_index[start_cell] < 0:
         raise InputError("start and goal must be free of static obstacles")
+    cells = _FreeCells(free_cells, free_index, goal_c)
+    counts, indices = _planner_edges(env, grid, static_blocked, cells, layout, connectivity, corner_cutting)
+    counts, indices = [counts], [indices]
+    for j, comp in enumerate(env.components):
+        block = _environment_edges(env, j, comp, cells, layout, collision, sink)
+        if block is not None:
+            counts.append(block[0])
+            indices.append(block[1])
+    if sink >= 0:
+        counts.append(np.zeros(1, dtype=np.int64))
+    count = np.concatenate(counts)
+    if count.shape[0] != n_vertices:
+        raise AssertionError(f"internal: {count.shape[0]} rows for {n_vertices} vertices")
+    indptr = np.zeros(n_vertices + 1, dtype=np.int64)
+    np.cumsum(count, out=indptr[1:])
+    owner = np.zeros(n_vertices, dtype=np.int8)
+    owner[layout.n_planner : layout.n_planner + layout.n_stage_vertices] = 1
+    game = GameGraph(owner, indptr, np.concatenate(indices).astype(np.int32))
+    encoding = GameEncoding(
+        env=env, grid=grid, free_cells=free_cells, free_index=free_index, period=int(period),
+        planner_offset=layout.planner_offset, planner_slots=layout.slots, n_planner=layout.n_planner,
+        stage_index=layout.stage_index, stage_offset=layout.stage_offset, stage_shared=layout.shared,
+        first_stage=layout.first_stage, sink=sink, n_vertices=n_vertices, start_cell=int(start_cell),
+        goal_cell=int(goal_cell), collision=collision, connectivity=connectivity, corner_cutting=corner_cutting,
+        target=_target(layout, n_vertices, goal_c),
+    )
+    return game, encoding
 
-    # ---------------------------------------------------------- planner
+
+@dataclass(frozen=True)
+class _FreeCells:
+    """The compact numbering of the cells free of static obstacles."""
+
+    cells: np.ndarray        # compact index -> flat cell
+    index: np.ndarray        # flat cell -> compact index (-1 for static obstacles)
+    goal: int                # compact index of the goal
+
+
+def _planner_edges(env: EnvModel, grid: Grid, static_blocked: np.ndarray, free: _FreeCells, layout: ProductLayout,
+                   connectivity: Connectivity, corner_cutting: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Out-degrees and successors of every planner vertex, in vertex order.
+
+    A move from (a, s, c) goes to (a', s, c + 1), or after the T-th move to
+    the first environment stage of s (to (a', s, 0) when s is settled).
+    Loops over chunks of environment states only.
+    """
+    n_free, n_states = layout.n_free, env.n_states
+    slots, offset, k = layout.slots, layout.planner_offset, len(env.components)
     offsets = flat_offsets(grid, connectivity)
-    dest_cell = free_index[np.clip(free_cells[:, None] + offsets[None, :], 0, grid.n_cells - 1)]
-    counts_p: list[np.ndarray] = []
-    indices_p: list[np.ndarray] = []
-    n_moves = offsets.shape[0]
-    chunk = max(1, int(2e7 // max(1, grid.n_cells * n_moves)))
+    dest_cell = free.index[np.clip(free.cells[:, None] + offsets[None, :], 0, grid.n_cells - 1)]
+    counts: list[np.ndarray] = []
+    indices: list[np.ndarray] = []
+    chunk = max(1, int(2e7 // max(1, grid.n_cells * offsets.shape[0])))
     for lo in range(0, n_states, chunk):
         states = np.arange(lo, min(n_states, lo + chunk))
         occ = env.occupancy(states) | static_blocked[None, :]
         legal = legal_moves_batch(grid, occ, corner_cutting=corner_cutting, connectivity=connectivity)
-        legal = legal[:, free_cells, :]
-        legal[:, goal_c, :] = False  # the target is absorbing
+        legal = legal[:, free.cells, :]
+        legal[:, free.goal, :] = False  # the target is absorbing
         # the next vertex after a move, per (state, counter): a planner slot or the first stage
         rows_state = np.repeat(states, slots[states])
         rows_counter = np.arange(rows_state.shape[0]) - np.repeat(np.cumsum(slots[states]) - slots[states],
@@ -298,91 +391,84 @@ def build_product_game(
         base[stay_planner] = offset[rows_state[stay_planner]] + nxt_counter[stay_planner] * n_free
         wrap = ~stay_planner
         rs = rows_state[wrap]
-        fs = first_stage[rs]
+        fs = layout.first_stage[rs]
         to_planner = fs >= k
         b = np.empty(rs.shape[0], dtype=np.int64)
         b[to_planner] = offset[rs[to_planner]]
         if (~to_planner).any():
             j = fs[~to_planner]
-            idx = 0 if shared else stage_index[j, rs[~to_planner]]
-            b[~to_planner] = stage_offset[j] + idx * n_free
+            idx = 0 if layout.shared else layout.stage_index[j, rs[~to_planner]]
+            b[~to_planner] = layout.stage_offset[j] + idx * n_free
         base[wrap] = b
         row_legal = np.repeat(legal, slots[states], axis=0)  # (rows, n_free, m)
-        counts_p.append(row_legal.sum(axis=2).reshape(-1))
+        counts.append(row_legal.sum(axis=2).reshape(-1))
         dst = base[:, None, None] + dest_cell[None, :, :]
-        indices_p.append(dst[row_legal])
-    counts = [np.concatenate(counts_p)]
-    indices = [np.concatenate(indices_p)]
+        indices.append(dst[row_legal])
+    return np.concatenate(counts), np.concatenate(indices)
 
-    # ------------------------------------------------------ environment
-    radix = env.radix
-    for j, comp in enumerate(env.components):
-        states_j = np.zeros(1, np.int64) if shared else np.flatnonzero(present[j])
-        if states_j.shape[0] == 0:
-            continue
-        vj = np.zeros(1, np.int64) if shared else values[states_j, j]
-        row = np.zeros_like(vj) if comp.memoryless else vj
-        starts = comp.succ_indptr[row]
-        deg = comp.succ_indptr[row + 1] - starts
-        pair_state = np.repeat(np.arange(states_j.shape[0]), deg)   # which row of states_j
-        first = np.cumsum(deg) - deg
-        safe_first = np.minimum(first, max(int(deg.sum()) - 1, 0))  # rows without moves repeat 0 times
-        new_value = comp.succ_indices[np.arange(deg.sum()) - np.repeat(first - starts, deg)]
-        if shared:
-            s_next = new_value * radix[j]  # the lone component: state = value
-        else:
-            s_next = states_j[pair_state] + (new_value - vj[pair_state]) * radix[j]
-        # where the play goes next: the next stage with a real choice, or the planner
-        later = present[j + 1 :, :][:, s_next] if j + 1 < k else np.zeros((0, s_next.shape[0]), bool)
-        nxt_stage = np.where(later.any(axis=0), j + 1 + np.argmax(later, axis=0), k) if later.shape[0] else np.full(
-            s_next.shape[0], k)
-        dest_base = np.where(nxt_stage >= k, offset[s_next], 0)
-        if (nxt_stage < k).any():
-            m_ = nxt_stage < k
-            dest_base[m_] = stage_offset[nxt_stage[m_]] + stage_index[nxt_stage[m_], s_next[m_]] * n_free
-        # (pairs, cells): may the environment take this move with the agent at that cell?
-        on_agent = comp.core[new_value][:, free_cells]
-        dst = dest_base[:, None] + np.arange(n_free)[None, :]
-        if collision == "lose":
-            dst = np.where(on_agent, sink, dst)
-            # one sink edge per vertex: keep the first move onto the agent of each vertex
-            allowed = ~on_agent | (_within_rows(on_agent, deg, safe_first) == 1)
-        else:
-            allowed = ~on_agent
-        allowed[:, goal_c] = False  # the target is absorbing
-        # edges of vertex (row r, cell a) in successor order: their rank within the vertex
-        within = _within_rows(allowed, deg, safe_first)
-        rank = within - 1
-        vcount = np.zeros((states_j.shape[0], n_free), dtype=np.int64)
-        nz = deg > 0
-        vcount[nz] = within[(first + deg - 1)[nz]]
-        vstart = np.concatenate([[0], np.cumsum(vcount.reshape(-1))[:-1]]).reshape(vcount.shape)
-        pos = vstart[pair_state] + rank
-        block = np.empty(int(vcount.sum()), dtype=np.int64)
-        block[pos[allowed]] = dst[allowed]
-        counts.append(vcount.reshape(-1))
-        indices.append(block)
-    if sink >= 0:
-        counts.append(np.zeros(1, dtype=np.int64))
-    count = np.concatenate(counts)
-    if count.shape[0] != n_vertices:
-        raise AssertionError(f"internal: {count.shape[0]} rows for {n_vertices} vertices")
-    indptr = np.zeros(n_vertices + 1, dtype=np.int64)
-    np.cumsum(count, out=indptr[1:])
-    owner = np.zeros(n_vertices, dtype=np.int8)
-    owner[n_planner : n_planner + int(stage_sizes.sum())] = 1
-    game = GameGraph(owner, indptr, np.concatenate(indices).astype(np.int32))
 
+def _environment_edges(env: EnvModel, j: int, comp, free: _FreeCells, layout: ProductLayout, collision: Collision,
+                       sink: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """Out-degrees and successors of stage j's vertices (None when the stage is empty).
+
+    Vertex (a, s, j) picks component j's next value; the play goes on to
+    the next stage with a real choice, or to the planner's (a, s', 0).  A
+    value whose core holds the agent is not a move ("forbid") or leads to
+    the sink ("lose", one sink edge per vertex).
+    """
+    n_free, k, radix = layout.n_free, len(env.components), env.radix
+    states_j = np.zeros(1, np.int64) if layout.shared else np.flatnonzero(layout.present[j])
+    if states_j.shape[0] == 0:
+        return None
+    vj = np.zeros(1, np.int64) if layout.shared else layout.values[states_j, j]
+    row = np.zeros_like(vj) if comp.memoryless else vj
+    starts = comp.succ_indptr[row]
+    deg = comp.succ_indptr[row + 1] - starts
+    pair_state = np.repeat(np.arange(states_j.shape[0]), deg)   # which row of states_j
+    first = np.cumsum(deg) - deg
+    safe_first = np.minimum(first, max(int(deg.sum()) - 1, 0))  # rows without moves repeat 0 times
+    new_value = comp.succ_indices[np.arange(deg.sum()) - np.repeat(first - starts, deg)]
+    if layout.shared:
+        s_next = new_value * radix[j]  # the lone component: state = value
+    else:
+        s_next = states_j[pair_state] + (new_value - vj[pair_state]) * radix[j]
+    # where the play goes next: the next stage with a real choice, or the planner
+    later = layout.present[j + 1 :, :][:, s_next] if j + 1 < k else np.zeros((0, s_next.shape[0]), bool)
+    nxt_stage = np.where(later.any(axis=0), j + 1 + np.argmax(later, axis=0), k) if later.shape[0] else np.full(
+        s_next.shape[0], k)
+    dest_base = np.where(nxt_stage >= k, layout.planner_offset[s_next], 0)
+    if (nxt_stage < k).any():
+        m_ = nxt_stage < k
+        dest_base[m_] = layout.stage_offset[nxt_stage[m_]] + layout.stage_index[nxt_stage[m_], s_next[m_]] * n_free
+    # (pairs, cells): may the environment take this move with the agent at that cell?
+    on_agent = comp.core[new_value][:, free.cells]
+    dst = dest_base[:, None] + np.arange(n_free)[None, :]
+    if collision == "lose":
+        dst = np.where(on_agent, sink, dst)
+        # one sink edge per vertex: keep the first move onto the agent of each vertex
+        allowed = ~on_agent | (_within_rows(on_agent, deg, safe_first) == 1)
+    else:
+        allowed = ~on_agent
+    allowed[:, free.goal] = False  # the target is absorbing
+    # edges of vertex (row r, cell a) in successor order: their rank within the vertex
+    within = _within_rows(allowed, deg, safe_first)
+    rank = within - 1
+    vcount = np.zeros((states_j.shape[0], n_free), dtype=np.int64)
+    nz = deg > 0
+    vcount[nz] = within[(first + deg - 1)[nz]]
+    vstart = np.concatenate([[0], np.cumsum(vcount.reshape(-1))[:-1]]).reshape(vcount.shape)
+    pos = vstart[pair_state] + rank
+    block = np.empty(int(vcount.sum()), dtype=np.int64)
+    block[pos[allowed]] = dst[allowed]
+    return vcount.reshape(-1), block
+
+
+def _target(layout: ProductLayout, n_vertices: int, goal: int) -> np.ndarray:
+    """bool[n_vertices]: vertices whose agent cell is the goal."""
     target = np.zeros(n_vertices, dtype=bool)
-    target[:n_planner] = (np.arange(n_planner) - np.repeat(offset, slots * n_free)) % n_free == goal_c
-    for j in range(k):
-        lo, size_j = int(stage_offset[j]), int(stage_sizes[j])
-        target[lo : lo + size_j] = (np.arange(size_j) % n_free) == goal_c
-    encoding = GameEncoding(
-        env=env, grid=grid, free_cells=free_cells, free_index=free_index, period=int(period),
-        planner_offset=offset, planner_slots=slots, n_planner=n_planner, stage_index=stage_index,
-        stage_offset=stage_offset, stage_shared=shared, first_stage=first_stage, sink=sink,
-        n_vertices=n_vertices, start_cell=int(start_cell), goal_cell=int(goal_cell), collision=collision,
-        connectivity=connectivity, corner_cutting=corner_cutting, target=target,
-    )
-    return game, encoding
+    n_free, n_planner = layout.n_free, layout.n_planner
+    target[:n_planner] = (np.arange(n_planner) - np.repeat(layout.planner_offset, layout.slots * n_free)) % n_free == goal
+    for j in range(layout.stage_offset.shape[0]):
+        lo, size_j = int(layout.stage_offset[j]), int(layout.stage_sizes[j])
+        target[lo : lo + size_j] = (np.arange(size_j) % n_free) == goal
+    return target

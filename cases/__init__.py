@@ -3,9 +3,17 @@
 * :func:`get_world` / :data:`WORLDS` — the built-in worlds ``paper-2d``,
   ``paper-3d-a``, ``paper-3d-b``; :func:`build_world` for your own;
   :func:`load_scenario` for TOML files.
-* :func:`paper_case` / :func:`build_case_spec` — a case (static, 1, 2a,
-  2b, 3, 4) with its parameters; :func:`build_case` pairs it with a world
-  into a :class:`CaseModel` whose simulator face is ``reset`` / ``step``.
+* The case kinds — one class per kind (static, 1, 2a, 2b, 3, 4) in a
+  registry (:mod:`cases.kinds`): :class:`CaseKind` is the contract,
+  :func:`register_case_kind` adds your own, :func:`get_case_kind` and
+  :func:`case_kind_names` look them up.
+* :func:`paper_case` / :func:`build_case_spec` — a case with its
+  parameters; :func:`build_case` pairs it with a world into a
+  :class:`CaseModel` whose simulator face is ``reset`` / ``step``.
+* :func:`game_face`, :func:`build_game`, :func:`estimate_game_size` — the
+  game face and the product game; :func:`check_case` — the contract
+  (simulator inside the game face) run over any case.
+* :func:`read_map`, :func:`read_scenarios` — Moving AI benchmark files.
 
 >>> import numpy as np
 >>> model = build_case(get_world("paper-2d"), paper_case("1"))
@@ -16,13 +24,17 @@
 
 from cases.builtin import WORLDS, get_world, list_worlds, paper_case
 from cases.check import CaseContractError, check_case
+from cases.env_state import EnvState
 from cases.game import build_game, estimate_game_size
 from cases.game_face import abstract_state, game_face
-from cases.models import MOVER_RETRIES, CaseModel, EnvState, build_case
-from cases.pursuit import PursuitResult, build_pursuit_game, cell_walker, pursuit_world, pursuit_zone, solve_pursuit
+from cases.kinds import (
+    CASE_KINDS, MOVER_RETRIES, CaseKind, ReplayStep, case_kind_names, get_case_kind, register_case_kind,
+)
+from cases.models import CaseModel, build_case
 from cases.movingai import MovingAIMap, MovingAIScenario, read_map, read_scenarios
+from cases.parameters import build_case_spec
 from cases.scenario import Scenario, load_scenario, parse_scenario, resolve_scenario
-from cases.spec import CASE_KINDS, SCHEDULES, CaseSpec, MoverSpec, build_case_spec
+from cases.spec import SCHEDULES, CaseSpec, MoverSpec
 from cases.world import World, build_world
 
 __all__ = [
@@ -37,6 +49,11 @@ __all__ = [
     "build_case_spec",
     "CASE_KINDS",
     "SCHEDULES",
+    "CaseKind",
+    "ReplayStep",
+    "register_case_kind",
+    "get_case_kind",
+    "case_kind_names",
     "CaseModel",
     "EnvState",
     "build_case",
@@ -55,10 +72,4 @@ __all__ = [
     "estimate_game_size",
     "check_case",
     "CaseContractError",
-    "build_pursuit_game",
-    "pursuit_world",
-    "cell_walker",
-    "pursuit_zone",
-    "solve_pursuit",
-    "PursuitResult",
 ]

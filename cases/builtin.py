@@ -33,7 +33,9 @@ from __future__ import annotations
 from typing import Callable
 
 from abstraction import InputError
-from cases.spec import CASE_KINDS, CaseSpec, build_case_spec
+from cases.kinds import case_kind_names, get_case_kind
+from cases.parameters import build_case_spec
+from cases.spec import CaseSpec
 from cases.world import World, build_world
 
 __all__ = ["WORLDS", "get_world", "paper_case", "list_worlds"]
@@ -137,12 +139,13 @@ def paper_case(kind: str, world: str | World = "paper-2d", **options) -> CaseSpe
     [0.4, 0.2]
     """
     w = get_world(world) if isinstance(world, str) else world
-    if kind not in CASE_KINDS:
-        raise InputError(f"unknown case {kind!r}; cases: {', '.join(CASE_KINDS)}")
+    if kind not in case_kind_names():
+        raise InputError(f"unknown case {kind!r}; cases: {', '.join(case_kind_names())}")
+    used = get_case_kind(kind).parameters
     params = dict(_CASE_PARAMS.get(w.name, {}))
     params.update({k: v for k, v in options.items() if v is not None})
-    if kind not in ("1", "2a", "2b") and "region" not in options:
+    if "region" not in used and "region" not in options:
         params.pop("region", None)
-    if kind != "4":
+    if "movers" not in used:
         params.pop("movers", None)
     return build_case_spec(w, kind, **params)

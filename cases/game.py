@@ -12,14 +12,13 @@ from abstraction import (
     DEFAULT_MAX_BYTES, GameEncoding, GameSize, build_product_game, estimate_product_size,
 )
 from cases.game_face import game_face
+from cases.kinds import SIZE_HINT
 from cases.models import build_case
 from cases.spec import CaseSpec
 from cases.world import World
 from solvers import GameGraph
 
-__all__ = ["build_game", "estimate_game_size", "SIZE_HINT"]
-
-SIZE_HINT = "a coarser h, a smaller region, a lower count / max_total, or fewer movers"
+__all__ = ["build_game", "estimate_game_size"]
 
 
 def _max_bytes(max_gib: float | None) -> int:

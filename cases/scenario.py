@@ -22,7 +22,8 @@ else:  # pragma: no cover
 
 from abstraction import InputError
 from cases.builtin import WORLDS, get_world, paper_case
-from cases.spec import CaseSpec, build_case_spec
+from cases.parameters import build_case_spec
+from cases.spec import CaseSpec
 from cases.world import World, build_world
 
 __all__ = ["Scenario", "load_scenario", "parse_scenario", "resolve_scenario"]

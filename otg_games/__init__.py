@@ -1,8 +1,11 @@
 """otg-games: on-the-go path planning and repair, built on two-player games.
 
-What users touch: the on-the-go loop (:func:`run_on_the_go`), the planners
-(:class:`WavefrontPlanner`, :class:`AStarPlanner`), traces, and the
-``otg`` command line.  Plotting lives in :mod:`otg_games.plotting`
+What users touch: the on-the-go loop (:func:`run_on_the_go`), which drives
+any agent (:class:`GridAgent` with a planner — :class:`WavefrontPlanner`,
+:class:`AStarPlanner`, :class:`GamePlanner` — or the drone,
+:class:`DroneAgent`), traces, verdicts (:func:`solve_case`) and
+counterexamples (:func:`find_counterexample`), and the ``otg`` command
+line.  Plotting lives in :mod:`otg_games.plotting`
 (imported on demand: ``import otg_games`` does not import matplotlib).
 
 >>> from otg_games import get_world, paper_case, run_on_the_go, solve_case
@@ -14,11 +17,12 @@ What users touch: the on-the-go loop (:func:`run_on_the_go`), the planners
 
 from abstraction import GameTooLargeError, Grid, InputError
 from cases import CaseSpec, World, build_world, get_world, list_worlds, load_scenario, paper_case
+from otg_games.agents import Agent, AgentStep, AgentView, DroneAgent, GridAgent, PlanResult, Stop
 from otg_games.loop import run_on_the_go, simulate
 from otg_games.planners import AStarPlanner, Planner, WavefrontPlanner, get_planner, wavefront_labels
 from otg_games.counterexample import Counterexample, find_counterexample
 from otg_games.game_planner import GamePlanner
-from otg_games.trace import Outcome, Trace, load_trace
+from otg_games.trace import FlightRecord, LassoRecord, Outcome, PlannerStats, Trace, load_trace
 from otg_games.verdict import Verdict, solve_case
 
 __version__ = "0.1.0"
@@ -34,6 +38,13 @@ __all__ = [
     "paper_case",
     "run_on_the_go",
     "simulate",
+    "Agent",
+    "AgentView",
+    "AgentStep",
+    "PlanResult",
+    "Stop",
+    "GridAgent",
+    "DroneAgent",
     "Planner",
     "WavefrontPlanner",
     "AStarPlanner",
@@ -41,6 +52,9 @@ __all__ = [
     "wavefront_labels",
     "Trace",
     "Outcome",
+    "FlightRecord",
+    "LassoRecord",
+    "PlannerStats",
     "load_trace",
     "solve_case",
     "Verdict",

@@ -47,10 +47,11 @@ _positive = _whole(1, "expected a positive whole number; the value")
 
 
 def _add_scenario_args(p: argparse.ArgumentParser) -> None:
-    from cases import CASE_KINDS
+    from cases import case_kind_names
 
     p.add_argument("world", metavar="WORLD_OR_TOML", help="a built-in world (otg worlds) or a TOML scenario file")
-    p.add_argument("--case", choices=CASE_KINDS, default=None, help="the case (default: the file's, or static)")
+    p.add_argument("--case", choices=case_kind_names(), default=None,
+                   help="the case kind (default: the file's, or static)")
     p.add_argument("--seed", type=_seed, default=0, help="seed of the environment's randomness (default 0)")
     p.add_argument("--period", type=_positive, default=None, help="T, agent steps between changes")
     p.add_argument("--schedule", choices=("constant", "paper"), default=None)
@@ -91,6 +92,9 @@ def _build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("solve", help="can the robot always reach the goal? (attractor of the game)")
     _add_scenario_args(p)
     p.add_argument("--max-gib", type=float, default=None, help="memory ceiling for the game (GiB)")
+    p.add_argument("--method", choices=("auto", "explicit", "bitset"), default="auto",
+                   help="how to solve the game: auto (the case kind's choice), explicit (CSR product game + "
+                        "attractor), bitset (one-cell mover games, no edges stored); default auto")
 
     p = sub.add_parser("counterexample", help="when not winnable: the environment's blocking strategy, played")
     _add_scenario_args(p)
@@ -124,12 +128,14 @@ def _run_simulation(args: argparse.Namespace, world, spec):
     from otg_games.loop import run_on_the_go
 
     if args.kinodynamic:
-        from otg_games.kinodynamics import run_kinodynamic
+        from otg_games.agents import DroneAgent
 
         if args.planner != "wavefront":
             raise InputError("--kinodynamic plans with the wavefront over the drone's feasible moves; "
                              f"--planner {args.planner} cannot be combined with it")
-        return run_kinodynamic(world, spec, seed=args.seed, max_steps=args.max_steps)
+        if world.ndim != 3:
+            raise InputError(f"--kinodynamic needs a 3D world (the drone model is 3D); {world.name} is {world.ndim}D")
+        return run_on_the_go(world, spec, DroneAgent(), seed=args.seed, max_steps=args.max_steps)
     planner = args.planner
     if planner == "game":
         from otg_games.game_planner import GamePlanner
@@ -204,15 +210,16 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     from otg_games.verdict import solve_case
 
     world, spec = _scenario(args)
-    verdict = solve_case(world, spec, max_gib=args.max_gib)
+    verdict = solve_case(world, spec, method=args.method, max_gib=args.max_gib)
     out = verdict.summary()
     out["seed"] = args.seed
     if args.json:
         print(json.dumps(out))
     else:
         steps = f", at most {out['worst_case_steps']} moves" if out["winnable"] else ""
+        edges = "no edges stored" if out["edges"] is None else f"{out['edges']:,} edges"
         print(f"{world.name} case {spec.kind}: {'winnable' if out['winnable'] else 'NOT winnable'}{steps} "
-              f"({out['vertices']:,} vertices, {out['edges']:,} edges; build {out['build_seconds']:.3f} s, "
+              f"({out['vertices']:,} vertices, {edges}; {out['method']}, build {out['build_seconds']:.3f} s, "
               f"solve {out['solve_seconds']:.3f} s)")
     return EXIT_OK if verdict.winnable else EXIT_FAILED
 

@@ -9,27 +9,26 @@ place when no path exists.  Both strategies are positional, so the play is
 a lasso: a prefix and a cycle that repeats forever; the blockage is the set
 of cells the environment occupies on the cycle.
 
-The play is then replayed under the real case rules (the simulator face):
-every environment change must be one the simulator can make from that
-state with that covered path (exact counts in cases 1-3, case 3 off the
-covered path, case-4 movers realisable by a concrete box within ``step``,
-inside the region, off static obstacles, the covered path and the goal).
-A play that needs a forbidden move is reported as *spurious*, naming the
-first change that breaks a rule.
+The play is then replayed under the real case rules: the case kind itself
+judges every environment change (:meth:`cases.CaseKind.replay_change`:
+exact counts in cases 1-3, case 3 off the covered path, case-4 movers
+realisable by a concrete box within ``step``, inside the region, off
+static obstacles, the covered path and the goal).  A play that needs a
+forbidden move is reported as *spurious*, naming the first change that
+breaks a rule.
 """
 
 from __future__ import annotations
 
-import itertools
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from abstraction import KIND_ENVIRONMENT, KIND_PLANNER
-from cases import CaseSpec, EnvState, World, build_case
+from cases import CaseSpec, World, build_case
 from otg_games.planners import WavefrontPlanner
-from otg_games.trace import Outcome, PlanRecord, Trace
+from otg_games.trace import LassoRecord, Outcome, PlanRecord, Trace
 from otg_games.verdict import Verdict, solve_case
 
 __all__ = ["Counterexample", "find_counterexample", "replay_under_case_rules"]
@@ -37,24 +36,50 @@ __all__ = ["Counterexample", "find_counterexample", "replay_under_case_rules"]
 
 @dataclass(frozen=True, eq=False)
 class Counterexample:
-    """An environment strategy's play that keeps the robot from the goal."""
+    """An environment strategy's play that keeps the robot from the goal.
+
+    Attributes
+    ----------
+    verdict : Verdict
+        The solved game (not winnable).
+    vertices : list of int
+        The game play, a lasso.
+    cycle_start : int
+        Index in ``vertices`` where the cycle begins.
+    trace : Trace
+        The play as a trace the plotting layer draws (``trace.lasso``).
+    blockage_cells : list of int
+        Cells occupied by the environment on the cycle.
+    spurious : bool
+        The play needs a move the real case forbids.
+    reason : str
+        The first broken rule, or why the play is real.
+    robot_policy : str
+        Whom the environment's strategy was played against.
+    """
 
     verdict: Verdict
-    vertices: list[int]           # the game play, a lasso
-    cycle_start: int              # index in `vertices` where the cycle begins
-    trace: Trace                  # the play as a trace the plotting layer draws
-    blockage_cells: list[int]     # cells occupied by the environment on the cycle
+    vertices: list[int]
+    cycle_start: int
+    trace: Trace
+    blockage_cells: list[int]
     spurious: bool
     reason: str
     robot_policy: str = "greedy on the wavefront of the current occupancy (waits when blocked)"
-    extra: dict = field(default_factory=dict)
 
     def summary(self) -> dict[str, Any]:
+        """The headline facts (what ``otg counterexample --json`` prints).
+
+        Returns
+        -------
+        dict
+        """
         grid = self.verdict.encoding.grid
+        lasso = self.trace.lasso
         return {
             "world": self.verdict.world, "case": self.verdict.case, "winnable": False,
             "spurious": self.spurious, "reason": self.reason, "robot_policy": self.robot_policy,
-            "prefix_moves": self.trace.extra.get("prefix_moves"), "cycle_moves": self.trace.extra.get("cycle_moves"),
+            "prefix_moves": lasso.prefix_moves, "cycle_moves": lasso.cycle_moves,
             "blockage_cells": self.blockage_cells,
             "blockage_centres": grid.flat_centre(np.asarray(self.blockage_cells, dtype=np.int64)).round(6).tolist()
             if self.blockage_cells else [],
@@ -62,6 +87,12 @@ class Counterexample:
         }
 
     def describe(self) -> str:
+        """One sentence: the trap, its cells, real or spurious.
+
+        Returns
+        -------
+        str
+        """
         s = self.summary()
         kind = "SPURIOUS (" + self.reason + ")" if self.spurious else "real under the case rules"
         return (f"The environment traps the robot after {s['prefix_moves']} moves in a cycle of "
@@ -98,6 +129,26 @@ def find_counterexample(world: World, case: CaseSpec, *, seed: int | None = 0, m
                         max_moves: int = 10_000) -> Counterexample | None:
     """The environment's blocking play against the robot, or None when winnable.
 
+    Parameters
+    ----------
+    world : World
+    case : CaseSpec
+    seed : int or None
+        Echoed in the trace (the play itself is deterministic).
+    max_gib : float, optional
+        Memory ceiling for the game.
+    max_moves : int
+        Longest play followed before the lasso must close.
+
+    Returns
+    -------
+    Counterexample or None
+
+    Raises
+    ------
+    GameTooLargeError
+        When the game would not fit.
+
     Examples
     --------
     >>> from cases import build_case_spec, build_world
@@ -107,7 +158,7 @@ def find_counterexample(world: World, case: CaseSpec, *, seed: int | None = 0, m
     >>> cx.blockage_cells, cx.spurious
     ([6], False)
     """
-    verdict = solve_case(world, case, max_gib=max_gib)
+    verdict = solve_case(world, case, method="explicit", max_gib=max_gib)
     if verdict.winnable:
         return None
     enc = verdict.encoding
@@ -159,22 +210,38 @@ def _play_to_trace(verdict: Verdict, world: World, case: CaseSpec, play: list[in
     trace.outcome = Outcome.BLOCKED
     trace.message = "counterexample: the environment keeps the robot from the goal forever"
     prefix = sum(1 for i in planner_idx if i < cycle_start)
-    trace.extra = {"prefix_moves": max(0, prefix - 1) if prefix else 0,
-                   "cycle_moves": len(planner_idx) - prefix, "cycle_start_step": prefix}
+    trace.lasso = LassoRecord(prefix_moves=max(0, prefix - 1) if prefix else 0,
+                              cycle_moves=len(planner_idx) - prefix, cycle_start_step=prefix)
     return trace, sorted(cycle_cells)
 
 
 def replay_under_case_rules(world: World, case: CaseSpec, verdict: Verdict, play: list[int]) -> tuple[bool, str]:
     """Check every environment change of a game play against the simulator's rules.
 
-    Returns ``(spurious, reason)``; ``reason`` names the first broken rule.
+    The case kind judges each change (:meth:`cases.CaseKind.replay_change`).
+
+    Parameters
+    ----------
+    world : World
+    case : CaseSpec
+    verdict : Verdict
+        The solved explicit game the play belongs to.
+    play : list of int
+        Vertices of the play.
+
+    Returns
+    -------
+    spurious : bool
+    reason : str
+        The first broken rule, or that every change is possible.
     """
     enc = verdict.encoding
     model = build_case(world, case)
+    rules = model.rules
     info = enc.decode(play)
     covered: list[int] = []
     prev_state = None
-    prev_boxes = None if case.kind != "4" else np.asarray([m.box for m in case.movers], dtype=float)
+    context = rules.replay_start(model)
     changes = 0
     env_turn = False  # an environment vertex since the last planner vertex: a change happened
     for i in range(len(play)):
@@ -186,72 +253,11 @@ def replay_under_case_rules(world: World, case: CaseSpec, verdict: Verdict, play
         state = int(info["state"][i])
         if prev_state is not None and (env_turn or state != prev_state):
             changes += 1
-            ok, why, prev_boxes = _legal_change(model, enc, prev_state, state, covered, prev_boxes, changes)
-            if not ok:
-                return True, f"change {changes}: {why}"
+            step = rules.replay_change(model, enc.env, prev_state, state, covered, context, changes)
+            if not step.legal:
+                return True, f"change {changes}: {step.reason}"
+            context = step.context
         env_turn = False
         covered.append(int(info["cell"][i]))
         prev_state = state
     return False, "every environment change is one the real case can make"
-
-
-def _cells(enc, state: int) -> set[int]:
-    return set(np.flatnonzero(enc.env.occupancy([state])[0]).tolist())
-
-
-def _legal_change(model, enc, old: int, new: int, covered: list[int], boxes, n_change: int):
-    """Is the change old -> new one the simulator can make with this covered path?"""
-    kind = model.spec.kind
-    if kind == "4":
-        return _realise_movers(model, enc, new, covered, boxes)
-    if kind == "static":
-        return True, "", boxes
-    old_c, new_c = _cells(enc, old), _cells(enc, new)
-    if kind == "1" and n_change > 1:
-        return new_c == old_c, "case 1 changes only once", boxes
-    kept = old_c if kind in ("2b", "3") else set()
-    if not kept <= new_c:
-        return False, "accumulated obstacles vanished", boxes
-    added = new_c - kept
-    state = EnvState(cells=np.asarray(sorted(old_c), dtype=np.int64), movers=np.zeros((0, model.world.ndim, 2)),
-                     changes=n_change - 1)
-    candidates, size = model.appearing(state, covered)
-    outside = added - set(candidates.tolist())
-    if outside:
-        rule = ("off the covered path" if kind == "3" else "in the region") + ", never on the agent, start or goal"
-        return False, f"case {kind} puts new obstacles only {rule}; the play puts one on {sorted(outside)}", boxes
-    return (len(added) == size, f"case {kind} adds exactly {size} cells, the play adds {len(added)}", boxes)
-
-
-def _realise_movers(model, enc, new: int, covered: list[int], boxes):
-    """Find concrete boxes in the new anchors that the simulator could reach."""
-    grid = model.grid
-    w = grid.cell_width
-    values = enc.env.decode(new)
-    banned = model.world.static_blocked.copy()
-    banned[covered] = True
-    banned[model.world.goal_cell] = True
-    out = boxes.copy()
-    for i, spec in enumerate(model.spec.movers):
-        anchor = np.asarray(enc.env.components[i].labels[values[i]], dtype=float)
-        size = spec.box[:, 1] - spec.box[:, 0]
-        lo_cell = grid.lo + anchor * w
-        old_lo = boxes[i][:, 0]
-        lo_min = np.maximum.reduce([lo_cell, spec.region[:, 0], old_lo - spec.step])
-        lo_max = np.minimum.reduce([lo_cell + w * (1 - 1e-9), spec.region[:, 1] - size, old_lo + spec.step])
-        if np.any(lo_min > lo_max + 1e-12):
-            return False, f"mover {i} cannot reach anchor {anchor.astype(int).tolist()} within its step", boxes
-        if np.allclose(lo_min, old_lo) and np.allclose(lo_max, old_lo):
-            continue
-        found = None
-        axes = [np.linspace(a, b, 5) for a, b in zip(lo_min, lo_max)]
-        for lo in itertools.product(*axes):
-            box = np.stack([np.asarray(lo), np.asarray(lo) + size], axis=1)
-            if not banned[grid.blocked_by_boxes([box])].any():
-                found = box
-                break
-        if found is None and not np.all((old_lo >= lo_min - 1e-12) & (old_lo <= lo_max + 1e-12)):
-            return False, (f"mover {i} has no position in anchor {anchor.astype(int).tolist()} off the covered "
-                           "path, the static obstacles and the goal"), boxes
-        out[i] = found if found is not None else boxes[i]
-    return True, "", out

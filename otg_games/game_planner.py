@@ -17,12 +17,14 @@ so in ``fallbacks``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Sequence
 
 import numpy as np
 
-from abstraction import InputError
+from abstraction import Grid, InputError
 from cases import CaseModel, CaseSpec, EnvState, World, abstract_state
 from otg_games.planners import WavefrontPlanner
+from otg_games.trace import PlannerStats
 from otg_games.verdict import Verdict, solve_case
 
 __all__ = ["GamePlanner"]
@@ -30,36 +32,114 @@ __all__ = ["GamePlanner"]
 
 @dataclass
 class GamePlanner:
-    """Follows the winning strategy of a solved case (see the module docs)."""
+    """Follows the winning strategy of a solved case (see the module docs).
+
+    Attributes
+    ----------
+    verdict : Verdict
+        The solved explicit game whose strategy is played.
+    name : str
+    fallback : WavefrontPlanner
+        Plans outside the winning region.
+    env_state : int or None
+        The game state of the environment, set by :meth:`observe` before
+        every plan (the planner's whole state besides its counters).
+    counts : PlannerStats
+        Periods planned by the strategy and by the fallback.
+
+    Examples
+    --------
+    >>> from cases import get_world, paper_case
+    >>> from otg_games.loop import run_on_the_go
+    >>> world = get_world("paper-2d")
+    >>> planner = GamePlanner.for_case(world, paper_case("1", count=1))
+    >>> trace = run_on_the_go(world, paper_case("1", count=1), planner, seed=0)
+    >>> trace.outcome.value, trace.planner_stats.fallbacks
+    ('reached', 0)
+    """
 
     verdict: Verdict
     name: str = "game"
     fallback: WavefrontPlanner = field(default_factory=WavefrontPlanner)
-    strategy_periods: int = 0
-    fallbacks: int = 0
-    _state: int | None = None
+    env_state: int | None = None
+    counts: PlannerStats = field(default_factory=PlannerStats)
+
+    @property
+    def strategy_periods(self) -> int:
+        """Periods planned by the winning strategy."""
+        return self.counts.strategy_periods
+
+    @property
+    def fallbacks(self) -> int:
+        """Periods planned by the wavefront fallback."""
+        return self.counts.fallbacks
 
     @classmethod
     def for_case(cls, world: World, case: CaseSpec, *, max_gib: float | None = None) -> "GamePlanner":
-        """Build and solve the game of ``case``; the planner plays its strategy."""
+        """Build and solve the explicit game of ``case``; the planner plays its strategy.
+
+        Parameters
+        ----------
+        world : World
+        case : CaseSpec
+            With ``schedule = "constant"``.
+        max_gib : float, optional
+            Memory ceiling for the game.
+
+        Returns
+        -------
+        GamePlanner
+
+        Raises
+        ------
+        InputError
+            For the paper's schedule (the game is built for a fixed T).
+        GameTooLargeError
+            When the game would not fit.
+        """
         if case.schedule != "constant":
             raise InputError("the game planner needs schedule = 'constant' (the game is built for a fixed T)")
-        return cls(verdict=solve_case(world, case, max_gib=max_gib))
+        return cls(verdict=solve_case(world, case, method="explicit", max_gib=max_gib))
 
-    def observe(self, model: CaseModel, state: EnvState, history) -> None:
-        """Called by the loop before each plan: the current environment state."""
-        self._state = abstract_state(model, self.verdict.encoding.env, state)
+    def observe(self, model: CaseModel, state: EnvState, history: Sequence[int]) -> None:
+        """Record the game state of the simulator's environment state.
 
-    def plan(self, grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
+        Parameters
+        ----------
+        model : CaseModel
+        state : EnvState
+        history : sequence of int
+            Unused (the strategy is positional).
+        """
+        self.env_state = abstract_state(model, self.verdict.encoding.env, state)
+
+    def plan(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
+        """The strategy's moves until the environment's next turn (the fallback's path outside the region).
+
+        Parameters
+        ----------
+        grid : Grid
+        blocked : bool[n_cells]
+        start, goal : int
+
+        Returns
+        -------
+        int64[k] or None
+
+        Raises
+        ------
+        InputError
+            When called before :meth:`observe`.
+        """
         enc = self.verdict.encoding
         sol = self.verdict.solution
-        if self._state is None:
+        if self.env_state is None:
             raise InputError("the game planner must observe the environment before planning")
-        v = int(enc.planner_vertex(start, self._state, 0))
+        v = int(enc.planner_vertex(start, self.env_state, 0))
         if sol.winner[v] != 0:
-            self.fallbacks += 1
+            self.counts.fallbacks += 1
             return self.fallback.plan(grid, blocked, start, goal)
-        self.strategy_periods += 1
+        self.counts.strategy_periods += 1
         path = [int(start)]
         strategy = sol.strategy[0]
         while v < enc.n_planner and not enc.target[v]:
@@ -67,3 +147,12 @@ class GamePlanner:
             cell = int(enc.decode([v])["cell"][0])
             path.append(cell)
         return np.asarray(path, dtype=np.int64)
+
+    def stats(self) -> PlannerStats:
+        """A copy of the strategy / fallback counts, for the trace.
+
+        Returns
+        -------
+        PlannerStats
+        """
+        return PlannerStats(self.counts.strategy_periods, self.counts.fallbacks)

@@ -1,19 +1,25 @@
-"""The on-the-go loop (the paper's Algorithm 1).
+"""The on-the-go loop (the paper's Algorithm 1), one loop for every agent.
 
 ::
 
     x_c = x0; path = [x0]; i = 1
     while x_c not at goal:
         plan with P from x_c on the current environment
-        if no plan:  cases 3-4 (and static): stop, "road blocked completely"
-                     cases 1-2: wait in place one period, up to max_wait periods
+        if no plan:  the case waits (cases 1-2): wait in place one period, up to max_wait periods
+                     otherwise (static, 3, 4): stop, "road blocked completely"
         advance T steps along the plan; the environment changes per its case
         T = schedule(T, i); i += 1
 
-Choices where the paper is silent: a wait is T "stay" moves and counts as
-agent steps; the environment changes once after each period (also after a
-wait); a period cut short by reaching the goal ends the run without a
-final change; the step budget counts agent moves.
+The loop owns the schedule, the waits, the outcomes, the step budget and
+the trace; the agent (:mod:`otg_games.agents`: a grid agent with any
+planner, or the drone) owns how a step is taken.  Whether a case waits is
+its kind's rule (:attr:`cases.CaseKind.waits_when_blocked`).
+
+Choices where the paper is silent: a wait is T steps in place and counts
+as agent steps; the environment changes once after each period (also
+after a wait); a period cut short by reaching the goal ends the run
+without a final change; the step budget counts agent steps (grid moves or
+control intervals).
 """
 
 from __future__ import annotations
@@ -23,46 +29,87 @@ from typing import Any
 
 import numpy as np
 
-from abstraction import InputError
-from cases import CaseModel, CaseSpec, World, build_case
+from abstraction import InputError, check_whole_number
+from cases import CaseSpec, World, build_case
+from otg_games.agents import Agent, AgentStep, AgentView, GridAgent, Stop
 from otg_games.planners import Planner, get_planner
 from otg_games.trace import Outcome, PlanRecord, Trace
 
-__all__ = ["run_on_the_go", "next_period", "DEFAULT_MAX_STEPS", "DEFAULT_MAX_WAIT"]
+__all__ = ["run_on_the_go", "next_period", "simulate", "DEFAULT_MAX_STEPS", "DEFAULT_MAX_WAIT"]
 
 DEFAULT_MAX_STEPS = 2000
 DEFAULT_MAX_WAIT = 10
 
 
 def next_period(period: int, i: int, schedule: str) -> int:
-    """The distortion period after iteration ``i``: fixed, or T * i (the paper)."""
+    """The distortion period after iteration ``i``: fixed, or T * i (the paper).
+
+    Parameters
+    ----------
+    period : int
+        T now.
+    i : int
+        The iteration just finished (1 for the first).
+    schedule : {"constant", "paper"}
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> [next_period(t, i, "paper") for t, i in ((1, 1), (1, 2), (2, 3), (6, 4))]
+    [1, 2, 6, 24]
+    """
     if schedule == "paper":
         return period * i
     return period
 
 
-class _Recorder:
-    """Builds the trace as the run goes."""
+def _as_agent(agent: Agent | Planner | str) -> Agent:
+    if isinstance(agent, str):
+        return GridAgent(get_planner(agent))
+    if isinstance(agent, Agent):
+        return agent
+    if isinstance(agent, Planner):
+        return GridAgent(agent)
+    raise InputError(f"expected an agent, a planner or a planner name; got {type(agent).__name__}")
 
-    def __init__(self, model: CaseModel, trace: Trace) -> None:
+
+class _Recorder:
+    """Builds the trace as the run goes (the only writer of a trace)."""
+
+    def __init__(self, model, trace: Trace) -> None:
         self.model = model
         self.trace = trace
-        self.grid = model.grid
 
     def env(self, state) -> None:
         self.trace.env_states.append(state.to_json())
         self.trace.obstacles.append(np.flatnonzero(self.model.occupancy(state)).tolist())
 
-    def at(self, cell: int) -> None:
-        self.trace.cells.append(int(cell))
-        self.trace.positions.append(self.grid.flat_centre(cell).round(9).tolist())
+    def changed(self, state) -> None:
+        """A change after the last step: the step's state is the new one."""
+        self.env(state)
+        self.trace.env_index[-1] = len(self.trace.env_states) - 1
+
+    def at(self, step: AgentStep) -> None:
+        self.plans(step.plans)
+        self.trace.cells.append(int(step.cell))
+        self.trace.positions.append(step.position)
         self.trace.env_index.append(len(self.trace.env_states) - 1)
+
+    def plans(self, plans) -> None:
+        self.trace.plans.extend(plans)
+
+    def end(self, outcome: Outcome, message: str = "") -> None:
+        self.trace.outcome = outcome
+        self.trace.message = message
 
 
 def run_on_the_go(
     world: World,
     case: CaseSpec,
-    planner: Planner | str = "wavefront",
+    agent: Agent | Planner | str = "wavefront",
     *,
     seed: int | None = 0,
     max_steps: int = DEFAULT_MAX_STEPS,
@@ -75,17 +122,25 @@ def run_on_the_go(
     world : World
     case : CaseSpec
         Its ``period`` (T) and ``schedule`` drive the loop.
-    planner : Planner or {"wavefront", "astar"}
+    agent : Agent, Planner or {"wavefront", "astar"}
+        A planner (or its name) drives a :class:`~otg_games.agents.GridAgent`;
+        :class:`~otg_games.agents.DroneAgent` flies the drone.
     seed : int or None
         Seeds the environment's random process (``np.random.default_rng``).
     max_steps : int
-        Step budget (agent moves); the run ends ``step_limit`` past it.
+        Step budget (agent steps); the run ends ``step_limit`` past it.
     max_wait : int
-        Cases 1-2: periods to wait for the way to clear before giving up.
+        Cases that wait (1-2): periods to wait for the way to clear before
+        giving up.
 
     Returns
     -------
     Trace
+
+    Raises
+    ------
+    InputError
+        For a bad budget or an object that is neither agent nor planner.
 
     Examples
     --------
@@ -94,80 +149,101 @@ def run_on_the_go(
     >>> trace.outcome.value, trace.steps
     ('reached', 43)
     """
-    if isinstance(planner, str):
-        planner = get_planner(planner)
-    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
-        raise InputError(f"max_steps must be a positive whole number, got {max_steps!r}")
-    if isinstance(max_wait, bool) or not isinstance(max_wait, (int, np.integer)) or max_wait < 0:
-        raise InputError(f"max_wait must be a non-negative whole number, got {max_wait!r}")
+    agent = _as_agent(agent)
+    max_steps = check_whole_number(max_steps, "max_steps")
+    max_wait = check_whole_number(max_wait, "max_wait", minimum=0)
     model = build_case(world, case)
+    rules = model.rules
     rng = np.random.default_rng(seed)
-    trace = Trace(world=world.name, case=case.kind, planner=getattr(planner, "name", type(planner).__name__),
-                  seed=seed, period=case.period, schedule=case.schedule)
+    trace = Trace(world=world.name, case=case.kind, planner=agent.name, seed=seed, period=case.period,
+                  schedule=case.schedule)
     rec = _Recorder(model, trace)
     grid, goal = world.grid, world.goal_cell
     started = time.perf_counter()
     state = model.reset()
     rec.env(state)
-    cell = world.start_cell
-    rec.at(cell)
+    first = agent.start(world, model)
+    rec.at(first)
+    covered = list(first.covered)
     period, i, waits = case.period, 1, 0
-    observe = getattr(planner, "observe", None)
     while True:
+        cell = agent.cell
         if cell == goal:
-            trace.outcome = Outcome.REACHED
+            rec.end(Outcome.REACHED)
             break
         if trace.steps >= max_steps:
-            trace.outcome = Outcome.STEP_LIMIT
-            trace.message = f"no arrival within {max_steps} steps"
+            rec.end(Outcome.STEP_LIMIT, f"no arrival within {max_steps} steps")
             break
         blocked = world.static_blocked | model.occupancy(state)
         if blocked[cell]:
-            trace.outcome = Outcome.COLLISION
-            trace.message = f"an obstacle took the agent's cell {cell}"
+            rec.end(Outcome.COLLISION, f"an obstacle took the agent's cell {cell}")
             break
-        if observe is not None:
-            observe(model, state, trace.cells)
-        t0 = time.perf_counter()
-        path = planner.plan(grid, blocked, cell, goal)
-        trace.plans.append(PlanRecord(step=trace.steps, path=None if path is None else [int(c) for c in path],
-                                      seconds=time.perf_counter() - t0))
-        if path is None:
-            if case.kind in ("1", "2a", "2b") and waits < max_wait:
-                waits += 1
-                moves = [cell] * period
-            else:
-                trace.outcome = Outcome.BLOCKED
-                trace.message = ("road blocked completely" if waits == 0 else
-                                 f"road blocked completely (waited {waits} periods)")
+        view = AgentView(grid, goal, blocked, model, state, covered, trace.steps)
+        plan = agent.plan(view)
+        if plan.fresh:
+            rec.plans([PlanRecord(step=trace.steps, path=None if plan.path is None else [int(c) for c in plan.path],
+                                  seconds=plan.seconds)])
+        waiting = plan.path is None
+        if waiting:
+            if not rules.waits_when_blocked or waits >= max_wait:
+                rec.end(Outcome.BLOCKED, plan.reason if waits == 0 else f"{plan.reason} (waited {waits} periods)")
                 break
+            waits += 1
         else:
             waits = 0
-            moves = [int(c) for c in path[1 : period + 1]]
-        for nxt in moves[: max_steps - trace.steps]:
-            cell = nxt
-            rec.at(cell)
-            if cell == goal:
+        stop = None
+        for _ in range(min(period, max_steps - trace.steps)):
+            view = AgentView(grid, goal, blocked, model, state, covered, trace.steps)
+            step = agent.wait(view) if waiting else agent.advance(view)
+            if isinstance(step, Stop):
+                stop = step
                 break
-        if cell == goal or trace.steps >= max_steps:
+            rec.at(step)
+            covered.extend(step.covered)
+            if step.cell == goal:
+                break
+        if stop is not None:
+            rec.plans(stop.plans)
+            rec.end(stop.outcome, stop.message)
+            break
+        if agent.cell == goal or trace.steps >= max_steps:
             continue
-        history = np.asarray(trace.cells, dtype=np.int64)
-        state = model.step(rng, state, history)
-        rec.env(state)
-        trace.env_index[-1] = len(trace.env_states) - 1
-        if model.occupancy(state)[cell]:
-            trace.outcome = Outcome.COLLISION
-            trace.message = f"an obstacle moved onto the agent at cell {cell}"
+        state = model.step(rng, state, covered + [agent.cell])
+        rec.changed(state)
+        if model.occupancy(state)[agent.cell]:
+            rec.end(Outcome.COLLISION, f"an obstacle moved onto the agent at cell {agent.cell}")
             break
         period = next_period(period, i, case.schedule)
         i += 1
+    trace.flight, trace.planner_stats = agent.stats()
     trace.seconds = time.perf_counter() - started
     return trace
 
 
 def simulate(world_or_toml: str, kind: str | None = None, *, planner: str = "wavefront", seed: int | None = 0,
              **options: Any) -> Trace:
-    """Resolve a world name or TOML path and run the loop (used by the CLI)."""
+    """Resolve a world name or TOML path and run the loop.
+
+    Parameters
+    ----------
+    world_or_toml : str
+        A built-in world or a TOML scenario.
+    kind : str, optional
+        The case kind (default: the file's, or static).
+    planner : {"wavefront", "astar"}
+    seed : int or None
+    **options
+        ``max_steps`` and the case overrides of :func:`cases.resolve_scenario`.
+
+    Returns
+    -------
+    Trace
+
+    Examples
+    --------
+    >>> simulate("paper-2d", "3", seed=1).outcome.value
+    'reached'
+    """
     from cases import resolve_scenario
 
     max_steps = options.pop("max_steps", DEFAULT_MAX_STEPS)

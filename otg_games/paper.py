@@ -21,12 +21,16 @@ from pathlib import Path
 from typing import Callable
 
 
-from cases import build_world, get_world, paper_case
+from cases import build_world, get_case_kind, get_world, paper_case
 from otg_games import plotting
+from otg_games.agents import DroneAgent
 from otg_games.loop import run_on_the_go
 from otg_games.trace import Trace
 
-__all__ = ["make_paper_figures", "FIGURES"]
+__all__ = ["make_paper_figures", "FIGURES", "PAPER_CASES"]
+
+#: The paper's experiments, in its order.
+PAPER_CASES: tuple[str, ...] = ("static", "1", "2a", "2b", "3", "4")
 
 
 def _write_index(out: Path, entries: list[tuple[str, str]]) -> None:
@@ -76,11 +80,12 @@ def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[st
         emit(f"setup-{name}.png", f"The setup of {name}: static obstacles (red), start (purple), goal (green).",
              lambda p, world=world: plotting.save_frame(_setup_trace(world), world, p, step=0))
     traces = {}
-    for kind in ("static", "1", "2a", "2b", "3", "4"):
+    for kind in PAPER_CASES:
         trace = run_on_the_go(w2, paper_case(kind, w2), seed=seed)
         traces[kind] = trace
-        label = "the static world" if kind == "static" else f"case {kind}"
-        emit(f"2d-{'static' if kind == 'static' else 'case-' + kind}.png",
+        rules = get_case_kind(kind)
+        label = rules.title
+        emit(f"2d-{rules.slug}.png",
              f"paper-2d, {label}, wavefront replanned every period (seed {seed}): {trace.outcome.value} after "
              f"{trace.steps} steps, {trace.replans} replans, {trace.path_length:.2f} m.",
              lambda p, trace=trace: plotting.save_strip(trace, w2, p, n_frames=4))
@@ -109,14 +114,10 @@ def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[st
                  f"{name}, case {kind}, no kinodynamics: {trace.outcome.value} after {trace.steps} steps.",
                  lambda p, trace=trace, world=world: plotting.save_strip(trace, world, p, n_frames=3))
             if kinodynamic:
-                try:
-                    from otg_games.kinodynamics import run_kinodynamic
-                except ImportError:  # pragma: no cover - kinodynamics not built yet
-                    continue
-                kt = run_kinodynamic(world, paper_case(kind, world), seed=seed)
+                kt = run_on_the_go(world, paper_case(kind, world), DroneAgent(), seed=seed)
                 emit(f"3d-{name[-1]}-case-{kind}-kinodynamic.png",
                      f"{name}, case {kind}, with the drone's kinodynamics: {kt.outcome.value} after "
-                     f"{len(kt.inputs)} control intervals; motion (left) and inputs (right).",
+                     f"{len(kt.flight.inputs)} control intervals; motion (left) and inputs (right).",
                      lambda p, kt=kt, world=world: plotting.save_figure(plotting.plot_kinodynamic(kt, world)["fig"], p))
 
     from otg_games.counterexample import find_counterexample

@@ -3,7 +3,10 @@
 A planner answers ``plan(grid, blocked, start, goal) -> path or None``:
 ``path`` is an int64 array of flat cells from ``start`` to ``goal``
 inclusive, each step a legal move (:func:`abstraction.neighbour_table`);
-``None`` means no path exists on the given occupancy.
+``None`` means no path exists on the given occupancy.  Before each plan
+the loop calls ``observe(model, state, history)`` with the simulator's
+environment state (the wavefront and A* ignore it; the game planner
+abstracts it to its game state).
 """
 
 from __future__ import annotations
@@ -11,13 +14,11 @@ from __future__ import annotations
 import heapq
 import itertools
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, Sequence, runtime_checkable
 
 import numpy as np
 
-from abstraction import Grid, InputError, flat_offsets, legal_moves, move_set, neighbour_table
-from abstraction.bitbfs import BITSET_LIMIT, bitset_distances
-from abstraction.search import bfs_distances
+from abstraction import Grid, InputError, flat_offsets, grid_distances, legal_moves, move_set, neighbour_table
 
 __all__ = [
     "Planner",
@@ -40,13 +41,68 @@ LABEL_GOAL = 2
 
 @runtime_checkable
 class Planner(Protocol):
-    """The planner plug point of the on-the-go loop."""
+    """The planner plug point of the on-the-go loop: every method the loop calls."""
 
     name: str
 
-    def plan(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
-        """A path of flat cells from ``start`` to ``goal`` on ``blocked``, or None."""
+    def observe(self, model: Any, state: Any, history: Sequence[int]) -> None:
+        """Told the simulator's environment state before each plan.
+
+        Parameters
+        ----------
+        model : CaseModel
+        state : EnvState
+        history : sequence of int
+            Cells covered so far, the last the agent's.
+        """
         ...
+
+    def plan(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
+        """A path of flat cells from ``start`` to ``goal`` on ``blocked``, or None.
+
+        Parameters
+        ----------
+        grid : Grid
+        blocked : bool[n_cells]
+        start, goal : int
+
+        Returns
+        -------
+        int64[k] or None
+        """
+        ...
+
+    def stats(self) -> Any:
+        """What the planner adds to the trace (a PlannerStats), or None.
+
+        Returns
+        -------
+        PlannerStats or None
+        """
+        ...
+
+
+class _Oblivious:
+    """Mixin of planners that plan on the occupancy alone."""
+
+    def observe(self, model: Any, state: Any, history: Sequence[int]) -> None:
+        """Ignored: this planner sees only the occupancy it is given.
+
+        Parameters
+        ----------
+        model : CaseModel
+        state : EnvState
+        history : sequence of int
+        """
+
+    def stats(self) -> None:
+        """Nothing to add to the trace.
+
+        Returns
+        -------
+        None
+        """
+        return None
 
 
 def _check_cells(grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray:
@@ -78,27 +134,16 @@ def wavefront_labels(grid: Grid, blocked: np.ndarray, goal: int, *, corner_cutti
     No corner cutting: the diagonals past the blocked cell are not moves.
 
     ``legal`` and ``offsets`` may describe another (symmetric) move set, such
-    as the drone's (:mod:`otg_games.kinodynamics`); by default the grid's.
-    ``method``: "bitset" (bit-parallel BFS, :mod:`abstraction.bitbfs`,
-    fastest on small grids), "frontier" (numpy frontier BFS, fastest on
-    large grids) or "auto" (bitset up to ``BITSET_LIMIT`` cells, and only
-    for the grid's own move set).
+    as the drone's (:func:`abstraction.drone_legal_moves`); by default the
+    grid's.  ``method`` is the BFS of :func:`abstraction.grid_distances`:
+    "bitset" (fastest on small grids), "frontier" (fastest on large grids)
+    or "auto".
     """
     blocked = np.asarray(blocked, dtype=bool)
     if blocked[goal]:
         return np.where(blocked, LABEL_OBSTACLE, LABEL_UNREACHABLE).astype(np.int32)
-    if method not in ("auto", "bitset", "frontier"):
-        raise InputError(f"method must be 'auto', 'bitset' or 'frontier', got {method!r}")
-    if method == "auto":
-        method = "bitset" if offsets is None and grid.n_cells <= BITSET_LIMIT else "frontier"
-    if method == "bitset":
-        if offsets is not None:
-            raise InputError("the bitset BFS runs on the grid's own move set; use method='frontier'")
-        dist = bitset_distances(grid, blocked, goal, corner_cutting=corner_cutting)
-    else:
-        if legal is None:
-            legal = legal_moves(grid, blocked, corner_cutting=corner_cutting)
-        dist = bfs_distances(legal, flat_offsets(grid) if offsets is None else offsets, goal)
+    dist = grid_distances(grid, blocked, goal, corner_cutting=corner_cutting, legal=legal, offsets=offsets,
+                          method=method)
     labels = np.where(dist >= 0, dist + LABEL_GOAL, LABEL_UNREACHABLE).astype(np.int32)
     labels[blocked] = LABEL_OBSTACLE
     return labels
@@ -141,7 +186,7 @@ def follow_successors(successor: np.ndarray, start: int, goal: int) -> np.ndarra
 
 
 @dataclass(frozen=True)
-class WavefrontPlanner:
+class WavefrontPlanner(_Oblivious):
     """Algorithm 2: label by BFS from the goal, then descend the labels.
 
     Examples
@@ -185,7 +230,7 @@ def octile_distance(delta: np.ndarray) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class AStarPlanner:
+class AStarPlanner(_Oblivious):
     """A* with octile costs and the octile heuristic (consistent, so optimal).
 
     A straight move costs 2h, a diagonal 2h √2 (3D: 2h √3).  Sequential by
@@ -250,7 +295,31 @@ PLANNERS = {"wavefront": WavefrontPlanner, "astar": AStarPlanner}
 
 
 def get_planner(name: str, *, corner_cutting: bool = False) -> Planner:
-    """A planner by name: ``wavefront`` or ``astar`` (``game`` needs a game; see solve)."""
+    """A planner by name: ``wavefront`` or ``astar``.
+
+    The game planner needs a solved game: build it with
+    :meth:`otg_games.GamePlanner.for_case`.
+
+    Parameters
+    ----------
+    name : {"wavefront", "astar"}
+    corner_cutting : bool
+
+    Returns
+    -------
+    Planner
+
+    Raises
+    ------
+    InputError
+        For another name.
+
+    Examples
+    --------
+    >>> get_planner("astar").name
+    'astar'
+    """
     if name not in PLANNERS:
-        raise InputError(f"unknown planner {name!r}; planners: {', '.join(PLANNERS)}, game")
+        raise InputError(f"unknown planner {name!r}; planners: {', '.join(PLANNERS)} "
+                         "(the game planner is built from a solved case: GamePlanner.for_case)")
     return PLANNERS[name](corner_cutting=corner_cutting)

@@ -29,6 +29,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 from mpl_toolkits.mplot3d.art3d import Line3D, Poly3DCollection
 
+from abstraction import InputError
 from cases import World
 from otg_games.trace import Trace
 
@@ -57,11 +58,11 @@ def new_figure(width: float = 6.0, height: float = 4.8) -> Figure:
 
 def _step(trace: Trace, step: int | None) -> int:
     if not trace.cells:
-        raise ValueError("the trace has no steps to draw")
+        raise InputError("the trace has no steps to draw")
     last = len(trace.cells) - 1
     step = last if step is None else int(step)
     if not 0 <= step <= last:
-        raise ValueError(f"step must be in [0, {last}], got {step}")
+        raise InputError(f"step must be in [0, {last}], got {step}")
     return step
 
 
@@ -267,7 +268,7 @@ def plot_heatmap(verdict, state: int | None = None, ax=None) -> dict[str, Any]:
     enc = verdict.encoding
     grid = enc.grid
     if grid.ndim != 2:
-        raise ValueError("heat maps are drawn for 2D worlds")
+        raise InputError("heat maps are drawn for 2D worlds")
     if ax is None:
         ax = new_figure().add_subplot(1, 1, 1)
     steps = verdict.steps_map(state).astype(float)
@@ -286,18 +287,18 @@ def plot_heatmap(verdict, state: int | None = None, ax=None) -> dict[str, Any]:
 
 def plot_kinodynamic(trace: Trace, world: World, fig: Figure | None = None) -> dict[str, Any]:
     """The drone's motion (left) and its control inputs over time (right), as in the paper."""
-    if not trace.states:
-        raise ValueError("this trace has no kinodynamic states (run with --kinodynamic)")
+    if trace.flight is None or not trace.flight.states:
+        raise InputError("this trace has no drone states (a run of the drone agent has them)")
     if fig is None:
         fig = new_figure(11, 4.8)
     left = fig.add_subplot(1, 2, 1, projection="3d")
     frame = plot_frame(trace, world, ax=left)
-    states = np.asarray(trace.states, dtype=float)
+    states = np.asarray(trace.flight.states, dtype=float)
     (flight,) = left.plot(states[:, 0], states[:, 1], states[:, 2], color="black", linewidth=1.0)
     flight.set_zorder(200)
     right = fig.add_subplot(1, 2, 2)
-    inputs = np.asarray(trace.inputs, dtype=float).reshape(-1, 3)
-    dt = float(trace.extra.get("tau", 0.3))
+    inputs = np.asarray(trace.flight.inputs, dtype=float).reshape(-1, 3)
+    dt = float(trace.flight.tau)
     t = np.arange(inputs.shape[0]) * dt
     lines = []
     for k, name in enumerate(("omega (yaw rate)", "alpha (pitch rate)", "a (acceleration)")):

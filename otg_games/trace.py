@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Outcome", "Trace", "PlanRecord", "load_trace"]
+__all__ = ["Outcome", "Trace", "PlanRecord", "FlightRecord", "LassoRecord", "PlannerStats", "load_trace"]
 
 
 class Outcome(str, Enum):
@@ -30,6 +30,69 @@ class PlanRecord:
     step: int
     path: list[int] | None
     seconds: float
+
+
+@dataclass
+class FlightRecord:
+    """What a drone run adds to its trace: the flown states and inputs.
+
+    Attributes
+    ----------
+    tau : float
+        Control interval (s); one loop step is one interval.
+    initial_state : list of float
+        [x, y, z, ψ, θ, v] before the first interval.
+    states : list of list of float
+        The state at the end of every interval.
+    inputs : list of list of float
+        [ω, α, a] held over every interval.
+    repairs : int
+        Waypoints given up (the move excluded and the plan repaired).
+    excluded_moves : int
+        Drone moves excluded by repairs at the end of the run.
+    """
+
+    tau: float
+    initial_state: list[float]
+    states: list[list[float]] = field(default_factory=list)
+    inputs: list[list[float]] = field(default_factory=list)
+    repairs: int = 0
+    excluded_moves: int = 0
+
+
+@dataclass
+class LassoRecord:
+    """What a counterexample adds to its trace: the shape of the lasso play.
+
+    Attributes
+    ----------
+    prefix_moves : int
+        Agent moves before the cycle.
+    cycle_moves : int
+        Agent moves in the cycle that repeats forever.
+    cycle_start_step : int
+        The trace step where the cycle begins.
+    """
+
+    prefix_moves: int
+    cycle_moves: int
+    cycle_start_step: int
+
+
+@dataclass
+class PlannerStats:
+    """How a strategy-playing planner spent the run.
+
+    Attributes
+    ----------
+    strategy_periods : int
+        Periods planned by the winning strategy.
+    fallbacks : int
+        Periods planned by the fallback (outside the winning region).
+    """
+
+    strategy_periods: int = 0
+    fallbacks: int = 0
 
 
 @dataclass
@@ -52,6 +115,12 @@ class Trace:
         Every planner call.
     obstacles : list of list of int
         Per environment state, the occupied (dynamic obstacle) cells.
+    flight : FlightRecord or None
+        Drone runs: states, inputs, repairs.
+    lasso : LassoRecord or None
+        Counterexample plays: prefix and cycle.
+    planner_stats : PlannerStats or None
+        Runs of the game planner: strategy periods and fallbacks.
     """
 
     world: str
@@ -69,9 +138,9 @@ class Trace:
     outcome: Outcome = Outcome.STEP_LIMIT
     message: str = ""
     seconds: float = 0.0
-    states: list[list[float]] = field(default_factory=list)   # kinodynamic runs: per control interval
-    inputs: list[list[float]] = field(default_factory=list)   # kinodynamic runs: per control interval
-    extra: dict[str, Any] = field(default_factory=dict)
+    flight: FlightRecord | None = None
+    lasso: LassoRecord | None = None
+    planner_stats: PlannerStats | None = None
 
     @property
     def steps(self) -> int:
@@ -100,21 +169,48 @@ class Trace:
         return self.obstacles[self.env_index[step]]
 
     def summary(self) -> dict[str, Any]:
-        """The headline numbers (what ``otg simulate --json`` prints)."""
-        return {
+        """The headline numbers (what ``otg simulate --json`` prints).
+
+        Returns
+        -------
+        dict
+        """
+        out = {
             "world": self.world, "case": self.case, "planner": self.planner, "seed": self.seed,
             "outcome": self.outcome.value, "steps": self.steps, "replans": self.replans,
             "path_length": round(self.path_length, 6), "seconds": round(self.seconds, 6),
             "planning_seconds": round(self.planning_seconds, 6), "message": self.message,
         }
+        if self.planner_stats is not None:
+            out["strategy_periods"] = self.planner_stats.strategy_periods
+            out["fallbacks"] = self.planner_stats.fallbacks
+        if self.flight is not None:
+            out["repairs"] = self.flight.repairs
+        return out
 
     def to_dict(self) -> dict[str, Any]:
+        """The whole trace as plain data (JSON-ready), with its summary.
+
+        Returns
+        -------
+        dict
+        """
         data = asdict(self)
         data["outcome"] = self.outcome.value
         data["summary"] = self.summary()
         return data
 
     def to_json(self, path: str | os.PathLike | None = None) -> str:
+        """The trace as JSON text, also written to ``path`` when given.
+
+        Parameters
+        ----------
+        path : path-like, optional
+
+        Returns
+        -------
+        str
+        """
         text = json.dumps(self.to_dict())
         if path is not None:
             Path(path).write_text(text)
@@ -126,6 +222,9 @@ class Trace:
         data.pop("summary", None)
         data["outcome"] = Outcome(data["outcome"])
         data["plans"] = [PlanRecord(**p) for p in data.get("plans", [])]
+        for key, record in (("flight", FlightRecord), ("lasso", LassoRecord), ("planner_stats", PlannerStats)):
+            if data.get(key) is not None:
+                data[key] = record(**data[key])
         return cls(**data)
 
 

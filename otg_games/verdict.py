@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from abstraction import GameEncoding
-from cases import CaseSpec, World, build_game
-from solvers import GameGraph, Reachability, Solution, solve_reachability, strategy_depth, verify_solution
+from abstraction import DEFAULT_MAX_BYTES, GameEncoding, InputError, ProductSolution
+from cases import CaseSpec, World, build_case
+from solvers import Attractor, GameGraph, Reachability, Solution, strategy_depth, verify_solution
 
 __all__ = ["Verdict", "solve_case"]
 
@@ -26,9 +25,18 @@ class Verdict:
     worst_case_steps : int or None
         Agent moves to the goal against the worst environment, following the
         attractor strategy (None when not winnable).
-    vertices, edges : int
+    vertices : int
+    edges : int or None
+        None when the method stores no edge (``bitset``).
     build_seconds, solve_seconds : float
-    game, encoding, solution : the game and both players' strategies.
+    world, case : str
+    method : {"explicit", "bitset"}
+        The method that decided it.
+    product : ProductSolution
+        The method's witness: the explicit game, its encoding and both
+        players' strategies (``explicit``), or the bitset ranks.
+    depth : int64[n_vertices] or None
+        Agent moves to the goal under the strategy, per vertex (explicit).
     """
 
     winnable: bool
@@ -39,21 +47,60 @@ class Verdict:
     solve_seconds: float
     world: str
     case: str
-    game: GameGraph = field(repr=False)
-    encoding: GameEncoding = field(repr=False)
-    solution: Solution = field(repr=False)
-    depth: np.ndarray = field(repr=False)
+    method: str = "explicit"
+    product: ProductSolution | None = field(default=None, repr=False)
+    depth: np.ndarray | None = field(default=None, repr=False)
+
+    def _explicit(self, what: str) -> ProductSolution:
+        if self.product is None or self.product.method != "explicit":
+            raise InputError(f"{what} needs the explicit game; solve with method='explicit'")
+        return self.product
+
+    @property
+    def game(self) -> GameGraph:
+        """The explicit product game."""
+        return self._explicit("the game graph").game
+
+    @property
+    def encoding(self) -> GameEncoding:
+        """What every vertex of the explicit game means."""
+        return self._explicit("the game encoding").encoding
+
+    @property
+    def solution(self) -> Solution:
+        """Both players' regions, ranks and strategies on the explicit game."""
+        return self._explicit("the strategies").solution
 
     def summary(self) -> dict[str, Any]:
+        """The headline numbers (what ``otg solve --json`` prints).
+
+        Returns
+        -------
+        dict
+        """
+        explicit = self.method == "explicit"
         return {
             "world": self.world, "case": self.case, "winnable": self.winnable,
             "worst_case_steps": self.worst_case_steps, "vertices": self.vertices, "edges": self.edges,
             "build_seconds": round(self.build_seconds, 6), "solve_seconds": round(self.solve_seconds, 6),
-            "winning_start_cells": int(self.winning_cells().sum()),
+            "winning_start_cells": int(self.winning_cells().sum()) if explicit else None,
+            "method": self.method,
         }
 
     def winning_cells(self, state: int | None = None, counter: int = 0) -> np.ndarray:
-        """bool[n_cells]: cells from which the planner wins in env ``state`` (initial by default)."""
+        """bool[n_cells]: cells from which the planner wins in env ``state`` (initial by default).
+
+        Parameters
+        ----------
+        state : int, optional
+            A game state (default: the initial one).
+        counter : int
+            Steps since the last change.
+
+        Returns
+        -------
+        bool[n_cells]
+        """
         enc = self.encoding
         s = enc.env.initial_state if state is None else state
         cells = enc.free_cells
@@ -63,7 +110,19 @@ class Verdict:
         return out
 
     def steps_map(self, state: int | None = None, counter: int = 0) -> np.ndarray:
-        """int[n_cells]: worst-case agent moves from each cell (-1 where lost or blocked)."""
+        """int[n_cells]: worst-case agent moves from each cell (-1 where lost or blocked).
+
+        Parameters
+        ----------
+        state : int, optional
+            A game state (default: the initial one).
+        counter : int
+            Steps since the last change.
+
+        Returns
+        -------
+        int64[n_cells]
+        """
         enc = self.encoding
         s = enc.env.initial_state if state is None else state
         cells = enc.free_cells
@@ -73,16 +132,35 @@ class Verdict:
         return out
 
 
-def solve_case(world: World, case: CaseSpec, *, max_gib: float | None = None, verify: bool = False) -> Verdict:
-    """Build the game of ``case`` on ``world`` and solve it by attractor computation.
+def solve_case(world: World, case: CaseSpec, *, method: str = "auto", max_gib: float | None = None,
+               verify: bool = False) -> Verdict:
+    """Decide whether the robot can always reach the goal: the case kind's game, solved.
 
     Parameters
     ----------
+    world : World
+        The static world (grid, obstacles, start, goal).
+    case : CaseSpec
+        The case and its parameters; its kind's solver decides it
+        (:meth:`cases.CaseKind.solve_game`).
+    method : {"auto", "explicit", "bitset"}
+        See :func:`abstraction.solve_product_game`.
     max_gib : float, optional
         Memory ceiling for the game (default 4 GiB): an oversized game is
         refused before it is allocated.
     verify : bool
         Also check both strategies with :func:`solvers.verify_solution`.
+
+    Returns
+    -------
+    Verdict
+
+    Raises
+    ------
+    GameTooLargeError
+        Before allocating, when the game would not fit.
+    InputError
+        For a method that does not apply.
 
     Examples
     --------
@@ -91,28 +169,36 @@ def solve_case(world: World, case: CaseSpec, *, max_gib: float | None = None, ve
     >>> v.winnable, v.worst_case_steps
     (True, 43)
     """
-    t0 = time.perf_counter()
-    game, enc = build_game(world, case, max_gib=max_gib)
-    t1 = time.perf_counter()
-    solution = solve_reachability(game, enc.target, player=0)
-    t2 = time.perf_counter()
+    model = build_case(world, case)
+    max_bytes = DEFAULT_MAX_BYTES if max_gib is None else int(max_gib * 1024**3)
+    product = model.rules.solve_game(model, method=method, max_bytes=max_bytes)
+    common = dict(vertices=product.vertices, edges=product.edges, build_seconds=product.build_seconds,
+                  solve_seconds=product.solve_seconds, world=world.name, case=case.kind, method=product.method,
+                  product=product)
+    if product.method != "explicit":
+        # strict alternation (T = 1, one mover): rank r = 2 * moves - 1 at a planner vertex
+        steps = (product.start_rank + 1) // 2 if product.winnable else None
+        return Verdict(winnable=product.winnable, worst_case_steps=steps, **common)
+    game, enc, solution = product.game, product.encoding, product.solution
     if verify:
         verify_solution(game, Reachability(enc.target, 0), solution)
     planner_vertices = np.zeros(game.n_vertices, dtype=bool)
     planner_vertices[: enc.n_planner] = True
-    attr = attractor_from(solution)
-    depth = strategy_depth(game, attr, counted=planner_vertices)
+    depth = strategy_depth(game, attractor_from(solution), counted=planner_vertices)
     start = enc.initial_vertex
-    winnable = bool(solution.winner[start] == 0)
-    return Verdict(
-        winnable=winnable, worst_case_steps=int(depth[start]) if winnable else None,
-        vertices=game.n_vertices, edges=game.n_edges, build_seconds=t1 - t0, solve_seconds=t2 - t1,
-        world=world.name, case=case.kind, game=game, encoding=enc, solution=solution, depth=depth,
-    )
+    return Verdict(winnable=product.winnable, worst_case_steps=int(depth[start]) if product.winnable else None,
+                   depth=depth, **common)
 
 
-def attractor_from(solution: Solution):
-    """The planner's attractor (region, rank, strategy) carried by a reachability solution."""
-    from solvers import Attractor
+def attractor_from(solution: Solution) -> Attractor:
+    """The planner's attractor (region, rank, strategy) carried by a reachability solution.
 
+    Parameters
+    ----------
+    solution : Solution
+
+    Returns
+    -------
+    Attractor
+    """
     return Attractor(region=solution.winner == 0, rank=solution.rank, strategy=solution.strategy[0], player=0)

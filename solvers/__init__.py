@@ -19,7 +19,8 @@ no move is owed), checkable by :func:`verify_solution`.
 
 from solvers.attractor import Attractor, attractor, strategy_depth
 from solvers.errors import InvalidGameError, PGSolverFormatError, SolverError, VerificationError
-from solvers.graph import NO_MOVE, PLAYER_ENVIRONMENT, PLAYER_PLANNER, GameGraph
+from solvers.constants import NO_MOVE, PLAYER_ENVIRONMENT, PLAYER_PLANNER
+from solvers.graph import GameGraph
 from solvers.objectives import Buchi, CoBuchi, Objective, Parity, ReachAvoid, Reachability, Safety, Solution
 from solvers.parity import solve_parity
 from solvers.pgsolver import parse_pgsolver, read_pgsolver, write_pgsolver

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-NO_MOVE = -1
+from solvers.constants import NO_MOVE
 
 
 def expand_ranges(indptr: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

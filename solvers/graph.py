@@ -21,17 +21,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import scipy.sparse as sp
 
+from solvers.constants import NO_MOVE, PLAYER_ENVIRONMENT, PLAYER_PLANNER
 from solvers.errors import InvalidGameError
 
 if TYPE_CHECKING:  # pragma: no cover
     import networkx as nx
 
-__all__ = ["GameGraph", "NO_MOVE", "PLAYER_PLANNER", "PLAYER_ENVIRONMENT"]
+__all__ = ["GameGraph"]
 
-#: The one value meaning "no move" in every strategy array.
-NO_MOVE: int = -1
-PLAYER_PLANNER: int = 0
-PLAYER_ENVIRONMENT: int = 1
 
 
 def _readonly(array: np.ndarray) -> np.ndarray:

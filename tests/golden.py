@@ -31,10 +31,6 @@ def canonical(trace) -> dict:
         drone = {"states": flight.states, "inputs": flight.inputs, "tau": flight.tau,
                  "initial_state": flight.initial_state, "repairs": flight.repairs,
                  "excluded_moves": flight.excluded_moves}
-    elif getattr(trace, "states", None):
-        drone = {"states": trace.states, "inputs": trace.inputs, "tau": trace.extra["tau"],
-                 "initial_state": trace.extra["initial_state"], "repairs": trace.extra["repairs"],
-                 "excluded_moves": trace.extra["excluded_moves"]}
     else:
         drone = None
     return json.loads(json.dumps({

@@ -78,8 +78,7 @@ def test_adjacency_is_symmetric_and_sparse():
 @pytest.mark.parametrize("seed", range(6))
 def test_bitset_bfs_equals_the_frontier_bfs(ndim, corner_cutting, connectivity, seed):
     from abstraction import flat_offsets, legal_moves
-    from abstraction.bitbfs import bitset_distances
-    from abstraction.search import bfs_distances
+    from abstraction import bfs_distances, bitset_distances, grid_distances
 
     rng = np.random.default_rng(seed)
     grid = Grid([[0, 0.4 * int(rng.integers(3, 13))] for _ in range(ndim)], 0.2)
@@ -90,3 +89,7 @@ def test_bitset_bfs_equals_the_frontier_bfs(ndim, corner_cutting, connectivity, 
                              flat_offsets(grid, connectivity), source)
     bitset = bitset_distances(grid, blocked, source, corner_cutting=corner_cutting, connectivity=connectivity)
     assert frontier.tolist() == bitset.tolist()
+    for method in ("auto", "bitset", "frontier"):
+        got = grid_distances(grid, blocked, source, corner_cutting=corner_cutting, connectivity=connectivity,
+                             method=method)
+        assert got.tolist() == frontier.tolist()

@@ -157,7 +157,7 @@ def test_counterexample_names_the_doorway():
     for t, cell in enumerate(trace.cells):
         assert cell not in set(trace.obstacles_at(t))
     # the play is a lasso: the last planner position repeats an earlier one
-    assert trace.extra["cycle_moves"] >= 1
+    assert trace.lasso.cycle_moves >= 1
 
 
 def test_counterexample_is_none_when_winnable():

@@ -9,7 +9,9 @@ from otg_games.cli import main
 from otg_games.drone import (
     RK4_TOLERANCE, DroneParams, admissible, input_grid, integrate_reference, integrate_rk4,
 )
-from otg_games.kinodynamics import _cells_of, drone_moves, run_kinodynamic
+from abstraction import drone_moves
+from otg_games import DroneAgent, run_on_the_go
+from otg_games.drone_controller import cells_of
 
 P = DroneParams()
 
@@ -58,8 +60,8 @@ def test_drone_moves_fit_the_yaw_and_pitch_cone():
 
 def check_run(world, trace):
     grid = world.grid
-    states = np.asarray([trace.extra["initial_state"]] + trace.states)
-    inputs = np.asarray(trace.inputs).reshape(-1, 3)
+    states = np.asarray([trace.flight.initial_state] + trace.flight.states)
+    inputs = np.asarray(trace.flight.inputs).reshape(-1, 3)
     assert states.shape[0] == inputs.shape[0] + 1
     assert (np.abs(states[:, 3]) <= P.psi_max + 1e-9).all() and (np.abs(states[:, 4]) <= P.theta_max + 1e-9).all()
     assert (np.abs(states[:, 5]) <= P.v_max + 1e-9).all()
@@ -68,7 +70,7 @@ def check_run(world, trace):
     for i in range(inputs.shape[0]):
         fine = integrate_rk4(states[i], inputs[i], substeps=24)
         assert np.allclose(fine[-1], states[i + 1], atol=1e-6)
-        cells, inside = _cells_of(grid, fine[:, :3])
+        cells, inside = cells_of(grid, fine[:, :3])
         assert inside.all()
         blocked = world.static_blocked.copy()
         blocked[trace.obstacles[trace.env_index[i]]] = True
@@ -83,7 +85,7 @@ def check_run(world, trace):
 @pytest.mark.parametrize("seed", [0, 1])
 def test_3d_cases_with_kinodynamics_reach_the_goal(world, kind, seed):
     w = get_world(world)
-    trace = run_kinodynamic(w, paper_case(kind, w), seed=seed)
+    trace = run_on_the_go(w, paper_case(kind, w), DroneAgent(), seed=seed)
     assert trace.outcome is Outcome.REACHED, trace.message
     check_run(w, trace)
 
@@ -92,7 +94,7 @@ def test_an_infeasible_world_is_reported_with_the_reason():
     # A corridor along y, one cell wide in x: the drone would need 90° of yaw.
     w = build_world([[0, 1.2], [0, 6.0], [0, 1.2]], 0.2, [0.6, 0.6, 0.6], [0.6, 5.4, 0.6],
                     [[[0, 0.4], [0, 6], [0, 1.2]], [[0.8, 1.2], [0, 6], [0, 1.2]]], name="y-corridor")
-    trace = run_kinodynamic(w, build_case_spec(w, "static"))
+    trace = run_on_the_go(w, build_case_spec(w, "static"), DroneAgent())
     assert trace.outcome is Outcome.BLOCKED
     assert "no drone-feasible path" in trace.message
 
@@ -102,7 +104,7 @@ def test_cli_kinodynamic_trace_has_states_and_inputs(tmp_path, capsys):
 
     path = tmp_path / "k.json"
     assert main(["simulate", "paper-3d-b", "--case", "1", "--kinodynamic", "--trace", str(path), "--json"]) == 0
-    data = json.loads(path.read_text())
+    data = json.loads(path.read_text())["flight"]
     assert len(data["states"]) == len(data["inputs"]) > 0
     assert len(data["states"][0]) == 6 and len(data["inputs"][0]) == 3
 
@@ -113,7 +115,7 @@ def test_kinodynamic_needs_a_3d_world(capsys):
 
 
 def test_fly_to_cell_reaches_ahead_and_reports_what_it_cannot():
-    from otg_games.kinodynamics import fly_to_cell
+    from otg_games.drone_controller import fly_to_cell
 
     w = get_world("paper-3d-b")
     x0 = np.array([*w.start, 0.0, 0.0, 0.0])

@@ -1,17 +1,17 @@
-"""The shift solver computes exactly the explicit attractor (regions and ranks)."""
+"""The bitset method computes exactly the explicit attractor (regions and ranks)."""
 
 import numpy as np
 import pytest
 
 from abstraction import EnvModel, InputError, build_product_game
-from abstraction.shift_game import solve_walker_game
-from cases import cell_walker, pursuit_world, pursuit_zone, solve_pursuit
+from abstraction.bitset_attractor import mover_game_attractor
+from benchmarks.pursuit import cell_mover, pursuit_world, pursuit_zone, solve_pursuit
 from solvers import attractor
 
 
 def explicit_ranks(world, zone, start, collision, connectivity="axis"):
     diagonal = connectivity == "full"
-    comp, v0 = cell_walker(world, zone, start, connectivity, corner_cutting=diagonal)
+    comp, v0 = cell_mover(world, zone, start, connectivity, corner_cutting=diagonal)
     game, enc = build_product_game(EnvModel((comp,), (v0,), world.grid.n_cells), world.grid, world.static_blocked,
                                    world.start_cell, world.goal_cell, 1, collision=collision,
                                    connectivity=connectivity, corner_cutting=diagonal)
@@ -26,16 +26,16 @@ def test_ranks_equal_the_explicit_attractor(shape, layout, collision, connectivi
     world = pursuit_world(*shape, layout)
     zone, start = pursuit_zone(world, layout)
     comp, enc, attr = explicit_ranks(world, zone, start, collision, connectivity)
-    sol = solve_walker_game(world.grid, world.static_blocked, zone, world.goal_cell, collision=collision,
+    sol = mover_game_attractor(world.grid, world.static_blocked, zone, world.goal_cell, collision=collision,
                             connectivity=connectivity)
     cells = enc.free_cells
     checked = 0
-    for value, walker in enumerate(comp.labels):
-        valid = cells != walker
+    for value, mover in enumerate(comp.labels):
+        valid = cells != mover
         planner = enc.planner_vertex(cells, np.full(cells.shape, value))
-        assert (attr.rank[planner][valid] == sol.planner_rank(walker, cells)[valid]).all()
+        assert (attr.rank[planner][valid] == sol.planner_rank(mover, cells)[valid]).all()
         env = enc.stage_offset[0] + enc.stage_index[0, value] * enc.n_free + np.arange(enc.n_free)
-        assert (attr.rank[env][valid] == sol.env_rank(walker, cells)[valid]).all()
+        assert (attr.rank[env][valid] == sol.env_rank(mover, cells)[valid]).all()
         checked += int(valid.sum())
     assert checked > 0
 
@@ -53,16 +53,16 @@ def test_random_walls_and_zones():
         zone = rng.random(w.grid.n_cells) < 0.4
         start = int(np.flatnonzero(zone & ~blocked)[0])
         comp, enc, attr = explicit_ranks(w, zone, start, "lose")
-        sol = solve_walker_game(w.grid, blocked, zone, w.goal_cell)
-        # Regions always agree.  Ranks agree where the walker can move: at an
+        sol = mover_game_attractor(w.grid, blocked, zone, w.goal_cell)
+        # Regions always agree.  Ranks agree where the mover can move: at an
         # isolated zone cell the explicit builder treats the state as settled
-        # and skips the walker's (forced) turns, so it counts fewer layers.
+        # and skips the mover's (forced) turns, so it counts fewer layers.
         settled = comp.settled
-        for value, walker in enumerate(comp.labels):
+        for value, mover in enumerate(comp.labels):
             cells = enc.free_cells
-            valid = cells != walker
+            valid = cells != mover
             planner = enc.planner_vertex(cells, np.full(cells.shape, value))
-            explicit, shift = attr.rank[planner][valid], sol.planner_rank(walker, cells)[valid]
+            explicit, shift = attr.rank[planner][valid], sol.planner_rank(mover, cells)[valid]
             assert ((explicit >= 0) == (shift >= 0)).all()
             if not settled.any():
                 assert (explicit == shift).all()
@@ -71,7 +71,7 @@ def test_random_walls_and_zones():
 def test_strategy_moves_decrease_the_rank():
     world = pursuit_world(12, 10, "2door")
     zone, start = pursuit_zone(world, "2door")
-    sol = solve_walker_game(world.grid, world.static_blocked, zone, world.goal_cell)
+    sol = mover_game_attractor(world.grid, world.static_blocked, zone, world.goal_cell)
     nxt = sol.planner_move(world.start_cell, start)
     assert nxt >= 0
     assert sol.env_rank(start, nxt) < sol.planner_rank(start, world.start_cell)
@@ -79,7 +79,7 @@ def test_strategy_moves_decrease_the_rank():
 
 @pytest.mark.parametrize("layout, winnable", [("1door", False), ("2door", True), ("free", False)])
 def test_both_methods_give_the_benchmark_verdicts(layout, winnable):
-    a = solve_pursuit(20, 16, layout, "shift")
+    a = solve_pursuit(20, 16, layout, "bitset")
     b = solve_pursuit(20, 16, layout, "explicit")
     assert a.winnable is b.winnable is winnable
     assert a.start_rank == b.start_rank
@@ -88,6 +88,6 @@ def test_both_methods_give_the_benchmark_verdicts(layout, winnable):
 def test_bad_arguments():
     world = pursuit_world(8, 8, "1door")
     with pytest.raises(InputError, match="no free cell"):
-        solve_walker_game(world.grid, world.static_blocked, np.zeros(64, bool), world.goal_cell)
+        mover_game_attractor(world.grid, world.static_blocked, np.zeros(64, bool), world.goal_cell)
     with pytest.raises(InputError, match="method"):
         solve_pursuit(8, 8, "1door", "bdd")

@@ -1,4 +1,9 @@
-"""The pursuit game of shared/BENCHMARKS.md section 1, as a scenario of the builder.
+"""The pursuit game of shared/BENCHMARKS.md section 1: a benchmark fixture built with the project's game builder.
+
+Not part of the public API: the pursuit game is one scenario of
+:func:`abstraction.solve_product_game` (a one-cell mover, ``collision="lose"``),
+used by ``bench_games.py`` and the tests of the bitset method.
+
 
 An N x M grid (row r = axis 0, column c = axis 1, unit cells); a wall fills
 column w = M // 2 but for its doorway(s): ``1door`` one doorway at row
@@ -21,13 +26,14 @@ from typing import Literal
 
 import numpy as np
 
-from abstraction import EnvComponent, EnvModel, GameEncoding, InputError, build_product_game, flat_offsets, legal_moves
-from abstraction.shift_game import solve_walker_game
-from cases.world import World, build_world
-from solvers import GameGraph, attractor
+from abstraction import (
+    EnvComponent, EnvModel, GameEncoding, InputError, build_product_game, flat_offsets, legal_moves, solve_product_game,
+)
+from cases import World, build_world
+from solvers import GameGraph
 
-__all__ = ["pursuit_world", "pursuit_zone", "cell_walker", "build_pursuit_game", "solve_pursuit", "PursuitResult",
-           "LAYOUTS"]
+__all__ = ["pursuit_world", "pursuit_zone", "cell_mover", "pursuit_env", "build_pursuit_game", "solve_pursuit",
+           "PursuitResult", "LAYOUTS"]
 
 LAYOUTS = ("1door", "2door", "free", "clutter")
 Layout = Literal["1door", "2door", "free", "clutter"]
@@ -66,8 +72,8 @@ def pursuit_world(n_rows: int, n_cols: int, layout: Layout = "1door", seed: int 
                        name=f"pursuit-{layout}-{n_rows}x{n_cols}")
 
 
-def cell_walker(world: World, zone: np.ndarray, start_cell: int, connectivity: str = "axis",
-                name: str = "walker", corner_cutting: bool = False) -> tuple[EnvComponent, int]:
+def cell_mover(world: World, zone: np.ndarray, start_cell: int, connectivity: str = "axis",
+                name: str = "mover", corner_cutting: bool = False) -> tuple[EnvComponent, int]:
     """A one-cell obstacle that stays or steps to a neighbour inside ``zone``.
 
     Returns the component and the value of ``start_cell``.  Occupancy and
@@ -86,7 +92,7 @@ def cell_walker(world: World, zone: np.ndarray, start_cell: int, connectivity: s
     comp = EnvComponent(name=name, occupancy=occ, core=occ.copy(), succ_indptr=indptr,
                         succ_indices=succ[legal].astype(np.int64), labels=cells.tolist())
     if index[start_cell] < 0:
-        raise InputError("the walker's start cell is not in its zone")
+        raise InputError("the mover's start cell is not in its zone")
     return comp, int(index[start_cell])
 
 
@@ -100,6 +106,13 @@ def pursuit_zone(world: World, layout: Layout) -> tuple[np.ndarray, int]:
     radius = max(1, min(n_rows, n_cols) // 4)
     idx = grid.unravel(np.arange(grid.n_cells))
     return np.all(np.abs(idx - np.asarray(door)) <= radius, axis=1), int(grid.ravel(door))
+
+
+def pursuit_env(world: World, layout: Layout, connectivity: str = "axis") -> EnvModel:
+    """The pursuit obstacle as an environment model: one cell mover in its zone."""
+    zone, start = pursuit_zone(world, layout)
+    mover, value = cell_mover(world, zone, start, connectivity, corner_cutting=connectivity == "full")
+    return EnvModel((mover,), (value,), world.grid.n_cells)
 
 
 def build_pursuit_game(n_rows: int, n_cols: int, layout: Layout = "1door", connectivity: str = "axis"
@@ -117,13 +130,9 @@ def build_pursuit_game(n_rows: int, n_cols: int, layout: Layout = "1door", conne
     True
     """
     world = pursuit_world(n_rows, n_cols, layout)
-    grid = world.grid
-    zone, start = pursuit_zone(world, layout)
-    diagonal = connectivity == "full"
-    walker, value = cell_walker(world, zone, start, connectivity, corner_cutting=diagonal)
-    env = EnvModel((walker,), (value,), grid.n_cells)
-    game, enc = build_product_game(env, grid, world.static_blocked, world.start_cell, world.goal_cell, 1,
-                                   collision="lose", connectivity=connectivity, corner_cutting=diagonal)
+    env = pursuit_env(world, layout, connectivity)
+    game, enc = build_product_game(env, world.grid, world.static_blocked, world.start_cell, world.goal_cell, 1,
+                                   collision="lose", connectivity=connectivity, corner_cutting=connectivity == "full")
     return game, enc, world
 
 
@@ -147,35 +156,26 @@ class PursuitResult:
 
 
 def solve_pursuit(n_rows: int, n_cols: int, layout: Layout = "1door",
-                  method: Literal["shift", "explicit"] = "shift", connectivity: str = "axis") -> PursuitResult:
-    """Build and solve the pursuit game; both methods give the same answer.
+                  method: Literal["bitset", "explicit"] = "bitset", connectivity: str = "axis") -> PursuitResult:
+    """Build and solve the pursuit game through :func:`abstraction.solve_product_game`.
 
-    ``explicit`` builds the CSR product game and runs :func:`solvers.attractor`
-    (4- or 8-connected);
-    ``shift`` runs :func:`abstraction.shift_game.solve_walker_game`, which
-    never stores an edge (its "build" is the bitset setup, timed inside).
+    ``explicit`` builds the CSR product game and runs the attractor (4- or
+    8-connected); ``bitset`` runs the bitset attractor, which never stores
+    an edge.  Both give the same answer.  Timed inside: the world and the
+    environment model, then the solve.
 
     Examples
     --------
     >>> solve_pursuit(10, 10, "2door").winnable, solve_pursuit(10, 10, "1door", "explicit").winnable
     (True, False)
     """
-    if method not in ("shift", "explicit"):
-        raise InputError(f"method must be 'shift' or 'explicit', got {method!r}")
     t0 = time.perf_counter()
-    if method == "explicit":
-        game, enc, world = build_pursuit_game(n_rows, n_cols, layout, connectivity)
-        t1 = time.perf_counter()
-        attr = attractor(game, enc.target, 0)
-        t2 = time.perf_counter()
-        rank = int(attr.rank[enc.initial_vertex])
-        return PursuitResult(layout, (n_rows, n_cols), method, rank >= 0, game.n_vertices, game.n_edges,
-                             t1 - t0, t2 - t1, rank)
     world = pursuit_world(n_rows, n_cols, layout)
-    zone, start = pursuit_zone(world, layout)
-    sol = solve_walker_game(world.grid, world.static_blocked, zone, world.goal_cell, collision="lose",
-                            connectivity=connectivity)
-    t2 = time.perf_counter()
-    rank = int(sol.planner_rank(start, world.start_cell))
-    valid = int((zone & ~world.static_blocked).sum()) * int((~world.static_blocked).sum())
-    return PursuitResult(layout, (n_rows, n_cols), method, rank >= 0, 2 * valid, None, 0.0, t2 - t0, rank)
+    env = pursuit_env(world, layout, connectivity)
+    t1 = time.perf_counter()
+    sol = solve_product_game(env, world.grid, world.static_blocked, world.start_cell, world.goal_cell, 1,
+                             collision="lose", connectivity=connectivity, corner_cutting=connectivity == "full",
+                             method=method)
+    setup = t1 - t0
+    return PursuitResult(layout, (n_rows, n_cols), sol.method, sol.winnable, sol.vertices, sol.edges,
+                         setup + sol.build_seconds, sol.solve_seconds, sol.start_rank)

@@ -1,17 +1,17 @@
-"""A structured attractor for "agent on a grid vs. a one-cell walker" games.
+"""The bitset attractor of "agent on a grid vs. a one-cell mover" games (``method="bitset"``).
 
 The product game of an agent moving on a 2D grid (stay or one of the 4
 neighbours) against one obstacle that does the same inside a zone (the
 pursuit game of shared/BENCHMARKS.md, and one-mover cases on a grid) has
 a regular structure: the agent's moves are *shifts* of the agent-cell
-index and the walker's moves shifts of the walker-cell index.  This module
+index and the mover's moves shifts of the mover-cell index.  This module
 solves its reachability game without ever storing an edge:
 
 * vertex sets are bitsets of shape (zone rows, zone cols, grid rows,
-  words), one bit per (walker cell, agent cell), a grid row packed into
+  words), one bit per (mover cell, agent cell), a grid row packed into
   64-bit words;
 * the planner's predecessor operator is four bit/word shifts and ORs;
-* the environment's is five slices along the walker axes and ANDs;
+* the environment's is five slices along the mover axes and ANDs;
 * each layer of the attractor is ~30 array operations on ~200 KB at
   50 x 40, whatever the number of edges (7.8 M there).
 
@@ -32,7 +32,7 @@ import numpy as np
 from abstraction.errors import InputError
 from abstraction.grid import Grid
 
-__all__ = ["WalkerGameSolution", "solve_walker_game"]
+__all__ = ["MoverGameAttractor", "mover_game_attractor"]
 
 _AGENT_MOVES = ((0, 0), (1, 0), (-1, 0), (0, 1), (0, -1))
 _DIAGONALS = ((1, 1), (1, -1), (-1, 1), (-1, -1))
@@ -40,13 +40,13 @@ _ONES = np.uint64(0xFFFFFFFFFFFFFFFF)
 
 
 @dataclass(frozen=True, eq=False)
-class WalkerGameSolution:
+class MoverGameAttractor:
     """Regions and ranks of the planner's and environment's vertices.
 
     Ranks are kept in the zone's bounding box, ``[zone row, zone col, grid
     row, grid col]``; query them by flat cells with :meth:`planner_rank` and
     :meth:`env_rank` (vectorised).  Invalid pairs (a wall, the agent on the
-    walker, a walker outside its zone) have rank -1.
+    mover, a mover outside its zone) have rank -1.
 
     Attributes
     ----------
@@ -61,9 +61,9 @@ class WalkerGameSolution:
     layers: int = 0
     diagonal: bool = False
 
-    def _lookup(self, rank: np.ndarray, walker_cells, agent_cells) -> np.ndarray:
+    def _lookup(self, rank: np.ndarray, mover_cells, agent_cells) -> np.ndarray:
         ncol = self.grid.shape[1]
-        w = np.asarray(walker_cells, dtype=np.int64)
+        w = np.asarray(mover_cells, dtype=np.int64)
         a = np.asarray(agent_cells, dtype=np.int64)
         wr, wc = np.divmod(w, ncol)
         wr, wc = wr - self.origin[0], wc - self.origin[1]
@@ -73,21 +73,21 @@ class WalkerGameSolution:
         vals = rank[np.clip(wr, 0, rank.shape[0] - 1), np.clip(wc, 0, rank.shape[1] - 1), ar, ac]
         return np.where(inside, vals, out)
 
-    def planner_rank(self, walker_cells, agent_cells) -> np.ndarray:
+    def planner_rank(self, mover_cells, agent_cells) -> np.ndarray:
         """Rank of the planner vertices (agent to move); -1 outside the region."""
-        return self._lookup(self.rank_p, walker_cells, agent_cells)
+        return self._lookup(self.rank_p, mover_cells, agent_cells)
 
-    def env_rank(self, walker_cells, agent_cells) -> np.ndarray:
-        """Rank of the environment vertices (walker to move); -1 outside the region."""
-        return self._lookup(self.rank_e, walker_cells, agent_cells)
+    def env_rank(self, mover_cells, agent_cells) -> np.ndarray:
+        """Rank of the environment vertices (mover to move); -1 outside the region."""
+        return self._lookup(self.rank_e, mover_cells, agent_cells)
 
-    def winnable(self, agent_cell: int, walker_cell: int) -> bool:
-        """Can the agent force the goal from (agent, walker), agent to move?"""
-        return bool(self.planner_rank(walker_cell, agent_cell) >= 0)
+    def winnable(self, agent_cell: int, mover_cell: int) -> bool:
+        """Can the agent force the goal from (agent, mover), agent to move?"""
+        return bool(self.planner_rank(mover_cell, agent_cell) >= 0)
 
-    def planner_move(self, agent_cell: int, walker_cell: int) -> int:
+    def planner_move(self, agent_cell: int, mover_cell: int) -> int:
         """The strategy: the agent's next cell (rank-decreasing), or -1 outside the region."""
-        r = int(self.planner_rank(walker_cell, agent_cell))
+        r = int(self.planner_rank(mover_cell, agent_cell))
         if r <= 0:
             return -1
         nrow, ncol = self.grid.shape
@@ -97,7 +97,7 @@ class WalkerGameSolution:
             rr, cc = row + dr, col + dc
             if 0 <= rr < nrow and 0 <= cc < ncol:
                 nxt = rr * ncol + cc
-                er = int(self.env_rank(walker_cell, nxt))
+                er = int(self.env_rank(mover_cell, nxt))
                 if 0 <= er < best_rank:
                     best, best_rank = nxt, er
         return best
@@ -168,7 +168,7 @@ class _BitPlaneRank:
         return rank
 
 
-def solve_walker_game(
+def mover_game_attractor(
     grid: Grid,
     static_blocked: np.ndarray,
     zone: np.ndarray,
@@ -176,41 +176,41 @@ def solve_walker_game(
     *,
     collision: Literal["forbid", "lose"] = "lose",
     connectivity: Literal["axis", "full"] = "axis",
-) -> WalkerGameSolution:
-    """Attractor of "agent reaches the goal" in the agent-vs-walker game, by shifts.
+) -> MoverGameAttractor:
+    """Attractor of "agent reaches the goal" in the agent-vs-mover game, by shifts.
 
     Parameters
     ----------
     grid : Grid
-        2D; the agent and the walker move stay + 4 neighbours.
+        2D; the agent and the mover move stay + 4 neighbours.
     static_blocked : bool[n_cells]
     zone : bool[n_cells]
-        Cells the walker may occupy (static cells excluded automatically).
+        Cells the mover may occupy (static cells excluded automatically).
     goal_cell : int
     collision : {"forbid", "lose"}
-        "lose": the walker may step onto the agent, which loses (the
+        "lose": the mover may step onto the agent, which loses (the
         pursuit benchmark); "forbid": it may not (the paper's rule).
     connectivity : {"axis", "full"}
         4 neighbours, or 8 with diagonals and no corner rule (both players).
 
     Returns
     -------
-    WalkerGameSolution
+    MoverGameAttractor
 
     Notes
     -----
     Round structure as in :func:`abstraction.build_product_game` with
-    T = 1: the agent moves (never onto the walker or a wall), then the
-    walker; the agent wins when its move lands on the goal (the walker is
+    T = 1: the agent moves (never onto the mover or a wall), then the
+    mover; the agent wins when its move lands on the goal (the mover is
     never there then).  Cost per layer: O(zone · rows · words) word
     operations; no edge is ever stored.
 
     Examples
     --------
     >>> g = Grid([[0, 5], [0, 5]], 0.5)
-    >>> zone = np.zeros(25, bool); zone[[12]] = True          # a walker that cannot move
-    >>> sol = solve_walker_game(g, np.zeros(25, bool), zone, goal_cell=24)
-    >>> sol.winnable(0, 12), int(sol.planner_rank(12, 0))     # 8 agent moves, 7 walker turns
+    >>> zone = np.zeros(25, bool); zone[[12]] = True          # a mover that cannot move
+    >>> sol = mover_game_attractor(g, np.zeros(25, bool), zone, goal_cell=24)
+    >>> sol.winnable(0, 12), int(sol.planner_rank(12, 0))     # 8 agent moves, 7 mover turns
     (True, 15)
     """
     if grid.ndim != 2:
@@ -224,13 +224,13 @@ def solve_walker_game(
     free = ~np.asarray(static_blocked, dtype=bool).reshape(nrow, ncol)
     zone2 = np.asarray(zone, dtype=bool).reshape(nrow, ncol) & free
     if not zone2.any():
-        raise InputError("the walker's zone has no free cell")
+        raise InputError("the mover's zone has no free cell")
     rows_z, cols_z = np.nonzero(zone2)
     r0, r1, c0, c1 = rows_z.min(), rows_z.max() + 1, cols_z.min(), cols_z.max() + 1
     zr, zc = r1 - r0, c1 - c0
     words = (ncol + 63) // 64
-    in_zone = zone2[r0:r1, c0:c1]                               # walker positions that exist
-    # valid (walker, agent) pairs: agent on a free cell, not on the walker, walker in the zone
+    in_zone = zone2[r0:r1, c0:c1]                               # mover positions that exist
+    # valid (mover, agent) pairs: agent on a free cell, not on the mover, mover in the zone
     valid = np.broadcast_to(free, (zr, zc, nrow, ncol)).copy()
     oi, oj = np.meshgrid(np.arange(zr), np.arange(zc), indexing="ij")
     valid[oi, oj, oi + r0, oj + c0] = False
@@ -239,8 +239,8 @@ def solve_walker_game(
     goal = np.zeros((nrow, ncol), dtype=bool)
     goal.flat[goal_cell] = True
     target = _pack(np.broadcast_to(goal, (zr, zc, nrow, ncol)), words) & valid_bits
-    # walker moves: (dr, dc, available at each walker position, pairs it would land on the agent)
-    walker_moves = []
+    # mover moves: (dr, dc, available at each mover position, pairs it would land on the agent)
+    mover_moves = []
     for dr, dc in _AGENT_MOVES + (_DIAGONALS if diagonal else ()):
         (dst_r, src_r), (dst_c, src_c) = _window(zr, dr), _window(zc, dc)
         ok = np.zeros((zr, zc), dtype=bool)
@@ -249,11 +249,11 @@ def solve_walker_game(
         ii, jj = np.nonzero(ok)
         onto[ii, jj, ii + r0 + dr, jj + c0 + dc] = True
         # bits that pass this move's test regardless: the move is not available there,
-        # or ("forbid") it would land on the agent, which the walker may not do
+        # or ("forbid") it would land on the agent, which the mover may not do
         pass_mask = np.where(ok[:, :, None, None], np.uint64(0), _ONES) * np.ones((1, 1, nrow, words), np.uint64)
         if collision == "forbid":
             pass_mask |= _pack(onto, words)
-        walker_moves.append(((dst_r, dst_c), (src_r, src_c), pass_mask))
+        mover_moves.append(((dst_r, dst_c), (src_r, src_c), pass_mask))
 
     won_p = target.copy()
     won_e = target.copy()
@@ -266,7 +266,7 @@ def solve_walker_game(
         layer += 1
         new_p = _agent_predecessors(won_e, diagonal) & valid_bits & ~won_p
         all_ok.fill(_ONES)
-        for dst, src, pass_mask in walker_moves:
+        for dst, src, pass_mask in mover_moves:
             moved[dst] = won_p[src]  # moved[o] = won_p[o + move]; outside the window pass_mask is all ones
             np.bitwise_or(moved, pass_mask, out=moved)
             all_ok &= moved
@@ -277,5 +277,5 @@ def solve_walker_game(
         won_e |= new_e
         rank_p.add(new_p, layer)
         rank_e.add(new_e, layer)
-    return WalkerGameSolution(grid=grid, origin=(int(r0), int(c0)), rank_p=rank_p.decode(won_p, ncol),
+    return MoverGameAttractor(grid=grid, origin=(int(r0), int(c0)), rank_p=rank_p.decode(won_p, ncol),
                               rank_e=rank_e.decode(won_e, ncol), layers=layer - 1, diagonal=diagonal)

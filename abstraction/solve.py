@@ -1,0 +1,241 @@
+"""The game-solving entry point of a product game: ``method="auto" | "explicit" | "bitset"``.
+
+* ``explicit`` builds the CSR product game (:func:`build_product_game`)
+  and runs :func:`solvers.solve_reachability`: both players' regions,
+  ranks and strategies.  The reference for every other method; every
+  environment model, every move set.
+* ``bitset`` runs :func:`abstraction.bitset_attractor.mover_game_attractor`,
+  which stores no edge: vertex sets are bit rows over (mover cell, agent
+  cell), agent moves are shifts.  It applies to 2D games against one
+  one-cell mover that stays or steps to a neighbour inside its zone, with
+  T = 1 and no corner rule on diagonals (:func:`bitset_applies` says why
+  not otherwise).  Same regions and ranks as ``explicit`` (tested).
+* ``auto`` picks ``bitset`` where it applies, else ``explicit``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from abstraction.bitset_attractor import MoverGameAttractor, mover_game_attractor
+from abstraction.env_model import EnvModel
+from abstraction.errors import InputError
+from abstraction.grid import Grid
+from abstraction.moves import Connectivity, flat_offsets, legal_moves
+from abstraction.product import DEFAULT_MAX_BYTES, Collision, GameEncoding, build_product_game
+from abstraction.validation import check_whole_number
+from solvers import GameGraph, Solution, solve_reachability
+
+__all__ = ["ProductSolution", "solve_product_game", "bitset_applies", "SOLVE_METHODS"]
+
+SolveMethod = Literal["auto", "explicit", "bitset"]
+#: The methods of :func:`solve_product_game`.
+SOLVE_METHODS: tuple[str, ...] = ("auto", "explicit", "bitset")
+
+
+@dataclass(frozen=True, eq=False)
+class ProductSolution:
+    """Who wins a product game, and the witness the method produced.
+
+    Attributes
+    ----------
+    method : {"explicit", "bitset"}
+        The method that ran.
+    winnable : bool
+        The planner wins from the initial vertex.
+    start_rank : int
+        Attractor rank of the initial vertex (-1 when not winnable).
+    vertices : int
+    edges : int or None
+        None for ``bitset`` (no edge is stored).
+    build_seconds, solve_seconds : float
+    game, encoding, solution : GameGraph, GameEncoding, Solution or None
+        ``explicit`` only: the game, what its vertices mean, both players'
+        regions and strategies.
+    bitset : MoverGameAttractor or None
+        ``bitset`` only: ranks of every (mover cell, agent cell).
+    """
+
+    method: str
+    winnable: bool
+    start_rank: int
+    vertices: int
+    edges: int | None
+    build_seconds: float
+    solve_seconds: float
+    game: GameGraph | None = field(default=None, repr=False)
+    encoding: GameEncoding | None = field(default=None, repr=False)
+    solution: Solution | None = field(default=None, repr=False)
+    bitset: MoverGameAttractor | None = field(default=None, repr=False)
+
+
+def _mover_zone(env: EnvModel, grid: Grid, static_blocked: np.ndarray, connectivity: Connectivity
+                ) -> tuple[np.ndarray | None, str]:
+    """The one-cell mover's zone, or None and why the bitset method does not apply."""
+    if len(env.components) != 1:
+        return None, f"it needs exactly one mover, the model has {len(env.components)} components"
+    comp = env.components[0]
+    occ = comp.occupancy
+    if comp.memoryless or not np.array_equal(occ.sum(axis=1), np.ones(comp.n_values)) \
+            or not np.array_equal(comp.core, occ):
+        return None, "its mover must occupy exactly one cell in every value"
+    cell_of = np.argmax(occ, axis=1)
+    if np.unique(cell_of).shape[0] != cell_of.shape[0] or static_blocked[cell_of].any():
+        return None, "its mover's values must be distinct free cells"
+    zone = np.zeros(grid.n_cells, dtype=bool)
+    zone[cell_of] = True
+    value_of = np.full(grid.n_cells, -1, dtype=np.int64)
+    value_of[cell_of] = np.arange(comp.n_values)
+    legal = legal_moves(grid, ~zone, corner_cutting=True, connectivity=connectivity)[cell_of]
+    dest = value_of[np.where(legal, cell_of[:, None] + flat_offsets(grid, connectivity)[None, :], 0)]
+    expected = np.sort(np.where(legal, dest, -1), axis=1)
+    deg = np.diff(comp.succ_indptr)
+    if not np.array_equal(deg, legal.sum(axis=1)):
+        return None, "its mover must stay or step to every neighbour inside its zone"
+    actual = np.full(expected.shape, -1, dtype=np.int64)
+    rows = np.repeat(np.arange(comp.n_values), deg)
+    actual[rows, np.arange(deg.sum()) - np.repeat(comp.succ_indptr[:-1], deg)] = comp.succ_indices
+    if not np.array_equal(np.sort(actual, axis=1), expected):
+        return None, "its mover must stay or step to every neighbour inside its zone"
+    return zone, ""
+
+
+def bitset_applies(env: EnvModel, grid: Grid, static_blocked: np.ndarray, period: int, *,
+                   connectivity: Connectivity = "full", corner_cutting: bool = False) -> str:
+    """Why the bitset method cannot solve this game ("" when it can).
+
+    Parameters
+    ----------
+    env : EnvModel
+    grid : Grid
+    static_blocked : bool[n_cells]
+    period : int
+    connectivity : {"full", "axis"}
+    corner_cutting : bool
+
+    Returns
+    -------
+    str
+        Empty when it applies, else the reason.
+
+    Examples
+    --------
+    >>> grid = Grid([[0, 2], [0, 2]], 0.5)
+    >>> env = EnvModel((), (), grid.n_cells)
+    >>> bitset_applies(env, grid, np.zeros(4, bool), 1, connectivity="axis")
+    'the bitset method does not apply: it needs exactly one mover, the model has 0 components'
+    """
+    reasons = []
+    if grid.ndim != 2:
+        reasons.append("it handles 2D grids")
+    if period != 1:
+        reasons.append("it handles T = 1")
+    if connectivity == "full" and not corner_cutting:
+        reasons.append("its diagonals have no corner rule (corner_cutting=True)")
+    if not reasons:
+        _, why = _mover_zone(env, grid, np.asarray(static_blocked, dtype=bool), connectivity)
+        if why:
+            reasons.append(why)
+    return "the bitset method does not apply: " + "; ".join(reasons) if reasons else ""
+
+
+def solve_product_game(
+    env: EnvModel,
+    grid: Grid,
+    static_blocked: np.ndarray,
+    start_cell: int,
+    goal_cell: int,
+    period: int = 1,
+    *,
+    collision: Collision = "forbid",
+    connectivity: Connectivity = "full",
+    corner_cutting: bool = False,
+    method: SolveMethod = "auto",
+    max_bytes: int = DEFAULT_MAX_BYTES,
+    size_hint: str = "",
+) -> ProductSolution:
+    """Decide "the planner can always reach the goal" on the product game.
+
+    Parameters
+    ----------
+    env : EnvModel
+    grid : Grid
+    static_blocked : bool[n_cells]
+    start_cell, goal_cell : int
+        Flat cells.
+    period : int
+        T, agent moves between environment changes.
+    collision : {"forbid", "lose"}
+        See :func:`build_product_game`.
+    connectivity : {"full", "axis"}
+        The agent's moves.
+    corner_cutting : bool
+        Diagonals without the corner rule.
+    method : {"auto", "explicit", "bitset"}
+        See the module docstring; ``auto`` picks ``bitset`` where it applies.
+    max_bytes : int
+        Memory ceiling of the explicit game (checked before allocating).
+    size_hint : str
+        What to reduce, for the size guard's message.
+
+    Returns
+    -------
+    ProductSolution
+
+    Raises
+    ------
+    InputError
+        For an unknown method, or ``bitset`` where it does not apply (the
+        message says why).
+    GameTooLargeError
+        When the explicit game would not fit in ``max_bytes``.
+
+    Examples
+    --------
+    >>> from abstraction import EnvComponent
+    >>> grid = Grid([[0, 3], [0, 1]], 0.5)                    # 3 x 1 cells, no obstacles
+    >>> still = EnvComponent("nothing", np.zeros((1, 3), bool), np.zeros((1, 3), bool),
+    ...                      np.array([0, 1]), np.array([0]))
+    >>> sol = solve_product_game(EnvModel((still,), (0,), 3), grid, np.zeros(3, bool), 0, 2)
+    >>> sol.method, sol.winnable, sol.start_rank
+    ('explicit', True, 2)
+    """
+    if method not in SOLVE_METHODS:
+        raise InputError(f"method must be one of {', '.join(SOLVE_METHODS)}, got {method!r}")
+    period = check_whole_number(period, "period")
+    static_blocked = np.asarray(static_blocked, dtype=bool)
+    if method != "explicit":
+        why = bitset_applies(env, grid, static_blocked, period, connectivity=connectivity,
+                             corner_cutting=corner_cutting)
+        if not why:
+            return _solve_bitset(env, grid, static_blocked, start_cell, goal_cell, collision, connectivity)
+        if method == "bitset":
+            raise InputError(f"{why}; use method='explicit'")
+    t0 = time.perf_counter()
+    game, enc = build_product_game(env, grid, static_blocked, start_cell, goal_cell, period, collision=collision,
+                                   connectivity=connectivity, corner_cutting=corner_cutting, max_bytes=max_bytes,
+                                   size_hint=size_hint)
+    t1 = time.perf_counter()
+    solution = solve_reachability(game, enc.target, player=0)
+    t2 = time.perf_counter()
+    start = enc.initial_vertex
+    return ProductSolution(method="explicit", winnable=bool(solution.winner[start] == 0),
+                           start_rank=int(solution.rank[start]), vertices=game.n_vertices, edges=game.n_edges,
+                           build_seconds=t1 - t0, solve_seconds=t2 - t1, game=game, encoding=enc, solution=solution)
+
+
+def _solve_bitset(env, grid, static_blocked, start_cell, goal_cell, collision, connectivity) -> ProductSolution:
+    t0 = time.perf_counter()
+    zone, _ = _mover_zone(env, grid, static_blocked, connectivity)
+    sol = mover_game_attractor(grid, static_blocked, zone, goal_cell, collision=collision, connectivity=connectivity)
+    t1 = time.perf_counter()
+    comp = env.components[0]
+    mover_start = int(np.argmax(comp.occupancy[env.initial[0]]))
+    rank = int(sol.planner_rank(mover_start, start_cell))
+    n_pairs = int(zone.sum()) * int((~static_blocked).sum())
+    return ProductSolution(method="bitset", winnable=rank >= 0, start_rank=rank, vertices=2 * n_pairs, edges=None,
+                           build_seconds=0.0, solve_seconds=t1 - t0, bitset=sol)

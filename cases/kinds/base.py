@@ -1,0 +1,278 @@
+"""The contract of a case kind: one class owns every rule of the kind.
+
+A case kind (static, 1, 2a, 2b, 3, 4, or one a user registers) answers, for
+a :class:`cases.CaseModel` (a world paired with the kind's parameters):
+
+* which parameters it reads and how they are validated
+  (:meth:`CaseKind.check_parameters`);
+* the simulator face: one environment change (:meth:`CaseKind.step`) and,
+  for appearing obstacles, where they may appear (:meth:`CaseKind.appearing`);
+* the loop's rule when no plan exists (:attr:`CaseKind.waits_when_blocked`);
+* the game face: the environment model that over-approximates the
+  simulator (:meth:`CaseKind.game_face`) and the map from simulator states
+  to game states (:meth:`CaseKind.abstract_state`);
+* the replay of a game play under the real rules
+  (:meth:`CaseKind.replay_start`, :meth:`CaseKind.replay_change`);
+* its own game solver (:meth:`CaseKind.solve_game`; by default the
+  explicit product game and its attractor, the reference every structural
+  solver must agree with).
+
+Subclass :class:`CaseKind`, set :attr:`~CaseKind.name`, and register it with
+:func:`cases.register_case_kind`; the loop, ``otg simulate`` and ``otg
+solve`` pick it up by its name (``examples/custom_case_kind.py``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar, Literal
+
+import numpy as np
+
+from abstraction import (
+    DEFAULT_MAX_BYTES, EnvModel, InputError, ProductSolution, check_box, solve_product_game,
+)
+from cases.env_state import EnvState
+
+if TYPE_CHECKING:  # pragma: no cover
+    from cases.models import CaseModel
+    from cases.world import World
+
+__all__ = ["CaseKind", "ReplayStep", "SIZE_HINT", "box_inside"]
+
+#: What to reduce when a game is too large (used in size-guard messages).
+SIZE_HINT = "a coarser h, a smaller region, a lower count / max_total, or fewer movers"
+
+
+def box_inside(box: np.ndarray, outer: np.ndarray) -> bool:
+    """Is the closed box ``box`` inside ``outer`` (to 1e-9)?
+
+    Parameters
+    ----------
+    box, outer : float[n, 2]
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> box_inside(np.array([[1.0, 2.0]]), np.array([[0.0, 2.0]]))
+    True
+    """
+    return bool(np.all(box[:, 0] >= outer[:, 0] - 1e-9) and np.all(box[:, 1] <= outer[:, 1] + 1e-9))
+
+
+@dataclass(frozen=True)
+class ReplayStep:
+    """The answer of :meth:`CaseKind.replay_change` for one environment change.
+
+    Attributes
+    ----------
+    legal : bool
+        The simulator could make this change.
+    reason : str
+        Which rule it breaks (empty when legal).
+    context : object
+        What the next change needs to know (case 4: the concrete boxes).
+    """
+
+    legal: bool
+    reason: str = ""
+    context: Any = None
+
+
+class CaseKind:
+    """Base class of a case kind; see the module docstring for the contract.
+
+    Class attributes
+    ----------------
+    name : str
+        The registry key (``case.kind`` in TOML, ``--case`` on the CLI).
+    title : str
+        How figures and messages name it ("case 1", "the static world").
+    parameters : frozenset of str
+        Which of ``region``, ``count``, ``max_total``, ``movers`` it reads.
+    waits_when_blocked : bool
+        When no plan exists, the robot waits in place (the environment may
+        clear: cases 1-2) instead of stopping ("road blocked completely").
+    """
+
+    name: ClassVar[str] = ""
+    title: ClassVar[str] = ""
+    parameters: ClassVar[frozenset[str]] = frozenset()
+    waits_when_blocked: ClassVar[bool] = False
+
+    # ------------------------------------------------------------ parameters
+    def check_parameters(self, world: "World", *, region: Any, movers: Any, prefix: str
+                         ) -> tuple[np.ndarray | None, tuple]:
+        """Validate the kind-specific parameters against ``world``.
+
+        Parameters
+        ----------
+        world : World
+        region : array-like or None
+            ``case.region`` as given.
+        movers : sequence
+            ``case.movers`` as given.
+        prefix : str
+            Field prefix for messages (``"case"``).
+
+        Returns
+        -------
+        region : float[n, 2] or None
+        movers : tuple of MoverSpec
+
+        Raises
+        ------
+        InputError
+            Naming the field.
+        """
+        region_arr = None if region is None else check_box(region, world.ndim, f"{prefix}.region")
+        return region_arr, ()
+
+    # ------------------------------------------------------------- simulator
+    def step(self, model: "CaseModel", rng: np.random.Generator, state: EnvState, history: np.ndarray
+             ) -> EnvState:
+        """One environment change under the kind's simulator rule.
+
+        Parameters
+        ----------
+        model : CaseModel
+        rng : numpy Generator
+        state : EnvState
+        history : int64[k]
+            Cells the agent has covered, the last its current cell.
+
+        Returns
+        -------
+        EnvState
+        """
+        return EnvState(state.cells, state.movers, state.changes + 1)
+
+    def appearing(self, model: "CaseModel", state: EnvState, history: np.ndarray) -> tuple[np.ndarray, int]:
+        """Where new obstacles may appear at the next change, and how many do.
+
+        Parameters
+        ----------
+        model : CaseModel
+        state : EnvState
+        history : int64[k]
+            Cells the agent has covered, the last its current cell.
+
+        Returns
+        -------
+        candidates : int64[c]
+        size : int
+
+        Raises
+        ------
+        InputError
+            For a kind whose obstacles do not appear.
+        """
+        raise InputError(f"{self.title or self.name}: no obstacles appear in this case")
+
+    # ------------------------------------------------------------ game face
+    def game_face(self, model: "CaseModel") -> EnvModel:
+        """The environment model (every move the environment could make).
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Returns
+        -------
+        EnvModel
+        """
+        raise NotImplementedError(f"case kind {self.name!r} defines no game face")
+
+    def abstract_state(self, model: "CaseModel", env: EnvModel, state: EnvState) -> int:
+        """The game state that abstracts a simulator state.
+
+        Parameters
+        ----------
+        model : CaseModel
+        env : EnvModel
+            :meth:`game_face` of ``model``.
+        state : EnvState
+
+        Returns
+        -------
+        int
+        """
+        raise NotImplementedError(f"case kind {self.name!r} defines no abstraction of its states")
+
+    # ---------------------------------------------------------------- replay
+    def replay_start(self, model: "CaseModel") -> Any:
+        """The replay context before the first change (None unless the kind needs one).
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Returns
+        -------
+        object
+        """
+        return None
+
+    def replay_change(self, model: "CaseModel", env: EnvModel, old: int, new: int, covered: list[int],
+                      context: Any, n_change: int) -> ReplayStep:
+        """Could the simulator change game state ``old`` into ``new``?
+
+        Parameters
+        ----------
+        model : CaseModel
+        env : EnvModel
+        old, new : int
+            Game states before and after the change.
+        covered : list of int
+            Cells the agent has covered, the last its current cell.
+        context : object
+            From :meth:`replay_start` or the previous :class:`ReplayStep`.
+        n_change : int
+            1 for the first change.
+
+        Returns
+        -------
+        ReplayStep
+        """
+        return ReplayStep(old == new, "" if old == new else f"{self.title or self.name} never changes", context)
+
+    # ---------------------------------------------------------------- solving
+    def solve_game(self, model: "CaseModel", *, method: Literal["auto", "explicit", "bitset"] = "auto",
+                   max_bytes: int = DEFAULT_MAX_BYTES) -> ProductSolution:
+        """Decide the kind's game: by default the product game and its attractor.
+
+        A kind with a structural solver overrides this; it must agree with
+        the explicit product game wherever that fits.
+
+        Parameters
+        ----------
+        model : CaseModel
+        method : {"auto", "explicit", "bitset"}
+            See :func:`abstraction.solve_product_game`.
+        max_bytes : int
+            Memory ceiling.
+
+        Returns
+        -------
+        ProductSolution
+
+        Raises
+        ------
+        GameTooLargeError
+            Before allocating, when the game would not fit.
+        """
+        world = model.world
+        return solve_product_game(self.game_face(model), world.grid, world.static_blocked, world.start_cell,
+                                  world.goal_cell, model.spec.period, method=method, max_bytes=max_bytes,
+                                  size_hint=SIZE_HINT)
+
+    @property
+    def slug(self) -> str:
+        """A file-name word for the kind ("case-1"; the static world: "static")."""
+        return f"case-{self.name}"
+
+    def __repr__(self) -> str:
+        return f"<case kind {self.name!r}>"

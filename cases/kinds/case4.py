@@ -1,0 +1,304 @@
+"""Case 4: obstacles move adversarially (the paper's movers).
+
+Simulator: every mover takes a uniform random step within ``step`` (per
+axis in [-step, step]) staying inside its region, off static obstacles,
+off the covered path and off the goal cell; a step that breaks a rule is
+redrawn up to :data:`MOVER_RETRIES` times, then the mover stays.  Choice
+(not fixed by the paper): movers keep off the goal cell, as appearing
+obstacles do; otherwise a mover could park on the goal for ever.
+
+Game face: per mover, the anchor cell (the cell holding the box's lower
+corner) moves by any offset the continuous step can cause; the footprint
+is every cell the box can touch from anywhere in its anchor cell, the core
+the cells it covers from everywhere in it.  Anchors whose core meets a
+static obstacle or the goal are left out (the simulator never goes there);
+the initial anchor is always kept.  A joint move of the movers is split
+into one choice per mover.
+
+Replay: a play's anchors are realised by concrete boxes that the simulator
+could reach (within the step, inside the region, off static obstacles,
+the covered path and the goal); a play that needs an unreachable anchor is
+spurious.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from abstraction import EnvComponent, EnvModel, InputError, check_box
+from cases.env_state import EnvState
+from cases.kinds.base import CaseKind, ReplayStep, box_inside
+from cases.kinds.placements import too_many_states
+from cases.kinds.registry import register_case_kind
+from cases.spec import MoverSpec
+
+__all__ = ["Case4", "MOVER_RETRIES"]
+
+#: Redraws of an illegal case-4 step before the mover stays put.
+MOVER_RETRIES = 10
+
+
+def default_step(world) -> np.ndarray:
+    """The paper's step: 2D [2h, h], 3D [h, h, h]."""
+    h = world.grid.h
+    return np.array([2 * h, h]) if world.ndim == 2 else np.array([h, h, h])
+
+
+class Case4(CaseKind):
+    """Case 4 (see the module docstring).
+
+    Examples
+    --------
+    >>> from cases import build_case, get_world, paper_case
+    >>> model = build_case(get_world("paper-2d"), paper_case("4"))
+    >>> [c.name for c in model.rules.game_face(model).components]
+    ['mover 0', 'mover 1']
+    """
+
+    name = "4"
+    title = "case 4"
+    parameters = frozenset({"movers"})
+
+    def check_parameters(self, world, *, region, movers, prefix):
+        """Validate every mover: box, region (default X), step (default the paper's).
+
+        Parameters
+        ----------
+        world : World
+        region : array-like or None
+            Unused by case 4; a given one must be well formed.
+        movers : sequence of dict or MoverSpec
+        prefix : str
+
+        Returns
+        -------
+        region : float[n, 2] or None
+        movers : tuple of MoverSpec
+
+        Raises
+        ------
+        InputError
+            Naming the mover and its field.
+        """
+        ndim = world.ndim
+        region_arr = None if region is None else check_box(region, ndim, f"{prefix}.region")
+        if not movers:
+            raise InputError(f"{prefix}.movers: case 4 needs at least one moving obstacle")
+        specs: list[MoverSpec] = []
+        for i, mover in enumerate(movers):
+            name = f"{prefix}.movers[{i}]"
+            if isinstance(mover, MoverSpec):
+                mover = {"box": mover.box, "region": mover.region, "step": mover.step}
+            if not isinstance(mover, dict):
+                raise InputError(f"{name} must be a table with box, region, step; got {mover!r}")
+            unknown = set(mover) - {"box", "region", "step"}
+            if unknown:
+                raise InputError(f"{name} has unknown key(s) {sorted(unknown)}; expected box, region, step")
+            if "box" not in mover:
+                raise InputError(f"{name}.box is required")
+            box = check_box(mover["box"], ndim, f"{name}.box")
+            reg = world.grid.bounds.copy() if mover.get("region") is None else check_box(
+                mover["region"], ndim, f"{name}.region")
+            if not box_inside(reg, world.grid.bounds):
+                raise InputError(f"{name}.region {reg.tolist()} is not inside X")
+            if not box_inside(box, reg):
+                raise InputError(f"{name}.box {box.tolist()} does not start inside its region {reg.tolist()}")
+            step = default_step(world) if mover.get("step") is None else np.asarray(mover["step"], dtype=float)
+            if step.shape != (ndim,) or not np.isfinite(step).all() or (step < 0).any():
+                raise InputError(f"{name}.step must be {ndim} non-negative numbers, got {mover.get('step')!r}")
+            specs.append(MoverSpec(box=box, region=reg, step=step))
+        return region_arr, tuple(specs)
+
+    # ------------------------------------------------------------ simulator
+    def step(self, model, rng, state, history):
+        """Every mover takes a uniform random step (redrawn when it breaks a rule).
+
+        Parameters
+        ----------
+        model : CaseModel
+        rng : numpy Generator
+        state : EnvState
+        history : int64[k]
+
+        Returns
+        -------
+        EnvState
+        """
+        grid = model.grid
+        covered = np.zeros(grid.n_cells, dtype=bool)
+        covered[np.asarray(history, dtype=np.int64)] = True
+        banned = model.world.static_blocked | covered
+        banned[model.world.goal_cell] = True
+        out = state.movers.copy()
+        for i, spec in enumerate(model.spec.movers):
+            for _ in range(MOVER_RETRIES):
+                shift = rng.uniform(-spec.step, spec.step)
+                box = out[i] + shift[:, None]
+                if np.any(box[:, 0] < spec.region[:, 0] - 1e-9) or np.any(box[:, 1] > spec.region[:, 1] + 1e-9):
+                    continue
+                if banned[grid.blocked_by_boxes([box])].any():
+                    continue
+                out[i] = box
+                break
+        return EnvState(state.cells, out, state.changes + 1)
+
+    # ------------------------------------------------------------ game face
+    def game_face(self, model) -> EnvModel:
+        """One component per mover over its anchor cells (see the module docstring).
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Returns
+        -------
+        EnvModel
+
+        Raises
+        ------
+        GameTooLargeError
+            When the joint anchor states are too many.
+        """
+        comps = tuple(self._mover_component(model, i) for i in range(len(model.spec.movers)))
+        n_states = int(np.prod([c.n_values for c in comps]))
+        too_many_states(n_states, f"{len(comps)} movers", "use fewer movers or smaller regions")
+        initial = tuple(self._anchor_value(model, comps[i], m.box) for i, m in enumerate(model.spec.movers))
+        return EnvModel(comps, initial, model.grid.n_cells)
+
+    @staticmethod
+    def _mover_component(model, i: int) -> EnvComponent:
+        grid = model.grid
+        spec = model.spec.movers[i]
+        w = grid.cell_width
+        size = spec.box[:, 1] - spec.box[:, 0]
+        lo_min = spec.region[:, 0]
+        lo_max = spec.region[:, 1] - size
+        first = np.floor((lo_min - grid.lo) / w + 1e-9).astype(np.int64)
+        last = np.floor((lo_max - grid.lo) / w + 1e-9).astype(np.int64)
+        ranges = [np.arange(a, b + 1) for a, b in zip(first, last)]
+        anchors = np.array(list(itertools.product(*ranges)), dtype=np.int64).reshape(-1, grid.ndim)
+        cell_lo = grid.lo + anchors * w
+        l1 = np.maximum(cell_lo, lo_min)
+        l2 = np.minimum(cell_lo + w, lo_max)
+        footprint = np.zeros((anchors.shape[0], grid.n_cells), dtype=bool)
+        core = np.zeros_like(footprint)
+        for a in range(anchors.shape[0]):
+            footprint[a] = grid.blocked_by_boxes([np.stack([l1[a], l2[a] + size], axis=1)])
+            if np.all(l2[a] < l1[a] + size - 1e-12):
+                core[a] = grid.blocked_by_boxes([np.stack([l2[a], l1[a] + size], axis=1)])
+        initial = tuple(np.floor((spec.box[:, 0] - grid.lo) / w + 1e-9).astype(np.int64).tolist())
+        is_initial = np.all(anchors == np.asarray(initial), axis=1)
+        keep = ~(core & model.world.static_blocked[None, :]).any(axis=1) & ~core[:, model.world.goal_cell]
+        keep |= is_initial
+        anchors, footprint, core = anchors[keep], footprint[keep], core[keep]
+        # transitions: anchor + offset, for offsets within ceil(step / w) per axis
+        reach = np.ceil(spec.step / w - 1e-9).astype(np.int64)
+        offs = np.array(list(itertools.product(*[np.arange(-r, r + 1) for r in reach])), dtype=np.int64)
+        lookup = {tuple(a): j for j, a in enumerate(anchors.tolist())}
+        succ = []
+        for a in anchors.tolist():
+            succ.append([lookup[t] for t in map(tuple, (np.asarray(a) + offs).tolist()) if t in lookup])
+        indptr = np.concatenate([[0], np.cumsum([len(x) for x in succ])]).astype(np.int64)
+        indices = np.fromiter(itertools.chain.from_iterable(succ), dtype=np.int64, count=int(indptr[-1]))
+        return EnvComponent(name=f"mover {i}", occupancy=footprint, core=core, succ_indptr=indptr,
+                            succ_indices=indices, labels=[tuple(a) for a in anchors.tolist()])
+
+    @staticmethod
+    def _anchor_value(model, comp: EnvComponent, box: np.ndarray) -> int:
+        grid = model.grid
+        anchor = tuple(np.floor((box[:, 0] - grid.lo) / grid.cell_width + 1e-9).astype(np.int64).tolist())
+        try:
+            return comp.value_of(anchor)
+        except InputError:
+            raise InputError(f"{comp.name}: box {box.tolist()} lies outside its game abstraction") from None
+
+    def abstract_state(self, model, env: EnvModel, state: EnvState) -> int:
+        """The joint anchor cells of the movers' boxes.
+
+        Parameters
+        ----------
+        model : CaseModel
+        env : EnvModel
+        state : EnvState
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        InputError
+            When a box lies outside its mover's abstraction.
+        """
+        values = [self._anchor_value(model, comp, state.movers[i]) for i, comp in enumerate(env.components)]
+        return int(env.encode(values))
+
+    # ---------------------------------------------------------------- replay
+    def replay_start(self, model) -> np.ndarray:
+        """The movers' initial boxes.
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Returns
+        -------
+        float[m, n, 2]
+        """
+        return np.asarray([m.box for m in model.spec.movers], dtype=float)
+
+    def replay_change(self, model, env, old, new, covered, context, n_change):
+        """Find concrete boxes in the new anchors that the simulator could reach.
+
+        Parameters
+        ----------
+        model : CaseModel
+        env : EnvModel
+        old, new : int
+        covered : list of int
+        context : float[m, n, 2]
+            The boxes before the change.
+        n_change : int
+
+        Returns
+        -------
+        ReplayStep
+            Its context holds the boxes after the change.
+        """
+        grid = model.grid
+        w = grid.cell_width
+        boxes = context
+        values = env.decode(new)
+        banned = model.world.static_blocked.copy()
+        banned[covered] = True
+        banned[model.world.goal_cell] = True
+        out = boxes.copy()
+        for i, spec in enumerate(model.spec.movers):
+            anchor = np.asarray(env.components[i].labels[values[i]], dtype=float)
+            size = spec.box[:, 1] - spec.box[:, 0]
+            lo_cell = grid.lo + anchor * w
+            old_lo = boxes[i][:, 0]
+            lo_min = np.maximum.reduce([lo_cell, spec.region[:, 0], old_lo - spec.step])
+            lo_max = np.minimum.reduce([lo_cell + w * (1 - 1e-9), spec.region[:, 1] - size, old_lo + spec.step])
+            if np.any(lo_min > lo_max + 1e-12):
+                return ReplayStep(False, f"mover {i} cannot reach anchor {anchor.astype(int).tolist()} within its step",
+                                  boxes)
+            if np.allclose(lo_min, old_lo) and np.allclose(lo_max, old_lo):
+                continue
+            found = None
+            axes = [np.linspace(a, b, 5) for a, b in zip(lo_min, lo_max)]
+            for lo in itertools.product(*axes):
+                box = np.stack([np.asarray(lo), np.asarray(lo) + size], axis=1)
+                if not banned[grid.blocked_by_boxes([box])].any():
+                    found = box
+                    break
+            if found is None and not np.all((old_lo >= lo_min - 1e-12) & (old_lo <= lo_max + 1e-12)):
+                return ReplayStep(False, f"mover {i} has no position in anchor {anchor.astype(int).tolist()} off the "
+                                         "covered path, the static obstacles and the goal", boxes)
+            out[i] = found if found is not None else boxes[i]
+        return ReplayStep(True, "", out)
+
+
+register_case_kind(Case4)

@@ -1,0 +1,266 @@
+"""Shared rules of the cases whose obstacles *appear* (1, 2a, 2b, 3).
+
+Simulator: at a change, ``size`` cells are drawn uniformly without
+replacement from the candidates that :meth:`AppearingKind.appearing`
+names (never the start, the goal, a static cell or the agent's cell).
+Game face: sets of cells (placements), enumerated once; the counting
+helpers refuse a model before it is enumerated.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+from abstraction import EnvComponent, EnvModel, GameTooLargeError, InputError, check_box
+from cases.env_state import EnvState
+from cases.kinds.base import CaseKind, ReplayStep, box_inside
+
+__all__ = ["AppearingKind", "count_subsets", "count_growth_moves", "MAX_ENV_STATES", "MAX_ENV_MOVES"]
+
+#: Refuse environment models with more states than this (before enumerating).
+MAX_ENV_STATES = 2_000_000
+#: ... or with more environment moves than this (cases 2b and 3 enumerate them).
+MAX_ENV_MOVES = 3_000_000
+
+
+def count_subsets(n: int, k: int) -> int:
+    """Number of subsets of an n-set with at most k elements.
+
+    Parameters
+    ----------
+    n, k : int
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> count_subsets(4, 2)        # 1 + 4 + 6
+    11
+    """
+    return sum(math.comb(n, j) for j in range(min(n, k) + 1))
+
+
+def count_growth_moves(n: int, per_change: int, cap: int) -> int:
+    """Moves of an accumulating environment, counted without enumerating.
+
+    From each set of j <= cap cells, every way to add up to
+    min(per_change, cap - j) of the other n - j.
+
+    Parameters
+    ----------
+    n : int
+        Cells where obstacles may appear.
+    per_change : int
+        ``count``.
+    cap : int
+        ``max_total``.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> count_growth_moves(2, 1, 2)     # {}: 3 moves, {a}, {b}: 2 each, {a, b}: 1
+    8
+    """
+    return sum(math.comb(n, j) * sum(math.comb(n - j, i) for i in range(min(per_change, cap - j) + 1))
+               for j in range(min(n, cap) + 1))
+
+
+def too_many_states(n_states: int, what: str, hint: str) -> None:
+    """Refuse an environment with more than :data:`MAX_ENV_STATES` states."""
+    if n_states > MAX_ENV_STATES:
+        raise GameTooLargeError(f"{what} gives {n_states:,} environment states (limit {MAX_ENV_STATES:,}); {hint}")
+
+
+def subsets(cells: np.ndarray, max_size: int) -> list[tuple[int, ...]]:
+    """Every subset of ``cells`` with at most ``max_size`` elements, by size, then lexicographically."""
+    out: list[tuple[int, ...]] = []
+    for size in range(max_size + 1):
+        out.extend(itertools.combinations(cells.tolist(), size))
+    return out
+
+
+def set_component(name: str, sets: list[tuple[int, ...]], n_cells: int, succ: list[list[int]] | None,
+                  memoryless: bool, labels: list | None = None) -> EnvComponent:
+    """An environment component whose values are sets of cells.
+
+    ``succ`` lists each value's successors (``memoryless``: every value may
+    move to every set, and ``succ`` is ignored).
+    """
+    occ = np.zeros((len(sets), n_cells), dtype=bool)
+    rows = np.repeat(np.arange(len(sets)), [len(s) for s in sets])
+    cols = np.fromiter(itertools.chain.from_iterable(sets), dtype=np.int64, count=rows.shape[0])
+    occ[rows, cols] = True
+    if memoryless:
+        indptr = np.array([0, len(sets)] + [len(sets)] * (len(sets) - 1), dtype=np.int64)
+        indices = np.arange(len(sets), dtype=np.int64)
+    else:
+        indptr = np.concatenate([[0], np.cumsum([len(x) for x in succ])]).astype(np.int64)
+        indices = np.fromiter(itertools.chain.from_iterable(succ), dtype=np.int64, count=int(indptr[-1]))
+    return EnvComponent(name=name, occupancy=occ, core=occ.copy(), succ_indptr=indptr, succ_indices=indices,
+                        memoryless=memoryless, labels=sets if labels is None else labels)
+
+
+def cells_of_state(env: EnvModel, state: int) -> set[int]:
+    """The cells a placement state occupies."""
+    return set(np.flatnonzero(env.occupancy([state])[0]).tolist())
+
+
+class AppearingKind(CaseKind):
+    """Obstacle cells appear at random (cases 1, 2a, 2b, 3); see the module docs.
+
+    Class attributes
+    ----------------
+    uses_region : bool
+        New cells appear inside R (else anywhere in X off the covered path).
+    accumulates : bool
+        Old cells stay (2b, 3); else they vanish at each change (1, 2a).
+    """
+
+    parameters = frozenset({"region", "count"})
+    uses_region = True
+    accumulates = False
+
+    def check_parameters(self, world, *, region, movers, prefix):
+        """Validate R (required when the kind uses it, inside X).
+
+        Parameters
+        ----------
+        world : World
+        region : array-like or None
+        movers : sequence
+            Ignored here.
+        prefix : str
+
+        Returns
+        -------
+        region : float[n, 2] or None
+        movers : tuple
+
+        Raises
+        ------
+        InputError
+            When R is missing, malformed or outside X.
+        """
+        if not self.uses_region:
+            return super().check_parameters(world, region=region, movers=movers, prefix=prefix)
+        if region is None:
+            raise InputError(f"{prefix}.region is required for case {self.name} (where obstacles appear)")
+        region_arr = check_box(region, world.ndim, f"{prefix}.region")
+        if not box_inside(region_arr, world.grid.bounds):
+            raise InputError(f"{prefix}.region {region_arr.tolist()} is not inside X = {world.grid.bounds.tolist()}")
+        return region_arr, ()
+
+    def appearing(self, model, state: EnvState, history: np.ndarray) -> tuple[np.ndarray, int]:
+        """Candidate cells of the next change and how many appear.
+
+        The simulator draws ``size`` of them; the counterexample replay
+        checks a play against the same rule.
+
+        Parameters
+        ----------
+        model : CaseModel
+        state : EnvState
+        history : int64[k]
+            Cells the agent has covered, the last its current cell.
+
+        Returns
+        -------
+        candidates : int64[c]
+        size : int
+        """
+        history = np.asarray(history, dtype=np.int64).reshape(-1)
+        forbidden = model.protected.copy()
+        forbidden[history[-1]] = True  # never onto the agent
+        size = model.spec.count
+        if self.uses_region:
+            forbidden |= ~model.region_cells
+        else:
+            forbidden[history] = True  # off the covered path
+        if self.accumulates:
+            forbidden[state.cells] = True
+            size = min(size, max(0, model.spec.max_total - state.cells.shape[0]))
+        candidates = np.flatnonzero(~forbidden)
+        return candidates, min(size, int(candidates.shape[0]))
+
+    def step(self, model, rng, state, history):
+        """Draw the new cells uniformly without replacement (see :meth:`appearing`).
+
+        Parameters
+        ----------
+        model : CaseModel
+        rng : numpy Generator
+        state : EnvState
+        history : int64[k]
+
+        Returns
+        -------
+        EnvState
+        """
+        candidates, size = self.appearing(model, state, history)
+        new = rng.choice(candidates, size=size, replace=False).astype(np.int64) if size > 0 else np.zeros(0, np.int64)
+        kept = state.cells if self.accumulates else state.cells[:0]
+        return EnvState(np.sort(np.concatenate([kept, new])), state.movers, state.changes + 1)
+
+    def placement_cells(self, model) -> np.ndarray:
+        """Cells where an obstacle may ever appear in the game face (start, goal, static excluded)."""
+        if self.uses_region:
+            return np.flatnonzero(model.region_cells & ~model.protected)
+        return np.flatnonzero(~model.protected)
+
+    def abstract_state(self, model, env: EnvModel, state: EnvState) -> int:
+        """The placement holding exactly the state's cells.
+
+        Parameters
+        ----------
+        model : CaseModel
+        env : EnvModel
+        state : EnvState
+
+        Returns
+        -------
+        int
+        """
+        return env.components[0].value_of(tuple(sorted(int(c) for c in state.cells)))
+
+    def replay_change(self, model, env, old, new, covered, context, n_change):
+        """Check the kept cells, the new cells' places and their exact number.
+
+        Parameters
+        ----------
+        model : CaseModel
+        env : EnvModel
+        old, new : int
+        covered : list of int
+        context : object
+        n_change : int
+
+        Returns
+        -------
+        ReplayStep
+        """
+        old_c, new_c = cells_of_state(env, old), cells_of_state(env, new)
+        kept = old_c if self.accumulates else set()
+        if not kept <= new_c:
+            return ReplayStep(False, "accumulated obstacles vanished", context)
+        added = new_c - kept
+        state = EnvState(cells=np.asarray(sorted(old_c), dtype=np.int64),
+                         movers=np.zeros((0, model.world.ndim, 2)), changes=n_change - 1)
+        candidates, size = self.appearing(model, state, covered)
+        outside = added - set(candidates.tolist())
+        if outside:
+            rule = ("in the region" if self.uses_region else "off the covered path") + \
+                ", never on the agent, start or goal"
+            return ReplayStep(False, f"case {self.name} puts new obstacles only {rule}; the play puts one on "
+                                     f"{sorted(outside)}", context)
+        if len(added) != size:
+            return ReplayStep(False, f"case {self.name} adds exactly {size} cells, the play adds {len(added)}",
+                              context)
+        return ReplayStep(True, "", context)

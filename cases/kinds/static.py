@@ -1,0 +1,66 @@
+"""The static world: nothing changes."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from abstraction import EnvComponent, EnvModel
+from cases.env_state import EnvState
+from cases.kinds.base import CaseKind
+from cases.kinds.registry import register_case_kind
+
+__all__ = ["StaticKind"]
+
+
+class StaticKind(CaseKind):
+    """Nothing changes; the game face has one state and no moves.
+
+    Examples
+    --------
+    >>> from cases import build_case, get_world, paper_case
+    >>> model = build_case(get_world("paper-2d"), paper_case("static"))
+    >>> model.rules.game_face(model).n_states
+    1
+    """
+
+    name = "static"
+    title = "the static world"
+
+    @property
+    def slug(self) -> str:
+        """The static world's file-name word: "static"."""
+        return "static"
+
+    def game_face(self, model) -> EnvModel:
+        """One state, no environment moves.
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Returns
+        -------
+        EnvModel
+        """
+        n_cells = model.grid.n_cells
+        comp = EnvComponent("static", np.zeros((1, n_cells), bool), np.zeros((1, n_cells), bool),
+                            np.array([0, 1], np.int64), np.array([0], np.int64), labels=[()])
+        return EnvModel((comp,), (0,), n_cells)
+
+    def abstract_state(self, model, env: EnvModel, state: EnvState) -> int:
+        """Always state 0.
+
+        Parameters
+        ----------
+        model : CaseModel
+        env : EnvModel
+        state : EnvState
+
+        Returns
+        -------
+        int
+        """
+        return 0
+
+
+register_case_kind(StaticKind)

@@ -1,0 +1,491 @@
+"""The agents the on-the-go loop drives: one small protocol, two agents.
+
+The loop (:func:`otg_games.run_on_the_go`) owns the schedule, the waits,
+the outcomes, the step budget and the trace; an agent owns how it moves:
+
+* ``start(world, model) -> AgentStep`` — reset; the initial pose;
+* ``plan(view) -> PlanResult`` — plan from where it stands on the current
+  environment (the loop records fresh plans);
+* ``advance(view) -> AgentStep | Stop`` — one step along the plan (a grid
+  move, or one control interval of the drone);
+* ``wait(view) -> AgentStep | Stop`` — one step in place (cases 1-2 wait
+  when no plan exists);
+* ``cell`` — the flat cell it stands in now.
+
+:class:`GridAgent` moves cell to cell along any :class:`Planner`'s path.
+:class:`DroneAgent` flies the paper's drone: it plans with the wavefront
+over the drone-feasible moves (:func:`abstraction.drone_legal_moves`) and
+flies to each waypoint with the controller
+(:func:`otg_games.drone_controller.satisfy_dynamic_constraint`).  It keeps
+its plan while the next waypoint stays free (Algorithm 1's "plan on the
+current environment" then only re-derives the same descent), replans when
+the waypoint is reached or taken, and repairs a waypoint it cannot reach
+within :data:`~otg_games.drone_controller.MAX_INTERVALS_PER_WAYPOINT`
+intervals by excluding that move and replanning from its actual state.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from abstraction import Grid, InputError, drone_legal_moves
+from otg_games.drone import DroneParams, admissible, input_grid, integrate_rk4
+from otg_games.drone_controller import (
+    MAX_INTERVALS_PER_WAYPOINT, any_safe_input, cells_of, satisfy_dynamic_constraint,
+)
+from otg_games.planners import LABEL_GOAL, Planner, descent_successors, follow_successors, wavefront_labels
+from otg_games.trace import FlightRecord, Outcome, PlanRecord, PlannerStats
+
+__all__ = ["Agent", "AgentView", "AgentStep", "PlanResult", "Stop", "GridAgent", "DroneAgent", "MAX_REPAIRS"]
+
+#: Waypoints a drone run may give up before it stops as blocked.
+MAX_REPAIRS = 200
+
+
+@dataclass(frozen=True)
+class AgentView:
+    """What an agent sees when it decides.
+
+    Attributes
+    ----------
+    grid : Grid
+    goal : int
+        The goal cell.
+    blocked : bool[n_cells]
+        Static and dynamic obstacles now.
+    model : CaseModel
+    env_state : EnvState
+    covered : list of int
+        Cells covered so far (the loop's history), the start first.
+    steps : int
+        Steps taken so far.
+    """
+
+    grid: Grid
+    goal: int
+    blocked: np.ndarray
+    model: Any
+    env_state: Any
+    covered: list[int]
+    steps: int
+
+
+@dataclass
+class AgentStep:
+    """One step of an agent: where it is after it, and what it swept.
+
+    Attributes
+    ----------
+    cell : int
+    position : list of float
+        Cell centre (grid) or the drone's true position.
+    covered : list of int
+        Cells the step swept (for the cases' "off the covered path" rules).
+    plans : list of PlanRecord
+        Replans made during the step (the drone's repairs and waypoints).
+    """
+
+    cell: int
+    position: list[float]
+    covered: list[int]
+    plans: list[PlanRecord] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """The answer of :meth:`Agent.plan`.
+
+    Attributes
+    ----------
+    path : int64[k] or None
+        None: no plan on the current environment.
+    fresh : bool
+        A new plan (the loop records it); False when the old one stands.
+    seconds : float
+    reason : str
+        Why there is no plan.
+    """
+
+    path: np.ndarray | None
+    fresh: bool = True
+    seconds: float = 0.0
+    reason: str = "road blocked completely"
+
+
+@dataclass(frozen=True)
+class Stop:
+    """An agent cannot go on: the run ends with ``outcome`` and ``message``."""
+
+    outcome: Outcome
+    message: str
+    plans: tuple[PlanRecord, ...] = ()
+
+
+@runtime_checkable
+class Agent(Protocol):
+    """Every method the on-the-go loop calls on an agent (see the module docs)."""
+
+    name: str
+
+    @property
+    def cell(self) -> int:
+        """The flat cell the agent stands in."""
+        ...
+
+    def start(self, world: Any, model: Any) -> AgentStep:
+        """Reset for a run; the initial pose.
+
+        Parameters
+        ----------
+        world : World
+        model : CaseModel
+
+        Returns
+        -------
+        AgentStep
+        """
+        ...
+
+    def plan(self, view: AgentView) -> PlanResult:
+        """Plan from the agent's place on the current environment.
+
+        Parameters
+        ----------
+        view : AgentView
+
+        Returns
+        -------
+        PlanResult
+        """
+        ...
+
+    def advance(self, view: AgentView) -> AgentStep | Stop:
+        """One step along the current plan.
+
+        Parameters
+        ----------
+        view : AgentView
+
+        Returns
+        -------
+        AgentStep or Stop
+        """
+        ...
+
+    def wait(self, view: AgentView) -> AgentStep | Stop:
+        """One step in place.
+
+        Parameters
+        ----------
+        view : AgentView
+
+        Returns
+        -------
+        AgentStep or Stop
+        """
+        ...
+
+    def stats(self) -> tuple[FlightRecord | None, PlannerStats | None]:
+        """What the agent adds to the trace at the end of a run.
+
+        Returns
+        -------
+        flight : FlightRecord or None
+        planner_stats : PlannerStats or None
+        """
+        ...
+
+
+class GridAgent:
+    """An agent that moves cell to cell along a planner's path.
+
+    Parameters
+    ----------
+    planner : Planner
+        Asked once a period; a path shorter than the period means "then
+        wait in place".
+
+    Examples
+    --------
+    >>> from otg_games.planners import WavefrontPlanner
+    >>> GridAgent(WavefrontPlanner()).name
+    'wavefront'
+    """
+
+    def __init__(self, planner: Planner) -> None:
+        if not isinstance(planner, Planner):
+            raise InputError(f"a planner needs name, observe() and plan(); got {type(planner).__name__}")
+        self.planner = planner
+        self.name = planner.name
+        self._cell = -1
+        self._path: np.ndarray | None = None
+        self._next = 1
+
+    @property
+    def cell(self) -> int:
+        """The flat cell the agent stands in."""
+        return self._cell
+
+    def _at(self, grid: Grid, cell: int) -> AgentStep:
+        self._cell = int(cell)
+        return AgentStep(self._cell, grid.flat_centre(self._cell).round(9).tolist(), [self._cell])
+
+    def start(self, world, model) -> AgentStep:
+        """At the start cell.
+
+        Parameters
+        ----------
+        world : World
+        model : CaseModel
+
+        Returns
+        -------
+        AgentStep
+        """
+        self._path, self._next = None, 1
+        return self._at(world.grid, world.start_cell)
+
+    def plan(self, view: AgentView) -> PlanResult:
+        """The planner's path from the agent's cell on the current occupancy.
+
+        Parameters
+        ----------
+        view : AgentView
+
+        Returns
+        -------
+        PlanResult
+        """
+        self.planner.observe(view.model, view.env_state, view.covered)
+        t0 = time.perf_counter()
+        path = self.planner.plan(view.grid, view.blocked, self._cell, view.goal)
+        self._path = None if path is None else np.asarray(path, dtype=np.int64)
+        self._next = 1
+        return PlanResult(self._path, True, time.perf_counter() - t0)
+
+    def advance(self, view: AgentView) -> AgentStep:
+        """The plan's next cell (in place once the plan is used up).
+
+        Parameters
+        ----------
+        view : AgentView
+
+        Returns
+        -------
+        AgentStep
+        """
+        if self._path is None or self._next >= self._path.shape[0]:
+            return self._at(view.grid, self._cell)
+        cell = int(self._path[self._next])
+        self._next += 1
+        return self._at(view.grid, cell)
+
+    def wait(self, view: AgentView) -> AgentStep:
+        """Stay in the cell.
+
+        Parameters
+        ----------
+        view : AgentView
+
+        Returns
+        -------
+        AgentStep
+        """
+        return self._at(view.grid, self._cell)
+
+    def stats(self) -> tuple[FlightRecord | None, PlannerStats | None]:
+        """The game planner's strategy periods and fallbacks (None for other planners).
+
+        Returns
+        -------
+        flight : None
+        planner_stats : PlannerStats or None
+        """
+        return None, self.planner.stats()
+
+
+class DroneAgent:
+    """The paper's drone (see the module docstring).
+
+    Parameters
+    ----------
+    params : DroneParams
+        Bounds and timing (the paper's by default).
+
+    Examples
+    --------
+    >>> DroneAgent().name
+    'wavefront+drone'
+    """
+
+    name = "wavefront+drone"
+
+    def __init__(self, params: DroneParams = DroneParams()) -> None:
+        self.params = params
+        self.x = np.zeros(6)
+        self._cell = -1
+        self.flight = FlightRecord(tau=params.tau, initial_state=[])
+        self.excluded: set[tuple[int, int]] = set()
+        self.waypoint: int | None = None
+        self.move: int | None = None
+        self.on_waypoint = 0
+
+    @property
+    def cell(self) -> int:
+        """The flat cell the drone is in."""
+        return self._cell
+
+    def _locate(self, grid: Grid) -> None:
+        self._cell = int(cells_of(grid, self.x[None, :3])[0][0])
+
+    def start(self, world, model) -> AgentStep:
+        """At the start point, level and at rest.
+
+        Parameters
+        ----------
+        world : World
+            3D.
+        model : CaseModel
+
+        Returns
+        -------
+        AgentStep
+
+        Raises
+        ------
+        InputError
+            For a 2D world.
+        """
+        if world.ndim != 3:
+            raise InputError(f"the drone model flies in 3D worlds; {world.name} is {world.ndim}D")
+        self.x = np.array([*world.start, 0.0, 0.0, 0.0])
+        self.flight = FlightRecord(tau=self.params.tau, initial_state=self.x.tolist())
+        self.excluded, self.waypoint, self.move, self.on_waypoint = set(), None, None, 0
+        self._locate(world.grid)
+        return AgentStep(self._cell, self.x[:3].round(9).tolist(), [self._cell])
+
+    def _replan(self, view: AgentView) -> PlanResult:
+        t0 = time.perf_counter()
+        legal, offsets = drone_legal_moves(view.grid, view.blocked)
+        for c, m in self.excluded:
+            legal[c, m] = False
+        labels = wavefront_labels(view.grid, view.blocked, view.goal, legal=legal, offsets=offsets)
+        path = None
+        if labels[self._cell] >= LABEL_GOAL:
+            path = follow_successors(descent_successors(view.grid, labels, legal, view.goal, offsets), self._cell,
+                                     view.goal)
+        seconds = time.perf_counter() - t0
+        if path is None or len(path) < 2:
+            self.waypoint = None
+            repairs = f" after {self.flight.repairs} repairs" if self.flight.repairs else ""
+            return PlanResult(None, True, seconds, "no drone-feasible path to the goal (yaw and pitch within ±30° "
+                                                   "allow only the drone's move set)" + repairs)
+        self.waypoint = int(path[1])
+        self.move = int(np.flatnonzero(self._cell + offsets == self.waypoint)[0])
+        self.on_waypoint = 0
+        return PlanResult(path, True, seconds)
+
+    def plan(self, view: AgentView) -> PlanResult:
+        """Keep the plan while its waypoint is free; else plan anew over the drone's moves.
+
+        Parameters
+        ----------
+        view : AgentView
+
+        Returns
+        -------
+        PlanResult
+        """
+        if self.waypoint is not None and not view.blocked[self.waypoint]:
+            return PlanResult(np.asarray([self._cell, self.waypoint]), fresh=False)
+        return self._replan(view)
+
+    @staticmethod
+    def _record(plan: PlanResult, step: int) -> PlanRecord:
+        return PlanRecord(step=step, path=None if plan.path is None else plan.path.tolist(), seconds=plan.seconds)
+
+    def _fly(self, view: AgentView, u: np.ndarray, samples: np.ndarray, plans: list[PlanRecord]) -> AgentStep:
+        self.x = samples[-1].copy()
+        self.flight.inputs.append(np.asarray(u).round(12).tolist())
+        self.flight.states.append(self.x.round(12).tolist())
+        self._locate(view.grid)
+        sampled, _ = cells_of(view.grid, samples[:, :3])
+        return AgentStep(self._cell, self.x[:3].round(9).tolist(), [int(c) for c in np.unique(sampled)], plans)
+
+    def advance(self, view: AgentView) -> AgentStep | Stop:
+        """One control interval toward the waypoint, repairing what it cannot reach.
+
+        Parameters
+        ----------
+        view : AgentView
+
+        Returns
+        -------
+        AgentStep or Stop
+        """
+        plans: list[PlanRecord] = []
+        while True:
+            if self.waypoint is None:
+                plan = self._replan(view)
+                plans.append(self._record(plan, view.steps))
+                if plan.path is None:
+                    return Stop(Outcome.BLOCKED, plan.reason, tuple(plans))
+            decision = satisfy_dynamic_constraint(self.x, self.waypoint, view.grid, view.blocked, self.params)
+            if decision.feasible and self.on_waypoint < MAX_INTERVALS_PER_WAYPOINT:
+                break
+            if not decision.feasible and not any_safe_input(self.x, view.grid, view.blocked, self.params):
+                return Stop(Outcome.BLOCKED, decision.reason, tuple(plans))
+            self.excluded.add((self._cell, self.move))
+            self.flight.repairs += 1
+            self.flight.excluded_moves = len(self.excluded)
+            self.waypoint = None
+            if self.flight.repairs > MAX_REPAIRS:
+                return Stop(Outcome.BLOCKED, f"the drone could not follow any plan after {MAX_REPAIRS} repairs",
+                            tuple(plans))
+        step = self._fly(view, decision.inputs, decision.samples, plans)
+        self.on_waypoint += 1
+        if self._cell == self.waypoint:
+            self.waypoint = None
+        return step
+
+    def wait(self, view: AgentView) -> AgentStep | Stop:
+        """One interval of braking in place: turn rates zero, speed toward zero.
+
+        The safest admissible input nearest that one (least speed left) is
+        used when braking straight would hit an obstacle.
+
+        Parameters
+        ----------
+        view : AgentView
+
+        Returns
+        -------
+        AgentStep or Stop
+        """
+        p = self.params
+        brake = np.array([[0.0, 0.0, float(np.clip(-self.x[5] / p.tau, -p.a_max, p.a_max))]])
+        candidates = np.concatenate([brake, input_grid(p)])
+        ok = admissible(self.x, candidates, p)
+        traj = integrate_rk4(self.x, candidates, p)
+        cells, inside = cells_of(view.grid, traj[..., :3])
+        ok &= np.all(inside & ~view.blocked[cells], axis=-1)
+        if not ok.any():
+            return Stop(Outcome.BLOCKED, "the drone cannot hold its place off the obstacles")
+        speed_left = np.where(ok, np.abs(traj[:, -1, 5]), np.inf)
+        pick = 0 if ok[0] else int(np.argmin(speed_left))
+        self.waypoint = None
+        return self._fly(view, candidates[pick], traj[pick], [])
+
+    def stats(self) -> tuple[FlightRecord | None, PlannerStats | None]:
+        """The flight record (states, inputs, repairs).
+
+        Returns
+        -------
+        flight : FlightRecord
+        planner_stats : None
+        """
+        return self.flight, None

@@ -1,0 +1,220 @@
+"""The drone's controller: IsSatisfiesDynamicConstraint(x, Φ_h(x_d)) of the paper.
+
+Every control interval :func:`satisfy_dynamic_constraint` integrates a grid
+of admissible constant inputs (vectorised RK4), looks two intervals ahead,
+keeps only trajectories whose finely sampled points stay in X and out of
+every blocked cell, and applies the first input of the best pair;
+:func:`fly_to_cell` repeats it until the drone is inside the target cell or
+reports why it cannot get there.  The drone is never moved without
+integrating the dynamics.
+
+The score weights are named below: they are ranking offsets in metres,
+chosen so that the order is "enter the cell now" before "enter it next
+interval" before "end nearest its centre".
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from abstraction import Grid
+from otg_games.drone import DroneParams, admissible, input_grid, integrate_rk4
+
+__all__ = ["Decision", "Flight", "satisfy_dynamic_constraint", "fly_to_cell", "any_safe_input", "cells_of",
+           "MAX_INTERVALS_PER_WAYPOINT", "ENTER_NOW_BONUS", "ENTER_NEXT_BONUS", "LOOKAHEAD_DELAY_COST", "BEAM"]
+
+#: Intervals the drone may spend on one waypoint before the move is given up (repaired).
+MAX_INTERVALS_PER_WAYPOINT = 14
+#: Metres taken off the score of a first interval that ends inside the target
+#: cell: larger than any distance within reach, so entering now always ranks first.
+ENTER_NOW_BONUS = 10.0
+#: The same for a second interval that ends inside the cell; smaller than
+#: ENTER_NOW_BONUS, so entering now beats entering one interval later.
+ENTER_NEXT_BONUS = 5.0
+#: Metres charged to a first input for reaching its score only after a
+#: second interval: among equal outcomes, the sooner one wins.
+LOOKAHEAD_DELAY_COST = 0.05
+#: First-interval inputs whose continuations are integrated (the look-ahead's width).
+BEAM = 24
+
+
+@dataclass(frozen=True)
+class Decision:
+    """One control interval chosen by :func:`satisfy_dynamic_constraint`."""
+
+    feasible: bool
+    inputs: np.ndarray        # (3,)
+    samples: np.ndarray       # (substeps + 1, 6): the integrated interval
+    reached: bool             # the interval ends inside the target cell
+    reason: str = ""
+
+
+def cells_of(grid: Grid, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Flat cells of points (…, 3), clipped into the grid, and whether each point lies in X.
+
+    Parameters
+    ----------
+    grid : Grid
+    points : float[..., 3]
+
+    Returns
+    -------
+    cells : int64[...]
+    inside : bool[...]
+
+    Examples
+    --------
+    >>> g = Grid([[0, 2], [0, 2], [0, 2]], 0.5)
+    >>> cells, inside = cells_of(g, np.array([[0.2, 0.2, 0.2], [9.0, 0.2, 0.2]]))
+    >>> cells.tolist(), inside.tolist()
+    ([0, 4], [True, False])
+    """
+    inside = np.all((points >= grid.lo - 1e-9) & (points <= grid.hi + 1e-9), axis=-1)
+    idx = np.floor((points - grid.lo) / grid.cell_width).astype(np.int64)
+    idx = np.clip(idx, 0, np.asarray(grid.shape) - 1)
+    return idx @ grid.strides, inside
+
+
+def _safe(grid: Grid, blocked: np.ndarray, traj: np.ndarray) -> np.ndarray:
+    """bool[...]: every sampled point of every trajectory is in X and in a free cell."""
+    cells, inside = cells_of(grid, traj[..., :3])
+    return np.all(inside & ~blocked[cells], axis=-1)
+
+
+def satisfy_dynamic_constraint(state: np.ndarray, target_cell: int, grid: Grid, blocked: np.ndarray,
+                               params: DroneParams = DroneParams(), candidates: np.ndarray | None = None,
+                               beam: int = BEAM) -> Decision:
+    """IsSatisfiesDynamicConstraint(x, Φ_h(x_d)): the next interval's inputs toward a cell.
+
+    Integrates every candidate input (and, for the ``beam`` best, every
+    second-interval continuation) with vectorised RK4; keeps those that are
+    admissible and whose sampled trajectory stays in free cells of X; a
+    first interval counts only if some continuation is safe too (the drone
+    can still avoid a crash afterwards).  Picks the pair that enters the
+    target cell soonest, else ends nearest its centre.
+
+    Parameters
+    ----------
+    state : float[6]
+        [x, y, z, ψ, θ, v].
+    target_cell : int
+        Flat cell to enter.
+    grid : Grid
+    blocked : bool[n_cells]
+    params : DroneParams
+    candidates : float[K, 3], optional
+        Inputs to try (default :func:`otg_games.drone.input_grid`).
+    beam : int
+        First inputs whose continuations are integrated.
+
+    Returns
+    -------
+    Decision
+        ``feasible`` is False when no admissible input keeps the drone safe.
+
+    Notes
+    -----
+    Scores are metres to the target cell's centre, less
+    :data:`ENTER_NOW_BONUS` when the first interval ends inside the cell
+    and :data:`ENTER_NEXT_BONUS` when the second does; a first input is
+    worth the better of its own score and its best continuation's plus
+    :data:`LOOKAHEAD_DELAY_COST`.
+    """
+    u = input_grid(params) if candidates is None else candidates
+    ok1 = admissible(state, u, params)
+    traj1 = integrate_rk4(state, u, params)                 # (K, n+1, 6)
+    ok1 &= _safe(grid, blocked, traj1)
+    if not ok1.any():
+        return Decision(False, np.zeros(3), traj1[0], False, "no admissible input keeps the drone off obstacles")
+    target_centre = grid.flat_centre(target_cell)
+    end1 = traj1[:, -1, :]
+    cell1, _ = cells_of(grid, end1[:, :3])
+    dist1 = np.linalg.norm(end1[:, :3] - target_centre, axis=1)
+    score1 = np.where(cell1 == target_cell, dist1 - ENTER_NOW_BONUS, dist1)
+    first = np.flatnonzero(ok1)
+    first = first[np.argsort(score1[first])[: max(beam, 1)]]
+    # second interval for the beam
+    x1 = end1[first]                                         # (B, 6)
+    ok2 = admissible(x1[:, None, :], u[None, :, :], params)  # (B, K)
+    traj2 = integrate_rk4(x1[:, None, :], u[None, :, :], params)  # (B, K, n+1, 6)
+    ok2 &= _safe(grid, blocked, traj2)
+    end2 = traj2[:, :, -1, :3]
+    cell2, _ = cells_of(grid, end2)
+    dist2 = np.linalg.norm(end2 - target_centre, axis=-1)
+    score2 = np.where(cell2 == target_cell, dist2 - ENTER_NEXT_BONUS, dist2)
+    score2 = np.where(ok2, score2, np.inf)
+    best2 = score2.min(axis=1)
+    viable = np.isfinite(best2) | (cell1[first] == target_cell)
+    if not viable.any():
+        return Decision(False, np.zeros(3), traj1[first[0]], False,
+                        "every safe first input leads to a state with no safe continuation")
+    total = np.where(viable, np.minimum(score1[first], best2 + LOOKAHEAD_DELAY_COST), np.inf)
+    pick = first[int(np.argmin(total))]
+    return Decision(True, u[pick], traj1[pick], bool(cell1[pick] == target_cell))
+
+
+@dataclass(frozen=True)
+class Flight:
+    """The answer of :func:`fly_to_cell`: reached or not, and the flight itself."""
+
+    reached: bool
+    states: np.ndarray        # (k + 1, 6): the initial state, then each interval's end
+    inputs: np.ndarray        # (k, 3)
+    reason: str
+
+
+def fly_to_cell(state: np.ndarray, target_cell: int, grid: Grid, blocked: np.ndarray,
+                params: DroneParams = DroneParams(), max_intervals: int = MAX_INTERVALS_PER_WAYPOINT) -> Flight:
+    """IsSatisfiesDynamicConstraint(x, Φ_h(x_d)) in full: fly interval after interval into the cell.
+
+    Applies :func:`satisfy_dynamic_constraint` until the drone is inside
+    ``target_cell`` or ``max_intervals`` have passed; every interval is
+    integrated, admissible and clear of ``blocked``.  A cell it cannot
+    reach is reported (``reached=False`` and the reason), never faked.
+
+    Examples
+    --------
+    >>> from cases import get_world
+    >>> w = get_world("paper-3d-b")
+    >>> x0 = np.array([*w.start, 0.0, 0.0, 0.0])
+    >>> ahead = int(w.grid.point_to_flat(w.start + np.array([0.8, 0.0, 0.0])))
+    >>> flight = fly_to_cell(x0, ahead, w.grid, w.static_blocked)
+    >>> flight.reached, flight.inputs.shape[1]
+    (True, 3)
+    """
+    x = np.asarray(state, dtype=float)
+    states, inputs = [x], []
+    for _ in range(max_intervals):
+        if int(cells_of(grid, x[None, :3])[0][0]) == target_cell:
+            return Flight(True, np.asarray(states), np.asarray(inputs).reshape(-1, 3), "reached")
+        decision = satisfy_dynamic_constraint(x, target_cell, grid, blocked, params)
+        if not decision.feasible:
+            return Flight(False, np.asarray(states), np.asarray(inputs).reshape(-1, 3), decision.reason)
+        x = decision.samples[-1]
+        states.append(x)
+        inputs.append(decision.inputs)
+    if int(cells_of(grid, x[None, :3])[0][0]) == target_cell:
+        return Flight(True, np.asarray(states), np.asarray(inputs).reshape(-1, 3), "reached")
+    return Flight(False, np.asarray(states), np.asarray(inputs).reshape(-1, 3),
+                  f"the cell was not reached within {max_intervals} control intervals under the drone's bounds")
+
+
+def any_safe_input(x: np.ndarray, grid: Grid, blocked: np.ndarray, params: DroneParams = DroneParams()) -> bool:
+    """Does some admissible input keep the drone in free cells of X for one interval?
+
+    Parameters
+    ----------
+    x : float[6]
+    grid : Grid
+    blocked : bool[n_cells]
+    params : DroneParams
+
+    Returns
+    -------
+    bool
+    """
+    u = input_grid(params)
+    ok = admissible(x, u, params) & _safe(grid, blocked, integrate_rk4(x, u, params))
+    return bool(ok.any())

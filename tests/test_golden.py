@@ -1,0 +1,42 @@
+"""The restructure (issue 9) keeps every seeded trace and verdict: compared with runs recorded before it."""
+
+import pytest
+
+from cases import get_world, paper_case, resolve_scenario
+from otg_games import DroneAgent, find_counterexample, run_on_the_go, solve_case
+from tests.golden import DRONE_RUNS, GRID_RUNS, VERDICT_RUNS, canonical, golden_name, load_golden
+
+GRID = load_golden("grid-runs.json")
+VERDICTS = load_golden("verdicts.json")
+
+
+@pytest.mark.parametrize("world, kind, planner, seed", GRID_RUNS)
+def test_grid_runs_are_unchanged(world, kind, planner, seed):
+    w = get_world(world)
+    got = canonical(run_on_the_go(w, paper_case(kind, w), planner, seed=seed))
+    assert got == GRID[golden_name(world, kind, planner, seed)]
+
+
+@pytest.mark.parametrize("world, kind, seed", DRONE_RUNS)
+def test_drone_runs_with_the_constant_schedule_are_unchanged(world, kind, seed):
+    w = get_world(world)
+    got = canonical(run_on_the_go(w, paper_case(kind, w), DroneAgent(), seed=seed))
+    assert got == load_golden(golden_name("drone", world, kind, seed))
+
+
+@pytest.mark.parametrize("scenario, count", VERDICT_RUNS)
+def test_verdicts_and_counterexamples_are_unchanged(scenario, count):
+    world, spec = resolve_scenario(str(_data(scenario)), None, count=count)
+    summary = solve_case(world, spec).summary()
+    for key in ("build_seconds", "solve_seconds", "method"):
+        summary.pop(key)
+    cx = find_counterexample(world, spec)
+    summary["counterexample"] = None if cx is None else cx.summary()
+    summary["counterexample_trace"] = None if cx is None else canonical(cx.trace)
+    assert summary == VERDICTS[golden_name(scenario, count)]
+
+
+def _data(name):
+    from pathlib import Path
+
+    return Path(__file__).resolve().parent / "data" / name
