@@ -214,7 +214,7 @@ def mover_game_attractor(
     (True, 15)
     """
     if grid.ndim != 2:
-        raise InputError("the shift solver handles 2D grids")
+        raise InputError("the bitset attractor handles 2D grids")
     if collision not in ("forbid", "lose"):
         raise InputError(f"collision must be 'forbid' or 'lose', got {collision!r}")
     if connectivity not in ("axis", "full"):

@@ -2,10 +2,11 @@
 
     python benchmarks/bench_games.py [--repeat 3] [--quick] [--seeds 100]
 
-1. The pursuit game of shared/BENCHMARKS.md section 1, 4-connected, both
-   ways: ``shift`` (``abstraction.shift_game``: bitsets and shifts, no
+1. The pursuit game of shared/BENCHMARKS.md section 1 (``pursuit.py``
+   beside this script), 4-connected, both methods of
+   ``abstraction.solve_product_game``: ``bitset`` (bitsets and shifts, no
    edges stored; its time is the whole call) and ``explicit`` (the product
-   builder's CSR game + ``solvers.attractor``): vertices, edges, build and
+   builder's CSR game + ``solvers.solve_reachability``): vertices, edges, build and
    solve seconds and the verdict, 10x10 up to 100x80, layouts 1door and
    2door (and free at 50 x 40).
 2. paper-2d scenarios: one 1-cell mover roaming all free space, the two
@@ -24,7 +25,8 @@ import statistics
 
 
 from abstraction import GameTooLargeError
-from cases import build_case_spec, build_world, get_world, paper_case, solve_pursuit
+from cases import build_case_spec, build_world, get_world, paper_case
+from pursuit import solve_pursuit
 from otg_games import run_on_the_go
 from otg_games.game_planner import GamePlanner
 from otg_games.verdict import solve_case
@@ -37,7 +39,7 @@ def pursuit_table(repeat: int, quick: bool) -> None:
     runs = [(n, m, lay, "axis") for n, m in sizes for lay in ("1door", "2door")] + [
         (50, 40, "free", "axis"), (50, 40, "clutter", "axis"), (50, 40, "1door", "full"), (50, 40, "2door", "full")]
     for n, m, layout, conn in runs:
-        for method in ("shift", "explicit"):
+        for method in ("bitset", "explicit"):
             reps = repeat if n * m <= 2000 else 1
             try:
                 results = [solve_pursuit(n, m, layout, method, conn) for _ in range(reps)]

@@ -20,7 +20,8 @@ import numpy as np
 from _timing import median_time
 from cases import get_world, paper_case
 from otg_games.drone import DroneParams, input_grid, integrate_reference, integrate_rk4
-from otg_games.kinodynamics import run_kinodynamic, satisfy_dynamic_constraint
+from otg_games import DroneAgent, run_on_the_go
+from otg_games.drone_controller import satisfy_dynamic_constraint
 
 
 def median(fn, repeat):
@@ -67,9 +68,10 @@ def main(argv=None) -> int:
     for name in ("paper-3d-a", "paper-3d-b"):
         w = get_world(name)
         for kind in ("static", "1", "4"):
-            tr = run_kinodynamic(w, paper_case(kind, w), seed=0)
-            print(f"| {name} | {kind} | {tr.outcome.value} | {len(tr.inputs)} | {len(tr.inputs) * p.tau:.1f} | "
-                  f"{tr.extra['repairs']} | {tr.seconds:.2f} |")
+            tr = run_on_the_go(w, paper_case(kind, w), DroneAgent(), seed=0)
+            n = len(tr.flight.inputs)
+            print(f"| {name} | {kind} | {tr.outcome.value} | {n} | {n * p.tau:.1f} | "
+                  f"{tr.flight.repairs} | {tr.seconds:.2f} |")
     return 0
 
 

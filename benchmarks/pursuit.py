@@ -145,7 +145,7 @@ class PursuitResult:
     method: str
     winnable: bool
     vertices: int
-    edges: int | None            # None: the shift solver stores no edges
+    edges: int | None            # None: the bitset method stores no edges
     build_seconds: float
     solve_seconds: float
     start_rank: int

@@ -29,6 +29,7 @@ from cases.game import build_game, estimate_game_size
 from cases.game_face import abstract_state, game_face
 from cases.kinds import (
     CASE_KINDS, MOVER_RETRIES, CaseKind, ReplayStep, case_kind_names, get_case_kind, register_case_kind,
+    unregister_case_kind,
 )
 from cases.models import CaseModel, build_case
 from cases.movingai import MovingAIMap, MovingAIScenario, read_map, read_scenarios
@@ -52,6 +53,7 @@ __all__ = [
     "CaseKind",
     "ReplayStep",
     "register_case_kind",
+    "unregister_case_kind",
     "get_case_kind",
     "case_kind_names",
     "CaseModel",

@@ -4,15 +4,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from abstraction import EnvModel, legal_moves, flat_offsets
+from abstraction import EnvModel, InputError, flat_offsets, legal_moves
 from cases.game_face import abstract_state, game_face
 from cases.models import CaseModel
 
 __all__ = ["check_case", "CaseContractError"]
 
 
-class CaseContractError(AssertionError):
-    """A case broke its contract; the message says which rule and where."""
+class CaseContractError(InputError):
+    """A case kind broke its contract; the message says which rule and where.
+
+    An :class:`abstraction.InputError` (a ``ValueError``): the case kind
+    handed in (a built-in one, or one a user registered) is wrong.
+    """
 
 
 def _random_walk_step(rng, model: CaseModel, state, cell: int) -> int:

@@ -1,10 +1,11 @@
 """Golden runs recorded before the case-registry restructure (issue 9).
 
-``canonical`` reduces a trace or a verdict to the fields that must not
-change (timings left out); ``GOLDEN_RUNS`` lists what was recorded.  The
-files under ``tests/data/golden/`` were written by ``record`` with the code
-as it stood before the restructure; the tests compare today's runs with
-them.
+``canonical`` reduces a trace to the fields that must not change (timings
+left out); ``GRID_RUNS``, ``DRONE_RUNS`` and ``VERDICT_RUNS`` list what was
+recorded.  The files under ``tests/data/golden/`` were written with the
+code as it stood before the restructure (the commit "Golden traces and
+verdicts recorded before the case-registry restructure");
+``tests/test_golden.py`` compares today's runs with them.
 """
 
 from __future__ import annotations

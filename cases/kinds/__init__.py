@@ -10,7 +10,7 @@ contract is :class:`CaseKind` (:mod:`cases.kinds.base`).
 """
 
 from cases.kinds.base import SIZE_HINT, CaseKind, ReplayStep
-from cases.kinds.registry import case_kind_names, get_case_kind, register_case_kind
+from cases.kinds.registry import case_kind_names, get_case_kind, register_case_kind, unregister_case_kind
 from cases.kinds.placements import (
     MAX_ENV_MOVES, MAX_ENV_STATES, AppearingKind, count_growth_moves, count_subsets,
 )
@@ -26,7 +26,7 @@ from cases.kinds.case4 import MOVER_RETRIES, Case4
 CASE_KINDS: tuple[str, ...] = case_kind_names()
 
 __all__ = [
-    "CaseKind", "ReplayStep", "SIZE_HINT", "register_case_kind", "get_case_kind", "case_kind_names", "CASE_KINDS",
+    "CaseKind", "ReplayStep", "SIZE_HINT", "register_case_kind", "unregister_case_kind", "get_case_kind", "case_kind_names", "CASE_KINDS",
     "AppearingKind", "AccumulatingKind", "StaticKind", "Case1", "Case2a", "Case2b", "Case3", "Case4",
     "BEFORE_CHANGE", "MOVER_RETRIES", "MAX_ENV_STATES", "MAX_ENV_MOVES", "count_subsets", "count_growth_moves",
 ]

@@ -5,7 +5,7 @@ from __future__ import annotations
 from abstraction import InputError
 from cases.kinds.base import CaseKind
 
-__all__ = ["register_case_kind", "get_case_kind", "case_kind_names"]
+__all__ = ["register_case_kind", "unregister_case_kind", "get_case_kind", "case_kind_names"]
 
 _REGISTRY: dict[str, CaseKind] = {}
 
@@ -23,8 +23,7 @@ def register_case_kind(kind: type[CaseKind] | CaseKind, *, replace: bool = False
     Returns
     -------
     CaseKind
-        The registered instance (the class itself when used as a decorator
-        is returned by :func:`register_case_kind` callers' choice; see Examples).
+        The registered instance.
 
     Raises
     ------
@@ -40,6 +39,7 @@ def register_case_kind(kind: type[CaseKind] | CaseKind, *, replace: bool = False
     'frozen-doc'
     >>> "frozen-doc" in case_kind_names()
     True
+    >>> unregister_case_kind("frozen-doc")
     """
     instance = kind() if isinstance(kind, type) else kind
     if not isinstance(instance, CaseKind):
@@ -51,6 +51,24 @@ def register_case_kind(kind: type[CaseKind] | CaseKind, *, replace: bool = False
         raise InputError(f"a case kind named {name!r} is registered already (pass replace=True)")
     _REGISTRY[name] = instance
     return instance
+
+
+def unregister_case_kind(name: str) -> None:
+    """Remove a case kind from the registry (the built-in ones stay).
+
+    Parameters
+    ----------
+    name : str
+
+    Raises
+    ------
+    InputError
+        For an unknown name or a built-in kind.
+    """
+    kind = get_case_kind(name)
+    if type(kind).__module__.startswith("cases.kinds."):
+        raise InputError(f"the built-in case kind {name!r} cannot be removed")
+    del _REGISTRY[name]
 
 
 def get_case_kind(name: str) -> CaseKind:

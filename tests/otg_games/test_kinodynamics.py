@@ -132,3 +132,51 @@ def test_fly_to_cell_reaches_ahead_and_reports_what_it_cannot():
 def test_kinodynamic_refuses_another_planner(capsys):
     assert main(["simulate", "paper-3d-b", "--kinodynamic", "--planner", "astar"]) == 2
     assert "cannot be combined" in capsys.readouterr().err
+
+
+def _change_steps(trace):
+    return [s for s in range(1, len(trace.env_index)) if trace.env_index[s] != trace.env_index[s - 1]]
+
+
+def test_the_drone_follows_the_papers_schedule():
+    """T <- T * i: the environment changes after steps 1, 2, 4, 10, 34 (the grid agent's schedule too)."""
+    w = get_world("paper-3d-b")
+    spec = paper_case("2b", w, schedule="paper")
+    drone = run_on_the_go(w, spec, DroneAgent(), seed=0)
+    grid = run_on_the_go(w, spec, "wavefront", seed=0)
+    assert drone.schedule == "paper"
+    expected = [s for s in (1, 2, 4, 10, 34, 154) if s < drone.steps]
+    assert _change_steps(drone) == expected
+    assert _change_steps(grid) == [s for s in (1, 2, 4, 10, 34, 154) if s < grid.steps]
+    constant = run_on_the_go(w, paper_case("2b", w), DroneAgent(), seed=0)
+    assert _change_steps(constant) == list(range(1, constant.steps))
+
+
+def _closed_window_world():
+    """paper-3d-b's wall with its window as the region of case 2a, which fills it."""
+    from cases import build_case_spec
+
+    w = get_world("paper-3d-b")
+    return w, build_case_spec(w, "2a", period=3, region=[[4.6, 5.4], [3.0, 7.0], [3.0, 7.0]], count=400)
+
+
+def test_the_drone_waits_in_cases_1_and_2_when_no_path_exists():
+    w, spec = _closed_window_world()
+    trace = run_on_the_go(w, spec, DroneAgent(), seed=0, max_wait=3)
+    assert trace.outcome is Outcome.BLOCKED
+    assert "waited 3 periods" in trace.message
+    # the last 3 periods were spent in place: braking, so the speed falls to zero and the drone stays put
+    tail = np.asarray(trace.flight.states[-9:])
+    assert np.abs(tail[-1, 5]) < 1e-9
+    assert np.abs(np.diff(tail[-6:, :3], axis=0)).max() < 1e-9
+    grid = run_on_the_go(w, spec, "wavefront", seed=0, max_wait=3)
+    assert grid.outcome is Outcome.BLOCKED and "waited 3 periods" in grid.message
+
+
+def test_the_drone_does_not_wait_where_the_case_does_not():
+    w = get_world("paper-3d-b")
+    # case 4 with a mover that fills the window and never moves: blocked at once, no waiting
+    spec = build_case_spec(w, "4", movers=[{"box": [[4.6, 5.4], [3.0, 7.0], [3.0, 7.0]], "step": [0, 0, 0]}])
+    trace = run_on_the_go(w, spec, DroneAgent(), seed=0)
+    assert trace.outcome is Outcome.BLOCKED and trace.steps == 0
+    assert "waited" not in trace.message and "no drone-feasible path" in trace.message
