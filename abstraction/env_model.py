@@ -92,7 +92,22 @@ class EnvComponent:
         return single & (only == np.arange(self.n_values))
 
     def value_of(self, label) -> int:
-        """The value whose label is ``label`` (a dict built once)."""
+        """The value whose label is ``label`` (a dict built once).
+
+        Parameters
+        ----------
+        label : object
+            One of :attr:`labels`.
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        InputError
+            When no value has that label.
+        """
         index = self.__dict__.get("_label_index")
         if index is None:
             index = {lab: i for i, lab in enumerate(self.labels)}
@@ -103,10 +118,26 @@ class EnvComponent:
             raise InputError(f"{self.name}: {label!r} is not a value of this component") from None
 
     def successors(self, value: int) -> np.ndarray:
+        """The values this component may move to from ``value`` at a change.
+
+        Parameters
+        ----------
+        value : int
+
+        Returns
+        -------
+        int64[k]
+        """
         row = 0 if self.memoryless else value
         return self.succ_indices[self.succ_indptr[row] : self.succ_indptr[row + 1]]
 
     def n_successor_edges(self) -> int:
+        """The number of moves over all values (the CSR's length).
+
+        Returns
+        -------
+        int
+        """
         return int(self.succ_indices.shape[0])
 
 
@@ -140,11 +171,29 @@ class EnvModel:
         return c_strides(self.sizes)
 
     def encode(self, values) -> np.ndarray:
-        """Component values (…, k) -> state numbers."""
+        """Component values -> state numbers (mixed radix, component 0 slowest).
+
+        Parameters
+        ----------
+        values : int array (..., k)
+
+        Returns
+        -------
+        int64[...]
+        """
         return np.asarray(values, dtype=np.int64) @ self.radix
 
     def decode(self, states) -> np.ndarray:
-        """State numbers -> component values (…, k)."""
+        """State numbers -> component values.
+
+        Parameters
+        ----------
+        states : int array (...)
+
+        Returns
+        -------
+        int64[..., k]
+        """
         states = np.asarray(states, dtype=np.int64)
         return (states[..., None] // self.radix) % self.sizes
 
@@ -153,7 +202,17 @@ class EnvModel:
         return int(self.encode(self.initial))
 
     def occupancy(self, states=None) -> np.ndarray:
-        """bool[len(states), n_cells]: the footprint of each state (all states by default)."""
+        """The footprint of each state: cells the planner must treat as blocked.
+
+        Parameters
+        ----------
+        states : int array, optional
+            Default: every state.
+
+        Returns
+        -------
+        bool[len(states), n_cells]
+        """
         states = np.arange(self.n_states) if states is None else np.asarray(states, dtype=np.int64)
         values = self.decode(states)
         occ = np.zeros((states.shape[0], self.n_cells), dtype=bool)
@@ -162,7 +221,12 @@ class EnvModel:
         return occ
 
     def settled_states(self) -> np.ndarray:
-        """bool[n_states]: states in which no component can change any more."""
+        """States in which no component can change any more.
+
+        Returns
+        -------
+        bool[n_states]
+        """
         if not self.components:
             return np.ones(1, dtype=bool)
         values = self.decode(np.arange(self.n_states))

@@ -140,12 +140,31 @@ class Grid:
 
     # ------------------------------------------------------------- indexing
     def contains(self, points: Any) -> np.ndarray:
-        """bool per point: inside the closed box X."""
+        """Which points lie inside the closed box X.
+
+        Parameters
+        ----------
+        points : float array (..., n)
+
+        Returns
+        -------
+        bool[...]
+        """
         pts = np.asarray(points, dtype=float)
         return np.all((pts >= self.lo) & (pts <= self.hi), axis=-1) & np.all(np.isfinite(pts), axis=-1)
 
     def point_to_index(self, points: Any, name: str = "point") -> np.ndarray:
-        """Multi-index (int64[..., n]) of the cell containing each point.
+        """Multi-index of the cell containing each point.
+
+        Parameters
+        ----------
+        points : float array (..., n)
+        name : str
+            The argument's name, for messages.
+
+        Returns
+        -------
+        int64[..., n]
 
         Raises
         ------
@@ -167,11 +186,33 @@ class Grid:
         return np.minimum(idx, np.asarray(self.shape) - 1)
 
     def point_to_cell(self, points: Any, name: str = "point") -> np.ndarray:
-        """Alias of :meth:`point_to_index` (multi-index of the containing cell)."""
+        """Alias of :meth:`point_to_index` (multi-index of the containing cell).
+
+        Parameters
+        ----------
+        points : float array (..., n)
+        name : str
+            The argument's name, for messages.
+
+        Returns
+        -------
+        int64[..., n]
+        """
         return self.point_to_index(points, name)
 
     def point_to_flat(self, points: Any, name: str = "point") -> np.ndarray:
-        """Flat index of the cell containing each point."""
+        """Flat index of the cell containing each point.
+
+        Parameters
+        ----------
+        points : float array (..., n)
+        name : str
+            The argument's name, for messages.
+
+        Returns
+        -------
+        int64[...]
+        """
         return self.ravel(self.point_to_index(points, name))
 
     @property
@@ -180,21 +221,57 @@ class Grid:
         return c_strides(self.shape)
 
     def ravel(self, index: Any) -> np.ndarray:
-        """Multi-index (…, n) -> flat index (C order over :attr:`shape`)."""
+        """Multi-index -> flat index (C order over :attr:`shape`).
+
+        Parameters
+        ----------
+        index : int array (..., n)
+
+        Returns
+        -------
+        int64[...]
+        """
         idx = np.asarray(index, dtype=np.int64)
         return np.ravel_multi_index(tuple(np.moveaxis(idx, -1, 0)), self.shape)
 
     def unravel(self, flat: Any) -> np.ndarray:
-        """Flat index -> multi-index of shape (…, n)."""
+        """Flat index -> multi-index.
+
+        Parameters
+        ----------
+        flat : int or int array
+
+        Returns
+        -------
+        int64[..., n]
+        """
         return np.stack(np.unravel_index(np.asarray(flat, dtype=np.int64), self.shape), axis=-1)
 
     def cell_centre(self, index: Any) -> np.ndarray:
-        """Centre x̂ of the cell(s) with the given multi-index."""
+        """Centre x̂ of the cell(s) with the given multi-index.
+
+        Parameters
+        ----------
+        index : int array (..., n)
+
+        Returns
+        -------
+        float[..., n]
+        """
         idx = np.asarray(index, dtype=float)
         return self.lo + self.h + self.cell_width * idx
 
     def flat_centre(self, flat: Any) -> np.ndarray:
-        """Centre of the cell(s) with the given flat index."""
+        """Centre of the cell(s) with the given flat index.
+
+        Parameters
+        ----------
+        flat : int or int array
+
+        Returns
+        -------
+        float[..., n]
+        """
         return self.cell_centre(self.unravel(flat))
 
     @cached_property
@@ -203,7 +280,16 @@ class Grid:
         return self.flat_centre(np.arange(self.n_cells))
 
     def cell_box(self, flat: int) -> np.ndarray:
-        """The closed box Φ_h(x̂) of one cell, shape (n, 2)."""
+        """The closed box Φ_h(x̂) of one cell.
+
+        Parameters
+        ----------
+        flat : int
+
+        Returns
+        -------
+        float[n, 2]
+        """
         c = self.flat_centre(flat)
         return np.stack([c - self.h, c + self.h], axis=-1)
 
@@ -214,6 +300,14 @@ class Grid:
         A cell is blocked when it overlaps the box with positive length on
         every axis: touching at a face, edge or corner does not block.  The
         box is clipped to X.
+
+        Parameters
+        ----------
+        box : float array (n, 2)
+
+        Returns
+        -------
+        first, stop : int64[n]
         """
         b = check_box(box, self.ndim)
         w = self.cell_width
@@ -227,7 +321,15 @@ class Grid:
         return first, np.maximum(stop, first)
 
     def blocked_by_boxes(self, boxes: Any) -> np.ndarray:
-        """bool[n_cells]: cells blocked by any of the closed boxes.
+        """Cells blocked by any of the closed boxes (positive overlap on every axis).
+
+        Parameters
+        ----------
+        boxes : float array (k, n, 2)
+
+        Returns
+        -------
+        bool[n_cells]
 
         Examples
         --------

@@ -102,7 +102,17 @@ def move_set(ndim: int, connectivity: Connectivity = "full") -> MoveSet:
 
 
 def flat_offsets(grid: Grid, connectivity: Connectivity = "full") -> np.ndarray:
-    """int64[n_moves]: flat-index change of each move (valid where the move is legal)."""
+    """Flat-index change of each move (valid where the move is legal).
+
+    Parameters
+    ----------
+    grid : Grid
+    connectivity : {"full", "axis"}
+
+    Returns
+    -------
+    int64[n_moves]
+    """
     return move_set(grid.ndim, connectivity).offsets @ grid.strides
 
 
@@ -113,12 +123,28 @@ def legal_moves(
     corner_cutting: bool = False,
     connectivity: Connectivity = "full",
 ) -> np.ndarray:
-    """bool[n_cells, n_moves]: which moves are legal from which cell.
+    """Which moves are legal from which cell.
 
     A move is legal when its start and destination are free and inside X
     and, without corner cutting, every cell it sweeps is free ("stay" is
     legal from every free cell).  The destination of a legal move m from
     cell c is ``c + flat_offsets(grid)[m]``.
+
+    Parameters
+    ----------
+    grid : Grid
+    blocked : bool[n_cells]
+    corner_cutting : bool
+    connectivity : {"full", "axis"}
+
+    Returns
+    -------
+    bool[n_cells, n_moves]
+
+    Raises
+    ------
+    InputError
+        When ``blocked`` has the wrong shape.
     """
     blocked = np.asarray(blocked, dtype=bool)
     if blocked.shape != (grid.n_cells,):
@@ -139,7 +165,10 @@ def legal_moves_batch(
 
     Parameters
     ----------
+    grid : Grid
     blocked : bool[n_states, n_cells]
+    corner_cutting : bool
+    connectivity : {"full", "axis"}
 
     Returns
     -------
@@ -217,6 +246,17 @@ def free_adjacency(table: np.ndarray, *, include_stay: bool = False) -> sp.csr_m
     """The move graph of a neighbour table as a sparse (n_cells x n_cells) matrix.
 
     Entry (u, v) = 1 when v is a legal move from u.
+
+    Parameters
+    ----------
+    table : int array (n_cells, n_moves)
+        :func:`neighbour_table` (``NO_CELL`` where a move is illegal).
+    include_stay : bool
+        Keep the "stay" diagonal.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix
     """
     n, k = table.shape
     start = 0 if include_stay else 1

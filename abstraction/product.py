@@ -61,6 +61,12 @@ class GameSize:
         return _BYTES_PER_EDGE * self.edges + _BYTES_PER_VERTEX * self.vertices
 
     def describe(self) -> str:
+        """One line: vertices, edges, environment states and the memory estimate.
+
+        Returns
+        -------
+        str
+        """
         return (f"{self.vertices:,} vertices, {self.edges:,} edges, {self.env_states:,} environment states, "
                 f"about {self.bytes / 1024**3:.2f} GiB")
 
@@ -99,7 +105,26 @@ class GameEncoding:
         return int(self.stage_offset.shape[0])
 
     def planner_vertex(self, cell, state, counter=0) -> np.ndarray:
-        """Vertex id(s) of planner vertices (flat cell, state, counter)."""
+        """Vertex id(s) of planner vertices (flat cell, state, counter).
+
+        Parameters
+        ----------
+        cell : int or int array
+            Flat cells free of static obstacles.
+        state : int or int array
+            Environment states.
+        counter : int or int array
+            Steps since the last change (settled states keep only 0).
+
+        Returns
+        -------
+        int64 array
+
+        Raises
+        ------
+        InputError
+            When a cell is a static obstacle.
+        """
         cell = np.asarray(cell, dtype=np.int64)
         state = np.asarray(state, dtype=np.int64)
         counter = np.minimum(np.asarray(counter, dtype=np.int64), self.planner_slots[state] - 1)
@@ -113,8 +138,19 @@ class GameEncoding:
         return int(self.planner_vertex(self.start_cell, self.env.initial_state, 0))
 
     def decode(self, vertices) -> dict[str, np.ndarray]:
-        """Vertex ids -> ``kind`` (0 planner, 1 environment, 2 sink), ``cell``
-        (flat), ``state``, ``counter`` (planner) and ``stage`` (environment)."""
+        """What vertex ids mean.
+
+        Parameters
+        ----------
+        vertices : int array
+
+        Returns
+        -------
+        dict of str to int64 arrays
+            ``kind`` (0 planner, 1 environment, 2 sink), ``cell`` (flat),
+            ``state``, ``counter`` (planner vertices) and ``stage``
+            (environment vertices); -1 where a field does not apply.
+        """
         v = np.asarray(vertices, dtype=np.int64).reshape(-1)
         n_f = self.n_free
         kind = np.full(v.shape, KIND_SINK, dtype=np.int8)
@@ -236,6 +272,18 @@ def estimate_product_size(env: EnvModel, grid: Grid, static_blocked: np.ndarray,
 
     Edges are an upper bound: every move of every free cell counted
     (obstacles only remove moves) and every successor of the environment.
+
+    Parameters
+    ----------
+    env : EnvModel
+    grid : Grid
+    static_blocked : bool[n_cells]
+    period : int
+    connectivity : {"full", "axis"}
+
+    Returns
+    -------
+    GameSize
     """
     n_free = int((~static_blocked).sum())
     m = move_set(grid.ndim, connectivity).n_moves
@@ -281,28 +329,47 @@ def build_product_game(
     Parameters
     ----------
     env : EnvModel
-    grid, static_blocked : the world's grid and static obstacle mask
-    start_cell, goal_cell : flat cells
+    grid : Grid
+    static_blocked : bool[n_cells]
+        The world's static obstacle cells.
+    start_cell, goal_cell : int
+        Flat cells.
     period : int
         T, agent moves between environment changes.
     collision : {"forbid", "lose"}
         "forbid": the environment may not move onto the agent (the paper's
         cases).  "lose": it may, and the planner then loses.
-    connectivity, corner_cutting : the agent's move set.
+    connectivity : {"full", "axis"}
+        The agent's moves.
+    corner_cutting : bool
+        Diagonals without the corner rule.
     max_bytes : int
         Memory ceiling; :class:`GameTooLargeError` is raised before
         allocating when the estimate exceeds it.
+    size_hint : str
+        What to reduce, for the size guard's message.
 
     Returns
     -------
     game : GameGraph
     encoding : GameEncoding
 
+    Raises
+    ------
+    InputError
+        For a bad collision rule or period, or a start or goal on a static
+        obstacle.
+    GameTooLargeError
+        Before allocating, when the estimate is over ``max_bytes``.
+    AssertionError
+        Only on an internal inconsistency (a bug), never for user input.
+
     Notes
     -----
     O(|V| + |E|) array work; loops run over chunks of environment states
     and over the (at most k) environment components, never over vertices
-    or edges.
+    or edges.  The pieces: :class:`ProductLayout` (where every block of
+    vertices lies), then the planner's edges and each component's edges.
     """
     if collision not in ("forbid", "lose"):
         raise InputError(f"collision must be 'forbid' or 'lose', got {collision!r}")

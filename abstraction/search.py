@@ -102,6 +102,10 @@ def bfs_distances(legal: np.ndarray, offsets: np.ndarray, sources) -> np.ndarray
         from cell c is ``c + offsets[m]``.
     sources : int or array of int
 
+    Returns
+    -------
+    int32[n_cells]
+
     Notes
     -----
     Grid moves are symmetric (with or without corner cutting), so these are
@@ -153,7 +157,19 @@ def bitset_distances(grid: Grid, blocked: np.ndarray, source: int, *, corner_cut
     """Moves from ``source`` to every cell (-1 where unreachable), bit-parallel.
 
     Same moves and corner rule as :func:`abstraction.legal_moves`; the
-    result equals :func:`abstraction.search.bfs_distances` (tested).
+    result equals :func:`bfs_distances` (tested).
+
+    Parameters
+    ----------
+    grid : Grid
+    blocked : bool[n_cells]
+    source : int
+    corner_cutting : bool
+    connectivity : {"full", "axis"}
+
+    Returns
+    -------
+    int32[n_cells]
 
     Examples
     --------

@@ -110,12 +110,32 @@ _CASE_PARAMS: dict[str, dict] = {
 
 
 def list_worlds() -> list[tuple[str, str]]:
-    """``(name, description)`` of every built-in world."""
+    """Every built-in world.
+
+    Returns
+    -------
+    list of (str, str)
+        ``(name, description)``.
+    """
     return [(name, desc) for name, (_, desc) in WORLDS.items()]
 
 
 def get_world(name: str) -> World:
     """A built-in world by name.
+
+    Parameters
+    ----------
+    name : str
+        ``paper-2d``, ``paper-3d-a`` or ``paper-3d-b``.
+
+    Returns
+    -------
+    World
+
+    Raises
+    ------
+    InputError
+        For an unknown name.
 
     Examples
     --------
@@ -130,8 +150,24 @@ def get_world(name: str) -> World:
 def paper_case(kind: str, world: str | World = "paper-2d", **options) -> CaseSpec:
     """The case ``kind`` with the paper's parameters for a built-in world.
 
-    Keyword options (period, schedule, count, max_total, region, movers)
-    override the defaults.
+    Parameters
+    ----------
+    kind : str
+        A registered case kind.
+    world : str or World
+        Whose parameters (a world that is not built in gets the defaults).
+    **options
+        period, schedule, count, max_total, region, movers: override the
+        paper's values (None keeps them).
+
+    Returns
+    -------
+    CaseSpec
+
+    Raises
+    ------
+    InputError
+        For an unknown kind or a bad parameter.
 
     Examples
     --------

@@ -28,7 +28,7 @@ def _random_walk_step(rng, model: CaseModel, state, cell: int) -> int:
 
 
 def check_case(model: CaseModel, seeds=range(20), changes: int = 12, env: EnvModel | None = None) -> int:
-    """Check a case's contract; returns the number of transitions checked.
+    """Check a case's contract.
 
     For every seed: the simulator is deterministic (same seed, same
     states); every simulated state is valid (no obstacle on the agent, the
@@ -37,9 +37,24 @@ def check_case(model: CaseModel, seeds=range(20), changes: int = 12, env: EnvMod
     agent is outside its core, and the real occupied cells lie inside its
     footprint.
 
+    Parameters
+    ----------
+    model : CaseModel
+    seeds : iterable of int
+    changes : int
+        Environment changes simulated per seed (the agent walks at random).
+    env : EnvModel, optional
+        The game face (default: the kind's).
+
+    Returns
+    -------
+    int
+        The number of transitions checked.
+
     Raises
     ------
     CaseContractError
+        Naming the rule, the seed and the change.
     """
     env = game_face(model) if env is None else env
     world = model.world

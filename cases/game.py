@@ -28,6 +28,15 @@ def _max_bytes(max_gib: float | None) -> int:
 def estimate_game_size(world: World, case: CaseSpec) -> GameSize:
     """Vertices, edges and bytes of the game of ``case`` on ``world``, before building it.
 
+    Parameters
+    ----------
+    world : World
+    case : CaseSpec
+
+    Returns
+    -------
+    GameSize
+
     Examples
     --------
     >>> from cases import get_world, paper_case
@@ -44,11 +53,25 @@ def build_game(world: World, case: CaseSpec, *, max_gib: float | None = None,
                connectivity: Literal["full", "axis"] = "full") -> tuple[GameGraph, GameEncoding]:
     """The product game of ``case`` on ``world`` and what its vertices mean.
 
+    Parameters
+    ----------
+    world : World
+    case : CaseSpec
+    max_gib : float, optional
+        Memory ceiling (default 4 GiB).
+    collision : {"forbid", "lose"}
+    connectivity : {"full", "axis"}
+
+    Returns
+    -------
+    game : GameGraph
+    encoding : GameEncoding
+
     Raises
     ------
     GameTooLargeError
-        Before allocating, when the estimate is over ``max_gib`` (default
-        4 GiB); the message gives the estimate and what to reduce.
+        Before allocating, when the estimate is over ``max_gib``; the
+        message gives the estimate and what to reduce.
     """
     env = game_face(build_case(world, case))
     return build_product_game(env, world.grid, world.static_blocked, world.start_cell, world.goal_cell,

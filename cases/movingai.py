@@ -45,6 +45,16 @@ class MovingAIMap:
         return self.blocked.reshape(-1)
 
     def flat(self, x: int, y: int) -> int:
+        """The flat cell of map column ``x`` and row ``y``.
+
+        Parameters
+        ----------
+        x, y : int
+
+        Returns
+        -------
+        int
+        """
         return int(x) * self.height + int(y)
 
 
@@ -62,7 +72,21 @@ class MovingAIScenario:
 
 
 def read_map(path: str | os.PathLike) -> MovingAIMap:
-    """Read a ``type octile`` map file."""
+    """Read a ``type octile`` Moving AI map file.
+
+    Parameters
+    ----------
+    path : path-like
+
+    Returns
+    -------
+    MovingAIMap
+
+    Raises
+    ------
+    InputError
+        When the file cannot be read or its header or rows are malformed.
+    """
     path = Path(path)
     try:
         lines = path.read_text().splitlines()
@@ -88,7 +112,21 @@ def read_map(path: str | os.PathLike) -> MovingAIMap:
 
 
 def read_scenarios(path: str | os.PathLike) -> list[MovingAIScenario]:
-    """Read a ``version 1`` scenario file."""
+    """Read a ``version 1`` Moving AI scenario file.
+
+    Parameters
+    ----------
+    path : path-like
+
+    Returns
+    -------
+    list of MovingAIScenario
+
+    Raises
+    ------
+    InputError
+        When the file cannot be read or a line is malformed (named).
+    """
     path = Path(path)
     try:
         lines = path.read_text().splitlines()

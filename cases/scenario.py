@@ -43,6 +43,22 @@ class Scenario:
 def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
     """Build a scenario from parsed TOML data.
 
+    Parameters
+    ----------
+    data : dict
+        ``{"world": {...}, "case": {...}}`` as ``tomllib`` reads it.
+    source : str
+        Where it came from, for messages.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    InputError
+        Naming the source and the field.
+
     Examples
     --------
     >>> sc = parse_scenario({"world": {"bounds": [[0, 4], [0, 4]], "h": 0.5,
@@ -94,6 +110,14 @@ def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
 def load_scenario(path: str | os.PathLike) -> Scenario:
     """Read a world (and optional case) from a TOML file.
 
+    Parameters
+    ----------
+    path : path-like
+
+    Returns
+    -------
+    Scenario
+
     Raises
     ------
     InputError
@@ -116,8 +140,25 @@ def resolve_scenario(world_or_toml: str, kind: str | None = None, **options: Any
 
     ``kind`` overrides the file's case kind (the case table's parameters are
     kept); without either, the case is ``static``.  Built-in worlds take the
-    paper's parameters (:func:`cases.paper_case`).  ``options`` (period,
-    schedule, count, max_total) override what the file or the paper says.
+    paper's parameters (:func:`cases.paper_case`).
+
+    Parameters
+    ----------
+    world_or_toml : str
+    kind : str, optional
+    **options
+        period, schedule, count, max_total: override what the file or the
+        paper says (None keeps it).
+
+    Returns
+    -------
+    world : World
+    case : CaseSpec
+
+    Raises
+    ------
+    InputError
+        For an unknown world, an unreadable file or a bad field.
     """
     if world_or_toml in WORLDS:
         world = get_world(world_or_toml)

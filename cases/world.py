@@ -55,7 +55,12 @@ class World:
         return int(self.grid.point_to_flat(self.goal))
 
     def describe(self) -> str:
-        """One line: name, dimension, cells, obstacles."""
+        """One line: name, dimension, cells, obstacles.
+
+        Returns
+        -------
+        str
+        """
         shape = " x ".join(map(str, self.grid.shape))
         return (f"{self.name}: {self.ndim}D, X = {self.grid.bounds.tolist()}, h = {self.grid.h}, "
                 f"{shape} cells, {len(self.obstacles)} static obstacles")
@@ -70,6 +75,22 @@ def build_world(
     name: str = "world",
 ) -> World:
     """Validate the pieces of a world and build it.
+
+    Parameters
+    ----------
+    bounds : array-like (n, 2)
+        X, one ``[lo, hi]`` per axis.
+    h : float
+        Cell half-width.
+    start, goal : array-like (n,)
+        Points in X, in free cells.
+    obstacles : sequence of boxes
+        Static closed boxes, per axis ``[lo, hi]``.
+    name : str
+
+    Returns
+    -------
+    World
 
     Raises
     ------

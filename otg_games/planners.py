@@ -124,6 +124,24 @@ def wavefront_labels(grid: Grid, blocked: np.ndarray, goal: int, *, corner_cutti
     free cells that cannot reach the goal = 0.  Breadth-first from the goal
     over the legal moves, vectorised by layers.
 
+    Parameters
+    ----------
+    grid : Grid
+    blocked : bool[n_cells]
+    goal : int
+    corner_cutting : bool
+        Diagonals without the corner rule (the paper-literal moves).
+    legal, offsets : bool[n_cells, n_moves], int64[n_moves], optional
+        Another (symmetric) move set, such as the drone's
+        (:func:`abstraction.drone_legal_moves`); by default the grid's.
+    method : {"auto", "bitset", "frontier"}
+        The BFS of :func:`abstraction.grid_distances`: "bitset" (fastest on
+        small grids), "frontier" (fastest on large grids) or "auto".
+
+    Returns
+    -------
+    int32[n_cells]
+
     Examples
     --------
     >>> grid = Grid([[0, 1.2], [0, 0.8]], 0.2)     # 3 x 2
@@ -132,12 +150,6 @@ def wavefront_labels(grid: Grid, blocked: np.ndarray, goal: int, *, corner_cutti
     [[6, 1, 2], [5, 4, 3]]
 
     No corner cutting: the diagonals past the blocked cell are not moves.
-
-    ``legal`` and ``offsets`` may describe another (symmetric) move set, such
-    as the drone's (:func:`abstraction.drone_legal_moves`); by default the
-    grid's.  ``method`` is the BFS of :func:`abstraction.grid_distances`:
-    "bitset" (fastest on small grids), "frontier" (fastest on large grids)
-    or "auto".
     """
     blocked = np.asarray(blocked, dtype=bool)
     if blocked[goal]:
@@ -201,9 +213,33 @@ class WavefrontPlanner(_Oblivious):
     name: str = "wavefront"
 
     def labels(self, grid: Grid, blocked: np.ndarray, goal: int) -> np.ndarray:
+        """The wavefront labels this planner descends (:func:`wavefront_labels`).
+
+        Parameters
+        ----------
+        grid : Grid
+        blocked : bool[n_cells]
+        goal : int
+
+        Returns
+        -------
+        int32[n_cells]
+        """
         return wavefront_labels(grid, blocked, goal, corner_cutting=self.corner_cutting)
 
     def plan(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
+        """Descend the labels from ``start`` (None when the goal is unreachable).
+
+        Parameters
+        ----------
+        grid : Grid
+        blocked : bool[n_cells]
+        start, goal : int
+
+        Returns
+        -------
+        int64[k] or None
+        """
         blocked = _check_cells(grid, blocked, start, goal)
         if blocked[start] or blocked[goal]:
             return None
@@ -247,11 +283,36 @@ class AStarPlanner(_Oblivious):
     name: str = "astar"
 
     def plan(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
+        """The cheapest octile path (None when the goal is unreachable).
+
+        Parameters
+        ----------
+        grid : Grid
+        blocked : bool[n_cells]
+        start, goal : int
+
+        Returns
+        -------
+        int64[k] or None
+        """
         path, _ = self.search(grid, blocked, start, goal)
         return path
 
     def search(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> tuple[np.ndarray | None, float]:
-        """``(path, cost in metres)``; ``(None, inf)`` when the goal is unreachable."""
+        """The cheapest path and its cost.
+
+        Parameters
+        ----------
+        grid : Grid
+        blocked : bool[n_cells]
+        start, goal : int
+
+        Returns
+        -------
+        path : int64[k] or None
+        cost : float
+            Metres; inf when the goal is unreachable.
+        """
         blocked = _check_cells(grid, blocked, start, goal)
         if blocked[start] or blocked[goal]:
             return None, float("inf")

@@ -165,7 +165,16 @@ class Trace:
         return float(sum(p.seconds for p in self.plans))
 
     def obstacles_at(self, step: int) -> list[int]:
-        """Dynamic obstacle cells in force at time ``step``."""
+        """Dynamic obstacle cells in force at time ``step``.
+
+        Parameters
+        ----------
+        step : int
+
+        Returns
+        -------
+        list of int
+        """
         return self.obstacles[self.env_index[step]]
 
     def summary(self) -> dict[str, Any]:
@@ -218,6 +227,16 @@ class Trace:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "Trace":
+        """The inverse of :meth:`to_dict`.
+
+        Parameters
+        ----------
+        data : dict
+
+        Returns
+        -------
+        Trace
+        """
         data = dict(data)
         data.pop("summary", None)
         data["outcome"] = Outcome(data["outcome"])
@@ -229,7 +248,21 @@ class Trace:
 
 
 def load_trace(path: str | os.PathLike) -> Trace:
-    """Read a trace written by :meth:`Trace.to_json`."""
+    """Read a trace written by :meth:`Trace.to_json`.
+
+    Parameters
+    ----------
+    path : path-like
+
+    Returns
+    -------
+    Trace
+
+    Raises
+    ------
+    InputError
+        When the file cannot be read or is not a trace.
+    """
     from abstraction import InputError
 
     try:

@@ -153,16 +153,45 @@ class GameGraph:
 
     # -------------------------------------------------------------- accessors
     def successors(self, vertex: int) -> np.ndarray:
-        """Successor ids of ``vertex``."""
+        """Successor ids of ``vertex``.
+
+        Parameters
+        ----------
+        vertex : int
+
+        Returns
+        -------
+        int32[k]
+        """
         return self.indices[self.indptr[vertex] : self.indptr[vertex + 1]]
 
     def predecessors(self, vertex: int) -> np.ndarray:
-        """Predecessor ids of ``vertex``."""
+        """Predecessor ids of ``vertex``.
+
+        Parameters
+        ----------
+        vertex : int
+
+        Returns
+        -------
+        int32[k]
+        """
         rindptr, rindices = self.reverse
         return rindices[rindptr[vertex] : rindptr[vertex + 1]]
 
     def has_edge(self, source: np.ndarray | int, target: np.ndarray | int) -> np.ndarray:
-        """Vectorised edge test: ``bool`` array, True where ``source -> target`` is an edge."""
+        """Vectorised edge test.
+
+        Parameters
+        ----------
+        source, target : int or int array
+            Broadcast against each other.
+
+        Returns
+        -------
+        bool array
+            True where ``source -> target`` is an edge.
+        """
         source = np.asarray(source, dtype=np.int64)
         target = np.asarray(target, dtype=np.int64)
         n = self.n_vertices
@@ -185,6 +214,22 @@ class GameGraph:
         """Build a game from an owner array and parallel edge lists.
 
         Duplicate edges collapse to one; rows come out sorted.
+
+        Parameters
+        ----------
+        owner : int array (n,)
+            0 (planner) or 1 (environment) per vertex.
+        src, dst : int arrays (m,)
+            Edge sources and targets.
+
+        Returns
+        -------
+        GameGraph
+
+        Raises
+        ------
+        InvalidGameError
+            For mismatched lengths, non-integer ids or ids out of range.
 
         Examples
         --------
@@ -225,6 +270,21 @@ class GameGraph:
         Vertex ``v`` of the game is ``list(graph.nodes)[v]`` (networkx's
         node order).
 
+        Parameters
+        ----------
+        graph : networkx.DiGraph
+        player : str
+            The node attribute holding the owner (0 or 1).
+
+        Returns
+        -------
+        GameGraph
+
+        Raises
+        ------
+        InvalidGameError
+            When a node has no owner attribute.
+
         Examples
         --------
         >>> import networkx as nx
@@ -248,7 +308,17 @@ class GameGraph:
         return cls.from_edges(np.asarray(owner), src, dst)
 
     def to_networkx(self, player: str = "player") -> "nx.DiGraph":
-        """The game as a networkx ``DiGraph`` with node attribute ``player``."""
+        """The game as a networkx ``DiGraph`` with node attribute ``player``.
+
+        Parameters
+        ----------
+        player : str
+            The node attribute to write the owner to.
+
+        Returns
+        -------
+        networkx.DiGraph
+        """
         import networkx as nx
 
         graph = nx.DiGraph()

@@ -109,7 +109,16 @@ class Solution:
     rank: np.ndarray | None = None
 
     def region(self, player: int) -> np.ndarray:
-        """bool[n]: the winning region of ``player``."""
+        """The winning region of ``player``.
+
+        Parameters
+        ----------
+        player : {0, 1}
+
+        Returns
+        -------
+        bool[n]
+        """
         return self.winner == player
 
     @property

@@ -116,6 +116,11 @@ def solve_parity(game: GameGraph, priority: Any) -> Solution:
         ``winner`` (int8[n]) says who wins from each vertex; ``strategy[p]``
         is winning for p on its region.
 
+    Raises
+    ------
+    InvalidGameError
+        For a priority array of the wrong shape, not integers, or negative.
+
     Notes
     -----
     Dead ends are settled first (each player's attractor of the other's

@@ -33,7 +33,19 @@ _VERTEX = re.compile(r'^\s*(\d+)\s+(\d+)\s+(\d+)\s+([0-9,\s]*?)\s*(?:"((?:[^"\\]
 
 
 def parse_pgsolver(text: str, source: str = "<string>") -> tuple[GameGraph, np.ndarray, list[str]]:
-    """Parse PGSolver text; returns ``(game, priority int64[n], labels)``.
+    """Parse PGSolver text.
+
+    Parameters
+    ----------
+    text : str
+    source : str
+        Where it came from, for messages.
+
+    Returns
+    -------
+    game : GameGraph
+    priority : int64[n]
+    labels : list of str
 
     Raises
     ------
@@ -135,7 +147,16 @@ def _line_of(lines: list[str], vertex_row: int) -> int:
 
 
 def read_pgsolver(path: str | os.PathLike) -> tuple[GameGraph, np.ndarray]:
-    """Read a PGSolver file; returns ``(game, priority int64[n])``.
+    """Read a PGSolver file.
+
+    Parameters
+    ----------
+    path : path-like
+
+    Returns
+    -------
+    game : GameGraph
+    priority : int64[n]
 
     Raises
     ------
@@ -155,8 +176,17 @@ def read_pgsolver(path: str | os.PathLike) -> tuple[GameGraph, np.ndarray]:
 def write_pgsolver(game: GameGraph, priority: np.ndarray, path: str | os.PathLike) -> None:
     """Write ``game`` with ``priority`` as a PGSolver file (header = highest id).
 
-    Dead ends cannot be written (the format needs a successor on every
-    line): they raise :class:`PGSolverFormatError`.
+    Parameters
+    ----------
+    game : GameGraph
+    priority : int array (n,)
+    path : path-like
+
+    Raises
+    ------
+    PGSolverFormatError
+        For a priority array of the wrong shape, or a dead end (the format
+        needs a successor on every line).
     """
     priority = np.asarray(priority)
     if priority.shape != (game.n_vertices,):

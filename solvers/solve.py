@@ -100,6 +100,18 @@ def solve_safety(game: GameGraph, safe: Any, player: int = 0) -> Solution:
     The opponent's region is its attractor of the unsafe vertices; the rest
     is a trap for the opponent, inside which ``player`` stays.
 
+    Parameters
+    ----------
+    game : GameGraph
+    safe : bool or index array
+        The vertices ``player`` must never leave.
+    player : {0, 1}
+
+    Returns
+    -------
+    Solution
+        Both players' regions and strategies.
+
     Examples
     --------
     >>> from solvers import GameGraph
@@ -125,6 +137,19 @@ def solve_reach_avoid(game: GameGraph, target: Any, avoid: Any, player: int = 0)
     """Reach-avoid game: visit ``target`` before any vertex of ``avoid``.
 
     A vertex in both sets is an ``avoid`` vertex.
+
+    Parameters
+    ----------
+    game : GameGraph
+    target : bool or index array
+    avoid : bool or index array
+    player : {0, 1}
+
+    Returns
+    -------
+    Solution
+        Both players' regions and strategies; ``rank`` counts moves to the
+        target for ``player``.
 
     Examples
     --------
@@ -176,6 +201,17 @@ def _buchi_core(game: GameGraph, accepting: np.ndarray, player: int):
 def solve_buchi(game: GameGraph, accepting: Any, player: int = 0) -> Solution:
     """Büchi game: ``player`` wants to visit ``accepting`` infinitely often.
 
+    Parameters
+    ----------
+    game : GameGraph
+    accepting : bool or index array
+    player : {0, 1}
+
+    Returns
+    -------
+    Solution
+        Both players' regions and strategies.
+
     Notes
     -----
     Classic nested fixed point: repeatedly remove the opponent's attractor
@@ -203,6 +239,17 @@ def solve_cobuchi(game: GameGraph, rejecting: Any, player: int = 0) -> Solution:
     """Co-Büchi game: ``player`` wants to visit ``rejecting`` only finitely often.
 
     It is the dual of the opponent's Büchi game on ``rejecting``.
+
+    Parameters
+    ----------
+    game : GameGraph
+    rejecting : bool or index array
+    player : {0, 1}
+
+    Returns
+    -------
+    Solution
+        Both players' regions and strategies.
 
     Examples
     --------

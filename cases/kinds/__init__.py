@@ -10,7 +10,9 @@ contract is :class:`CaseKind` (:mod:`cases.kinds.base`).
 """
 
 from cases.kinds.base import SIZE_HINT, CaseKind, ReplayStep
-from cases.kinds.registry import case_kind_names, get_case_kind, register_case_kind, unregister_case_kind
+from cases.kinds.registry import (
+    case_kind_names, get_case_kind, mark_built_in, register_case_kind, unregister_case_kind,
+)
 from cases.kinds.placements import (
     MAX_ENV_MOVES, MAX_ENV_STATES, AppearingKind, count_growth_moves, count_subsets,
 )
@@ -23,7 +25,7 @@ from cases.kinds.case3 import Case3
 from cases.kinds.case4 import MOVER_RETRIES, Case4
 
 #: The built-in case kinds' names (every registered one: :func:`case_kind_names`).
-CASE_KINDS: tuple[str, ...] = case_kind_names()
+CASE_KINDS: tuple[str, ...] = mark_built_in()
 
 __all__ = [
     "CaseKind", "ReplayStep", "SIZE_HINT", "register_case_kind", "unregister_case_kind", "get_case_kind", "case_kind_names", "CASE_KINDS",

@@ -183,6 +183,11 @@ class CaseKind:
         Returns
         -------
         EnvModel
+
+        Raises
+        ------
+        NotImplementedError
+            In a kind that defines no game face.
         """
         raise NotImplementedError(f"case kind {self.name!r} defines no game face")
 
@@ -199,6 +204,11 @@ class CaseKind:
         Returns
         -------
         int
+
+        Raises
+        ------
+        NotImplementedError
+            In a kind that defines no game face.
         """
         raise NotImplementedError(f"case kind {self.name!r} defines no abstraction of its states")
 

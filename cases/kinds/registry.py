@@ -8,6 +8,19 @@ from cases.kinds.base import CaseKind
 __all__ = ["register_case_kind", "unregister_case_kind", "get_case_kind", "case_kind_names"]
 
 _REGISTRY: dict[str, CaseKind] = {}
+_BUILT_IN: set[str] = set()
+
+
+def mark_built_in() -> tuple[str, ...]:
+    """Freeze the kinds registered so far as built-in (called once, by :mod:`cases.kinds`).
+
+    Returns
+    -------
+    tuple of str
+        Their names.
+    """
+    _BUILT_IN.update(_REGISTRY)
+    return tuple(_REGISTRY)
 
 
 def register_case_kind(kind: type[CaseKind] | CaseKind, *, replace: bool = False) -> CaseKind:
@@ -28,7 +41,8 @@ def register_case_kind(kind: type[CaseKind] | CaseKind, *, replace: bool = False
     Raises
     ------
     InputError
-        When the name is empty, not a string, or already taken.
+        When the name is empty, not a string, a built-in kind's, or already
+        taken.
 
     Examples
     --------
@@ -47,6 +61,8 @@ def register_case_kind(kind: type[CaseKind] | CaseKind, *, replace: bool = False
     name = instance.name
     if not isinstance(name, str) or not name:
         raise InputError(f"a case kind needs a non-empty name, got {name!r}")
+    if name in _BUILT_IN:
+        raise InputError(f"{name!r} is a built-in case kind; choose another name")
     if name in _REGISTRY and not replace:
         raise InputError(f"a case kind named {name!r} is registered already (pass replace=True)")
     _REGISTRY[name] = instance
@@ -65,8 +81,8 @@ def unregister_case_kind(name: str) -> None:
     InputError
         For an unknown name or a built-in kind.
     """
-    kind = get_case_kind(name)
-    if type(kind).__module__.startswith("cases.kinds."):
+    get_case_kind(name)
+    if name in _BUILT_IN:
         raise InputError(f"the built-in case kind {name!r} cannot be removed")
     del _REGISTRY[name]
 

@@ -29,8 +29,8 @@ def test_the_built_in_kinds_are_registered_in_the_paper_order():
 def test_registry_errors_name_the_problem():
     with pytest.raises(InputError, match="unknown case '9'"):
         get_case_kind("9")
-    with pytest.raises(InputError, match="registered already"):
-        register_case_kind(StaticKind)
+    with pytest.raises(InputError, match="built-in case kind; choose another"):
+        register_case_kind(StaticKind, replace=True)
     with pytest.raises(InputError, match="must subclass"):
         register_case_kind(object())  # type: ignore[arg-type]
     with pytest.raises(InputError, match="built-in"):
