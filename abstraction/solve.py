@@ -136,7 +136,7 @@ def bitset_applies(env: EnvModel, grid: Grid, static_blocked: np.ndarray, period
         reasons.append("it handles T = 1")
     if connectivity == "full" and not corner_cutting:
         reasons.append("its diagonals have no corner rule (corner_cutting=True)")
-    if not reasons:
+    if grid.ndim == 2:
         _, why = _mover_zone(env, grid, np.asarray(static_blocked, dtype=bool), connectivity)
         if why:
             reasons.append(why)

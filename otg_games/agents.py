@@ -200,7 +200,7 @@ class Agent(Protocol):
         ...
 
 
-class GridAgent:
+class GridAgent(Agent):
     """An agent that moves cell to cell along a planner's path.
 
     Parameters
@@ -227,7 +227,7 @@ class GridAgent:
 
     @property
     def cell(self) -> int:
-        """The flat cell the agent stands in."""
+        # The flat cell the agent stands in.
         return self._cell
 
     def _at(self, grid: Grid, cell: int) -> AgentStep:
@@ -235,31 +235,12 @@ class GridAgent:
         return AgentStep(self._cell, grid.flat_centre(self._cell).round(9).tolist(), [self._cell])
 
     def start(self, world, model) -> AgentStep:
-        """At the start cell.
-
-        Parameters
-        ----------
-        world : World
-        model : CaseModel
-
-        Returns
-        -------
-        AgentStep
-        """
+        # At the start cell.
         self._path, self._next = None, 1
         return self._at(world.grid, world.start_cell)
 
     def plan(self, view: AgentView) -> PlanResult:
-        """The planner's path from the agent's cell on the current occupancy.
-
-        Parameters
-        ----------
-        view : AgentView
-
-        Returns
-        -------
-        PlanResult
-        """
+        # The planner's path from the agent's cell on the current occupancy.
         self.planner.observe(view.model, view.env_state, view.covered)
         t0 = time.perf_counter()
         path = self.planner.plan(view.grid, view.blocked, self._cell, view.goal)
@@ -268,16 +249,7 @@ class GridAgent:
         return PlanResult(self._path, True, time.perf_counter() - t0)
 
     def advance(self, view: AgentView) -> AgentStep:
-        """The plan's next cell (in place once the plan is used up).
-
-        Parameters
-        ----------
-        view : AgentView
-
-        Returns
-        -------
-        AgentStep
-        """
+        # The plan's next cell (in place once the plan is used up).
         if self._path is None or self._next >= self._path.shape[0]:
             return self._at(view.grid, self._cell)
         cell = int(self._path[self._next])
@@ -285,30 +257,15 @@ class GridAgent:
         return self._at(view.grid, cell)
 
     def wait(self, view: AgentView) -> AgentStep:
-        """Stay in the cell.
-
-        Parameters
-        ----------
-        view : AgentView
-
-        Returns
-        -------
-        AgentStep
-        """
+        # Stay in the cell.
         return self._at(view.grid, self._cell)
 
     def stats(self) -> tuple[FlightRecord | None, PlannerStats | None]:
-        """The game planner's strategy periods and fallbacks (None for other planners).
-
-        Returns
-        -------
-        flight : None
-        planner_stats : PlannerStats or None
-        """
+        # The game planner's strategy periods and fallbacks (None for other planners).
         return None, self.planner.stats()
 
 
-class DroneAgent:
+class DroneAgent(Agent):
     """The paper's drone (see the module docstring).
 
     Parameters
@@ -336,7 +293,7 @@ class DroneAgent:
 
     @property
     def cell(self) -> int:
-        """The flat cell the drone is in."""
+        # The flat cell the drone is in.
         return self._cell
 
     def _locate(self, grid: Grid) -> None:
@@ -390,16 +347,7 @@ class DroneAgent:
         return PlanResult(path, True, seconds)
 
     def plan(self, view: AgentView) -> PlanResult:
-        """Keep the plan while its waypoint is free; else plan anew over the drone's moves.
-
-        Parameters
-        ----------
-        view : AgentView
-
-        Returns
-        -------
-        PlanResult
-        """
+        # Keep the plan while its waypoint is free; else plan anew over the drone's moves.
         if self.waypoint is not None and not view.blocked[self.waypoint]:
             return PlanResult(np.asarray([self._cell, self.waypoint]), fresh=False)
         return self._replan(view)
@@ -417,16 +365,7 @@ class DroneAgent:
         return AgentStep(self._cell, self.x[:3].round(9).tolist(), [int(c) for c in np.unique(sampled)], plans)
 
     def advance(self, view: AgentView) -> AgentStep | Stop:
-        """One control interval toward the waypoint, repairing what it cannot reach.
-
-        Parameters
-        ----------
-        view : AgentView
-
-        Returns
-        -------
-        AgentStep or Stop
-        """
+        # One control interval toward the waypoint, repairing what it cannot reach.
         plans: list[PlanRecord] = []
         while True:
             if self.waypoint is None:
@@ -453,19 +392,7 @@ class DroneAgent:
         return step
 
     def wait(self, view: AgentView) -> AgentStep | Stop:
-        """One interval of braking in place: turn rates zero, speed toward zero.
-
-        The safest admissible input nearest that one (least speed left) is
-        used when braking straight would hit an obstacle.
-
-        Parameters
-        ----------
-        view : AgentView
-
-        Returns
-        -------
-        AgentStep or Stop
-        """
+        # One interval of braking in place: turn rates zero, speed toward zero.
         p = self.params
         brake = np.array([[0.0, 0.0, float(np.clip(-self.x[5] / p.tau, -p.a_max, p.a_max))]])
         candidates = np.concatenate([brake, input_grid(p)])
@@ -481,11 +408,5 @@ class DroneAgent:
         return self._fly(view, candidates[pick], traj[pick], [])
 
     def stats(self) -> tuple[FlightRecord | None, PlannerStats | None]:
-        """The flight record (states, inputs, repairs).
-
-        Returns
-        -------
-        flight : FlightRecord
-        planner_stats : None
-        """
+        # The flight record (states, inputs, repairs).
         return self.flight, None

@@ -23,7 +23,7 @@ import numpy as np
 
 from abstraction import Grid, InputError
 from cases import CaseModel, CaseSpec, EnvState, World, abstract_state
-from otg_games.planners import WavefrontPlanner
+from otg_games.planners import Planner, WavefrontPlanner
 from otg_games.trace import PlannerStats
 from otg_games.verdict import Verdict, solve_case
 
@@ -31,7 +31,7 @@ __all__ = ["GamePlanner"]
 
 
 @dataclass
-class GamePlanner:
+class GamePlanner(Planner):
     """Follows the winning strategy of a solved case (see the module docs).
 
     Attributes
@@ -102,15 +102,7 @@ class GamePlanner:
         return cls(verdict=solve_case(world, case, method="explicit", max_gib=max_gib))
 
     def observe(self, model: CaseModel, state: EnvState, history: Sequence[int]) -> None:
-        """Record the game state of the simulator's environment state.
-
-        Parameters
-        ----------
-        model : CaseModel
-        state : EnvState
-        history : sequence of int
-            Unused (the strategy is positional).
-        """
+        # Record the game state of the simulator's environment state.
         self.env_state = abstract_state(model, self.verdict.encoding.env, state)
 
     def plan(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
@@ -149,10 +141,5 @@ class GamePlanner:
         return np.asarray(path, dtype=np.int64)
 
     def stats(self) -> PlannerStats:
-        """A copy of the strategy / fallback counts, for the trace.
-
-        Returns
-        -------
-        PlannerStats
-        """
+        # A copy of the strategy / fallback counts, for the trace.
         return PlannerStats(self.counts.strategy_periods, self.counts.fallbacks)

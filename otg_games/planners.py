@@ -82,26 +82,15 @@ class Planner(Protocol):
         ...
 
 
-class _Oblivious:
+class _Oblivious(Planner):
     """Mixin of planners that plan on the occupancy alone."""
 
     def observe(self, model: Any, state: Any, history: Sequence[int]) -> None:
-        """Ignored: this planner sees only the occupancy it is given.
-
-        Parameters
-        ----------
-        model : CaseModel
-        state : EnvState
-        history : sequence of int
-        """
+        # Ignored: this planner sees only the occupancy it is given.
+        pass
 
     def stats(self) -> None:
-        """Nothing to add to the trace.
-
-        Returns
-        -------
-        None
-        """
+        # Nothing to add to the trace.
         return None
 
 
@@ -228,18 +217,7 @@ class WavefrontPlanner(_Oblivious):
         return wavefront_labels(grid, blocked, goal, corner_cutting=self.corner_cutting)
 
     def plan(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
-        """Descend the labels from ``start`` (None when the goal is unreachable).
-
-        Parameters
-        ----------
-        grid : Grid
-        blocked : bool[n_cells]
-        start, goal : int
-
-        Returns
-        -------
-        int64[k] or None
-        """
+        # Descend the labels from ``start`` (None when the goal is unreachable).
         blocked = _check_cells(grid, blocked, start, goal)
         if blocked[start] or blocked[goal]:
             return None
@@ -283,18 +261,7 @@ class AStarPlanner(_Oblivious):
     name: str = "astar"
 
     def plan(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
-        """The cheapest octile path (None when the goal is unreachable).
-
-        Parameters
-        ----------
-        grid : Grid
-        blocked : bool[n_cells]
-        start, goal : int
-
-        Returns
-        -------
-        int64[k] or None
-        """
+        # The cheapest octile path (None when the goal is unreachable).
         path, _ = self.search(grid, blocked, start, goal)
         return path
 

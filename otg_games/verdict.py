@@ -101,11 +101,8 @@ class Verdict:
         -------
         bool[n_cells]
         """
-        enc = self.encoding
-        s = enc.env.initial_state if state is None else state
-        cells = enc.free_cells
-        verts = enc.planner_vertex(cells, np.full(cells.shape, s), counter)
-        out = np.zeros(enc.grid.n_cells, dtype=bool)
+        cells, verts = self._cell_vertices(state, counter)
+        out = np.zeros(self.encoding.grid.n_cells, dtype=bool)
         out[cells] = self.solution.winner[verts] == 0
         return out
 
@@ -123,13 +120,17 @@ class Verdict:
         -------
         int64[n_cells]
         """
+        cells, verts = self._cell_vertices(state, counter)
+        out = np.full(self.encoding.grid.n_cells, -1, dtype=np.int64)
+        out[cells] = self.depth[verts]
+        return out
+
+    def _cell_vertices(self, state: int | None, counter: int) -> tuple[np.ndarray, np.ndarray]:
+        """The free cells and their planner vertices in ``state`` (initial by default)."""
         enc = self.encoding
         s = enc.env.initial_state if state is None else state
         cells = enc.free_cells
-        verts = enc.planner_vertex(cells, np.full(cells.shape, s), counter)
-        out = np.full(enc.grid.n_cells, -1, dtype=np.int64)
-        out[cells] = self.depth[verts]
-        return out
+        return cells, enc.planner_vertex(cells, np.full(cells.shape, s), counter)
 
 
 def solve_case(world: World, case: CaseSpec, *, method: str = "auto", max_gib: float | None = None,

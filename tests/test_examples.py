@@ -14,3 +14,11 @@ def test_doorway_game_example(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "count = 1: winnable" in proc.stdout and "count = 2: not winnable" in proc.stdout
     assert (tmp_path / "blockage.json").exists() and (tmp_path / "blockage.gif").exists()
+
+
+def test_custom_case_kind_example(tmp_path):
+    proc = subprocess.run([sys.executable, str(REPO / "examples" / "custom_case_kind.py"), str(tmp_path)],
+                          capture_output=True, text=True, env={**os.environ, "MPLBACKEND": "Agg"}, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "contract:" in proc.stdout and "case door" in proc.stdout and "winnable" in proc.stdout
+    assert (tmp_path / "door.toml").exists()

@@ -13,9 +13,7 @@ import itertools
 import numpy as np
 
 from abstraction import EnvModel, GameTooLargeError
-from cases.kinds.placements import (
-    MAX_ENV_MOVES, AppearingKind, count_growth_moves, count_subsets, set_component, subsets, too_many_states,
-)
+from cases.kinds.placements import MAX_ENV_MOVES, AppearingKind, count_growth_moves, set_component
 
 __all__ = ["AccumulatingKind"]
 
@@ -43,32 +41,17 @@ class AccumulatingKind(AppearingKind):
     accumulates = True
 
     def game_face(self, model) -> EnvModel:
-        """Monotone growth of the obstacle set (see the module docstring).
-
-        Parameters
-        ----------
-        model : CaseModel
-
-        Returns
-        -------
-        EnvModel
-
-        Raises
-        ------
-        GameTooLargeError
-            When the states or moves are too many to enumerate.
-        """
-        cells = self.placement_cells(model)
+        # Monotone growth of the obstacle set (see the module docstring).
         spec = model.spec
-        hint = "lower max_total (and count), or use a smaller region or a coarser h"
-        too_many_states(count_subsets(cells.shape[0], spec.max_total),
-                        f"case {self.name} with max_total = {spec.max_total} over {cells.shape[0]} cells", hint)
-        n_moves = count_growth_moves(cells.shape[0], spec.count, spec.max_total)
-        if n_moves > MAX_ENV_MOVES:
-            raise GameTooLargeError(
-                f"case {self.name} with count = {spec.count}, max_total = {spec.max_total} over {cells.shape[0]} "
-                f"cells gives {n_moves:,} environment moves (limit {MAX_ENV_MOVES:,}); {hint}")
-        sets = subsets(cells, spec.max_total)
+
+        def moves_fit(cells: np.ndarray, hint: str) -> None:
+            n_moves = count_growth_moves(cells.shape[0], spec.count, spec.max_total)
+            if n_moves > MAX_ENV_MOVES:
+                raise GameTooLargeError(
+                    f"case {self.name} with count = {spec.count}, max_total = {spec.max_total} over "
+                    f"{cells.shape[0]} cells gives {n_moves:,} environment moves (limit {MAX_ENV_MOVES:,}); {hint}")
+
+        cells, sets = self.enumerate_sets(model, spec.max_total, "max_total", check=moves_fit)
         succ = growth_successors(sets, cells, spec.count, spec.max_total)
         comp = set_component("accumulated", sets, model.grid.n_cells, succ, False)
         return EnvModel((comp,), (0,), model.grid.n_cells)

@@ -12,7 +12,7 @@ from __future__ import annotations
 from abstraction import EnvModel
 from cases.env_state import EnvState
 from cases.kinds.base import ReplayStep
-from cases.kinds.placements import AppearingKind, count_subsets, set_component, subsets, too_many_states
+from cases.kinds.placements import AppearingKind, set_component
 from cases.kinds.registry import register_case_kind
 
 __all__ = ["Case1", "BEFORE_CHANGE"]
@@ -38,82 +38,27 @@ class Case1(AppearingKind):
     waits_when_blocked = True
 
     def step(self, model, rng, state, history):
-        """The one change draws the cells; later changes keep them.
-
-        Parameters
-        ----------
-        model : CaseModel
-        rng : numpy Generator
-        state : EnvState
-        history : int64[k]
-
-        Returns
-        -------
-        EnvState
-        """
+        # The one change draws the cells; later changes keep them.
         if state.changes > 0:
             return EnvState(state.cells, state.movers, state.changes + 1)
         return super().step(model, rng, state, history)
 
     def game_face(self, model) -> EnvModel:
-        """Before the change, then one placement of up to ``count`` cells for good.
-
-        Parameters
-        ----------
-        model : CaseModel
-
-        Returns
-        -------
-        EnvModel
-
-        Raises
-        ------
-        GameTooLargeError
-            When the placements are too many to enumerate.
-        """
-        cells = self.placement_cells(model)
-        count = model.spec.count
-        too_many_states(count_subsets(cells.shape[0], count) + 1,
-                        f"case 1 with count = {count} over {cells.shape[0]} cells", "lower count or use a smaller region")
-        sets = subsets(cells, count)
+        # Before the change, then one placement of up to ``count`` cells for good.
+        _, sets = self.enumerate_sets(model, model.spec.count, "count", extra_states=1)
         values = [()] + sets  # value 0: before the change (no cells yet)
         succ = [list(range(1, len(values)))] + [[i] for i in range(1, len(values))]
         comp = set_component("placement", values, model.grid.n_cells, succ, False, labels=[BEFORE_CHANGE] + sets)
         return EnvModel((comp,), (0,), model.grid.n_cells)
 
     def abstract_state(self, model, env, state):
-        """"Before the change" until the first change, then the placement.
-
-        Parameters
-        ----------
-        model : CaseModel
-        env : EnvModel
-        state : EnvState
-
-        Returns
-        -------
-        int
-        """
+        # "Before the change" until the first change, then the placement.
         if state.changes == 0:
             return env.components[0].value_of(BEFORE_CHANGE)
         return super().abstract_state(model, env, state)
 
     def replay_change(self, model, env, old, new, covered, context, n_change):
-        """The first change as for every appearing case; later ones keep the cells.
-
-        Parameters
-        ----------
-        model : CaseModel
-        env : EnvModel
-        old, new : int
-        covered : list of int
-        context : object
-        n_change : int
-
-        Returns
-        -------
-        ReplayStep
-        """
+        # The first change as for every appearing case; later ones keep the cells.
         if n_change > 1:
             same = env.occupancy([old])[0].tolist() == env.occupancy([new])[0].tolist()
             return ReplayStep(same, "" if same else "case 1 changes only once", context)

@@ -9,7 +9,7 @@ one environment vertex per agent cell serves every state.
 from __future__ import annotations
 
 from abstraction import EnvModel
-from cases.kinds.placements import AppearingKind, count_subsets, set_component, subsets, too_many_states
+from cases.kinds.placements import AppearingKind, set_component
 from cases.kinds.registry import register_case_kind
 
 __all__ = ["Case2a"]
@@ -32,26 +32,9 @@ class Case2a(AppearingKind):
     waits_when_blocked = True
 
     def game_face(self, model) -> EnvModel:
-        """Any placement of up to ``count`` cells of R, every period.
-
-        Parameters
-        ----------
-        model : CaseModel
-
-        Returns
-        -------
-        EnvModel
-
-        Raises
-        ------
-        GameTooLargeError
-            When the placements are too many to enumerate.
-        """
-        cells = self.placement_cells(model)
-        count = model.spec.count
-        too_many_states(count_subsets(cells.shape[0], count),
-                        f"case 2a with count = {count} over {cells.shape[0]} cells", "lower count or use a smaller region")
-        comp = set_component("placement", subsets(cells, count), model.grid.n_cells, None, True)
+        # Any placement of up to ``count`` cells of R, every period.
+        _, sets = self.enumerate_sets(model, model.spec.count, "count")
+        comp = set_component("placement", sets, model.grid.n_cells, None, True)
         return EnvModel((comp,), (0,), model.grid.n_cells)
 
 

@@ -62,26 +62,7 @@ class Case4(CaseKind):
     parameters = frozenset({"movers"})
 
     def check_parameters(self, world, *, region, movers, prefix):
-        """Validate every mover: box, region (default X), step (default the paper's).
-
-        Parameters
-        ----------
-        world : World
-        region : array-like or None
-            Unused by case 4; a given one must be well formed.
-        movers : sequence of dict or MoverSpec
-        prefix : str
-
-        Returns
-        -------
-        region : float[n, 2] or None
-        movers : tuple of MoverSpec
-
-        Raises
-        ------
-        InputError
-            Naming the mover and its field.
-        """
+        # Validate every mover: box, region (default X), step (default the paper's).
         ndim = world.ndim
         region_arr = None if region is None else check_box(region, ndim, f"{prefix}.region")
         if not movers:
@@ -113,19 +94,7 @@ class Case4(CaseKind):
 
     # ------------------------------------------------------------ simulator
     def step(self, model, rng, state, history):
-        """Every mover takes a uniform random step (redrawn when it breaks a rule).
-
-        Parameters
-        ----------
-        model : CaseModel
-        rng : numpy Generator
-        state : EnvState
-        history : int64[k]
-
-        Returns
-        -------
-        EnvState
-        """
+        # Every mover takes a uniform random step (redrawn when it breaks a rule).
         grid = model.grid
         covered = np.zeros(grid.n_cells, dtype=bool)
         covered[np.asarray(history, dtype=np.int64)] = True
@@ -146,21 +115,7 @@ class Case4(CaseKind):
 
     # ------------------------------------------------------------ game face
     def game_face(self, model) -> EnvModel:
-        """One component per mover over its anchor cells (see the module docstring).
-
-        Parameters
-        ----------
-        model : CaseModel
-
-        Returns
-        -------
-        EnvModel
-
-        Raises
-        ------
-        GameTooLargeError
-            When the joint anchor states are too many.
-        """
+        # One component per mover over its anchor cells (see the module docstring).
         comps = tuple(self._mover_component(model, i) for i in range(len(model.spec.movers)))
         n_states = int(np.prod([c.n_values for c in comps]))
         too_many_states(n_states, f"{len(comps)} movers", "use fewer movers or smaller regions")
@@ -215,58 +170,17 @@ class Case4(CaseKind):
             raise InputError(f"{comp.name}: box {box.tolist()} lies outside its game abstraction") from None
 
     def abstract_state(self, model, env: EnvModel, state: EnvState) -> int:
-        """The joint anchor cells of the movers' boxes.
-
-        Parameters
-        ----------
-        model : CaseModel
-        env : EnvModel
-        state : EnvState
-
-        Returns
-        -------
-        int
-
-        Raises
-        ------
-        InputError
-            When a box lies outside its mover's abstraction.
-        """
+        # The joint anchor cells of the movers' boxes.
         values = [self._anchor_value(model, comp, state.movers[i]) for i, comp in enumerate(env.components)]
         return int(env.encode(values))
 
     # ---------------------------------------------------------------- replay
     def replay_start(self, model) -> np.ndarray:
-        """The movers' initial boxes.
-
-        Parameters
-        ----------
-        model : CaseModel
-
-        Returns
-        -------
-        float[m, n, 2]
-        """
+        # The movers' initial boxes.
         return np.asarray([m.box for m in model.spec.movers], dtype=float)
 
     def replay_change(self, model, env, old, new, covered, context, n_change):
-        """Find concrete boxes in the new anchors that the simulator could reach.
-
-        Parameters
-        ----------
-        model : CaseModel
-        env : EnvModel
-        old, new : int
-        covered : list of int
-        context : float[m, n, 2]
-            The boxes before the change.
-        n_change : int
-
-        Returns
-        -------
-        ReplayStep
-            Its context holds the boxes after the change.
-        """
+        # Find concrete boxes in the new anchors that the simulator could reach.
         grid = model.grid
         w = grid.cell_width
         boxes = context

@@ -129,26 +129,7 @@ class AppearingKind(CaseKind):
     accumulates = False
 
     def check_parameters(self, world, *, region, movers, prefix):
-        """Validate R (required when the kind uses it, inside X).
-
-        Parameters
-        ----------
-        world : World
-        region : array-like or None
-        movers : sequence
-            Ignored here.
-        prefix : str
-
-        Returns
-        -------
-        region : float[n, 2] or None
-        movers : tuple
-
-        Raises
-        ------
-        InputError
-            When R is missing, malformed or outside X.
-        """
+        # Validate R (required when the kind uses it, inside X).
         if not self.uses_region:
             return super().check_parameters(world, region=region, movers=movers, prefix=prefix)
         if region is None:
@@ -159,23 +140,7 @@ class AppearingKind(CaseKind):
         return region_arr, ()
 
     def appearing(self, model, state: EnvState, history: np.ndarray) -> tuple[np.ndarray, int]:
-        """Candidate cells of the next change and how many appear.
-
-        The simulator draws ``size`` of them; the counterexample replay
-        checks a play against the same rule.
-
-        Parameters
-        ----------
-        model : CaseModel
-        state : EnvState
-        history : int64[k]
-            Cells the agent has covered, the last its current cell.
-
-        Returns
-        -------
-        candidates : int64[c]
-        size : int
-        """
+        # Candidate cells of the next change and how many appear.
         history = np.asarray(history, dtype=np.int64).reshape(-1)
         forbidden = model.protected.copy()
         forbidden[history[-1]] = True  # never onto the agent
@@ -191,23 +156,46 @@ class AppearingKind(CaseKind):
         return candidates, min(size, int(candidates.shape[0]))
 
     def step(self, model, rng, state, history):
-        """Draw the new cells uniformly without replacement (see :meth:`appearing`).
-
-        Parameters
-        ----------
-        model : CaseModel
-        rng : numpy Generator
-        state : EnvState
-        history : int64[k]
-
-        Returns
-        -------
-        EnvState
-        """
+        # Draw the new cells uniformly without replacement (see :meth:`appearing`).
         candidates, size = self.appearing(model, state, history)
         new = rng.choice(candidates, size=size, replace=False).astype(np.int64) if size > 0 else np.zeros(0, np.int64)
         kept = state.cells if self.accumulates else state.cells[:0]
         return EnvState(np.sort(np.concatenate([kept, new])), state.movers, state.changes + 1)
+
+    def enumerate_sets(self, model, max_size: int, parameter: str, extra_states: int = 0,
+                       check=None) -> tuple[np.ndarray, list[tuple[int, ...]]]:
+        """The placement cells and every set of at most ``max_size`` of them, refused when too many.
+
+        Parameters
+        ----------
+        model : CaseModel
+        max_size : int
+            The largest set.
+        parameter : str
+            Which parameter bounds it (``count`` or ``max_total``), for the message.
+        extra_states : int
+            States the face adds beside the sets (case 1's "before the change").
+        check : callable, optional
+            ``check(cells, hint)``: a further refusal, run before enumerating.
+
+        Returns
+        -------
+        cells : int64[c]
+        sets : list of tuple of int
+
+        Raises
+        ------
+        GameTooLargeError
+            Before enumerating, when the states would be too many.
+        """
+        cells = self.placement_cells(model)
+        hint = (f"lower {parameter}" + (" (and count)" if parameter != "count" else "")
+                + ", or use a smaller region or a coarser h")
+        too_many_states(count_subsets(cells.shape[0], max_size) + extra_states,
+                        f"case {self.name} with {parameter} = {max_size} over {cells.shape[0]} cells", hint)
+        if check is not None:
+            check(cells, hint)
+        return cells, subsets(cells, max_size)
 
     def placement_cells(self, model) -> np.ndarray:
         """Cells where an obstacle may ever appear in the game face (start, goal, static excluded)."""
@@ -216,36 +204,11 @@ class AppearingKind(CaseKind):
         return np.flatnonzero(~model.protected)
 
     def abstract_state(self, model, env: EnvModel, state: EnvState) -> int:
-        """The placement holding exactly the state's cells.
-
-        Parameters
-        ----------
-        model : CaseModel
-        env : EnvModel
-        state : EnvState
-
-        Returns
-        -------
-        int
-        """
+        # The placement holding exactly the state's cells.
         return env.components[0].value_of(tuple(sorted(int(c) for c in state.cells)))
 
     def replay_change(self, model, env, old, new, covered, context, n_change):
-        """Check the kept cells, the new cells' places and their exact number.
-
-        Parameters
-        ----------
-        model : CaseModel
-        env : EnvModel
-        old, new : int
-        covered : list of int
-        context : object
-        n_change : int
-
-        Returns
-        -------
-        ReplayStep
-        """
+        # Check the kept cells, the new cells' places and their exact number.
         old_c, new_c = cells_of_state(env, old), cells_of_state(env, new)
         kept = old_c if self.accumulates else set()
         if not kept <= new_c:

@@ -32,34 +32,14 @@ class StaticKind(CaseKind):
         return "static"
 
     def game_face(self, model) -> EnvModel:
-        """One state, no environment moves.
-
-        Parameters
-        ----------
-        model : CaseModel
-
-        Returns
-        -------
-        EnvModel
-        """
+        # One state, no environment moves.
         n_cells = model.grid.n_cells
         comp = EnvComponent("static", np.zeros((1, n_cells), bool), np.zeros((1, n_cells), bool),
                             np.array([0, 1], np.int64), np.array([0], np.int64), labels=[()])
         return EnvModel((comp,), (0,), n_cells)
 
     def abstract_state(self, model, env: EnvModel, state: EnvState) -> int:
-        """Always state 0.
-
-        Parameters
-        ----------
-        model : CaseModel
-        env : EnvModel
-        state : EnvState
-
-        Returns
-        -------
-        int
-        """
+        # Always state 0.
         return 0
 
 
