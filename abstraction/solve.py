@@ -28,7 +28,7 @@ from abstraction.grid import Grid
 from abstraction.moves import Connectivity, flat_offsets, legal_moves
 from abstraction.product import DEFAULT_MAX_BYTES, Collision, GameEncoding, build_product_game
 from abstraction.validation import check_whole_number
-from solvers import GameGraph, Solution, solve_reachability
+from solvers import Attractor, GameGraph, Solution, attractor, solve_reachability
 
 __all__ = ["ProductSolution", "solve_product_game", "bitset_applies", "SOLVE_METHODS"]
 
@@ -53,9 +53,13 @@ class ProductSolution:
     edges : int or None
         None for ``bitset`` (no edge is stored).
     build_seconds, solve_seconds : float
-    game, encoding, solution : GameGraph, GameEncoding, Solution or None
-        ``explicit`` only: the game, what its vertices mean, both players'
-        regions and strategies.
+    game, encoding : GameGraph, GameEncoding or None
+        ``explicit`` only: the game and what its vertices mean.
+    solution : Solution or None
+        ``explicit`` with ``witness="both"``: both players' regions and strategies.
+    attractor : Attractor or None
+        ``explicit`` with ``witness="planner"``: the planner's region, ranks
+        and strategy only (cheaper: no counter-strategy).
     bitset : MoverGameAttractor or None
         ``bitset`` only: ranks of every (mover cell, agent cell).
     """
@@ -70,6 +74,7 @@ class ProductSolution:
     game: GameGraph | None = field(default=None, repr=False)
     encoding: GameEncoding | None = field(default=None, repr=False)
     solution: Solution | None = field(default=None, repr=False)
+    attractor: Attractor | None = field(default=None, repr=False)
     bitset: MoverGameAttractor | None = field(default=None, repr=False)
 
 
@@ -155,6 +160,7 @@ def solve_product_game(
     connectivity: Connectivity = "full",
     corner_cutting: bool = False,
     method: SolveMethod = "auto",
+    witness: Literal["both", "planner"] = "both",
     max_bytes: int = DEFAULT_MAX_BYTES,
     size_hint: str = "",
 ) -> ProductSolution:
@@ -177,6 +183,9 @@ def solve_product_game(
         Diagonals without the corner rule.
     method : {"auto", "explicit", "bitset"}
         See the module docstring; ``auto`` picks ``bitset`` where it applies.
+    witness : {"both", "planner"}
+        ``explicit``: both players' strategies (a verdict's witness and
+        counterexample), or the planner's attractor only (a verdict alone).
     max_bytes : int
         Memory ceiling of the explicit game (checked before allocating).
     size_hint : str
@@ -189,8 +198,8 @@ def solve_product_game(
     Raises
     ------
     InputError
-        For an unknown method, or ``bitset`` where it does not apply (the
-        message says why).
+        For an unknown method or witness, or ``bitset`` where it does not
+        apply (the message says why).
     GameTooLargeError
         When the explicit game would not fit in ``max_bytes``.
 
@@ -206,6 +215,8 @@ def solve_product_game(
     """
     if method not in SOLVE_METHODS:
         raise InputError(f"method must be one of {', '.join(SOLVE_METHODS)}, got {method!r}")
+    if witness not in ("both", "planner"):
+        raise InputError(f"witness must be 'both' or 'planner', got {witness!r}")
     period = check_whole_number(period, "period")
     static_blocked = np.asarray(static_blocked, dtype=bool)
     if method != "explicit":
@@ -220,9 +231,15 @@ def solve_product_game(
                                    connectivity=connectivity, corner_cutting=corner_cutting, max_bytes=max_bytes,
                                    size_hint=size_hint)
     t1 = time.perf_counter()
+    start = enc.initial_vertex
+    if witness == "planner":
+        attr = attractor(game, enc.target, 0)
+        t2 = time.perf_counter()
+        return ProductSolution(method="explicit", winnable=bool(attr.region[start]), start_rank=int(attr.rank[start]),
+                               vertices=game.n_vertices, edges=game.n_edges, build_seconds=t1 - t0,
+                               solve_seconds=t2 - t1, game=game, encoding=enc, attractor=attr)
     solution = solve_reachability(game, enc.target, player=0)
     t2 = time.perf_counter()
-    start = enc.initial_vertex
     return ProductSolution(method="explicit", winnable=bool(solution.winner[start] == 0),
                            start_rank=int(solution.rank[start]), vertices=game.n_vertices, edges=game.n_edges,
                            build_seconds=t1 - t0, solve_seconds=t2 - t1, game=game, encoding=enc, solution=solution)

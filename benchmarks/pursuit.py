@@ -175,7 +175,7 @@ def solve_pursuit(n_rows: int, n_cols: int, layout: Layout = "1door",
     t1 = time.perf_counter()
     sol = solve_product_game(env, world.grid, world.static_blocked, world.start_cell, world.goal_cell, 1,
                              collision="lose", connectivity=connectivity, corner_cutting=connectivity == "full",
-                             method=method)
+                             method=method, witness="planner")
     setup = t1 - t0
     return PursuitResult(layout, (n_rows, n_cols), sol.method, sol.winnable, sol.vertices, sol.edges,
                          setup + sol.build_seconds, sol.solve_seconds, sol.start_rank)
