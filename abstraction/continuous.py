@@ -356,10 +356,13 @@ def build_abstraction(f: VectorField, growth: GrowthBound, states: UniformGrid, 
 
     Examples
     --------
-    >>> s = UniformGrid([0], [1], [0.1]); u = UniformGrid([1], [1], [1])
-    >>> a = build_abstraction(lambda t, x, u, p: u * 0.1, lambda r, u, p: r, s, u, 1.0)
-    >>> a.n_pairs, a.succ_indices[:4].tolist()     # every cell moves one cell to the right
-    (10, [1, 2, 2, 3])
+    Eleven cells of width 0.1 on [0, 1], inputs -1, 0, 1 moving two cells;
+    the post box touches its neighbours too (the margin ``z``):
+
+    >>> s = UniformGrid([0], [1], [0.1]); u = UniformGrid([-1], [1], [1])
+    >>> a = build_abstraction(lambda t, x, u, p: 0.2 * u, lambda r, u, p: r, s, u, 1.0)
+    >>> a.n_pairs, int(a.pair_input[0]), a.succ_indices[:3].tolist()   # cell 0 only goes right: 1, 2, 3
+    (25, 2, [1, 2, 3])
     """
     if not (np.isfinite(tau) and tau > 0):
         raise InputError(f"tau must be positive and finite, got {tau!r}")

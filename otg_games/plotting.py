@@ -34,7 +34,7 @@ from cases import World
 from otg_games.trace import Trace
 
 __all__ = [
-    "COLOURS", "new_figure", "plot_frame", "plot_strip", "plot_heatmap", "plot_kinodynamic",
+    "COLOURS", "new_figure", "plot_frame", "plot_strip", "plot_heatmap", "plot_kinodynamic", "plot_closed_loop",
     "save_frame", "save_strip", "save_gif", "save_figure", "gif_frame_steps",
 ]
 
@@ -308,6 +308,61 @@ def plot_kinodynamic(trace: Trace, world: World, fig: Figure | None = None) -> d
     right.set_title("control inputs", fontsize=9)
     right.legend(fontsize=8)
     return {"fig": fig, "frame": frame, "flight": flight, "inputs": lines}
+
+
+def plot_closed_loop(controller, run=None, obstacles=(), target=None, ax=None) -> dict[str, Any]:
+    """A planar controller's winning domain, obstacles, target and closed-loop path (SCOTS's vehicle picture).
+
+    The winning domain is projected onto the first two state axes: a cell
+    (x1, x2) is shaded when the controller wins there at some value of the
+    other axes, darker where it wins at more of them.
+
+    Parameters
+    ----------
+    controller : abstraction.synthesis.Controller
+    run : ClosedLoopRun, optional
+        Its states' first two coordinates are drawn as the path.
+    obstacles : sequence of float[2, 2]
+        Boxes (x1, x2) to draw in red.
+    target : float[2, 2], optional
+        The target box, drawn in green.
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    dict
+        ``ax``, ``domain`` (the image), ``path`` (the line or None).
+
+    Raises
+    ------
+    InputError
+        For a state grid with fewer than two axes.
+    """
+    grid = controller.abstraction.states
+    if grid.ndim < 2:
+        raise InputError("the closed-loop picture needs at least two state axes")
+    if ax is None:
+        ax = new_figure(6, 6).add_subplot(1, 1, 1)
+    share = controller.winning.reshape(grid.shape).reshape(grid.shape[0], grid.shape[1], -1).mean(axis=2)
+    x0, y0 = grid.first[:2] - grid.eta[:2] / 2
+    x1, y1 = grid.last[:2] + grid.eta[:2] / 2
+    image = ax.imshow(np.where(share > 0, share, np.nan).T, origin="lower", extent=(x0, x1, y0, y1),
+                      cmap="Blues", vmin=0, vmax=1, zorder=1)
+    for box in obstacles:
+        (a, b), (c, d) = np.asarray(box)[:2]
+        ax.add_patch(Rectangle((a, c), b - a, d - c, color=COLOURS["static"], zorder=2))
+    if target is not None:
+        (a, b), (c, d) = np.asarray(target)[:2]
+        ax.add_patch(Rectangle((a, c), b - a, d - c, color=COLOURS["goal"], alpha=0.8, zorder=3))
+    path = None
+    if run is not None:
+        (path,) = ax.plot(run.states[:, 0], run.states[:, 1], color="black", linewidth=1.2, zorder=4)
+        ax.plot(run.states[0, 0], run.states[0, 1], "o", color=COLOURS["start"], zorder=5)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    ax.set_title(f"winning domain {controller.domain_size:,} cells (shade: share of headings)", fontsize=9)
+    return {"ax": ax, "domain": image, "path": path}
 
 
 def save_figure(fig: Figure, path: str | os.PathLike) -> Path:
