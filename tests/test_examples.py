@@ -22,3 +22,12 @@ def test_custom_case_kind_example(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "contract:" in proc.stdout and "case door" in proc.stdout and "winnable" in proc.stdout
     assert (tmp_path / "door.toml").exists()
+
+
+def test_scots_vehicle_example(tmp_path):
+    proc = subprocess.run([sys.executable, str(REPO / "examples" / "scots_vehicle.py"), str(tmp_path)],
+                          capture_output=True, text=True, env={**os.environ, "MPLBACKEND": "Agg"}, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "35,772,302 transitions; winning domain 48,018 cells" in proc.stdout
+    assert "value 462" in proc.stdout and "reached the target" in proc.stdout
+    assert (tmp_path / "vehicle.png").stat().st_size > 10_000

@@ -35,3 +35,15 @@ def test_import_otg_games_does_not_import_matplotlib():
     code = "import sys, otg_games; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
+
+
+def test_every_subpackage_is_in_the_wheel():
+    """pyproject's package list must cover every folder with an __init__.py (a missed one breaks `pip install .`)."""
+    import fnmatch
+    import tomllib
+
+    include = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]["find"]["include"]
+    for package in ORDER:
+        for init in (REPO / package).rglob("__init__.py"):
+            dotted = ".".join(init.parent.relative_to(REPO).parts)
+            assert any(fnmatch.fnmatch(dotted, pattern) for pattern in include), f"{dotted} is not packaged"
