@@ -37,7 +37,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from abstraction.errors import InputError
-from abstraction.grid import c_strides
+from abstraction.grid import CellIndexing, c_strides
 from solvers import GameGraph
 
 __all__ = ["UniformGrid", "ContinuousAbstraction", "build_abstraction", "rk4"]
@@ -47,7 +47,7 @@ GrowthBound = Callable[[np.ndarray, np.ndarray, Any], np.ndarray]
 
 
 @dataclass(frozen=True, eq=False)
-class UniformGrid:
+class UniformGrid(CellIndexing):
     """The cells (or input values) whose centres are the multiples of ``eta`` in ``[lb, ub]``.
 
     Parameters
@@ -92,45 +92,9 @@ class UniformGrid:
         return self._shape  # type: ignore[attr-defined]
 
     @property
-    def ndim(self) -> int:
-        """Number of axes."""
-        return len(self.shape)
-
-    @property
-    def n_cells(self) -> int:
-        """Number of cells."""
-        return int(np.prod(self.shape))
-
-    @property
     def last(self) -> np.ndarray:
         """The last centre on each axis."""
         return self.first + (np.asarray(self.shape) - 1) * self.eta
-
-    def unravel(self, flat) -> np.ndarray:
-        """Flat index -> multi-index (C order).
-
-        Parameters
-        ----------
-        flat : int or int array
-
-        Returns
-        -------
-        int64[..., n]
-        """
-        return np.stack(np.unravel_index(np.asarray(flat, dtype=np.int64), self.shape), axis=-1)
-
-    def ravel(self, index) -> np.ndarray:
-        """Multi-index -> flat index (C order).
-
-        Parameters
-        ----------
-        index : int array (..., n)
-
-        Returns
-        -------
-        int64[...]
-        """
-        return np.asarray(index, dtype=np.int64) @ c_strides(self.shape)
 
     def centres(self, flat=None) -> np.ndarray:
         """Centres of the given cells (all by default).
@@ -173,11 +137,8 @@ class UniformGrid:
         -------
         bool[n_cells]
         """
-        box = np.asarray(box, dtype=float)
-        c = self.centres()
-        tol = self.eta * 1e-10
-        half = self.eta / 2
-        return np.all((c - half <= box[:, 1] + tol) & (c + half >= box[:, 0] - tol), axis=-1)
+        lo, hi, box, tol = self._cell_bounds(box)
+        return np.all((lo <= box[:, 1] + tol) & (hi >= box[:, 0] - tol), axis=-1)
 
     def cells_inside(self, box) -> np.ndarray:
         """Cells whose closed box lies inside the closed ``box``.
@@ -190,11 +151,12 @@ class UniformGrid:
         -------
         bool[n_cells]
         """
-        box = np.asarray(box, dtype=float)
-        c = self.centres()
-        tol = self.eta * 1e-10
-        half = self.eta / 2
-        return np.all((c - half >= box[:, 0] - tol) & (c + half <= box[:, 1] + tol), axis=-1)
+        lo, hi, box, tol = self._cell_bounds(box)
+        return np.all((lo >= box[:, 0] - tol) & (hi <= box[:, 1] + tol), axis=-1)
+
+    def _cell_bounds(self, box):
+        centres = self.centres()
+        return centres - self.eta / 2, centres + self.eta / 2, np.asarray(box, dtype=float), self.eta * 1e-10
 
 
 def rk4(f: VectorField, x: np.ndarray, u: np.ndarray, tau: float, substeps: int, params: Any = None,
@@ -393,7 +355,7 @@ def build_abstraction(f: VectorField, growth: GrowthBound, states: UniformGrid, 
     offsets = np.array(list(itertools.product(*[range(int(w)) for w in shape])), dtype=np.int64)
     flat_offsets = offsets @ strides
     indices = np.empty(int(indptr[-1]), dtype=np.int32)
-    chunk = max(1, 2**25 // max(1, offsets.shape[0]))
+    chunk = max(1, 2**23 // max(1, offsets.shape[0]))
     for start in range(0, pc.shape[0], chunk):    # chunks bound the (pairs x offsets) temporaries
         stop = min(pc.shape[0], start + chunk)
         w = width[start:stop]

@@ -54,8 +54,59 @@ def c_strides(shape) -> np.ndarray:
     return np.concatenate([np.cumprod(shape[::-1])[::-1][1:], [1]]).astype(np.int64)
 
 
+class CellIndexing:
+    """What every grid derives from its ``shape``: sizes and the C-order flat index.
+
+    Shared by :class:`Grid` and :class:`abstraction.continuous.UniformGrid`.
+    """
+
+    shape: tuple[int, ...]
+
+    @property
+    def ndim(self) -> int:
+        """Number of axes."""
+        return len(self.shape)
+
+    @property
+    def n_cells(self) -> int:
+        """Total number of cells."""
+        return int(np.prod(self.shape))
+
+    @property
+    def strides(self) -> np.ndarray:
+        """int64[n]: flat-index change of a unit step along each axis (:func:`c_strides`)."""
+        return c_strides(self.shape)
+
+    def ravel(self, index: Any) -> np.ndarray:
+        """Multi-index -> flat index (C order over :attr:`shape`).
+
+        Parameters
+        ----------
+        index : int array (..., n)
+
+        Returns
+        -------
+        int64[...]
+        """
+        idx = np.asarray(index, dtype=np.int64)
+        return np.ravel_multi_index(tuple(np.moveaxis(idx, -1, 0)), self.shape)
+
+    def unravel(self, flat: Any) -> np.ndarray:
+        """Flat index -> multi-index.
+
+        Parameters
+        ----------
+        flat : int or int array
+
+        Returns
+        -------
+        int64[..., n]
+        """
+        return np.stack(np.unravel_index(np.asarray(flat, dtype=np.int64), self.shape), axis=-1)
+
+
 @dataclass(frozen=True, eq=False)
-class Grid:
+class Grid(CellIndexing):
     """A uniform grid over the box ``bounds`` with cell half-width ``h``.
 
     Parameters
@@ -114,16 +165,6 @@ class Grid:
     def shape(self) -> tuple[int, ...]:
         """Cells per axis."""
         return self._shape  # type: ignore[attr-defined]
-
-    @property
-    def ndim(self) -> int:
-        """2 or 3."""
-        return len(self.shape)
-
-    @property
-    def n_cells(self) -> int:
-        """Total number of cells."""
-        return int(np.prod(self.shape))
 
     @property
     def lo(self) -> np.ndarray:
@@ -190,9 +231,7 @@ class Grid:
 
         Parameters
         ----------
-        points : float array (..., n)
-        name : str
-            The argument's name, for messages.
+        points, name : as for :meth:`point_to_index`
 
         Returns
         -------
@@ -205,47 +244,13 @@ class Grid:
 
         Parameters
         ----------
-        points : float array (..., n)
-        name : str
-            The argument's name, for messages.
+        points, name : as for :meth:`point_to_index`
 
         Returns
         -------
         int64[...]
         """
         return self.ravel(self.point_to_index(points, name))
-
-    @property
-    def strides(self) -> np.ndarray:
-        """int64[n]: flat-index change of a unit step along each axis (:func:`c_strides`)."""
-        return c_strides(self.shape)
-
-    def ravel(self, index: Any) -> np.ndarray:
-        """Multi-index -> flat index (C order over :attr:`shape`).
-
-        Parameters
-        ----------
-        index : int array (..., n)
-
-        Returns
-        -------
-        int64[...]
-        """
-        idx = np.asarray(index, dtype=np.int64)
-        return np.ravel_multi_index(tuple(np.moveaxis(idx, -1, 0)), self.shape)
-
-    def unravel(self, flat: Any) -> np.ndarray:
-        """Flat index -> multi-index.
-
-        Parameters
-        ----------
-        flat : int or int array
-
-        Returns
-        -------
-        int64[..., n]
-        """
-        return np.stack(np.unravel_index(np.asarray(flat, dtype=np.int64), self.shape), axis=-1)
 
     def cell_centre(self, index: Any) -> np.ndarray:
         """Centre x̂ of the cell(s) with the given multi-index.

@@ -40,7 +40,11 @@ def test_import_otg_games_does_not_import_matplotlib():
 def test_every_subpackage_is_in_the_wheel():
     """pyproject's package list must cover every folder with an __init__.py (a missed one breaks `pip install .`)."""
     import fnmatch
-    import tomllib
+
+    try:
+        import tomllib
+    except ImportError:  # Python 3.10
+        import tomli as tomllib
 
     include = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]["find"]["include"]
     for package in ORDER:
