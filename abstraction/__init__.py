@@ -5,7 +5,7 @@ Grids and validation
 * :class:`Grid` — X = [lo, hi] cut into cells of half-width ``h``;
   points <-> cells, boxes -> blocked-cell masks (positive-overlap rule);
   :data:`MAX_CELLS` caps its size; :func:`c_strides` is the flat-index rule.
-* :func:`check_box`, :func:`check_point`, :func:`check_whole_number` —
+* :func:`check_box`, :func:`check_point`, :func:`check_whole_number`, :func:`check_seed` —
   the validators every entry point uses; :class:`InputError` (a
   ``ValueError``) and :class:`GameTooLargeError` are the errors.
 
@@ -50,7 +50,7 @@ from abstraction.product import (
 )
 from abstraction.search import BFS_METHODS, bfs_distances, bitset_distances, grid_distances
 from abstraction.solve import SOLVE_METHODS, ProductSolution, bitset_applies, solve_product_game
-from abstraction.validation import check_box, check_point, check_whole_number
+from abstraction.validation import check_box, check_point, check_seed, check_whole_number
 
 __all__ = [
     "Grid",
@@ -59,6 +59,7 @@ __all__ = [
     "check_box",
     "check_point",
     "check_whole_number",
+    "check_seed",
     "InputError",
     "GameTooLargeError",
     "MoveSet",

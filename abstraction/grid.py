@@ -136,6 +136,8 @@ class Grid(CellIndexing):
         if bounds.ndim != 2 or bounds.shape[1] != 2 or bounds.shape[0] not in (2, 3):
             raise InputError(f"bounds must be 2 or 3 [lo, hi] pairs, got shape {bounds.shape}")
         bounds = check_box(bounds, bounds.shape[0], "bounds")
+        if isinstance(self.h, (bool, np.bool_)):
+            raise InputError(f"h must be a number, got {self.h!r}")
         try:
             h = float(self.h)
         except (TypeError, ValueError):
@@ -223,7 +225,11 @@ class Grid(CellIndexing):
             raise InputError(
                 f"{name} {bad.tolist()} lies outside X = {self.bounds.tolist()}"
             )
-        idx = np.floor((pts - self.lo) / self.cell_width).astype(np.int64)
+        # exact on the lattice: a point on a grid line (to 1e-9 of a cell) belongs to the upper cell,
+        # whatever the rounding of (x - lo) / 2h (1.2 / 0.4 is 2.9999999999999996)
+        q = (pts - self.lo) / self.cell_width
+        nearest = np.rint(q)
+        idx = np.where(np.abs(q - nearest) <= 1e-9, nearest, np.floor(q)).astype(np.int64)
         return np.minimum(idx, np.asarray(self.shape) - 1)
 
     def point_to_cell(self, points: Any, name: str = "point") -> np.ndarray:

@@ -13,7 +13,7 @@ import numpy as np
 
 from abstraction.errors import InputError
 
-__all__ = ["check_box", "check_point", "check_whole_number"]
+__all__ = ["check_box", "check_point", "check_whole_number", "check_seed"]
 
 
 def check_whole_number(value: Any, name: str, minimum: int = 1) -> int:
@@ -49,6 +49,34 @@ def check_whole_number(value: Any, name: str, minimum: int = 1) -> int:
     if value < minimum:
         raise InputError(f"{name} must be at least {minimum}, got {value}")
     return int(value)
+
+
+def check_seed(seed: Any, name: str = "seed") -> int | None:
+    """A seed for ``np.random.default_rng``: None or a whole number >= 0.
+
+    Parameters
+    ----------
+    seed : object
+    name : str
+        The argument's name, for the message.
+
+    Returns
+    -------
+    int or None
+
+    Raises
+    ------
+    InputError
+        For anything else (a negative number, a string, a float, a bool).
+
+    Examples
+    --------
+    >>> check_seed(None), check_seed(7)
+    (None, 7)
+    """
+    if seed is None:
+        return None
+    return check_whole_number(seed, name, minimum=0)
 
 
 def _finite_array(value: Any, name: str, shape: tuple[int, ...] | None = None) -> np.ndarray:

@@ -160,10 +160,20 @@ def build_case(world: World, spec: CaseSpec) -> CaseModel:
     -------
     CaseModel
 
+    Raises
+    ------
+    InputError
+        When the case's boxes do not have the world's dimension.
+
     Examples
     --------
     >>> from cases import get_world, paper_case
     >>> build_case(get_world("paper-2d"), paper_case("1")).rules.waits_when_blocked
     True
     """
+    n = world.ndim
+    shapes = ([] if spec.region is None else [np.shape(spec.region)]) + [np.shape(m.box) for m in spec.movers]
+    if any(shape != (n, 2) for shape in shapes):
+        raise InputError(f"the case's boxes are {shapes[0][0] if shapes[0] else '?'}D but {world.name} is {n}D; "
+                         "build the case for this world (paper_case(kind, world) or build_case_spec(world, ...))")
     return CaseModel(world=world, spec=spec)

@@ -22,6 +22,7 @@ else:  # pragma: no cover
 
 from abstraction import InputError
 from cases.builtin import WORLDS, get_world, paper_case
+from cases.kinds import case_kind_names, get_case_kind
 from cases.parameters import build_case_spec
 from cases.spec import CaseSpec
 from cases.world import World, build_world
@@ -104,7 +105,23 @@ def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
             )
         except InputError as exc:
             raise InputError(f"{source}: {exc}") from None
+        _check_applies(c, case.kind, source)
     return Scenario(world=world, case=case)
+
+
+_GENERIC_CASE_KEYS = {"kind", "period", "schedule"}
+
+
+def _check_applies(given: dict, kind: str, source: str, prefix: str = "case.") -> None:
+    """Refuse a case parameter the kind does not read (it would be ignored silently)."""
+    if kind not in case_kind_names():
+        return  # build_case_spec names the unknown kind
+    reads = get_case_kind(kind).parameters
+    extra = sorted(k for k in given if given[k] is not None and k not in _GENERIC_CASE_KEYS and k not in reads)
+    if extra:
+        what = ", ".join(sorted(reads)) if reads else "no parameter beyond period and schedule"
+        raise InputError(f"{source}: {prefix}{extra[0]} does not apply to {get_case_kind(kind).title} "
+                         f"(it reads {what})")
 
 
 def load_scenario(path: str | os.PathLike) -> Scenario:
@@ -129,10 +146,18 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
     except OSError as exc:
         raise InputError(f"cannot read {path}: {exc.strerror}") from None
     try:
-        data = tomllib.loads(raw.decode("utf-8"))
+        data = tomllib.loads(raw.decode("utf-8-sig"))  # a byte-order mark is accepted
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError(f"{path}: malformed TOML: {exc}") from None
     return parse_scenario(data, source=str(path))
+
+
+def _file_kind(world_or_toml: str) -> str:
+    """The kind a scenario will run as when none is given (the file's, or static)."""
+    if world_or_toml in WORLDS or not Path(world_or_toml).is_file():
+        return "static"
+    scenario = load_scenario(world_or_toml)
+    return "static" if scenario.case is None else scenario.case.kind
 
 
 def resolve_scenario(world_or_toml: str, kind: str | None = None, **options: Any) -> tuple[World, CaseSpec]:
@@ -160,6 +185,8 @@ def resolve_scenario(world_or_toml: str, kind: str | None = None, **options: Any
     InputError
         For an unknown world, an unreadable file or a bad field.
     """
+    _check_applies({k: v for k, v in options.items() if k in ("count", "max_total")}, kind or _file_kind(world_or_toml),
+                   "options", prefix="")
     if world_or_toml in WORLDS:
         world = get_world(world_or_toml)
         return world, paper_case(kind or "static", world, **options)

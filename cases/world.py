@@ -113,7 +113,10 @@ def build_world(
     except TypeError:
         raise InputError(f"obstacles must be a list of boxes, got {obstacles!r}") from None
     for i, box in enumerate(items):
-        boxes.append(check_box(box, ndim, f"obstacles[{i}]"))
+        checked = check_box(box, ndim, f"obstacles[{i}]")
+        if np.any(checked[:, 1] <= grid.lo) or np.any(checked[:, 0] >= grid.hi):
+            raise InputError(f"obstacles[{i}] {checked.tolist()} lies entirely outside X = {grid.bounds.tolist()}")
+        boxes.append(checked)
     box_arr = np.asarray(boxes, dtype=float).reshape(len(boxes), ndim, 2)
     box_arr.flags.writeable = False
     world = World(name=str(name), grid=grid, start=start_pt, goal=goal_pt, obstacles=box_arr)

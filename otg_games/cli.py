@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
+import tempfile
 from pathlib import Path
 from typing import Sequence
 
@@ -20,11 +23,67 @@ __all__ = ["main"]
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
 
+EPILOG = "exit codes: 0 success, 1 the task failed (not reached, not winnable, blocked), 2 usage or input error"
+
+
+class _UsageError(InputError):
+    """A command-line usage error; the message carries the subcommand's name."""
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse that reports usage errors as one line and exit code 2."""
 
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        kwargs.setdefault("epilog", EPILOG)
+        super().__init__(*args, **kwargs)
+
     def error(self, message: str) -> None:  # type: ignore[override]
-        raise InputError(f"{self.prog}: {message}")
+        raise _UsageError(f"{self.prog}: {message}")
+
+
+def _gib(text: str) -> float:
+    """An argparse type: a positive, finite number of GiB."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--max-gib must be a number, got {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"--max-gib must be positive and finite, got {text!r}")
+    return value
+
+
+def _check_output(path: Path | None, what: str, suffixes: tuple[str, ...] | None = None, folder: bool = False) -> None:
+    """Refuse an output path before any work: a wrong format, a folder where a file goes, an unwritable place."""
+    if path is None:
+        return
+    if suffixes is not None and path.suffix.lower() not in suffixes:
+        raise InputError(f"{what} {path}: unsupported format {path.suffix or '(none)'}; use one of "
+                         f"{', '.join(suffixes)}")
+    if folder:
+        if path.exists() and not path.is_dir():
+            raise InputError(f"{what} {path} exists and is not a folder")
+        target = path
+    else:
+        if path.is_dir():
+            raise InputError(f"{what} {path} is a folder; give a file name")
+        target = path.parent
+    existing = target
+    while not existing.exists():
+        existing = existing.parent
+    try:  # a probe file, removed at once (root passes os.access everywhere, even in /proc)
+        if not existing.is_dir():
+            raise NotADirectoryError(existing)
+        with tempfile.TemporaryFile(dir=existing):
+            pass
+    except OSError:
+        raise InputError(f"{what} {path}: cannot write into {existing}") from None
+
+
+def _image_suffixes() -> tuple[str, ...]:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    return tuple("." + k for k in FigureCanvasAgg.get_supported_filetypes())
 
 
 def _whole(minimum: int, what: str):
@@ -68,7 +127,10 @@ def _scenario(args: argparse.Namespace):
 
 
 def _build_parser() -> argparse.ArgumentParser:
+    from otg_games import __version__
+
     parser = _Parser(prog="otg", description="On-the-go path planning and repair, built on two-player games.")
+    parser.add_argument("--version", action="version", version=f"otg-games {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
     sub.required = True
 
@@ -91,7 +153,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("solve", help="can the robot always reach the goal? (attractor of the game)")
     _add_scenario_args(p)
-    p.add_argument("--max-gib", type=float, default=None, help="memory ceiling for the game (GiB)")
+    p.add_argument("--max-gib", type=_gib, default=None, help="memory ceiling for the game in GiB (default 4)")
     p.add_argument("--method", choices=("auto", "explicit", "bitset"), default="auto",
                    help="how to solve the game: auto (the case kind's choice), explicit (CSR product game + "
                         "attractor), bitset (one-cell mover games, no edges stored); default auto")
@@ -100,7 +162,7 @@ def _build_parser() -> argparse.ArgumentParser:
     _add_scenario_args(p)
     p.add_argument("--out", type=Path, default=None, metavar="FILE", help="write the play as a trace (JSON)")
     p.add_argument("--gif", type=Path, default=None, metavar="GIF", help="animate the blockage")
-    p.add_argument("--max-gib", type=float, default=None)
+    p.add_argument("--max-gib", type=_gib, default=None, help="memory ceiling for the game in GiB (default 4)")
 
     p = sub.add_parser("paper", help="regenerate every figure of the paper's experiments")
     p.add_argument("--out", type=Path, required=True, metavar="DIR")
@@ -145,6 +207,9 @@ def _run_simulation(args: argparse.Namespace, world, spec):
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    _check_output(args.trace, "--trace", (".json",))
+    _check_output(args.plot, "--plot", _image_suffixes() if args.plot else None)
+    _check_output(args.gif, "--gif", (".gif",))
     world, spec = _scenario(args)
     trace = _run_simulation(args, world, spec)
     if args.trace:
@@ -182,6 +247,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     from cases import get_world, paper_case
     from otg_games.loop import run_on_the_go
 
+    _check_output(args.out, "--out", folder=True)
     rows = []
     failed = False
     for name, kind in DEMO_RUNS:
@@ -227,6 +293,8 @@ def _cmd_solve(args: argparse.Namespace) -> int:
 def _cmd_counterexample(args: argparse.Namespace) -> int:
     from otg_games.counterexample import find_counterexample
 
+    _check_output(args.out, "--out", (".json",))
+    _check_output(args.gif, "--gif", (".gif",))
     world, spec = _scenario(args)
     result = find_counterexample(world, spec, seed=args.seed, max_gib=args.max_gib)
     if result is None:
@@ -252,6 +320,7 @@ def _cmd_counterexample(args: argparse.Namespace) -> int:
 def _cmd_paper(args: argparse.Namespace) -> int:
     from otg_games.paper import make_paper_figures
 
+    _check_output(args.out, "--out", folder=True)
     make_paper_figures(args.out, seed=args.seed, progress=lambda line: print(line, flush=True))
     return EXIT_OK
 
@@ -272,9 +341,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = parser.parse_args(argv)
         return COMMANDS[args.command](args)
+    except _UsageError as exc:
+        prog, _, message = str(exc).partition(": ")
+        print(f"{prog}: error: {message}", file=sys.stderr)
+        return EXIT_USAGE
     except (InputError, SolverError) as exc:
         print(f"otg: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    except BrokenPipeError:  # the reader (e.g. head) went away: stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_FAILED
     except KeyboardInterrupt:  # pragma: no cover
         print("otg: interrupted", file=sys.stderr)
         return 130

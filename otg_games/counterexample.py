@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from abstraction import KIND_ENVIRONMENT, KIND_PLANNER
+from abstraction import KIND_ENVIRONMENT, KIND_PLANNER, check_seed, check_whole_number
 from cases import CaseSpec, World, build_case
 from otg_games.planners import WavefrontPlanner
 from otg_games.trace import LassoRecord, Outcome, PlanRecord, Trace
@@ -94,6 +94,9 @@ class Counterexample:
         str
         """
         s = self.summary()
+        if not s["blockage_cells"]:
+            return ("The goal cannot be reached from the start at all: the static obstacles wall it off "
+                    "(the environment needs no move).")
         kind = "SPURIOUS (" + self.reason + ")" if self.spurious else "real under the case rules"
         return (f"The environment traps the robot after {s['prefix_moves']} moves in a cycle of "
                 f"{s['cycle_moves']} moves, occupying cells {s['blockage_cells']}; the play is {kind}.")
@@ -148,6 +151,8 @@ def find_counterexample(world: World, case: CaseSpec, *, seed: int | None = 0, m
     ------
     GameTooLargeError
         When the game would not fit.
+    InputError
+        For a bad seed or ``max_moves``.
 
     Examples
     --------
@@ -158,6 +163,8 @@ def find_counterexample(world: World, case: CaseSpec, *, seed: int | None = 0, m
     >>> cx.blockage_cells, cx.spurious
     ([6], False)
     """
+    seed = check_seed(seed)
+    max_moves = check_whole_number(max_moves, "max_moves")
     verdict = solve_case(world, case, method="explicit", max_gib=max_gib)
     if verdict.winnable:
         return None

@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from abstraction import InputError, check_whole_number
+from abstraction import InputError, check_seed, check_whole_number
 from cases import CaseSpec, World, build_case
 from otg_games.agents import Agent, AgentStep, AgentView, GridAgent, Stop
 from otg_games.planners import Planner, get_planner
@@ -140,7 +140,8 @@ def run_on_the_go(
     Raises
     ------
     InputError
-        For a bad budget or an object that is neither agent nor planner.
+        For a bad seed or budget, a case built for another world, or an
+        object that is neither agent nor planner.
 
     Examples
     --------
@@ -150,6 +151,7 @@ def run_on_the_go(
     ('reached', 43)
     """
     agent = _as_agent(agent)
+    seed = check_seed(seed)
     max_steps = check_whole_number(max_steps, "max_steps")
     max_wait = check_whole_number(max_wait, "max_wait", minimum=0)
     model = build_case(world, case)

@@ -25,7 +25,7 @@ def growth_successors(sets: list[tuple[int, ...]], cells: np.ndarray, per_change
     succ = []
     for s in sets:
         rest = [c for c in pool if c not in s]
-        room = min(per_change, cap - len(s))
+        room = min(per_change, cap - len(s), len(rest))
         nxt = []
         for size in range(room + 1):
             for extra in itertools.combinations(rest, size):

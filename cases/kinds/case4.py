@@ -86,6 +86,11 @@ class Case4(CaseKind):
                 raise InputError(f"{name}.region {reg.tolist()} is not inside X")
             if not box_inside(box, reg):
                 raise InputError(f"{name}.box {box.tolist()} does not start inside its region {reg.tolist()}")
+            covered = world.grid.blocked_by_boxes([box])
+            for label, cell in (("start", world.start_cell), ("goal", world.goal_cell)):
+                if covered[cell]:
+                    raise InputError(f"{name}.box {box.tolist()} covers the {label} cell; a mover must start off "
+                                     f"the {label}")
             step = default_step(world) if mover.get("step") is None else np.asarray(mover["step"], dtype=float)
             if step.shape != (ndim,) or not np.isfinite(step).all() or (step < 0).any():
                 raise InputError(f"{name}.step must be {ndim} non-negative numbers, got {mover.get('step')!r}")

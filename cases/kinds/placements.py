@@ -69,7 +69,7 @@ def count_growth_moves(n: int, per_change: int, cap: int) -> int:
     >>> count_growth_moves(2, 1, 2)     # {}: 3 moves, {a}, {b}: 2 each, {a, b}: 1
     8
     """
-    return sum(math.comb(n, j) * sum(math.comb(n - j, i) for i in range(min(per_change, cap - j) + 1))
+    return sum(math.comb(n, j) * sum(math.comb(n - j, i) for i in range(min(per_change, cap - j, n - j) + 1))
                for j in range(min(n, cap) + 1))
 
 
@@ -82,7 +82,7 @@ def too_many_states(n_states: int, what: str, hint: str) -> None:
 def subsets(cells: np.ndarray, max_size: int) -> list[tuple[int, ...]]:
     """Every subset of ``cells`` with at most ``max_size`` elements, by size, then lexicographically."""
     out: list[tuple[int, ...]] = []
-    for size in range(max_size + 1):
+    for size in range(min(max_size, cells.shape[0]) + 1):
         out.extend(itertools.combinations(cells.tolist(), size))
     return out
 
