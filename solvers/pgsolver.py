@@ -72,12 +72,13 @@ def parse_pgsolver(text: str, source: str = "<string>") -> tuple[GameGraph, np.n
             continue
         where = f"{source}, line {number}"
         if not seen_header:
-            match = _HEADER.match(line)
-            if not match:
-                raise PGSolverFormatError(f"{where}: expected header 'parity N;', got {raw.strip()[:60]!r}")
-            declared = int(match.group(1))
             seen_header = True
-            continue
+            match = _HEADER.match(line)
+            if match:  # the header 'parity N;' is optional in the format
+                declared = int(match.group(1))
+                continue
+            if line.startswith("parity"):
+                raise PGSolverFormatError(f"{where}: expected header 'parity N;', got {raw.strip()[:60]!r}")
         if _START.match(line):
             continue
         match = _VERTEX.match(line)
@@ -91,15 +92,19 @@ def parse_pgsolver(text: str, source: str = "<string>") -> tuple[GameGraph, np.n
         parts = [p for p in re.split(r"[,\s]+", succ_text.strip()) if p]
         if not parts:
             raise PGSolverFormatError(f"{where}: vertex {vid} lists no successors")
+        if len(prio) > 18 or len(vid) > 18:
+            raise PGSolverFormatError(f"{where}: {'priority' if len(prio) > 18 else 'vertex id'} "
+                                      f"{(prio if len(prio) > 18 else vid)[:20]}... does not fit in 64 bits")
         ids.append(int(vid))
         prios.append(int(prio))
         owners.append(int(owner))
+        if any(len(p) > 18 for p in parts):
+            raise PGSolverFormatError(f"{where}: a successor id does not fit in 64 bits")
         succ_lists.append([int(p) for p in parts])
         labels.append(label or "")
-    if not seen_header:
-        raise PGSolverFormatError(f"{source}: empty file, expected header 'parity N;'")
     if not ids:
-        raise PGSolverFormatError(f"{source}: the header is followed by no vertex lines")
+        what = "empty file" if not seen_header else "no vertex lines"
+        raise PGSolverFormatError(f"{source}: {what}; expected ['parity N;' and] 'id priority owner succ,...;' lines")
     id_arr = np.asarray(ids, dtype=np.int64)
     n = int(id_arr.max()) + 1
     if declared is not None and n > declared + 1:
@@ -166,9 +171,13 @@ def read_pgsolver(path: str | os.PathLike) -> tuple[GameGraph, np.ndarray]:
     """
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_bytes().decode("ascii")
     except OSError as exc:
         raise PGSolverFormatError(f"cannot read {path}: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        line = path.read_bytes()[: exc.start].count(b"\n") + 1
+        raise PGSolverFormatError(f"{path}, line {line}: not a text PGSolver file (byte {exc.start} is "
+                                  f"{exc.object[exc.start]:#04x})") from None
     game, priority, _ = parse_pgsolver(text, source=str(path))
     return game, priority
 

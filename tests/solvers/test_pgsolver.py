@@ -67,3 +67,22 @@ def test_every_syntcomp_game_solves_and_verifies(shared_data):
         verify_solution(game, Parity(prio), sol)
         won_by += np.bincount(sol.winner, minlength=2)
     assert won_by.min() > 0  # both players win somewhere across the suite
+
+
+def test_the_header_is_optional():
+    from solvers import parse_pgsolver
+
+    with_header, _, _ = parse_pgsolver("parity 1;\n0 2 0 1;\n1 1 1 0;\n")
+    without, prio, _ = parse_pgsolver("0 2 0 1;\n1 1 1 0;\n")
+    assert without.indices.tolist() == with_header.indices.tolist() and prio.tolist() == [2, 1]
+
+
+def test_huge_numbers_and_binary_files_are_format_errors(tmp_path):
+    from solvers import parse_pgsolver, read_pgsolver
+
+    with pytest.raises(PGSolverFormatError, match="line 2: priority 9+\\.\\.\\. does not fit"):
+        parse_pgsolver("parity 1;\n0 99999999999999999999999 0 1;\n1 1 1 0;\n")
+    binary = tmp_path / "x.pg"
+    binary.write_bytes(b"parity 1;\n\x00\xff\xfe garbage")
+    with pytest.raises(PGSolverFormatError, match="line 2: not a text PGSolver file"):
+        read_pgsolver(binary)
