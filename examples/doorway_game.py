@@ -1,6 +1,6 @@
 """End to end: is a doorway world winnable, and what happens when it is not?
 
-    python examples/doorway_game.py [OUT_DIR]
+    python examples/doorway_game.py [OUT_DIR]      (default: a temporary folder)
 
 1. Load a TOML scenario (a two-cell doorway where case 2a draws obstacles
    every 2 agent steps), solve its game with count = 1 and count = 2.
@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import sys
+import tempfile
 from pathlib import Path
 
 from cases import resolve_scenario
@@ -48,4 +49,7 @@ def main(out: Path) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path("doorway-out")))
+    if len(sys.argv) > 1:
+        raise SystemExit(main(Path(sys.argv[1])))
+    with tempfile.TemporaryDirectory() as tmp:  # never into the current folder
+        raise SystemExit(main(Path(tmp)))

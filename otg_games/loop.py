@@ -5,7 +5,9 @@
     x_c = x0; path = [x0]; i = 1
     while x_c not at goal:
         plan with P from x_c on the current environment
-        if no plan:  the case waits (cases 1-2): wait in place one period, up to max_wait periods
+        if no plan:  the case waits (cases 1-2): wait in place one period, up to max_wait periods,
+                       unless the kind says the environment can no longer change (case 2b at
+                       max_total): then stop at once, saying why
                      otherwise (static, 3, 4): stop, "road blocked completely"
         advance T steps along the plan; the environment changes per its case
         T = schedule(T, i); i += 1
@@ -187,8 +189,10 @@ def run_on_the_go(
                                   seconds=plan.seconds)])
         waiting = plan.path is None
         if waiting:
-            if not rules.waits_when_blocked or waits >= max_wait:
-                rec.end(Outcome.BLOCKED, plan.reason if waits == 0 else f"{plan.reason} (waited {waits} periods)")
+            settled = rules.settled(model, state) if rules.waits_when_blocked else ""
+            if not rules.waits_when_blocked or waits >= max_wait or settled:
+                waited = f" (waited {waits} period{'s' if waits != 1 else ''})" if waits else ""
+                rec.end(Outcome.BLOCKED, plan.reason + waited + (f": {settled}" if settled else ""))
                 break
             waits += 1
         else:

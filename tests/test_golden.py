@@ -14,7 +14,15 @@ VERDICTS = load_golden("verdicts.json")
 def test_grid_runs_are_unchanged(world, kind, planner, seed):
     w = get_world(world)
     got = canonical(run_on_the_go(w, paper_case(kind, w), planner, seed=seed))
-    assert got == GRID[golden_name(world, kind, planner, seed)]
+    want = GRID[golden_name(world, kind, planner, seed)]
+    if kind == "2b" and want["outcome"] == "blocked" and "waited" in want["message"]:
+        # the one deliberate change since the recording (issue 12): case 2b at its cap stops at once
+        # instead of waiting 10 periods; the run is the recorded one up to that point
+        assert got["outcome"] == "blocked" and "max_total" in got["message"]
+        n = len(got["cells"])
+        assert got["cells"] == want["cells"][:n] and got["obstacles"] == want["obstacles"][: len(got["obstacles"])]
+        return
+    assert got == want
 
 
 @pytest.mark.parametrize("world, kind, seed", DRONE_RUNS)

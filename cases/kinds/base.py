@@ -172,6 +172,23 @@ class CaseKind:
         """
         raise InputError(f"{self.title or self.name}: no obstacles appear in this case")
 
+    def settled(self, model: "CaseModel", state: EnvState) -> str:
+        """Why the environment can no longer change from ``state`` ("" while it still may).
+
+        The loop does not wait for a way to clear in a settled environment:
+        it reports "road blocked completely" at once, with this reason.
+
+        Parameters
+        ----------
+        model : CaseModel
+        state : EnvState
+
+        Returns
+        -------
+        str
+        """
+        return ""
+
     # ------------------------------------------------------------ game face
     def game_face(self, model: "CaseModel") -> EnvModel:
         """The environment model (every move the environment could make).

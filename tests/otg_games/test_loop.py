@@ -122,3 +122,13 @@ def test_bad_loop_arguments():
     w = get_world("paper-2d")
     with pytest.raises(InputError, match="max_steps"):
         run_on_the_go(w, paper_case("static", w), max_steps=0)
+
+
+def test_case_2b_at_its_cap_reports_blocked_at_once():
+    """Once max_total cells stand and the road is cut, nothing will change: no 10 periods of waiting."""
+    w = build_world([[0, 2.0], [0, 1.2]], 0.2, [0.2, 0.2], [1.8, 0.2], [[[0.8, 1.2], [0.4, 1.2]]], name="door")
+    spec = build_case_spec(w, "2b", region=[[0.8, 1.2], [0.0, 0.4]], count=1, max_total=1)
+    trace = run_on_the_go(w, spec, seed=0)
+    assert trace.outcome is Outcome.BLOCKED
+    assert "max_total = 1" in trace.message and "waited" not in trace.message
+    assert trace.steps <= 2
