@@ -34,7 +34,7 @@ class _Parser(argparse.ArgumentParser):
     """argparse that reports usage errors as one line and exit code 2."""
 
     def __init__(self, *args, **kwargs) -> None:
-        kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        kwargs.setdefault("formatter_class", argparse.RawDescriptionHelpFormatter)
         kwargs.setdefault("epilog", EPILOG)
         super().__init__(*args, **kwargs)
 
@@ -51,6 +51,11 @@ def _gib(text: str) -> float:
     if not math.isfinite(value) or value <= 0:
         raise argparse.ArgumentTypeError(f"--max-gib must be positive and finite, got {text!r}")
     return value
+
+
+def _count(n: int, noun: str) -> str:
+    """"1 move", "2 moves"."""
+    return f"{n:,} {noun}" + ("" if n == 1 else "s")
 
 
 def _check_output(path: Path | None, what: str, suffixes: tuple[str, ...] | None = None, folder: bool = False) -> None:
@@ -111,11 +116,17 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("world", metavar="WORLD_OR_TOML", help="a built-in world (otg worlds) or a TOML scenario file")
     p.add_argument("--case", choices=case_kind_names(), default=None,
                    help="the case kind (default: the file's, or static)")
-    p.add_argument("--seed", type=_seed, default=0, help="seed of the environment's randomness (default 0)")
-    p.add_argument("--period", type=_positive, default=None, help="T, agent steps between changes")
-    p.add_argument("--schedule", choices=("constant", "paper"), default=None)
-    p.add_argument("--count", type=_positive, default=None, help="cases 1-3: cells per change")
-    p.add_argument("--max-total", type=_positive, default=None, help="cases 2b, 3: cap on accumulated cells")
+    p.add_argument("--seed", type=_seed, default=0,
+                   help="seed of the environment's randomness (default: 0; solve has none to use: echoed only)")
+    p.add_argument("--period", type=_positive, default=None,
+                   help="T, agent steps between changes (default: the file's, or 1)")
+    p.add_argument("--schedule", choices=("constant", "paper"), default=None,
+                   help="constant: T fixed; paper: T <- T * i, Algorithm 1 as printed (default: the file's, or "
+                        "constant)")
+    p.add_argument("--count", type=_positive, default=None,
+                   help="cases 1-3: cells per change (default: the file's, or the paper's 3)")
+    p.add_argument("--max-total", type=_positive, default=None,
+                   help="cases 2b, 3: cap on accumulated cells (default: the file's, or the paper's 12)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a summary line")
 
 
@@ -136,37 +147,48 @@ def _build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("simulate", help="run the on-the-go loop (Algorithm 1) once")
     _add_scenario_args(p)
-    p.add_argument("--planner", choices=("wavefront", "astar", "game"), default="wavefront")
-    p.add_argument("--max-steps", type=_positive, default=2000, help="step budget (default 2000)")
+    p.add_argument("--planner", choices=("wavefront", "astar", "game"), default="wavefront",
+                   help="the paper's wavefront, A* (octile), or the game's winning strategy (default: wavefront)")
+    p.add_argument("--max-steps", type=_positive, default=2000, help="step budget (default: 2000)")
     p.add_argument("--trace", type=Path, default=None, metavar="FILE", help="write the trace as JSON")
     p.add_argument("--plot", type=Path, default=None, metavar="PNG", help="draw the final frame")
     p.add_argument("--gif", type=Path, default=None, metavar="GIF", help="animate the run")
     p.add_argument("--kinodynamic", action="store_true", help="fly the paper's drone model (3D worlds)")
 
     p = sub.add_parser("demo", help="static and cases 1-4 on paper-2d and paper-3d-a, as a table")
-    p.add_argument("--seed", type=_seed, default=0)
-    p.add_argument("--out", type=Path, default=None, metavar="DIR", help="also write a picture of every run")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--seed", type=_seed, default=0, help="seed of every run (default: 0)")
+    p.add_argument("--out", type=Path, default=None, metavar="DIR",
+                   help="also write a picture of every run into DIR (default: no pictures)")
+    p.add_argument("--json", action="store_true", help="print the table as one JSON list")
 
     p = sub.add_parser("worlds", help="list the built-in worlds")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print one JSON list")
 
     p = sub.add_parser("solve", help="can the robot always reach the goal? (attractor of the game)")
     _add_scenario_args(p)
-    p.add_argument("--max-gib", type=_gib, default=None, help="memory ceiling for the game in GiB (default 4)")
+    p.add_argument("--max-gib", type=_gib, default=None, help="memory ceiling for the game in GiB (default: 4)")
     p.add_argument("--method", choices=("auto", "explicit", "bitset"), default="auto",
                    help="how to solve the game: auto (the case kind's choice), explicit (CSR product game + "
-                        "attractor), bitset (one-cell mover games, no edges stored); default auto")
+                        "attractor), bitset (one-cell mover games, no edges stored) (default: auto)")
 
     p = sub.add_parser("counterexample", help="when not winnable: the environment's blocking strategy, played")
     _add_scenario_args(p)
     p.add_argument("--out", type=Path, default=None, metavar="FILE", help="write the play as a trace (JSON)")
     p.add_argument("--gif", type=Path, default=None, metavar="GIF", help="animate the blockage")
-    p.add_argument("--max-gib", type=_gib, default=None, help="memory ceiling for the game in GiB (default 4)")
+    p.add_argument("--max-gib", type=_gib, default=None, help="memory ceiling for the game in GiB (default: 4)")
+
+    p = sub.add_parser("plot", help="re-draw a saved trace (otg simulate --trace, otg counterexample --out)")
+    p.add_argument("trace", type=Path, metavar="TRACE_JSON", help="a trace written by --trace or --out")
+    p.add_argument("--world", default=None, metavar="WORLD_OR_TOML",
+                   help="the world it ran in (default: the trace's world name, when it is a built-in world)")
+    p.add_argument("--png", type=Path, default=None, metavar="FILE", help="the final frame (any image format)")
+    p.add_argument("--gif", type=Path, default=None, metavar="GIF", help="the run, one frame per step")
+    p.add_argument("--step", type=int, default=None, help="draw this step instead of the last (with --png)")
 
     p = sub.add_parser("paper", help="regenerate every figure of the paper's experiments")
-    p.add_argument("--out", type=Path, required=True, metavar="DIR")
-    p.add_argument("--seed", type=_seed, default=0)
+    p.add_argument("--out", type=Path, required=True, metavar="DIR",
+                   help="folder for the figures, index.html and README.md (required)")
+    p.add_argument("--seed", type=_seed, default=0, help="seed of every run (default: 0)")
     return parser
 
 
@@ -225,9 +247,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(s))
     else:
+        game = (f", {_count(s['strategy_periods'], 'period')} by the winning strategy and "
+                f"{_count(s['fallbacks'], 'wavefront fallback')}" if "fallbacks" in s else "")
         print(f"{s['world']} case {s['case']} ({s['planner']}, seed {s['seed']}): {s['outcome']} "
-              f"after {s['steps']} steps, {s['replans']} replans, {s['path_length']:.2f} m, "
-              f"{s['seconds']:.3f} s" + (f" — {s['message']}" if s["message"] else ""))
+              f"after {_count(s['steps'], 'step')}, {_count(s['replans'], 'replan')}, {s['path_length']:.2f} m, "
+              f"{s['seconds']:.3f} s{game}" + (f" — {s['message']}" if s["message"] else ""))
     return EXIT_OK if trace.outcome.value == "reached" else EXIT_FAILED
 
 
@@ -282,7 +306,7 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(out))
     else:
-        steps = f", at most {out['worst_case_steps']} moves" if out["winnable"] else ""
+        steps = f", at most {_count(out['worst_case_steps'], 'move')}" if out["winnable"] else ""
         edges = "no edges stored" if out["edges"] is None else f"{out['edges']:,} edges"
         print(f"{world.name} case {spec.kind}: {'winnable' if out['winnable'] else 'NOT winnable'}{steps} "
               f"({out['vertices']:,} vertices, {edges}; {out['method']}, build {out['build_seconds']:.3f} s, "
@@ -317,6 +341,32 @@ def _cmd_counterexample(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from cases import WORLDS, resolve_scenario
+    from otg_games.trace import load_trace
+
+    if args.png is None and args.gif is None:
+        raise InputError("otg plot needs --png FILE and/or --gif FILE")
+    _check_output(args.png, "--png", _image_suffixes() if args.png else None)
+    _check_output(args.gif, "--gif", (".gif",))
+    trace = load_trace(args.trace)
+    source = args.world or trace.world
+    if args.world is None and source not in WORLDS:
+        raise InputError(f"the trace ran in {source!r}, not a built-in world; give its TOML with --world")
+    world, _ = resolve_scenario(source)
+    if trace.cells and max(trace.cells) >= world.grid.n_cells:
+        raise InputError(f"the trace does not fit {world.name}'s grid; give the world it ran in with --world")
+    from otg_games import plotting
+
+    if args.png:
+        plotting.save_frame(trace, world, args.png, step=args.step)
+        print(f"wrote {args.png}")
+    if args.gif:
+        plotting.save_gif(trace, world, args.gif)
+        print(f"wrote {args.gif}")
+    return EXIT_OK
+
+
 def _cmd_paper(args: argparse.Namespace) -> int:
     from otg_games.paper import make_paper_figures
 
@@ -331,6 +381,7 @@ COMMANDS = {
     "demo": _cmd_demo,
     "solve": _cmd_solve,
     "counterexample": _cmd_counterexample,
+    "plot": _cmd_plot,
     "paper": _cmd_paper,
 }
 

@@ -98,8 +98,16 @@ class Counterexample:
             return ("The goal cannot be reached from the start at all: the static obstacles wall it off "
                     "(the environment needs no move).")
         kind = "SPURIOUS (" + self.reason + ")" if self.spurious else "real under the case rules"
-        return (f"The environment traps the robot after {s['prefix_moves']} moves in a cycle of "
-                f"{s['cycle_moves']} moves, occupying cells {s['blockage_cells']}; the play is {kind}.")
+        grid = self.verdict.encoding.grid
+        where = ", ".join(f"{tuple(round(float(c), 6) for c in grid.flat_centre(cell))} "
+                          f"[{', '.join(str(int(i)) for i in grid.unravel(cell))}]" for cell in s["blockage_cells"])
+        return (f"The environment traps the robot after {_moves(s['prefix_moves'])} in a cycle of "
+                f"{_moves(s['cycle_moves'])}, occupying the cells centred at {where} (grid indices in brackets); "
+                f"the play is {kind}.")
+
+
+def _moves(n: int) -> str:
+    return f"{n} move" + ("" if n == 1 else "s")
 
 
 def _greedy_moves(verdict: Verdict):

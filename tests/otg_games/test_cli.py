@@ -74,3 +74,40 @@ def test_console_script_runs_as_a_process():
     proc = subprocess.run([sys.executable, "-m", "otg_games.cli", "simulate", "nowhere"],
                           capture_output=True, text=True)
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
+
+
+def test_plot_redraws_a_saved_trace(tmp_path, capsys):
+    trace = tmp_path / "run.json"
+    assert main(["simulate", "paper-2d", "--case", "4", "--trace", str(trace)]) == 0
+    assert main(["plot", str(trace), "--png", str(tmp_path / "last.png"), "--gif", str(tmp_path / "run.gif")]) == 0
+    assert (tmp_path / "last.png").stat().st_size > 1000 and (tmp_path / "run.gif").stat().st_size > 1000
+    capsys.readouterr()
+    assert main(["plot", str(trace)]) == 2
+    assert "needs --png" in capsys.readouterr().err
+    door = tmp_path / "door.json"
+    assert main(["counterexample", "tests/data/doorway-2a.toml", "--out", str(door)]) == 0
+    capsys.readouterr()
+    assert main(["plot", str(door), "--png", str(tmp_path / "door.png")]) == 2
+    assert "give its TOML with --world" in capsys.readouterr().err
+    assert main(["plot", str(door), "--world", "tests/data/doorway-2a.toml", "--png", str(tmp_path / "door.png")]) == 0
+
+
+def test_human_output_names_cells_by_coordinates_and_counts_right(capsys):
+    assert main(["counterexample", "tests/data/doorway-2a.toml"]) == 0
+    out = capsys.readouterr().out
+    assert "after 1 move in a cycle of 2 moves" in out and "(1.8, 1.4) [4, 3]" in out
+    assert main(["simulate", "paper-2d", "--case", "1", "--count", "1", "--planner", "game"]) == 0
+    out = capsys.readouterr().out
+    assert "periods by the winning strategy and 0 wavefront fallbacks" in out
+
+
+def test_version_and_help_show_defaults_and_exit_codes(capsys):
+    import pytest
+
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0 and "otg-games" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    text = capsys.readouterr().out
+    assert "(default: wavefront)" in text and "exit codes: 0 success" in text and "(default: None)" not in text
