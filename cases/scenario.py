@@ -70,13 +70,15 @@ def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
     """
     unknown_top = set(data) - {"world", "case"}
     if unknown_top:
-        raise InputError(f"{source}: unknown table(s) {sorted(unknown_top)}; expected [world] and [case]")
+        raise InputError(f"{source}: unknown table(s) {sorted(unknown_top)}; expected [world] and [case] "
+                         f"(see {SCHEMA_DOC})")
     if "world" not in data or not isinstance(data["world"], dict):
         raise InputError(f"{source}: missing the [world] table")
     w = data["world"]
     unknown = set(w) - _WORLD_KEYS
     if unknown:
-        raise InputError(f"{source}: world has unknown key(s) {sorted(unknown)}; expected {sorted(_WORLD_KEYS)}")
+        raise InputError(f"{source}: world has unknown key(s) {sorted(unknown)}; expected {sorted(_WORLD_KEYS)} "
+                         f"(see {SCHEMA_DOC})")
     for key in ("bounds", "start", "goal"):
         if key not in w:
             raise InputError(f"{source}: world.{key} is required")
@@ -94,7 +96,8 @@ def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
             raise InputError(f"{source}: [case] must be a table")
         unknown = set(c) - _CASE_KEYS
         if unknown:
-            raise InputError(f"{source}: case has unknown key(s) {sorted(unknown)}; expected {sorted(_CASE_KEYS)}")
+            raise InputError(f"{source}: case has unknown key(s) {sorted(unknown)}; expected {sorted(_CASE_KEYS)} "
+                             f"(see {SCHEMA_DOC})")
         if "kind" not in c:
             raise InputError(f"{source}: case.kind is required")
         try:
@@ -110,6 +113,8 @@ def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
 
 
 _GENERIC_CASE_KEYS = {"kind", "period", "schedule"}
+#: Where the schema is written down (every key, type, unit, default, and an example per kind).
+SCHEMA_DOC = "docs/scenarios.md in the otg-games repository"
 
 
 def _check_applies(given: dict, kind: str, source: str, prefix: str = "case.") -> None:

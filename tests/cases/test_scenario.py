@@ -91,3 +91,36 @@ def test_unknown_world_and_case():
         get_world("paper-9d")
     with pytest.raises(InputError, match="unknown case '7'"):
         paper_case("7")
+
+
+def test_the_schema_document_examples_load_and_every_kind_has_one():
+    """docs/scenarios.md: the world example, and each case example in that world, load."""
+    import re
+    from pathlib import Path
+
+    from cases import CASE_KINDS, parse_scenario
+
+    try:
+        import tomllib
+    except ImportError:  # Python 3.10
+        import tomli as tomllib
+
+    text = (Path(__file__).resolve().parents[2] / "docs" / "scenarios.md").read_text()
+    blocks = re.findall(r"```toml\n(.*?)```", text, flags=re.S)
+    world = blocks[0].split("[case]")[0]
+    kinds = []
+    for block in blocks:
+        case = block[block.index("[case]"):]
+        scenario = parse_scenario(tomllib.loads(world + case), source="docs/scenarios.md")
+        kinds.append(scenario.case.kind)
+    assert sorted(kinds) == sorted(CASE_KINDS)
+    for key in ("name", "bounds", "h", "start", "goal", "obstacles", "kind", "period", "schedule", "region", "count",
+                "max_total", "box", "step"):
+        assert f"`{key}`" in text, key
+
+
+def test_unknown_keys_point_to_the_schema(tmp_path):
+    path = tmp_path / "u.toml"
+    path.write_text('[world]\nbounds = [[0, 4], [0, 2.4]]\nstart = [0.2, 0.2]\ngoal = [3.8, 0.2]\ncolour = 1\n')
+    with pytest.raises(InputError, match="docs/scenarios.md"):
+        load_scenario(path)
