@@ -164,7 +164,11 @@ def _build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("worlds", help="list the built-in worlds")
     p.add_argument("--json", action="store_true", help="print one JSON list")
 
-    p = sub.add_parser("solve", help="can the robot always reach the goal? (attractor of the game)")
+    p = sub.add_parser("solve", help="can the robot always reach the goal? (attractor of the game)",
+                       description="Decide the case's game. --json prints winnable, worst_case_steps (the agent "
+                                   "moves the strategy needs at most), the game's size and times, the method, and "
+                                   "winning_start_cells: how many free cells the robot would win from if it "
+                                   "started there (the environment in its initial state).")
     _add_scenario_args(p)
     p.add_argument("--max-gib", type=_gib, default=None, help="memory ceiling for the game in GiB (default: 4)")
     p.add_argument("--method", choices=("auto", "explicit", "bitset"), default="auto",
@@ -189,6 +193,11 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, required=True, metavar="DIR",
                    help="folder for the figures, index.html and README.md (required)")
     p.add_argument("--seed", type=_seed, default=0, help="seed of every run (default: 0)")
+    p.add_argument("--period", type=_positive, default=None, help="T for every run (default: the paper's, 1)")
+    p.add_argument("--schedule", choices=("constant", "paper"), default=None,
+                   help="the schedule of every run (default: constant)")
+    p.add_argument("--count", type=_positive, default=None,
+                   help="cells per change in cases 1-3 (default: the paper's 3)")
     return parser
 
 
@@ -371,7 +380,8 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     from otg_games.paper import make_paper_figures
 
     _check_output(args.out, "--out", folder=True)
-    make_paper_figures(args.out, seed=args.seed, progress=lambda line: print(line, flush=True))
+    make_paper_figures(args.out, seed=args.seed, progress=lambda line: print(line, flush=True), period=args.period,
+                       schedule=args.schedule, count=args.count)
     return EXIT_OK
 
 
@@ -398,6 +408,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_USAGE
     except (InputError, SolverError) as exc:
         print(f"otg: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except MemoryError:
+        print("otg: error: out of memory; use a coarser h, a smaller world or region, or fewer obstacles",
+              file=sys.stderr)
         return EXIT_USAGE
     except BrokenPipeError:  # the reader (e.g. head) went away: stop quietly
         devnull = os.open(os.devnull, os.O_WRONLY)

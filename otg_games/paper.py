@@ -54,11 +54,34 @@ FIGURES: list[str] = []
 
 
 def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[str], None] | None = None,
-                       kinodynamic: bool = True) -> list[Path]:
+                       kinodynamic: bool = True, period: int | None = None, schedule: str | None = None,
+                       count: int | None = None) -> list[Path]:
     """Write every figure into ``out`` and return their paths.
 
-    ``progress`` gets one line per figure (the CLI prints them).
+    Parameters
+    ----------
+    out : path-like
+        The folder (made when missing).
+    seed : int
+        Seed of every run.
+    progress : callable, optional
+        Gets one line per figure (the CLI prints them).
+    kinodynamic : bool
+        Also fly the drone in the 3D figures.
+    period, schedule, count : optional
+        Passed to every simulated case (None: the paper's values); the
+        game figures keep their own small counts, which their captions say.
+
+    Returns
+    -------
+    list of Path
     """
+    overrides = {"period": period, "schedule": schedule, "count": count}
+
+    def case(kind: str, world):
+        return paper_case(kind, world, **{k: v for k, v in overrides.items()
+                                          if v is not None and (k != "count" or "count" in get_case_kind(kind).parameters)})
+
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     say = progress or (lambda line: None)
@@ -81,7 +104,7 @@ def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[st
              lambda p, world=world: plotting.save_frame(_setup_trace(world), world, p, step=0))
     traces = {}
     for kind in PAPER_CASES:
-        trace = run_on_the_go(w2, paper_case(kind, w2), seed=seed)
+        trace = run_on_the_go(w2, case(kind, w2), seed=seed)
         traces[kind] = trace
         rules = get_case_kind(kind)
         label = rules.title
@@ -109,12 +132,12 @@ def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[st
     for name in ("paper-3d-a", "paper-3d-b"):
         world = get_world(name)
         for kind in ("1", "4"):
-            trace = run_on_the_go(world, paper_case(kind, world), seed=seed)
+            trace = run_on_the_go(world, case(kind, world), seed=seed)
             emit(f"3d-{name[-1]}-case-{kind}.png",
                  f"{name}, case {kind}, no kinodynamics: {trace.outcome.value} after {trace.steps} steps.",
                  lambda p, trace=trace, world=world: plotting.save_strip(trace, world, p, n_frames=3))
             if kinodynamic:
-                kt = run_on_the_go(world, paper_case(kind, world), DroneAgent(), seed=seed)
+                kt = run_on_the_go(world, case(kind, world), DroneAgent(), seed=seed)
                 emit(f"3d-{name[-1]}-case-{kind}-kinodynamic.png",
                      f"{name}, case {kind}, with the drone's kinodynamics: {kt.outcome.value} after "
                      f"{len(kt.flight.inputs)} control intervals; motion (left) and inputs (right).",

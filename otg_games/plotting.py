@@ -67,13 +67,20 @@ def _step(trace: Trace, step: int | None) -> int:
 
 
 def _plan_ahead(trace: Trace, step: int) -> list[int]:
-    """The latest plan made at or before ``step``, from the agent's cell on."""
+    """The latest plan made at or before ``step``, from the agent's cell on.
+
+    Nothing when the obstacles in force at ``step`` take a cell of it: a
+    plan the current environment contradicts is never drawn (a blocked run
+    ends with no plan on screen).
+    """
     plans = [p for p in trace.plans if p.step <= step and p.path]
     if not plans:
         return []
     path = plans[-1].path
     cell = trace.cells[step]
-    return path[path.index(cell):] if cell in path else []
+    ahead = path[path.index(cell):] if cell in path else []
+    taken = set(trace.obstacles_at(step))
+    return [] if any(c in taken for c in ahead) else ahead
 
 
 def _movers_at(trace: Trace, step: int) -> np.ndarray:

@@ -74,6 +74,11 @@ class Verdict:
     def summary(self) -> dict[str, Any]:
         """The headline numbers (what ``otg solve --json`` prints).
 
+        ``winning_start_cells`` counts the free cells from which the robot
+        would win if it started there, the environment in its initial state
+        (the size of the winning region at the start; the world's start is
+        one of them exactly when ``winnable``).
+
         Returns
         -------
         dict
