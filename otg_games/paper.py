@@ -24,10 +24,11 @@ from typing import Callable
 from cases import build_world, get_case_kind, get_world, paper_case
 from otg_games import plotting
 from otg_games.agents import DroneAgent
+from otg_games.progress import start_progress
 from otg_games.loop import run_on_the_go
 from otg_games.trace import Trace
 
-__all__ = ["make_paper_figures", "FIGURES", "PAPER_CASES"]
+__all__ = ["make_paper_figures", "PAPER_CASES"]
 
 #: The paper's experiments, in its order.
 PAPER_CASES: tuple[str, ...] = ("static", "1", "2a", "2b", "3", "4")
@@ -48,9 +49,6 @@ def _write_index(out: Path, entries: list[tuple[str, str]]) -> None:
 
 def _setup_trace(world) -> Trace:
     return run_on_the_go(world, paper_case("static", world), max_steps=1)
-
-
-FIGURES: list[str] = []
 
 
 def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[str], None] | None = None,
@@ -89,12 +87,16 @@ def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[st
     written: list[Path] = []
     started = time.perf_counter()
 
+    # 3 setups, 6 2D strips, a GIF, the comparison, 4 3D strips (+ 4 drone figures), a heat map, a GIF
+    bar = start_progress(21 if kinodynamic else 17, "paper figures")
+
     def emit(name: str, caption: str, make: Callable[[Path], object]) -> None:
         t0 = time.perf_counter()
         path = out / name
         make(path)
         entries.append((name, caption))
         written.append(path)
+        bar.update(1)
         say(f"[{len(written):2d}] {name:<34} {time.perf_counter() - t0:5.1f} s  {caption}")
 
     w2 = get_world("paper-2d")
@@ -160,6 +162,7 @@ def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[st
     emit("game-case-2a-counterexample.gif",
          "Counterexample blockage, case 2a with one obstacle per period: " + cx.describe(),
          lambda p: plotting.save_gif(cx.trace, w2, p, every=1, fps=4))
+    bar.close()
     _write_index(out, entries)
     say(f"wrote {len(written)} figures and index.html / README.md to {out}/ in "
         f"{time.perf_counter() - started:.1f} s")

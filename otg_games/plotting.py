@@ -31,6 +31,7 @@ from mpl_toolkits.mplot3d.art3d import Line3D, Poly3DCollection
 
 from abstraction import InputError
 from cases import World
+from otg_games.progress import progress_bar
 from otg_games.trace import Trace
 
 __all__ = [
@@ -410,5 +411,6 @@ def save_gif(trace: Trace, world: World, path: str | os.PathLike, every: int = 1
     anim = FuncAnimation(fig, draw, frames=len(steps), blit=False)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    anim.save(path, writer=PillowWriter(fps=fps))
+    with progress_bar(len(steps), f"rendering {path.name}") as bar:
+        anim.save(path, writer=PillowWriter(fps=fps), progress_callback=lambda i, n: bar.update(1))
     return path
