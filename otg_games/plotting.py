@@ -293,21 +293,47 @@ def plot_heatmap(verdict, state: int | None = None, ax=None) -> dict[str, Any]:
     return {"ax": ax, "image": img, "colorbar": bar}
 
 
-def plot_kinodynamic(trace: Trace, world: World, fig: Figure | None = None) -> dict[str, Any]:
-    """The drone's motion (left) and its control inputs over time (right), as in the paper."""
+def plot_kinodynamic(trace: Trace, world: World, fig: Figure | None = None, n_frames: int = 3) -> dict[str, Any]:
+    """The drone's progression (``n_frames`` frames) above, its control inputs over time below, as in the paper.
+
+    The flown path is the trace's true positions, drawn by :func:`plot_frame`
+    segment by segment in the painter's depth order of the bars (the
+    occlusion fix), never as one line on top of everything.
+
+    Parameters
+    ----------
+    trace : Trace
+        A drone run (``trace.flight`` set).
+    world : World
+    fig : Figure, optional
+    n_frames : int
+        Frames of the progression, evenly spaced, the last step included.
+
+    Returns
+    -------
+    dict
+        ``fig``, ``frames`` (one dict of artists per frame), ``steps``,
+        ``inputs`` (the three input lines).
+
+    Raises
+    ------
+    InputError
+        For a trace without drone states.
+    """
     if trace.flight is None or not trace.flight.states:
         raise InputError("this trace has no drone states (a run of the drone agent has them)")
+    last = len(trace.cells) - 1
+    steps = sorted(set(np.linspace(0, last, min(max(1, n_frames), last + 1)).round().astype(int).tolist()))
     if fig is None:
-        fig = new_figure(11, 4.8)
-    left = fig.add_subplot(1, 2, 1, projection="3d")
-    frame = plot_frame(trace, world, ax=left)
-    states = np.asarray(trace.flight.states, dtype=float)
-    (flight,) = left.plot(states[:, 0], states[:, 1], states[:, 2], color="black", linewidth=1.0)
-    flight.set_zorder(200)
-    right = fig.add_subplot(1, 2, 2)
+        fig = new_figure(3.8 * len(steps), 7.2)
+    frames = []
+    for i, step in enumerate(steps):
+        ax = fig.add_subplot(2, len(steps), i + 1, projection="3d")
+        frames.append(plot_frame(trace, world, step, ax=ax))
+        ax.set_title(f"interval {step} ({step * trace.flight.tau:.1f} s)", fontsize=9)
+    right = fig.add_subplot(2, 1, 2)
     inputs = np.asarray(trace.flight.inputs, dtype=float).reshape(-1, 3)
-    dt = float(trace.flight.tau)
-    t = np.arange(inputs.shape[0]) * dt
+    t = np.arange(inputs.shape[0]) * float(trace.flight.tau)
     lines = []
     for k, name in enumerate(("omega (yaw rate)", "alpha (pitch rate)", "a (acceleration)")):
         (ln,) = right.step(t, inputs[:, k], where="post", label=name)
@@ -315,7 +341,7 @@ def plot_kinodynamic(trace: Trace, world: World, fig: Figure | None = None) -> d
     right.set_xlabel("time [s]")
     right.set_title("control inputs", fontsize=9)
     right.legend(fontsize=8)
-    return {"fig": fig, "frame": frame, "flight": flight, "inputs": lines}
+    return {"fig": fig, "frames": frames, "steps": steps, "inputs": lines}
 
 
 def plot_closed_loop(controller, run=None, obstacles=(), target=None, ax=None) -> dict[str, Any]:

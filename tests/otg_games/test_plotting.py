@@ -107,3 +107,21 @@ def test_otg_paper_writes_every_figure(tmp_path, capsys):
     with Image.open(out / "2d-case-4.gif") as im:
         assert im.n_frames == trace_steps + 1
     assert (out / "README.md").exists()
+
+
+def test_drone_figure_shows_the_progression_and_no_line_over_the_walls():
+    from mpl_toolkits.mplot3d.art3d import Line3D
+
+    from cases import get_world, paper_case
+    from otg_games import DroneAgent, run_on_the_go
+
+    world = get_world("paper-3d-b")
+    trace = run_on_the_go(world, paper_case("static", world), DroneAgent(), seed=0)
+    out = plotting.plot_kinodynamic(trace, world, n_frames=3)
+    assert len(out["frames"]) == 3 and out["steps"][-1] == trace.steps and len(out["inputs"]) == 3
+    for frame in out["frames"]:
+        ax = frame["ax"]
+        assert ax.computed_zorder is False
+        lines = [a for a in ax.get_children() if isinstance(a, Line3D)]
+        # every path segment sits at its own depth, below the 100 of the start / goal markers
+        assert lines and max(line.get_zorder() for line in lines) < 100
