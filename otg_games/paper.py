@@ -142,7 +142,8 @@ def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[st
                 kt = run_on_the_go(world, case(kind, world), DroneAgent(), seed=seed)
                 emit(f"3d-{name[-1]}-case-{kind}-kinodynamic.png",
                      f"{name}, case {kind}, with the drone's kinodynamics: {kt.outcome.value} after "
-                     f"{len(kt.flight.inputs)} control intervals; the progression in three frames (top, the path drawn in depth order behind the walls) and the inputs (below).",
+                     f"{len(kt.flight.inputs)} control intervals; the progression in three frames (top, the "
+                     "path drawn in depth order behind the walls) and the inputs (below).",
                      lambda p, kt=kt, world=world: plotting.save_figure(plotting.plot_kinodynamic(kt, world)["fig"], p))
 
     from otg_games.counterexample import find_counterexample
