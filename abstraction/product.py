@@ -43,8 +43,13 @@ KIND_PLANNER, KIND_ENVIRONMENT, KIND_SINK = 0, 1, 2
 Collision = Literal["forbid", "lose"]
 
 # Bytes per edge and per vertex while building and solving: forward and
-# reverse indices, build temporaries and the solver's scratch arrays.
-_BYTES_PER_EDGE = 40
+# reverse indices, build temporaries and the solver's scratch arrays.  An
+# environment edge costs more to build than a planner edge: every candidate
+# (successor value x agent cell) passes through int64 destination, rank and
+# position arrays at once.  Measured peaks (tests/abstraction/test_size_guard.py)
+# stay below these across the case kinds.
+_BYTES_PER_PLANNER_EDGE = 40
+_BYTES_PER_ENV_EDGE = 96
 _BYTES_PER_VERTEX = 64
 
 
@@ -55,10 +60,15 @@ class GameSize:
     vertices: int
     edges: int
     env_states: int
+    env_edges: int = 0
+    model_bytes: int = 0
 
     @property
     def bytes(self) -> int:
-        return _BYTES_PER_EDGE * self.edges + _BYTES_PER_VERTEX * self.vertices
+        """An upper bound on the peak memory of building and solving the game (tested by measurement)."""
+        planner_edges = self.edges - self.env_edges
+        return (_BYTES_PER_PLANNER_EDGE * planner_edges + _BYTES_PER_ENV_EDGE * self.env_edges
+                + _BYTES_PER_VERTEX * self.vertices + self.model_bytes)
 
     def describe(self) -> str:
         """One line: vertices, edges, environment states and the memory estimate.
@@ -288,17 +298,21 @@ def estimate_product_size(env: EnvModel, grid: Grid, static_blocked: np.ndarray,
     n_free = int((~static_blocked).sum())
     m = move_set(grid.ndim, connectivity).n_moves
     layout = _layout(env, n_free, period)
-    edges = layout.n_planner * m
+    planner_edges = layout.n_planner * m
     vertices = layout.n_planner + layout.n_stage_vertices + 1
+    env_edges = 0
+    model_bytes = 0
     for j, comp in enumerate(env.components):
         deg = np.diff(comp.succ_indptr)
+        model_bytes += comp.occupancy.nbytes + comp.core.nbytes + comp.succ_indices.nbytes
         if layout.shared:
-            edges += n_free * int(deg[0])
+            env_edges += n_free * int(deg[0])
         else:
             present = layout.present[j]
             values = env.decode(np.flatnonzero(present))[:, j] if present.any() else np.zeros(0, np.int64)
-            edges += n_free * int(deg[values].sum())
-    return GameSize(vertices=vertices, edges=int(edges), env_states=env.n_states)
+            env_edges += n_free * int(deg[values].sum())
+    return GameSize(vertices=vertices, edges=int(planner_edges + env_edges), env_states=env.n_states,
+                    env_edges=int(env_edges), model_bytes=int(model_bytes))
 
 
 def check_size(size: GameSize, max_bytes: int, hint: str = "") -> None:
