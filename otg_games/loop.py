@@ -37,10 +37,64 @@ from otg_games.agents import Agent, AgentStep, AgentView, GridAgent, Stop
 from otg_games.planners import Planner, get_planner
 from otg_games.trace import Outcome, PlanRecord, Trace
 
-__all__ = ["run_on_the_go", "next_period", "simulate", "DEFAULT_MAX_STEPS", "DEFAULT_MAX_WAIT"]
+__all__ = ["run_on_the_go", "next_period", "simulate", "replan_bytes", "check_replan_memory", "DEFAULT_MAX_STEPS",
+           "DEFAULT_MAX_WAIT", "DEFAULT_REPLAN_GIB"]
 
 DEFAULT_MAX_STEPS = 2000
 DEFAULT_MAX_WAIT = 10
+#: Memory ceiling of one replan, GiB.
+DEFAULT_REPLAN_GIB = 4.0
+# Bytes per (cell, move) of one wavefront replan: the legal-move mask (1),
+# and the descent's destination, label and key arrays (int64 each), with slack.
+_REPLAN_BYTES_PER_CELL_MOVE = 26
+_REPLAN_BYTES_PER_CELL = 24
+
+
+def replan_bytes(world: World) -> int:
+    """About the peak memory of one wavefront replan on ``world`` (measured: 5.9 GB at 25 M cells, 2D).
+
+    Parameters
+    ----------
+    world : World
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> from cases import get_world
+    >>> replan_bytes(get_world("paper-2d")) < 2**20
+    True
+    """
+    from abstraction import move_set
+
+    n = world.grid.n_cells
+    return n * (move_set(world.ndim).n_moves * _REPLAN_BYTES_PER_CELL_MOVE + _REPLAN_BYTES_PER_CELL)
+
+
+def check_replan_memory(world: World, max_gib: float | None = None) -> None:
+    """Refuse a world whose replans would not fit in ``max_gib``, before the run.
+
+    Parameters
+    ----------
+    world : World
+    max_gib : float, optional
+        Default :data:`DEFAULT_REPLAN_GIB`.
+
+    Raises
+    ------
+    InputError
+        With the estimate and what to change.
+    """
+    limit = DEFAULT_REPLAN_GIB if max_gib is None else float(max_gib)
+    if not (limit > 0 and np.isfinite(limit)):
+        raise InputError(f"max_gib must be positive and finite, got {max_gib!r}")
+    need = replan_bytes(world)
+    if need > limit * 1024**3:
+        raise InputError(f"one replan on {world.name}'s {world.grid.n_cells:,} cells needs about "
+                         f"{need / 1024**3:.1f} GiB, over the ceiling of {limit:.2f} GiB; use a coarser h "
+                         "(or raise the ceiling)")
 
 
 def next_period(period: int, i: int, schedule: str) -> int:
@@ -116,6 +170,7 @@ def run_on_the_go(
     seed: int | None = 0,
     max_steps: int = DEFAULT_MAX_STEPS,
     max_wait: int = DEFAULT_MAX_WAIT,
+    max_gib: float | None = None,
 ) -> Trace:
     """Run Algorithm 1 of the paper on ``world`` under ``case``.
 
@@ -134,6 +189,9 @@ def run_on_the_go(
     max_wait : int
         Cases that wait (1-2): periods to wait for the way to clear before
         giving up.
+    max_gib : float, optional
+        Memory ceiling of one replan (default 4 GiB): a world whose replan
+        would need more is refused before the run (:func:`replan_bytes`).
 
     Returns
     -------
@@ -156,6 +214,7 @@ def run_on_the_go(
     seed = check_seed(seed)
     max_steps = check_whole_number(max_steps, "max_steps")
     max_wait = check_whole_number(max_wait, "max_wait", minimum=0)
+    check_replan_memory(world, max_gib)
     model = build_case(world, case)
     rules = model.rules
     rng = np.random.default_rng(seed)

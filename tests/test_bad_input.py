@@ -11,7 +11,7 @@ from cases import load_scenario
 from otg_games.cli import main
 
 BAD = Path(__file__).resolve().parent / "data" / "bad"
-TOMLS = sorted(p for p in BAD.glob("*.toml") if not p.name.startswith("ok-"))
+TOMLS = sorted(p for p in BAD.glob("*.toml") if not p.name.startswith(("ok-", "cli-")))
 COMMANDS = [line.split("=>") for line in (BAD / "cli.txt").read_text().splitlines()
             if line.strip() and not line.startswith("#")]
 
