@@ -110,9 +110,7 @@ class GamePlanner(Planner):
 
         Parameters
         ----------
-        grid : Grid
-        blocked : bool[n_cells]
-        start, goal : int
+        grid, blocked, start, goal : as for :meth:`Planner.plan`
 
         Returns
         -------
