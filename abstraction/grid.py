@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from abstraction.errors import InputError
-from abstraction.validation import _finite_array, check_box, check_point
+from abstraction.validation import _finite_array, check_box
 
 __all__ = ["Grid", "MAX_CELLS", "c_strides"]
 

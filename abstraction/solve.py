@@ -134,6 +134,12 @@ def bitset_applies(env: EnvModel, grid: Grid, static_blocked: np.ndarray, period
     >>> bitset_applies(env, grid, np.zeros(4, bool), 1, connectivity="axis")
     'the bitset method does not apply: it needs exactly one mover, the model has 0 components'
     """
+    return _bitset_check(env, grid, static_blocked, period, connectivity, corner_cutting)[1]
+
+
+def _bitset_check(env: EnvModel, grid: Grid, static_blocked: np.ndarray, period: int, connectivity: Connectivity,
+                  corner_cutting: bool) -> tuple[np.ndarray | None, str]:
+    """The mover's zone and "" when the bitset method applies, else None and every reason it does not."""
     reasons = []
     if grid.ndim != 2:
         reasons.append("it handles 2D grids")
@@ -141,11 +147,14 @@ def bitset_applies(env: EnvModel, grid: Grid, static_blocked: np.ndarray, period
         reasons.append("it handles T = 1")
     if connectivity == "full" and not corner_cutting:
         reasons.append("its diagonals have no corner rule (corner_cutting=True)")
+    zone = None
     if grid.ndim == 2:
-        _, why = _mover_zone(env, grid, np.asarray(static_blocked, dtype=bool), connectivity)
+        zone, why = _mover_zone(env, grid, np.asarray(static_blocked, dtype=bool), connectivity)
         if why:
             reasons.append(why)
-    return "the bitset method does not apply: " + "; ".join(reasons) if reasons else ""
+    if reasons:
+        return None, "the bitset method does not apply: " + "; ".join(reasons)
+    return zone, ""
 
 
 def solve_product_game(
@@ -220,10 +229,9 @@ def solve_product_game(
     period = check_whole_number(period, "period")
     static_blocked = np.asarray(static_blocked, dtype=bool)
     if method != "explicit":
-        why = bitset_applies(env, grid, static_blocked, period, connectivity=connectivity,
-                             corner_cutting=corner_cutting)
+        zone, why = _bitset_check(env, grid, static_blocked, period, connectivity, corner_cutting)
         if not why:
-            return _solve_bitset(env, grid, static_blocked, start_cell, goal_cell, collision, connectivity)
+            return _solve_bitset(env, grid, static_blocked, zone, start_cell, goal_cell, collision, connectivity)
         if method == "bitset":
             raise InputError(f"{why}; use method='explicit'")
     t0 = time.perf_counter()
@@ -245,9 +253,8 @@ def solve_product_game(
                            build_seconds=t1 - t0, solve_seconds=t2 - t1, game=game, encoding=enc, solution=solution)
 
 
-def _solve_bitset(env, grid, static_blocked, start_cell, goal_cell, collision, connectivity) -> ProductSolution:
+def _solve_bitset(env, grid, static_blocked, zone, start_cell, goal_cell, collision, connectivity) -> ProductSolution:
     t0 = time.perf_counter()
-    zone, _ = _mover_zone(env, grid, static_blocked, connectivity)
     sol = mover_game_attractor(grid, static_blocked, zone, goal_cell, collision=collision, connectivity=connectivity)
     t1 = time.perf_counter()
     comp = env.components[0]

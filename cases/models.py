@@ -173,7 +173,9 @@ def build_case(world: World, spec: CaseSpec) -> CaseModel:
     """
     n = world.ndim
     shapes = ([] if spec.region is None else [np.shape(spec.region)]) + [np.shape(m.box) for m in spec.movers]
-    if any(shape != (n, 2) for shape in shapes):
-        raise InputError(f"the case's boxes are {shapes[0][0] if shapes[0] else '?'}D but {world.name} is {n}D; "
+    wrong = [shape for shape in shapes if shape != (n, 2)]
+    if wrong:
+        dims = f"{wrong[0][0]}D" if len(wrong[0]) == 2 else f"of shape {wrong[0]}"
+        raise InputError(f"the case's boxes are {dims} but {world.name} is {n}D; "
                          "build the case for this world (paper_case(kind, world) or build_case_spec(world, ...))")
     return CaseModel(world=world, spec=spec)

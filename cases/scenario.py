@@ -157,14 +157,6 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
     return parse_scenario(data, source=str(path))
 
 
-def _file_kind(world_or_toml: str) -> str:
-    """The kind a scenario will run as when none is given (the file's, or static)."""
-    if world_or_toml in WORLDS or not Path(world_or_toml).is_file():
-        return "static"
-    scenario = load_scenario(world_or_toml)
-    return "static" if scenario.case is None else scenario.case.kind
-
-
 def resolve_scenario(world_or_toml: str, kind: str | None = None, **options: Any) -> tuple[World, CaseSpec]:
     """A built-in world name or a TOML path, plus the case to run on it.
 
@@ -190,10 +182,13 @@ def resolve_scenario(world_or_toml: str, kind: str | None = None, **options: Any
     InputError
         For an unknown world, an unreadable file or a bad field.
     """
-    _check_applies({k: v for k, v in options.items() if k in ("count", "max_total")}, kind or _file_kind(world_or_toml),
-                   "options", prefix="")
+    def refuse_inapplicable(run_kind: str) -> None:
+        _check_applies({k: v for k, v in options.items() if k in ("count", "max_total")}, run_kind, "options",
+                       prefix="")
+
     if world_or_toml in WORLDS:
         world = get_world(world_or_toml)
+        refuse_inapplicable(kind or "static")
         return world, paper_case(kind or "static", world, **options)
     if not world_or_toml.endswith(".toml") and not Path(world_or_toml).exists():
         raise InputError(
@@ -202,6 +197,7 @@ def resolve_scenario(world_or_toml: str, kind: str | None = None, **options: Any
     scenario = load_scenario(world_or_toml)
     world = scenario.world
     base = scenario.case
+    refuse_inapplicable(kind or ("static" if base is None else base.kind))
     if base is None or (kind is not None and kind != base.kind):
         params: dict[str, Any] = {}
         if base is not None:

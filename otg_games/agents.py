@@ -218,7 +218,7 @@ class GridAgent(Agent):
 
     def __init__(self, planner: Planner) -> None:
         if not isinstance(planner, Planner):
-            raise InputError(f"a planner needs name, observe() and plan(); got {type(planner).__name__}")
+            raise InputError(f"a planner needs name, observe(), plan() and stats(); got {type(planner).__name__}")
         self.planner = planner
         self.name = planner.name
         self._cell = -1

@@ -155,7 +155,8 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gif", type=Path, default=None, metavar="GIF", help="animate the run")
     p.add_argument("--kinodynamic", action="store_true", help="fly the paper's drone model (3D worlds)")
     p.add_argument("--max-gib", type=_gib, default=None,
-                   help="memory ceiling of one replan in GiB, checked before the run (default: 4)")
+                   help="memory ceiling in GiB of one replan and, with --planner game, of the game; checked "
+                        "before the run (default: 4)")
 
     p = sub.add_parser("demo", help="static and cases 1-4 on paper-2d and paper-3d-a, as a table")
     p.add_argument("--seed", type=_seed, default=0, help="seed of every run (default: 0)")
@@ -236,7 +237,7 @@ def _run_simulation(args: argparse.Namespace, world, spec):
     if planner == "game":
         from otg_games.game_planner import GamePlanner
 
-        planner = GamePlanner.for_case(world, spec)
+        planner = GamePlanner.for_case(world, spec, max_gib=args.max_gib)
     return run_on_the_go(world, spec, planner, seed=args.seed, max_steps=args.max_steps, max_gib=args.max_gib)
 
 

@@ -124,7 +124,8 @@ def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[st
 
     def comparison(p: Path) -> None:
         fig = plotting.new_figure(12, 4.8)
-        plotting.plot_frame(run_on_the_go(big, paper_case("static", big)), big, ax=fig.add_subplot(1, 2, 1))
+        static_run = run_on_the_go(big, case("static", big), seed=seed)
+        plotting.plot_frame(static_run, big, ax=fig.add_subplot(1, 2, 1))
         plotting.plot_frame(traces["1"], w2, ax=fig.add_subplot(1, 2, 2))
         plotting.save_figure(fig, p)
 

@@ -21,7 +21,6 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import scipy.sparse as sp
 
-from solvers.constants import NO_MOVE, PLAYER_ENVIRONMENT, PLAYER_PLANNER
 from solvers.errors import InvalidGameError
 
 if TYPE_CHECKING:  # pragma: no cover

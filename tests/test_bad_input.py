@@ -66,13 +66,23 @@ def test_counts_beyond_the_region_do_not_hang(capsys):
     assert "NOT winnable" in capsys.readouterr().out
 
 
-def test_output_piped_into_a_closed_reader_is_not_a_traceback():
-    import subprocess
+def test_output_piped_into_a_closed_reader_is_not_a_traceback(monkeypatch):
+    """Like `otg worlds | head -c 0`: the reader is gone before the first line is written."""
+    import os
     import sys
 
-    proc = subprocess.run(f"{sys.executable} -m otg_games.cli worlds | head -c 1", shell=True, capture_output=True,
-                          text=True)
-    assert "Traceback" not in proc.stderr
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    closed = os.fdopen(write_end, "w", buffering=1)
+    monkeypatch.setattr(sys, "stdout", closed)
+    try:
+        assert main(["worlds"]) == 1      # stopped quietly: no BrokenPipeError escapes
+    finally:
+        monkeypatch.undo()
+        try:
+            closed.close()
+        except OSError:
+            pass
 
 
 def test_points_on_grid_lines_go_to_the_upper_cell():

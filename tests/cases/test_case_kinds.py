@@ -121,16 +121,28 @@ def test_a_registered_kind_works_in_simulate_and_solve(door, capsys):
     assert check_case(build_case(world, spec), seeds=range(5)) > 0
 
 
-def test_a_registered_kind_waits_and_replays_by_its_own_rules(door):
-    from otg_games import run_on_the_go
+def test_a_registered_kind_runs_and_replays_by_its_own_rules(door):
+    from otg_games import find_counterexample, run_on_the_go, solve_case
+    from otg_games.counterexample import replay_under_case_rules
 
     world, spec = resolve_scenario(str(door))
+    model = build_case(world, spec)
+    door_cells = set(np.flatnonzero(model.region_cells & ~model.protected).tolist())
     trace = run_on_the_go(world, spec, seed=0)
-    door_cells = set(np.flatnonzero(build_case(world, spec).region_cells).tolist())
-    # the door closes at every other change, never on the robot
-    for step, cell in enumerate(trace.cells):
-        assert cell not in set(trace.obstacles_at(step)) or cell not in door_cells
     assert trace.outcome.value == "reached"
+    closed = [set(cells) for cells in trace.obstacles]
+    assert door_cells in closed and set() in closed            # the door really closes and opens again
+    for step, cell in enumerate(trace.cells):
+        assert cell not in set(trace.obstacles_at(step))          # never closed on the robot
+    # winnable, so no counterexample; the kind's replay accepts its own moves and refuses a wrong one
+    verdict = solve_case(world, spec)
+    assert verdict.winnable and find_counterexample(world, spec) is None
+    env = verdict.encoding.env
+    outside = next(c for c in range(world.grid.n_cells) if c not in door_cells and not world.static_blocked[c])
+    assert model.rules.replay_change(model, env, 0, 1, [outside], None, 1).legal        # open -> closed
+    assert not model.rules.replay_change(model, env, 0, 0, [outside], None, 1).legal    # must close
+    assert replay_under_case_rules(world, spec, verdict, [verdict.encoding.initial_vertex]) == (
+        False, "every environment change is one the real case can make")
 
 
 def test_a_kind_name_unknown_to_the_registry_is_refused_in_toml(tmp_path):
