@@ -28,7 +28,7 @@ from abstraction.grid import Grid
 from abstraction.moves import Connectivity, flat_offsets, legal_moves
 from abstraction.product import DEFAULT_MAX_BYTES, Collision, GameEncoding, build_product_game
 from abstraction.validation import check_whole_number
-from solvers import Attractor, GameGraph, Solution, attractor, solve_reachability
+from solvers import Attractor, GameGraph, MinimaxMoves, Solution, attractor, minimax_moves, solve_reachability
 
 __all__ = ["ProductSolution", "solve_product_game", "bitset_applies", "SOLVE_METHODS"]
 
@@ -62,6 +62,10 @@ class ProductSolution:
         and strategy only (cheaper: no counter-strategy).
     bitset : MoverGameAttractor or None
         ``bitset`` only: ranks of every (mover cell, agent cell).
+    moves : MinimaxMoves or None
+        ``explicit`` only: the minimax number of agent moves from every
+        vertex (planner moves cost 1, environment moves 0) and a strategy
+        that achieves it.
     """
 
     method: str
@@ -76,6 +80,17 @@ class ProductSolution:
     solution: Solution | None = field(default=None, repr=False)
     attractor: Attractor | None = field(default=None, repr=False)
     bitset: MoverGameAttractor | None = field(default=None, repr=False)
+    moves: MinimaxMoves | None = field(default=None, repr=False)
+
+    @property
+    def start_moves(self) -> int | None:
+        """The minimax number of agent moves from the initial vertex (None when not winnable)."""
+        if not self.winnable:
+            return None
+        if self.moves is not None:
+            return int(self.moves.value[self.encoding.initial_vertex])
+        # bitset: strict alternation (T = 1, one mover), rank 2 * moves - 1 at a planner vertex
+        return (self.start_rank + 1) // 2
 
 
 def _mover_zone(env: EnvModel, grid: Grid, static_blocked: np.ndarray, connectivity: Connectivity
@@ -240,17 +255,22 @@ def solve_product_game(
                                    size_hint=size_hint)
     t1 = time.perf_counter()
     start = enc.initial_vertex
+    agent_moves = np.zeros(game.n_vertices, dtype=bool)
+    agent_moves[: enc.n_planner] = True
     if witness == "planner":
         attr = attractor(game, enc.target, 0)
+        moves = minimax_moves(game, enc.target, 0, counted=agent_moves)
         t2 = time.perf_counter()
         return ProductSolution(method="explicit", winnable=bool(attr.region[start]), start_rank=int(attr.rank[start]),
                                vertices=game.n_vertices, edges=game.n_edges, build_seconds=t1 - t0,
-                               solve_seconds=t2 - t1, game=game, encoding=enc, attractor=attr)
+                               solve_seconds=t2 - t1, game=game, encoding=enc, attractor=attr, moves=moves)
     solution = solve_reachability(game, enc.target, player=0)
+    moves = minimax_moves(game, enc.target, 0, counted=agent_moves)
     t2 = time.perf_counter()
     return ProductSolution(method="explicit", winnable=bool(solution.winner[start] == 0),
                            start_rank=int(solution.rank[start]), vertices=game.n_vertices, edges=game.n_edges,
-                           build_seconds=t1 - t0, solve_seconds=t2 - t1, game=game, encoding=enc, solution=solution)
+                           build_seconds=t1 - t0, solve_seconds=t2 - t1, game=game, encoding=enc, solution=solution,
+                           moves=moves)
 
 
 def _solve_bitset(env, grid, static_blocked, zone, start_cell, goal_cell, collision, connectivity) -> ProductSolution:

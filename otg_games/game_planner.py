@@ -4,7 +4,7 @@ At each replan the planner reads the simulator's environment state,
 abstracts it to its game state, and from the planner vertex
 (agent cell, state, 0) follows the strategy for one period: the moves
 until the environment's next turn (waiting in place when that is what
-wins).  The strategy decreases the attractor rank, so from a winnable
+wins).  The strategy decreases the minimax move count, so from a winnable
 start it reaches the goal within the verdict's ``worst_case_steps`` moves
 whatever the environment does, never colliding: its moves avoid the
 footprint of the state, which covers the real obstacles.
@@ -122,16 +122,16 @@ class GamePlanner(Planner):
             When called before :meth:`observe`.
         """
         enc = self.verdict.encoding
-        sol = self.verdict.solution
+        moves = self.verdict.product.moves
         if self.env_state is None:
             raise InputError("the game planner must observe the environment before planning")
         v = int(enc.planner_vertex(start, self.env_state, 0))
-        if sol.winner[v] != 0:
+        if moves.value[v] < 0:
             self.counts.fallbacks += 1
             return self.fallback.plan(grid, blocked, start, goal)
         self.counts.strategy_periods += 1
         path = [int(start)]
-        strategy = sol.strategy[0]
+        strategy = moves.strategy  # value-decreasing: the minimax number of moves is kept
         while v < enc.n_planner and not enc.target[v]:
             v = int(strategy[v])
             cell = int(enc.decode([v])["cell"][0])

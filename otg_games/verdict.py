@@ -9,7 +9,7 @@ import numpy as np
 
 from abstraction import DEFAULT_MAX_BYTES, GameEncoding, InputError, ProductSolution
 from cases import CaseSpec, World, build_case
-from solvers import Attractor, GameGraph, Reachability, Solution, strategy_depth, verify_solution
+from solvers import Attractor, GameGraph, Reachability, Solution, verify_solution
 
 __all__ = ["Verdict", "solve_case"]
 
@@ -23,8 +23,10 @@ class Verdict:
     winnable : bool
         The planner wins the game from the start vertex.
     worst_case_steps : int or None
-        Agent moves to the goal against the worst environment, following the
-        attractor strategy (None when not winnable).
+        The minimax number of agent moves to the goal: the least bound that
+        any planner strategy guarantees against every environment play (the
+        strategy :class:`~otg_games.game_planner.GamePlanner` plays achieves
+        it); None when not winnable.
     vertices : int
     edges : int or None
         None when the method stores no edge (``bitset``).
@@ -36,7 +38,8 @@ class Verdict:
         The method's witness: the explicit game, its encoding and both
         players' strategies (``explicit``), or the bitset ranks.
     depth : int64[n_vertices] or None
-        Agent moves to the goal under the strategy, per vertex (explicit).
+        The minimax number of agent moves from every vertex, -1 where the
+        planner loses (explicit).
     """
 
     winnable: bool
@@ -182,18 +185,12 @@ def solve_case(world: World, case: CaseSpec, *, method: str = "auto", max_gib: f
                   solve_seconds=product.solve_seconds, world=world.name, case=case.kind, method=product.method,
                   product=product)
     if product.method != "explicit":
-        # strict alternation (T = 1, one mover): rank r = 2 * moves - 1 at a planner vertex
-        steps = (product.start_rank + 1) // 2 if product.winnable else None
-        return Verdict(winnable=product.winnable, worst_case_steps=steps, **common)
+        return Verdict(winnable=product.winnable, worst_case_steps=product.start_moves, **common)
     game, enc, solution = product.game, product.encoding, product.solution
     if verify:
         verify_solution(game, Reachability(enc.target, 0), solution)
-    planner_vertices = np.zeros(game.n_vertices, dtype=bool)
-    planner_vertices[: enc.n_planner] = True
-    depth = strategy_depth(game, attractor_from(solution), counted=planner_vertices)
-    start = enc.initial_vertex
-    return Verdict(winnable=product.winnable, worst_case_steps=int(depth[start]) if product.winnable else None,
-                   depth=depth, **common)
+    return Verdict(winnable=product.winnable, worst_case_steps=product.start_moves, depth=product.moves.value,
+                   **common)
 
 
 def attractor_from(solution: Solution) -> Attractor:

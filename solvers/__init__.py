@@ -21,6 +21,7 @@ from solvers.attractor import Attractor, attractor, strategy_depth
 from solvers.errors import InvalidGameError, PGSolverFormatError, SolverError, VerificationError
 from solvers.constants import NO_MOVE, PLAYER_ENVIRONMENT, PLAYER_PLANNER
 from solvers.graph import GameGraph
+from solvers.minimax import MinimaxMoves, minimax_moves
 from solvers.objectives import Buchi, CoBuchi, Objective, Parity, ReachAvoid, Reachability, Safety, Solution
 from solvers.parity import solve_parity
 from solvers.pgsolver import parse_pgsolver, read_pgsolver, write_pgsolver
@@ -35,6 +36,8 @@ __all__ = [
     "Attractor",
     "attractor",
     "strategy_depth",
+    "MinimaxMoves",
+    "minimax_moves",
     "Reachability",
     "Safety",
     "ReachAvoid",

@@ -243,3 +243,16 @@ def test_strategies_win_and_counter_strategies_trap(seed, kind, period):
                 assert planner_moves <= depth[v0]  # within the proven worst case
             else:
                 assert not enc.target[v], "the environment's strategy let the planner through"
+
+
+def test_worst_case_steps_is_the_minimax_number_of_agent_moves():
+    """Issue 10's 6 x 2 world: walk the bottom row and stand on the only region cell at the change: 5 moves."""
+    world = build_world(bounds=[[0, 2.4], [0, 0.8]], h=0.2, start=[2.2, 0.2], goal=[0.2, 0.2],
+                        obstacles=[[[0.4, 0.6], [0.6, 0.8]]], name="six-by-two")
+    spec = build_case_spec(world, "2b", period=2, count=1, max_total=1, region=[[1.4, 1.6], [0.2, 0.4]])
+    verdict = solve_case(world, spec)
+    assert verdict.winnable and verdict.worst_case_steps == 5
+    planner = GamePlanner(verdict=verdict)
+    for seed in range(20):
+        trace = run_on_the_go(world, spec, planner, seed=seed)
+        assert trace.outcome is Outcome.REACHED and trace.steps <= 5

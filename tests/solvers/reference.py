@@ -74,3 +74,30 @@ def buchi_priorities(accepting, player):
     if player == 0:
         return [2 if a else 1 for a in accepting]
     return [1 if a else 0 for a in accepting]
+
+
+def naive_minimax_moves(owner, succ, target, player, counted):
+    """Bounded-horizon games, horizon growing until nothing changes: {vertex: value}.
+
+    Round r gives each vertex the least number of counted moves the player
+    can guarantee when the play may last at most r moves; the values only
+    fall, and they are final after len(owner) + 1 rounds of no change.
+    """
+    inf = float("inf")
+    val = {v: (0 if v in target else inf) for v in range(len(owner))}
+    for _ in range(4 * len(owner) + 4):
+        new = {}
+        for v in range(len(owner)):
+            if v in target:
+                new[v] = 0
+                continue
+            moves = [val[w] for w in succ[v]]
+            if owner[v] != player and not moves:
+                new[v] = 0  # the opponent cannot move: it loses at once
+                continue
+            best = (min(moves) if owner[v] == player else max(moves)) if moves else inf
+            new[v] = best + (1 if v in counted else 0)
+        if new == val:
+            break
+        val = new
+    return {v: x for v, x in val.items() if x != inf}

@@ -1,0 +1,133 @@
+"""Minimax move counts: the least number of counted moves a player can guarantee.
+
+The attractor's rank counts every move of the play, the opponent's too.  In
+a product game only the planner's moves are agent moves, so the number a
+user asks for ("in how many moves does the robot reach the goal, at worst?")
+is the value of a min-cost reachability game whose counted moves cost 1 and
+the others 0::
+
+    value(v) = 0                                   v in the target
+    value(v) = cost(v) + min over successors       v the player's
+    value(v) = cost(v) + max over successors       v the opponent's
+
+(infinite where the player cannot force the target; an opponent who cannot
+move loses at once, value 0).  With costs 0 and 1 the values are settled in
+nondecreasing order, Dijkstra-like, one level at a time: a level's
+zero-cost closure first, then the next level: the Dijkstra-like algorithm
+for min-cost reachability games with non-negative weights (Khachiyan et
+al., Theory Comput. Syst. 43, 2008; Brihaye et al., Acta Inf. 54, 2017).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from solvers._kernels import expand_ranges
+from solvers.constants import NO_MOVE
+from solvers.graph import GameGraph, check_mask, check_player
+
+__all__ = ["MinimaxMoves", "minimax_moves"]
+
+
+@dataclass(frozen=True, eq=False)
+class MinimaxMoves:
+    """Result of :func:`minimax_moves`.
+
+    Attributes
+    ----------
+    value : int64[n]
+        The least number of counted moves to the target that the player can
+        guarantee against every opponent play; -1 where it cannot force the
+        target at all.
+    strategy : int32[n]
+        For the player's vertices with a finite value outside the target, a
+        successor that achieves the value (value(succ) = value - cost);
+        ``NO_MOVE`` elsewhere.  Following it never takes more than
+        ``value`` counted moves, whatever the opponent does.
+    player : int
+    """
+
+    value: np.ndarray
+    strategy: np.ndarray
+    player: int
+
+    @property
+    def region(self) -> np.ndarray:
+        """bool[n]: where the player forces the target (the attractor's region)."""
+        return self.value >= 0
+
+
+def minimax_moves(game: GameGraph, target: Any, player: int = 0, *, counted: Any = None) -> MinimaxMoves:
+    """The minimax number of counted moves to ``target``, and a strategy achieving it.
+
+    Parameters
+    ----------
+    game : GameGraph
+    target : bool[n] mask or array of vertex ids
+    player : {0, 1}
+        The player who wants to reach the target in few moves.
+    counted : bool[n] mask, optional
+        Vertices whose move costs 1 (default: the player's); every other
+        move costs 0.
+
+    Returns
+    -------
+    MinimaxMoves
+
+    Notes
+    -----
+    O(|V| + |E|) array work: every vertex enters one frontier, every edge is
+    gathered once through the predecessor CSR; the loops run over levels
+    (distinct values) and zero-cost waves, never over vertices.
+
+    Examples
+    --------
+    Player vertex 0 may go to the target 3 through the opponent's vertex 1
+    (which may detour through the player's vertex 2) or wait at 0 forever:
+
+    >>> game = GameGraph.from_edges([0, 1, 0, 0], [0, 0, 1, 1, 2], [0, 1, 3, 2, 3])
+    >>> mm = minimax_moves(game, [3])
+    >>> mm.value.tolist(), mm.strategy.tolist()
+    ([2, 1, 1, 0], [1, -1, 3, -1])
+    """
+    player = check_player(player)
+    target_mask = check_mask(game, target, "target")
+    mine = game.owner == player
+    cost_mask = mine if counted is None else check_mask(game, counted, "counted")
+    cost = cost_mask.astype(np.int64)
+    n = game.n_vertices
+    rindptr, rindices = game.reverse
+    value = np.full(n, -1, dtype=np.int64)
+    strategy = np.full(n, NO_MOVE, dtype=np.int32)
+    remaining = game.out_degree.astype(np.int64)
+    start = target_mask | (~mine & (remaining == 0))
+    value[start] = 0
+    pending: dict[int, list[np.ndarray]] = {0: [np.flatnonzero(start)]}
+    while pending:
+        level = min(pending)
+        frontier = np.unique(np.concatenate(pending.pop(level)))
+        while frontier.shape[0]:
+            positions, lengths = expand_ranges(rindptr, frontier)
+            preds = rindices[positions].astype(np.int64)
+            succs = np.repeat(frontier, lengths)
+            still_open = value[preds] < 0
+            preds, succs = preds[still_open], succs[still_open]
+            own = mine[preds]
+            # the player's vertices take their first (cheapest) settled successor
+            joined_p, first = np.unique(preds[own], return_index=True)
+            value[joined_p] = level + cost[joined_p]
+            strategy[joined_p] = succs[own][first]
+            # the opponent's join when their last successor settles (the worst one)
+            theirs, hits = np.unique(preds[~own], return_counts=True)
+            remaining[theirs] -= hits
+            joined_o = theirs[remaining[theirs] == 0]
+            value[joined_o] = level + cost[joined_o]
+            joined = np.concatenate([joined_p, joined_o])
+            later = joined[cost[joined] > 0]
+            if later.shape[0]:
+                pending.setdefault(level + 1, []).append(later)
+            frontier = joined[cost[joined] == 0]
+    return MinimaxMoves(value=value, strategy=strategy, player=player)
