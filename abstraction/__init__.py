@@ -32,6 +32,13 @@ Games
   ``method="auto" | "explicit" | "bitset"`` (:data:`SOLVE_METHODS`,
   :func:`bitset_applies`), answering a :class:`ProductSolution`.
 
+Structural solvers (no product game)
+
+* :class:`CellArena` — placements as interdiction on the grid
+  (:meth:`CellArena.most_vital`); :func:`period_one_values` — the minimax
+  moves when a fresh placement precedes every move; their strategies
+  :class:`ReachThenDescend` and :class:`GreedyOnValues` (:func:`descend`).
+
 >>> grid = Grid([[0, 10], [0, 8]], 0.2)
 >>> grid.shape
 (25, 20)
@@ -39,7 +46,7 @@ Games
 
 from abstraction.drone_moves import drone_legal_moves, drone_moves
 from abstraction.env_model import EnvComponent, EnvModel
-from abstraction.errors import GameTooLargeError, InputError
+from abstraction.errors import GameTooLargeError, InputError, UnsupportedParameterError
 from abstraction.grid import MAX_CELLS, Grid, c_strides
 from abstraction.moves import (
     NO_CELL, MoveSet, flat_offsets, free_adjacency, legal_moves, legal_moves_batch, move_set, neighbour_table,
@@ -48,11 +55,22 @@ from abstraction.product import (
     DEFAULT_MAX_BYTES, KIND_ENVIRONMENT, KIND_PLANNER, KIND_SINK, GameEncoding, GameSize, build_product_game,
     estimate_product_size,
 )
+from abstraction.cell_strategies import FollowRounds, GreedyOnValues, ReachThenDescend, descend
+from abstraction.interdiction import CellArena, ScheduledPlacements, period_one_values, separating_cut
 from abstraction.search import BFS_METHODS, bfs_distances, bitset_distances, grid_distances
 from abstraction.solve import SOLVE_METHODS, ProductSolution, bitset_applies, solve_product_game
 from abstraction.validation import check_box, check_point, check_seed, check_whole_number
 
 __all__ = [
+    "FollowRounds",
+    "ScheduledPlacements",
+    "separating_cut",
+    "UnsupportedParameterError",
+    "CellArena",
+    "period_one_values",
+    "GreedyOnValues",
+    "ReachThenDescend",
+    "descend",
     "Grid",
     "c_strides",
     "MAX_CELLS",

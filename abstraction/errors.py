@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["InputError", "GameTooLargeError"]
+__all__ = ["InputError", "GameTooLargeError", "UnsupportedParameterError"]
 
 
 class InputError(ValueError):
@@ -11,3 +11,7 @@ class InputError(ValueError):
 
 class GameTooLargeError(InputError):
     """A game graph would not fit in the memory ceiling; raised before allocating."""
+
+
+class UnsupportedParameterError(InputError):
+    """A method cannot represent a parameter exactly (it refuses rather than ignore it)."""

@@ -43,10 +43,12 @@ class ProductSolution:
 
     Attributes
     ----------
-    method : {"explicit", "bitset"}
-        The method that ran.
-    winnable : bool
-        The planner wins from the initial vertex.
+    method : str
+        The method that ran: ``explicit``, ``bitset``, or a case kind's
+        structural method (``most-vital``, ``period-one``, ...).
+    winnable : bool or None
+        The planner wins from the initial vertex; None when the method
+        could not decide (``reason`` says why).
     start_rank : int
         Attractor rank of the initial vertex (-1 when not winnable).
     vertices : int
@@ -66,10 +68,25 @@ class ProductSolution:
         ``explicit`` only: the minimax number of agent moves from every
         vertex (planner moves cost 1, environment moves 0) and a strategy
         that achieves it.
+    steps : int or None
+        Structural methods: the minimax number of agent moves from the
+        start (None when not winnable or unknown).
+    steps_exact : bool
+        ``steps`` (or the explicit value) is the exact minimax of the real
+        case; False when it is only an upper bound (an over-approximating
+        game face).
+    reason : str
+        Why the answer is unknown, or a note on how it was reached.
+    strategy : object or None
+        Structural methods: the planner's winning strategy, with
+        ``plan(grid, blocked, cell, goal, changes) -> path or None``.
+    env_script : object or None
+        Structural methods, not winnable: the environment's counter-strategy
+        (``placement(cell, changes) -> cells``) for the counterexample.
     """
 
     method: str
-    winnable: bool
+    winnable: bool | None
     start_rank: int
     vertices: int
     edges: int | None
@@ -81,12 +98,19 @@ class ProductSolution:
     attractor: Attractor | None = field(default=None, repr=False)
     bitset: MoverGameAttractor | None = field(default=None, repr=False)
     moves: MinimaxMoves | None = field(default=None, repr=False)
+    steps: int | None = None
+    steps_exact: bool = True
+    reason: str = ""
+    strategy: object = field(default=None, repr=False)
+    env_script: object = field(default=None, repr=False)
 
     @property
     def start_moves(self) -> int | None:
         """The minimax number of agent moves from the initial vertex (None when not winnable)."""
         if not self.winnable:
             return None
+        if self.steps is not None:
+            return int(self.steps)
         if self.moves is not None:
             return int(self.moves.value[self.encoding.initial_vertex])
         # bitset: strict alternation (T = 1, one mover), rank 2 * moves - 1 at a planner vertex

@@ -35,10 +35,12 @@ from cases.models import CaseModel, build_case
 from cases.movingai import MovingAIMap, MovingAIScenario, read_map, read_scenarios
 from cases.parameters import build_case_spec
 from cases.scenario import Scenario, load_scenario, parse_scenario, resolve_scenario
-from cases.spec import SCHEDULES, CaseSpec, MoverSpec
+from cases.spec import SCHEDULES, CaseSpec, MoverSpec, change_times, next_period
 from cases.world import World, build_world
 
 __all__ = [
+    "change_times",
+    "next_period",
     "World",
     "build_world",
     "WORLDS",

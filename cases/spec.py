@@ -10,10 +10,64 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["CaseSpec", "MoverSpec", "SCHEDULES"]
+__all__ = ["CaseSpec", "MoverSpec", "SCHEDULES", "next_period", "change_times"]
 
 #: How the distortion period evolves: fixed, or T <- T * i (Algorithm 1 as printed).
 SCHEDULES: tuple[str, ...] = ("constant", "paper")
+
+
+def next_period(period: int, i: int, schedule: str) -> int:
+    """The distortion period after iteration ``i``: fixed, or T * i (the paper).
+
+    Parameters
+    ----------
+    period : int
+        T now.
+    i : int
+        The iteration just finished (1 for the first).
+    schedule : {"constant", "paper"}
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> [next_period(t, i, "paper") for t, i in ((1, 1), (1, 2), (2, 3), (6, 4))]
+    [1, 2, 6, 24]
+    """
+    if schedule == "paper":
+        return period * i
+    return period
+
+
+def change_times(period: int, schedule: str, n: int) -> list[int]:
+    """The agent steps after which the first ``n`` environment changes happen.
+
+    Parameters
+    ----------
+    period : int
+        The first T.
+    schedule : {"constant", "paper"}
+    n : int
+
+    Returns
+    -------
+    list of int
+
+    Examples
+    --------
+    >>> change_times(1, "paper", 6)
+    [1, 2, 4, 10, 34, 154]
+    >>> change_times(2, "constant", 3)
+    [2, 4, 6]
+    """
+    out, t, T = [], 0, period
+    for i in range(1, n + 1):
+        t += T
+        out.append(t)
+        T = next_period(T, i, schedule)
+    return out
 
 
 @dataclass(frozen=True, eq=False)

@@ -167,11 +167,14 @@ def _build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("worlds", help="list the built-in worlds")
     p.add_argument("--json", action="store_true", help="print one JSON list")
 
-    p = sub.add_parser("solve", help="can the robot always reach the goal? (attractor of the game)",
-                       description="Decide the case's game. --json prints winnable, worst_case_steps (the agent "
-                                   "moves the strategy needs at most), the game's size and times, the method, and "
-                                   "winning_start_cells: how many free cells the robot would win from if it "
-                                   "started there (the environment in its initial state).")
+    p = sub.add_parser("solve", help="can the robot always reach the goal? (the case's game, decided)",
+                       description="Decide the case's game with the case kind's own method. --json prints "
+                                   "winnable (true, false, or null for unknown), verdict ('winnable', 'not "
+                                   "winnable', 'unknown'), exact (proven either way), worst_case_steps (the minimax "
+                                   "number of agent moves: the least bound any planner strategy guarantees; the "
+                                   "game planner achieves it), steps_exact (false: only an upper bound), method, "
+                                   "reason (why unknown), the game's size, times, peak_mib, and "
+                                   "winning_start_cells (explicit games: free cells the robot would win from).")
     _add_scenario_args(p)
     p.add_argument("--max-gib", type=_gib, default=None, help="memory ceiling for the game in GiB (default: 4)")
     p.add_argument("--method", choices=("auto", "explicit", "bitset"), default="auto",
@@ -191,6 +194,19 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--png", type=Path, default=None, metavar="FILE", help="the final frame (any image format)")
     p.add_argument("--gif", type=Path, default=None, metavar="GIF", help="the run, one frame per step")
     p.add_argument("--step", type=int, default=None, help="draw this step instead of the last (with --png)")
+
+    p = sub.add_parser("verdicts", help="the verdict of every experiment of the paper, as a table",
+                       description="Decide the paper's 18 experiments (3 worlds x static and cases 1-4, the "
+                                   "paper's parameters) under the constant schedule and/or the paper's, each in a "
+                                   "fresh process: world, case, schedule, verdict, worst-case steps, method, "
+                                   "seconds, peak MiB.")
+    p.add_argument("--schedule", choices=("constant", "paper", "both"), default="both",
+                   help="which schedule(s) (default: both, 36 rows)")
+    p.add_argument("--world", action="append", default=None, metavar="WORLD",
+                   help="only this built-in world (repeatable; default: all three)")
+    p.add_argument("--method", choices=("auto", "explicit"), default="auto",
+                   help="the case kinds' own methods, or the product game everywhere (default: auto)")
+    p.add_argument("--json", action="store_true", help="print the rows as one JSON list")
 
     p = sub.add_parser("paper", help="regenerate every figure of the paper's experiments")
     p.add_argument("--out", type=Path, required=True, metavar="DIR",
@@ -319,12 +335,24 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(out))
     else:
-        steps = f", at most {_count(out['worst_case_steps'], 'move')}" if out["winnable"] else ""
-        edges = "no edges stored" if out["edges"] is None else f"{out['edges']:,} edges"
-        print(f"{world.name} case {spec.kind}: {'winnable' if out['winnable'] else 'NOT winnable'}{steps} "
-              f"({out['vertices']:,} vertices, {edges}; {out['method']}, build {out['build_seconds']:.3f} s, "
-              f"solve {out['solve_seconds']:.3f} s)")
+        print(describe_verdict(verdict, world.name, spec.kind))
     return EXIT_OK if verdict.winnable else EXIT_FAILED
+
+
+def describe_verdict(verdict, world_name: str, kind: str) -> str:
+    """One human line: the verdict, its steps, its method and cost."""
+    out = verdict.summary()
+    if out["winnable"]:
+        bound = "" if out["steps_exact"] else " (an upper bound: the game face over-approximates the case)"
+        head = f"winnable, at most {_count(out['worst_case_steps'], 'move')}{bound}"
+    elif out["winnable"] is None:
+        head = f"UNKNOWN ({out['reason']})"
+    else:
+        head = "NOT winnable"
+    size = "no game built" if not out["vertices"] else (
+        f"{out['vertices']:,} vertices, " + ("no edges stored" if out["edges"] is None else f"{out['edges']:,} edges"))
+    return (f"{world_name} case {kind}: {head} ({size}; {out['method']}, build {out['build_seconds']:.3f} s, "
+            f"solve {out['solve_seconds']:.3f} s)")
 
 
 def _cmd_counterexample(args: argparse.Namespace) -> int:
@@ -380,6 +408,34 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_verdicts(args: argparse.Namespace) -> int:
+    from cases import WORLDS
+    from otg_games.experiments import paper_verdicts
+
+    for name in args.world or ():
+        if name not in WORLDS:
+            raise InputError(f"unknown world {name!r}; built-in worlds: {', '.join(WORLDS)}")
+    schedules = ("constant", "paper") if args.schedule == "both" else (args.schedule,)
+    header = f"{'world':<11} {'case':<6} {'schedule':<9} {'verdict':<13} {'steps':>5}  {'method':<11} {'s':>7} {'MiB':>7}"
+
+    def line(row) -> None:
+        steps = "" if row["worst_case_steps"] is None else str(row["worst_case_steps"])
+        if row["worst_case_steps"] is not None and not row.get("steps_exact", True):
+            steps = "<=" + steps
+        print(f"{row['world']:<11} {row['case']:<6} {row['schedule']:<9} {row['verdict']:<13} {steps:>5}  "
+              f"{row['method']:<11} {row['seconds']:>7.2f} {row['peak_mib']:>7.0f}", flush=True)
+
+    if not args.json:
+        print(header, flush=True)
+    rows = paper_verdicts(schedules, args.world, method=args.method, progress=None if args.json else line)
+    if args.json:
+        print(json.dumps(rows))
+    else:
+        decided = sum(r["exact"] for r in rows)
+        print(f"{decided} of {len(rows)} definite")
+    return EXIT_OK
+
+
 def _cmd_paper(args: argparse.Namespace) -> int:
     from otg_games.paper import make_paper_figures
 
@@ -390,6 +446,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
 
 COMMANDS = {
+    "verdicts": _cmd_verdicts,
     "worlds": _cmd_worlds,
     "simulate": _cmd_simulate,
     "demo": _cmd_demo,

@@ -16,6 +16,17 @@ realisable by a concrete box within ``step``, inside the region, off
 static obstacles, the covered path and the goal).  A play that needs a
 forbidden move is reported as *spurious*, naming the first change that
 breaks a rule.
+
+A structural solver (case 1's cuts, case 2a's period-one fixpoint) names
+its environment strategy as a :class:`cases.PlacementScript` instead of a
+game play.  :func:`replay_script` plays it in the simulator's own loop
+against the same best-effort robot: every change goes through the case
+kind's rule (:meth:`cases.AppearingKind.scripted_step`, the rule the
+simulator samples from), padded to the exact number of cells the rule
+draws.  The play is real when every change is legal and it ends in a trap
+that can never open: the robot cut off in a settled environment, or a
+repeated position (robot cell and obstacles at a change) under a constant
+period.
 """
 
 from __future__ import annotations
@@ -26,12 +37,12 @@ from typing import Any
 import numpy as np
 
 from abstraction import KIND_ENVIRONMENT, KIND_PLANNER, check_seed, check_whole_number
-from cases import CaseSpec, World, build_case
+from cases import CaseSpec, EnvState, World, build_case, next_period
 from otg_games.planners import WavefrontPlanner
 from otg_games.trace import LassoRecord, Outcome, PlanRecord, Trace
 from otg_games.verdict import Verdict, solve_case
 
-__all__ = ["Counterexample", "find_counterexample", "replay_under_case_rules"]
+__all__ = ["Counterexample", "find_counterexample", "counterexample_of", "replay_script", "replay_under_case_rules"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -43,7 +54,7 @@ class Counterexample:
     verdict : Verdict
         The solved game (not winnable).
     vertices : list of int
-        The game play, a lasso.
+        The game play, a lasso (empty for a structural solver's script).
     cycle_start : int
         Index in ``vertices`` where the cycle begins.
     trace : Trace
@@ -66,6 +77,7 @@ class Counterexample:
     spurious: bool
     reason: str
     robot_policy: str = "greedy on the wavefront of the current occupancy (waits when blocked)"
+    grid: object = None
 
     def summary(self) -> dict[str, Any]:
         """The headline facts (what ``otg counterexample --json`` prints).
@@ -74,7 +86,7 @@ class Counterexample:
         -------
         dict
         """
-        grid = self.verdict.encoding.grid
+        grid = self.grid
         lasso = self.trace.lasso
         return {
             "world": self.verdict.world, "case": self.verdict.case, "winnable": False,
@@ -98,7 +110,7 @@ class Counterexample:
             return ("The goal cannot be reached from the start at all: the static obstacles wall it off "
                     "(the environment needs no move).")
         kind = "SPURIOUS (" + self.reason + ")" if self.spurious else "real under the case rules"
-        grid = self.verdict.encoding.grid
+        grid = self.grid
         where = ", ".join(f"{tuple(round(float(c), 6) for c in grid.flat_centre(cell))} "
                           f"[{', '.join(str(int(i)) for i in grid.unravel(cell))}]" for cell in s["blockage_cells"])
         return (f"The environment traps the robot after {_moves(s['prefix_moves'])} in a cycle of "
@@ -173,9 +185,38 @@ def find_counterexample(world: World, case: CaseSpec, *, seed: int | None = 0, m
     """
     seed = check_seed(seed)
     max_moves = check_whole_number(max_moves, "max_moves")
-    verdict = solve_case(world, case, method="explicit", max_gib=max_gib)
+    verdict = solve_case(world, case, max_gib=max_gib)
     if verdict.winnable:
         return None
+    script = verdict.product.env_script if verdict.product is not None else None
+    if script is not None:
+        return replay_script(world, case, verdict, script, seed=seed, max_moves=max_moves)
+    if verdict.product is None or verdict.product.method != "explicit":
+        verdict = solve_case(world, case, method="explicit", max_gib=max_gib)
+        if verdict.winnable:
+            return None
+    return counterexample_of(verdict, world, case, seed=seed, max_moves=max_moves)
+
+
+def counterexample_of(verdict: Verdict, world: World, case: CaseSpec, *, seed: int | None = 0,
+                      max_moves: int = 10_000) -> Counterexample:
+    """The environment's strategy of a solved explicit game, played and replayed under the real rules.
+
+    Parameters
+    ----------
+    verdict : Verdict
+        Explicit, the planner not winning from the start.
+    world : World
+    case : CaseSpec
+    seed : int or None
+        Echoed in the trace.
+    max_moves : int
+        Longest play followed before the lasso must close.
+
+    Returns
+    -------
+    Counterexample
+    """
     enc = verdict.encoding
     game = verdict.game
     env_strategy = verdict.solution.strategy[1]
@@ -196,7 +237,99 @@ def find_counterexample(world: World, case: CaseSpec, *, seed: int | None = 0, m
     trace, blockage = _play_to_trace(verdict, world, case, play, cycle_start, seed)
     spurious, reason = replay_under_case_rules(world, case, verdict, play)
     return Counterexample(verdict=verdict, vertices=play, cycle_start=cycle_start, trace=trace,
-                          blockage_cells=blockage, spurious=spurious, reason=reason)
+                          blockage_cells=blockage, spurious=spurious, reason=reason, grid=world.grid)
+
+
+def replay_script(world: World, case: CaseSpec, verdict: Verdict, script, *, seed: int | None = 0,
+                  max_moves: int = 10_000) -> Counterexample:
+    """Play a structural solver's environment strategy in the simulator's loop (module docstring).
+
+    Parameters
+    ----------
+    world : World
+    case : CaseSpec
+    verdict : Verdict
+        Not winnable, from a structural solver.
+    script : PlacementScript
+    seed : int or None
+        Echoed in the trace.
+    max_moves : int
+        Longest play before giving up on closing the trap.
+
+    Returns
+    -------
+    Counterexample
+    """
+    model = build_case(world, case)
+    rules = model.rules
+    grid, goal = world.grid, world.goal_cell
+    planner = WavefrontPlanner()
+    trace = Trace(world=world.name, case=case.kind, planner="counterexample", seed=seed, period=case.period,
+                  schedule=case.schedule)
+    state = model.reset()
+    cell = world.start_cell
+    covered = [cell]
+    period, i = case.period, 1
+    seen: dict[tuple, int] = {}
+    spurious, reason, cycle_from = True, f"no trap closed within {max_moves} moves", None
+
+    def record_env(st: EnvState) -> None:
+        trace.env_states.append(st.to_json())
+        trace.obstacles.append(np.flatnonzero(model.occupancy(st)).tolist())
+
+    record_env(state)
+    trace.cells.append(cell)
+    trace.positions.append(grid.flat_centre(cell).round(9).tolist())
+    trace.env_index.append(0)
+    while len(trace.cells) <= max_moves:
+        if cell == goal:
+            reason = "the robot reached the goal: the script does not trap it"
+            break
+        blocked = world.static_blocked | model.occupancy(state)
+        path = planner.plan(grid, blocked, cell, goal)
+        settled = rules.settled(model, state) or ("no obstacle of " + (rules.title or rules.name) + " ever vanishes"
+                                                  if rules.obstacles_persist else "")
+        if not settled and script.holds_after is not None and state.changes >= script.holds_after:
+            settled = "the environment places the same cells at every later change"
+        if path is None and settled:
+            spurious, reason = False, f"the robot is cut off from the goal and {settled}"
+            break
+        key = (cell, tuple(int(c) for c in state.cells))
+        if case.schedule == "constant" and key in seen:
+            spurious, reason, cycle_from = False, "the play repeats a position: the trap lasts forever", seen[key]
+            break
+        seen[key] = len(trace.cells) - 1
+        trace.plans.append(PlanRecord(step=len(trace.cells) - 1, path=None if path is None else
+                                      [int(c) for c in path], seconds=0.0))
+        for k in range(period):
+            if path is not None and k + 1 < len(path):
+                cell = int(path[k + 1])
+            covered.append(cell)
+            trace.cells.append(cell)
+            trace.positions.append(grid.flat_centre(cell).round(9).tolist())
+            trace.env_index.append(len(trace.env_states) - 1)
+            if cell == goal:
+                break
+        if cell == goal:
+            continue
+        wanted = script.placement(cell, state.changes)
+        new_state, why = rules.scripted_step(model, state, covered, wanted)
+        if new_state is None:
+            reason = f"change {state.changes + 1}: {why}"
+            break
+        state = new_state
+        record_env(state)
+        trace.env_index[-1] = len(trace.env_states) - 1
+        period = next_period(period, i, case.schedule)
+        i += 1
+    trace.outcome = Outcome.BLOCKED
+    trace.message = "counterexample: the environment keeps the robot from the goal forever"
+    start = cycle_from if cycle_from is not None else len(trace.cells) - 1
+    trace.lasso = LassoRecord(prefix_moves=start, cycle_moves=len(trace.cells) - 1 - start, cycle_start_step=start)
+    blockage = sorted({c for idx in trace.env_index[start:] for c in trace.obstacles[idx]})
+    return Counterexample(verdict=verdict, vertices=[], cycle_start=start, trace=trace, blockage_cells=blockage,
+                          spurious=spurious, reason=reason if spurious else "real under the case rules: " + reason,
+                          grid=world.grid)
 
 
 def _play_to_trace(verdict: Verdict, world: World, case: CaseSpec, play: list[int], cycle_start: int, seed):

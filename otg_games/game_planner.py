@@ -9,6 +9,11 @@ start it reaches the goal within the verdict's ``worst_case_steps`` moves
 whatever the environment does, never colliding: its moves avoid the
 footprint of the state, which covers the real obstacles.
 
+A structural solver (case 1's cuts, case 2a's period-one fixpoint) proves
+its verdict without a product game; its strategy is a rule on the real
+occupancy (:mod:`abstraction.cell_strategies`), which the planner plays
+the same way, one period at a time.
+
 Outside the winning region there is no winning strategy; the planner then
 falls back to the wavefront on the real occupancy (best effort) and says
 so in ``fallbacks``.
@@ -62,6 +67,7 @@ class GamePlanner(Planner):
     name: str = "game"
     fallback: WavefrontPlanner = field(default_factory=WavefrontPlanner)
     env_state: int | None = None
+    changes: int = 0
     counts: PlannerStats = field(default_factory=PlannerStats)
 
     @property
@@ -76,13 +82,12 @@ class GamePlanner(Planner):
 
     @classmethod
     def for_case(cls, world: World, case: CaseSpec, *, max_gib: float | None = None) -> "GamePlanner":
-        """Build and solve the explicit game of ``case``; the planner plays its strategy.
+        """Solve ``case``; the planner plays the winning strategy of the method that decided it.
 
         Parameters
         ----------
         world : World
         case : CaseSpec
-            With ``schedule = "constant"``.
         max_gib : float, optional
             Memory ceiling for the game.
 
@@ -93,17 +98,22 @@ class GamePlanner(Planner):
         Raises
         ------
         InputError
-            For the paper's schedule (the game is built for a fixed T).
+            When no method with a playable strategy applies (for example
+            the paper's schedule in a case that has no exact method for it).
         GameTooLargeError
             When the game would not fit.
         """
-        if case.schedule != "constant":
-            raise InputError("the game planner needs schedule = 'constant' (the game is built for a fixed T)")
-        return cls(verdict=solve_case(world, case, method="explicit", max_gib=max_gib))
+        verdict = solve_case(world, case, max_gib=max_gib)
+        product = verdict.product
+        if product is None or (product.strategy is None and product.moves is None):
+            verdict = solve_case(world, case, method="explicit", max_gib=max_gib)
+        return cls(verdict=verdict)
 
     def observe(self, model: CaseModel, state: EnvState, history: Sequence[int]) -> None:
-        # Record the game state of the simulator's environment state.
-        self.env_state = abstract_state(model, self.verdict.encoding.env, state)
+        # Record the game state of the simulator's environment state (and how many changes it has seen).
+        self.changes = int(state.changes)
+        if self.verdict.product.moves is not None:
+            self.env_state = abstract_state(model, self.verdict.encoding.env, state)
 
     def plan(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
         """The strategy's moves until the environment's next turn (the fallback's path outside the region).
@@ -121,8 +131,16 @@ class GamePlanner(Planner):
         InputError
             When called before :meth:`observe`.
         """
+        product = self.verdict.product
+        if product.moves is None:
+            path = product.strategy.plan(grid, blocked, start, goal, self.changes) if self.verdict.winnable else None
+            if path is None:
+                self.counts.fallbacks += 1
+                return self.fallback.plan(grid, blocked, start, goal)
+            self.counts.strategy_periods += 1
+            return path
         enc = self.verdict.encoding
-        moves = self.verdict.product.moves
+        moves = product.moves
         if self.env_state is None:
             raise InputError("the game planner must observe the environment before planning")
         v = int(enc.planner_vertex(start, self.env_state, 0))

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from abstraction import InputError, check_seed, check_whole_number
-from cases import CaseSpec, World, build_case
+from cases import CaseSpec, World, build_case, next_period
 from otg_games.agents import Agent, AgentStep, AgentView, GridAgent, Stop
 from otg_games.planners import Planner, get_planner
 from otg_games.trace import Outcome, PlanRecord, Trace
@@ -95,31 +95,6 @@ def check_replan_memory(world: World, max_gib: float | None = None) -> None:
         raise InputError(f"one replan on {world.name}'s {world.grid.n_cells:,} cells needs about "
                          f"{need / 1024**3:.1f} GiB, over the ceiling of {limit:.2f} GiB; use a coarser h "
                          "(or raise the ceiling)")
-
-
-def next_period(period: int, i: int, schedule: str) -> int:
-    """The distortion period after iteration ``i``: fixed, or T * i (the paper).
-
-    Parameters
-    ----------
-    period : int
-        T now.
-    i : int
-        The iteration just finished (1 for the first).
-    schedule : {"constant", "paper"}
-
-    Returns
-    -------
-    int
-
-    Examples
-    --------
-    >>> [next_period(t, i, "paper") for t, i in ((1, 1), (1, 2), (2, 3), (6, 4))]
-    [1, 2, 6, 24]
-    """
-    if schedule == "paper":
-        return period * i
-    return period
 
 
 def _as_agent(agent: Agent | Planner | str) -> Agent:

@@ -150,7 +150,7 @@ def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[st
     from otg_games.counterexample import find_counterexample
     from otg_games.verdict import solve_case
 
-    verdict = solve_case(w2, paper_case("1", w2, count=2))
+    verdict = solve_case(w2, paper_case("1", w2, count=2), method="explicit")  # the heat map needs every cell
 
     def heat(p: Path) -> None:
         fig = plotting.new_figure(7, 4.8)
@@ -158,7 +158,7 @@ def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[st
         plotting.save_figure(fig, p)
 
     emit("game-case-1-heatmap.png", f"The game of case 1 (count 2): worst-case agent moves to the goal from each "
-         f"cell before the change (attractor rank); winnable from the start in {verdict.worst_case_steps} moves.",
+         f"cell before the change (the minimax number of moves); winnable from the start in {verdict.worst_case_steps} moves.",
          heat)
     cx = find_counterexample(w2, paper_case("2a", w2, count=1), seed=seed)
     emit("game-case-2a-counterexample.gif",

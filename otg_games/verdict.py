@@ -1,8 +1,31 @@
-"""Is a case guaranteed solvable?  The attractor verdict with its witness."""
+"""Is a case guaranteed solvable?  The verdict with its witness.
+
+A verdict is one of three answers, always for the scenario exactly as the
+simulator runs it (DESIGN.md, "Verdicts"):
+
+* **winnable** -- a planner strategy reaches the goal against every
+  environment play; ``worst_case_steps`` is the *minimax number of agent
+  moves*: the least bound on the moves to the goal that any planner
+  strategy guarantees against every environment play (environment moves
+  cost nothing; "stay" is a move), and the strategy
+  :class:`~otg_games.game_planner.GamePlanner` plays achieves it.  When
+  the case's game face over-approximates the real case (2b, 3, 4) the
+  number is the minimax of the game, an upper bound on the real one
+  (``steps_exact`` is False);
+* **not winnable** -- an environment strategy keeps the robot away, and
+  its counterexample play has been replayed under the simulator's own
+  rule, with the scenario's own parameters (*real*);
+* **unknown** -- no exact method fits (``reason`` says why): for example an
+  over-approximating face whose counterexample is spurious.
+
+The case kind picks its method (:meth:`cases.CaseKind.solve_game`): a
+structural solver where it has one, else the explicit product game.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import sys
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -20,8 +43,8 @@ class Verdict:
 
     Attributes
     ----------
-    winnable : bool
-        The planner wins the game from the start vertex.
+    winnable : bool or None
+        The planner wins from the start; None when unknown.
     worst_case_steps : int or None
         The minimax number of agent moves to the goal: the least bound that
         any planner strategy guarantees against every environment play (the
@@ -40,9 +63,16 @@ class Verdict:
     depth : int64[n_vertices] or None
         The minimax number of agent moves from every vertex, -1 where the
         planner loses (explicit).
+    steps_exact : bool
+        ``worst_case_steps`` is the real case's exact minimax (False: an
+        upper bound from an over-approximating face).
+    reason : str
+        Why the answer is unknown, or how it was reached.
+    peak_mib : float
+        Peak resident memory of the process when the verdict was reached.
     """
 
-    winnable: bool
+    winnable: bool | None
     worst_case_steps: int | None
     vertices: int
     edges: int
@@ -53,6 +83,19 @@ class Verdict:
     method: str = "explicit"
     product: ProductSolution | None = field(default=None, repr=False)
     depth: np.ndarray | None = field(default=None, repr=False)
+    steps_exact: bool = True
+    reason: str = ""
+    peak_mib: float = 0.0
+
+    @property
+    def status(self) -> str:
+        """"winnable", "not winnable" or "unknown"."""
+        return {True: "winnable", False: "not winnable", None: "unknown"}[self.winnable]
+
+    @property
+    def exact(self) -> bool:
+        """The verdict is proven either way (not unknown)."""
+        return self.winnable is not None
 
     def _explicit(self, what: str) -> ProductSolution:
         if self.product is None or self.product.method != "explicit":
@@ -88,11 +131,13 @@ class Verdict:
         """
         explicit = self.method == "explicit"
         return {
-            "world": self.world, "case": self.case, "winnable": self.winnable,
-            "worst_case_steps": self.worst_case_steps, "vertices": self.vertices, "edges": self.edges,
+            "world": self.world, "case": self.case, "winnable": self.winnable, "verdict": self.status,
+            "exact": self.exact, "worst_case_steps": self.worst_case_steps,
+            "steps_exact": bool(self.steps_exact) if self.winnable else None, "method": self.method,
+            "reason": self.reason, "vertices": self.vertices, "edges": self.edges,
             "build_seconds": round(self.build_seconds, 6), "solve_seconds": round(self.solve_seconds, 6),
+            "peak_mib": round(self.peak_mib, 1),
             "winning_start_cells": int(self.winning_cells().sum()) if explicit else None,
-            "method": self.method,
         }
 
     def winning_cells(self, state: int | None = None, counter: int = 0) -> np.ndarray:
@@ -180,17 +225,55 @@ def solve_case(world: World, case: CaseSpec, *, method: str = "auto", max_gib: f
     """
     model = build_case(world, case)
     max_bytes = DEFAULT_MAX_BYTES if max_gib is None else int(max_gib * 1024**3)
-    product = model.rules.solve_game(model, method=method, max_bytes=max_bytes)
+    rules = model.rules
+    product = rules.solve_game(model, method=method, max_bytes=max_bytes)
     common = dict(vertices=product.vertices, edges=product.edges, build_seconds=product.build_seconds,
                   solve_seconds=product.solve_seconds, world=world.name, case=case.kind, method=product.method,
-                  product=product)
-    if product.method != "explicit":
-        return Verdict(winnable=product.winnable, worst_case_steps=product.start_moves, **common)
-    game, enc, solution = product.game, product.encoding, product.solution
-    if verify:
-        verify_solution(game, Reachability(enc.target, 0), solution)
-    return Verdict(winnable=product.winnable, worst_case_steps=product.start_moves, depth=product.moves.value,
-                   **common)
+                  product=product, reason=product.reason)
+    steps_exact = product.steps_exact and (product.method not in ("explicit", "bitset") or rules.face_exact)
+    depth = None
+    if product.method == "explicit":
+        if verify:
+            verify_solution(product.game, Reachability(product.encoding.target, 0), product.solution)
+        depth = product.moves.value
+    verdict = Verdict(winnable=product.winnable, worst_case_steps=product.start_moves, depth=depth,
+                      steps_exact=steps_exact, peak_mib=peak_mib(), **common)
+    if verdict.winnable is False and (product.env_script is not None or
+                                      (product.method == "explicit" and product.solution is not None)):
+        verdict = _check_counterexample(verdict, world, case)
+    return verdict
+
+
+def peak_mib() -> float:
+    """Peak resident memory of this process so far, in MiB (``getrusage``; 0 where unavailable).
+
+    Returns
+    -------
+    float
+    """
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - not on POSIX
+        return 0.0
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / 1024 if sys.platform != "darwin" else peak / 1024**2
+
+
+def _check_counterexample(verdict: Verdict, world: World, case: CaseSpec) -> Verdict:
+    """A not-winnable game verdict stands only when its counterexample replays as real; else unknown."""
+    from otg_games.counterexample import counterexample_of, replay_script
+
+    script = verdict.product.env_script
+    cx = (replay_script(world, case, verdict, script) if script is not None else
+          counterexample_of(verdict, world, case))
+    if not cx.spurious:
+        return verdict
+    if script is not None:
+        return replace(verdict, winnable=None, reason=f"the {verdict.method} counter-strategy does not replay "
+                                                      f"in the simulator ({cx.reason})")
+    return replace(verdict, winnable=None, reason=(
+        f"the game face over-approximates {verdict.case if verdict.case == 'static' else 'case ' + verdict.case}: "
+        f"its environment wins, but with a play the real case cannot make ({cx.reason})"))
 
 
 def attractor_from(solution: Solution) -> Attractor:

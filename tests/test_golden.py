@@ -35,13 +35,13 @@ def test_drone_runs_with_the_constant_schedule_are_unchanged(world, kind, seed):
 @pytest.mark.parametrize("scenario, count", VERDICT_RUNS)
 def test_verdicts_and_counterexamples_are_unchanged(scenario, count):
     world, spec = resolve_scenario(str(_data(scenario)), None, count=count)
+    want = VERDICTS[golden_name(scenario, count)]
     summary = solve_case(world, spec).summary()
-    for key in ("build_seconds", "solve_seconds", "method"):
-        summary.pop(key)
     cx = find_counterexample(world, spec)
     summary["counterexample"] = None if cx is None else cx.summary()
     summary["counterexample_trace"] = None if cx is None else canonical(cx.trace)
-    assert summary == VERDICTS[golden_name(scenario, count)]
+    # the keys of the recording (issue 10 added verdict, exact, steps_exact, reason and peak_mib)
+    assert {key: summary[key] for key in want} == want
 
 
 def _data(name):

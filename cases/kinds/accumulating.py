@@ -4,16 +4,34 @@ Monotone growth: from a set of j cells, the environment may add up to
 min(count, max_total - j) of the other candidate cells.  States and moves
 are counted before anything is enumerated, and refused past
 :data:`MAX_ENV_STATES` / :data:`MAX_ENV_MOVES`.
+
+Solver (``method="auto"``, any schedule): first a *timed cut*, a
+sufficient condition for the environment's win that is exact when it
+holds.  If some m changes can place a set C of at most min(max_total,
+m * count) cells that separates the start from the goal, every cell of C
+farther from the start than the robot can walk by the m-th change (t_m
+moves, :func:`cases.change_times`), then C is placed in time whatever the
+robot does, and the robot can never pass it: not winnable, with C as the
+environment's script (:func:`abstraction.separating_cut` finds the
+smallest C for each m).  Otherwise the product game decides where it fits
+(constant schedule); where it does not, the answer is unknown, with the
+reason.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
+import time
 
 import numpy as np
 
-from abstraction import EnvModel, GameTooLargeError
-from cases.kinds.placements import MAX_ENV_MOVES, AppearingKind, count_growth_moves, set_component
+from abstraction import (
+    DEFAULT_MAX_BYTES, EnvModel, GameTooLargeError, ProductSolution, UnsupportedParameterError, grid_distances,
+)
+from abstraction.interdiction import separating_cut
+from cases.kinds.placements import MAX_ENV_MOVES, AppearingKind, PlacementScript, count_growth_moves, set_component
+from cases.spec import change_times
 
 __all__ = ["AccumulatingKind"]
 
@@ -39,6 +57,7 @@ class AccumulatingKind(AppearingKind):
 
     parameters = frozenset({"region", "count", "max_total"})
     accumulates = True
+    obstacles_persist = True
 
     def game_face(self, model) -> EnvModel:
         # Monotone growth of the obstacle set (see the module docstring).
@@ -55,3 +74,71 @@ class AccumulatingKind(AppearingKind):
         succ = growth_successors(sets, cells, spec.count, spec.max_total)
         comp = set_component("accumulated", sets, model.grid.n_cells, succ, False)
         return EnvModel((comp,), (0,), model.grid.n_cells)
+
+    def settled(self, model, state):
+        # At the cap no cell appears any more and none vanishes.
+        cap = model.spec.max_total
+        return (f"{self.title} has reached max_total = {cap} cells; the obstacles stay"
+                if state.cells.shape[0] >= cap else "")
+
+    def timed_cut(self, model) -> list[list[int]] | None:
+        """The cells to place at each change for a cut the robot cannot beat (module docstring), or None.
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Returns
+        -------
+        list of list of int or None
+            ``chunks[j]``: the cut cells of change j + 1 (at most ``count``).
+        """
+        world, spec = model.world, model.spec
+        changes = max(1, math.ceil(spec.max_total / max(1, spec.count)))
+        times = change_times(spec.period, spec.schedule, changes)
+        walk = grid_distances(world.grid, world.static_blocked, world.start_cell).astype(np.int64)
+        walk = np.where(walk < 0, np.iinfo(np.int64).max, walk)
+        placeable = np.zeros(world.grid.n_cells, dtype=bool)
+        placeable[self.placement_cells(model)] = True
+        for m in range(1, changes + 1):
+            eligible = placeable & (walk > times[m - 1])
+            cut = separating_cut(world.grid, world.static_blocked, world.start_cell, world.goal_cell, eligible)
+            if cut is None or cut.shape[0] > min(spec.max_total, m * spec.count):
+                continue
+            cut = cut[np.argsort(walk[cut], kind="stable")].tolist()
+            return [cut[i : i + spec.count] for i in range(0, len(cut), spec.count)]
+        return None
+
+    def solve_game(self, model, *, method="auto", max_bytes=DEFAULT_MAX_BYTES):
+        """A timed cut (``auto``), else the product game where it fits, else unknown.
+
+        Parameters
+        ----------
+        model : CaseModel
+        method : {"auto", "explicit", "bitset"}
+        max_bytes : int
+            Memory ceiling of the product game.
+
+        Returns
+        -------
+        ProductSolution
+        """
+        if method != "auto":
+            return self.solve_product(model, method=method, max_bytes=max_bytes)
+        t0 = time.perf_counter()
+        chunks = self.timed_cut(model)
+        common = dict(start_rank=-1, vertices=0, edges=None, build_seconds=0.0)
+        if chunks is not None:
+            n_cut = sum(len(c) for c in chunks)
+            return ProductSolution(
+                method="timed-cut", winnable=False, solve_seconds=time.perf_counter() - t0,
+                env_script=PlacementScript(lambda cell, changes: chunks[changes] if changes < len(chunks) else ()),
+                reason=f"{n_cut} cells placed within {len(chunks)} change{'s' if len(chunks) != 1 else ''} cut the "
+                       "start off the goal before the robot can reach them", **common)
+        try:
+            return self.solve_product(model, method="auto", max_bytes=max_bytes)
+        except (GameTooLargeError, UnsupportedParameterError) as exc:
+            return ProductSolution(
+                method="timed-cut", winnable=None, solve_seconds=time.perf_counter() - t0,
+                reason=f"no cut of at most max_total = {model.spec.max_total} cells can be placed before the robot "
+                       f"passes, and the product game does not apply: {exc}", **common)

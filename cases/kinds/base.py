@@ -30,7 +30,8 @@ from typing import TYPE_CHECKING, Any, ClassVar, Literal
 import numpy as np
 
 from abstraction import (
-    DEFAULT_MAX_BYTES, EnvModel, InputError, ProductSolution, check_box, solve_product_game,
+    DEFAULT_MAX_BYTES, EnvModel, GameTooLargeError, InputError, ProductSolution, UnsupportedParameterError, check_box,
+    solve_product_game,
 )
 from cases.env_state import EnvState
 
@@ -96,12 +97,23 @@ class CaseKind:
     waits_when_blocked : bool
         When no plan exists, the robot waits in place (the environment may
         clear: cases 1-2) instead of stopping ("road blocked completely").
+    obstacles_persist : bool
+        No obstacle ever vanishes (static, 1, 2b, 3): a robot cut off from
+        the goal stays cut off.
+    face_exact : bool
+        The game face's values are the real case's (static, 1, 2a: a face
+        placement of fewer cells is dominated by one of exactly ``count``);
+        False when it over-approximates (2b, 3, 4: the environment of the
+        game may save its budget or move where the real one cannot), so that
+        a game's worst-case steps are only an upper bound.
     """
 
     name: ClassVar[str] = ""
     title: ClassVar[str] = ""
     parameters: ClassVar[frozenset[str]] = frozenset()
     waits_when_blocked: ClassVar[bool] = False
+    face_exact: ClassVar[bool] = False
+    obstacles_persist: ClassVar[bool] = False
 
     # ------------------------------------------------------------ parameters
     def check_parameters(self, world: "World", *, region: Any, movers: Any, prefix: str
@@ -267,12 +279,64 @@ class CaseKind:
         return ReplayStep(old == new, "" if old == new else f"{self.title or self.name} never changes", context)
 
     # ---------------------------------------------------------------- solving
+    def schedule_matters(self, model: "CaseModel") -> bool:
+        """Does ``schedule = "paper"`` give another game than the constant period?
+
+        The product game models a constant period only; where the schedule
+        matters it refuses the paper's (a structural solver may handle it).
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Returns
+        -------
+        bool
+        """
+        return True
+
     def solve_game(self, model: "CaseModel", *, method: Literal["auto", "explicit", "bitset"] = "auto",
                    max_bytes: int = DEFAULT_MAX_BYTES) -> ProductSolution:
         """Decide the kind's game: by default the product game and its attractor.
 
         A kind with a structural solver overrides this; it must agree with
-        the explicit product game wherever that fits.
+        the explicit product game wherever that fits.  With ``auto``, a game
+        no method can decide (too large, or a schedule the product cannot
+        represent) is answered *unknown* with the reason; an explicit
+        ``method`` refuses it instead.
+
+        Parameters
+        ----------
+        model : CaseModel
+        method : {"auto", "explicit", "bitset"}
+            See :func:`abstraction.solve_product_game`.
+        max_bytes : int
+            Memory ceiling.
+
+        Returns
+        -------
+        ProductSolution
+
+        Raises
+        ------
+        GameTooLargeError
+            Before allocating, when the game would not fit (explicit methods).
+        UnsupportedParameterError
+            For the paper's schedule where it matters (explicit methods: the
+            product game models a constant period).
+        """
+        if method != "auto":
+            return self.solve_product(model, method=method, max_bytes=max_bytes)
+        try:
+            return self.solve_product(model, method="auto", max_bytes=max_bytes)
+        except (GameTooLargeError, UnsupportedParameterError) as exc:
+            return ProductSolution(method="none", winnable=None, start_rank=-1, vertices=0, edges=None,
+                                   build_seconds=0.0, solve_seconds=0.0,
+                                   reason=f"no exact method of {self.title or self.name} fits: {exc}")
+
+    def solve_product(self, model: "CaseModel", *, method: Literal["auto", "explicit", "bitset"] = "auto",
+                      max_bytes: int = DEFAULT_MAX_BYTES) -> ProductSolution:
+        """The product game and its attractor (the reference every structural solver must match).
 
         Parameters
         ----------
@@ -290,7 +354,14 @@ class CaseKind:
         ------
         GameTooLargeError
             Before allocating, when the game would not fit.
+        UnsupportedParameterError
+            For the paper's schedule where it matters.
         """
+        if model.spec.schedule != "constant" and self.schedule_matters(model):
+            raise UnsupportedParameterError(
+                f"{self.title or self.name}: schedule = {model.spec.schedule!r} (changes after steps 1, 2, 4, 10, "
+                f"34, ... for T = 1) cannot be represented by the product game, which models a constant period "
+                f"(use schedule = 'constant')")
         world = model.world
         return solve_product_game(self.game_face(model), world.grid, world.static_blocked, world.start_cell,
                                   world.goal_cell, model.spec.period, method=method, max_bytes=max_bytes,

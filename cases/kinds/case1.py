@@ -1,5 +1,17 @@
 """Case 1: obstacles appear once, at random, inside the compact region R.
 
+Exact solver (``method="auto"``, :meth:`Case1.solve_game`): the one change
+comes after the first T moves (under both schedules: T <- T * 1), and then
+the world is static.  So the minimax number of agent moves is
+
+    min over cells x within T moves of the start of  T + max over placements P of d_P(x, goal)
+
+(or the distance itself when the goal is within T moves), where the inner
+maximum is the "most vital nodes" of the shortest path
+(:meth:`abstraction.CellArena.most_vital`); cells x are tried in order of
+their static distance, and a placement search stops as soon as it shows x
+cannot beat the best so far.  No product game is built.
+
 Simulator: at the first change ``count`` random free cells of R become
 obstacles and stay for good.  Game face: value 0 is "before the change";
 from it the environment picks any placement of up to ``count`` cells of R
@@ -9,10 +21,15 @@ so the product needs no period counter there).
 
 from __future__ import annotations
 
-from abstraction import EnvModel
+import math
+import time
+
+import numpy as np
+
+from abstraction import DEFAULT_MAX_BYTES, CellArena, EnvModel, ProductSolution, ReachThenDescend, descend
 from cases.env_state import EnvState
 from cases.kinds.base import ReplayStep
-from cases.kinds.placements import AppearingKind, set_component
+from cases.kinds.placements import AppearingKind, PlacementScript, set_component
 from cases.kinds.registry import register_case_kind
 
 __all__ = ["Case1", "BEFORE_CHANGE"]
@@ -36,6 +53,8 @@ class Case1(AppearingKind):
     name = "1"
     title = "case 1"
     waits_when_blocked = True
+    face_exact = True
+    obstacles_persist = True
 
     def step(self, model, rng, state, history):
         # The one change draws the cells; later changes keep them.
@@ -63,6 +82,78 @@ class Case1(AppearingKind):
             same = env.occupancy([old])[0].tolist() == env.occupancy([new])[0].tolist()
             return ReplayStep(same, "" if same else "case 1 changes only once", context)
         return super().replay_change(model, env, old, new, covered, context, n_change)
+
+
+    def settled(self, model, state):
+        # After its one change, case 1 never changes again.
+        return "case 1 changes only once" if state.changes > 0 else ""
+
+    def scripted_step(self, model, state, history, wanted):
+        # The one change draws the wanted cells; later changes keep them.
+        if state.changes > 0:
+            return EnvState(state.cells, state.movers, state.changes + 1), ""
+        return super().scripted_step(model, state, history, wanted)
+
+    def schedule_matters(self, model) -> bool:
+        # One change, after the first T moves under either schedule.
+        return False
+
+    def solve_game(self, model, *, method="auto", max_bytes=DEFAULT_MAX_BYTES):
+        """The exact minimax by most-vital-nodes search (``auto``), or the product game.
+
+        Parameters
+        ----------
+        model : CaseModel
+        method : {"auto", "explicit", "bitset"}
+            ``auto`` runs the structural solver of the module docstring.
+        max_bytes : int, optional
+            Memory ceiling of the product game.
+
+        Returns
+        -------
+        ProductSolution
+        """
+        if method != "auto":
+            return self.solve_product(model, method=method, max_bytes=max_bytes)
+        t0 = time.perf_counter()
+        world = model.world
+        cuttable = np.zeros(world.grid.n_cells, dtype=bool)
+        cuttable[self.placement_cells(model)] = True
+        arena = CellArena(world.grid, world.static_blocked, world.goal_cell, cuttable)
+        period, count = model.spec.period, model.spec.count
+        start = world.start_cell
+        to_goal = arena.distances(frozenset())
+        common = dict(start_rank=-1, vertices=0, edges=None, build_seconds=0.0)
+        if 0 <= to_goal[start] <= period:
+            path = descend(arena.legal(frozenset()), arena.offsets, to_goal, start)
+            return ProductSolution(method="most-vital", winnable=True, steps=int(to_goal[start]),
+                                   solve_seconds=time.perf_counter() - t0, strategy=ReachThenDescend(path),
+                                   reason="the goal is reached before the change", **common)
+        from_start = arena.distances(frozenset(), source=start)
+        ball = np.flatnonzero((from_start >= 0) & (from_start <= period))
+        lower = np.where(to_goal[ball] >= 0, to_goal[ball], np.iinfo(np.int32).max)
+        best, best_cell, cuts = math.inf, -1, {}
+        for x in ball[np.argsort(lower, kind="stable")].tolist():
+            if to_goal[x] < 0 or period + int(to_goal[x]) >= best:
+                if best < math.inf:
+                    break
+                cuts[x] = frozenset()  # walled off by the static obstacles alone
+                continue
+            value, placement = arena.most_vital(x, count, exclude=(x,), cutoff=best - period)
+            cuts[x] = placement
+            if period + value < best:
+                best, best_cell = period + value, x
+        searched = f"{len(cuts)} of {ball.shape[0]} cells within T = {period} moves searched"
+        if best == math.inf:
+            script = PlacementScript(lambda cell, changes: sorted(cuts.get(int(cell), ())))
+            return ProductSolution(method="most-vital", winnable=False, solve_seconds=time.perf_counter() - t0,
+                                   env_script=script, reason=f"every cell within T moves can be cut off; {searched}",
+                                   **common)
+        legal0 = arena.legal(frozenset())
+        first = descend(legal0, arena.offsets, from_start, best_cell)[::-1]
+        return ProductSolution(method="most-vital", winnable=True, steps=int(best),
+                               solve_seconds=time.perf_counter() - t0, strategy=ReachThenDescend(first),
+                               reason=searched, **common)
 
 
 register_case_kind(Case1)

@@ -28,10 +28,5 @@ class Case2b(AccumulatingKind):
     title = "case 2b"
     waits_when_blocked = True
 
-    def settled(self, model, state):
-        # At the cap no cell appears any more and none vanishes.
-        cap = model.spec.max_total
-        return f"case 2b has reached max_total = {cap} cells; the obstacles stay" if state.cells.shape[0] >= cap else ""
-
 
 register_case_kind(Case2b)

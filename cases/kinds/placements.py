@@ -18,7 +18,8 @@ from abstraction import EnvComponent, EnvModel, GameTooLargeError, InputError, c
 from cases.env_state import EnvState
 from cases.kinds.base import CaseKind, ReplayStep, box_inside
 
-__all__ = ["AppearingKind", "count_subsets", "count_growth_moves", "MAX_ENV_STATES", "MAX_ENV_MOVES"]
+__all__ = ["AppearingKind", "PlacementScript", "count_subsets", "count_growth_moves", "MAX_ENV_STATES",
+           "MAX_ENV_MOVES"]
 
 #: Refuse environment models with more states than this (before enumerating).
 MAX_ENV_STATES = 2_000_000
@@ -108,6 +109,49 @@ def set_component(name: str, sets: list[tuple[int, ...]], n_cells: int, succ: li
                         memoryless=memoryless, labels=sets if labels is None else labels)
 
 
+class PlacementScript:
+    """The environment's counter-strategy found by a structural solver.
+
+    ``placement(cell, changes)`` names the cells the environment wants at
+    the next change, the agent standing in ``cell`` after ``changes``
+    changes.  The replay (:func:`otg_games.counterexample.replay_script`)
+    checks them against the simulator's rule and adds arbitrary further
+    candidates up to the exact number the rule draws: more obstacles never
+    help the robot.
+
+    Parameters
+    ----------
+    choose : callable
+        ``choose(cell, changes) -> iterable of int``.
+    holds_after : int, optional
+        From this many changes on, the script places the same cells at
+        every change (a robot cut off then stays cut off).
+
+    Examples
+    --------
+    >>> PlacementScript(lambda cell, changes: [cell + 1]).placement(3, 0)
+    [4]
+    """
+
+    def __init__(self, choose, holds_after: int | None = None) -> None:
+        self._choose = choose
+        self.holds_after = holds_after
+
+    def placement(self, cell: int, changes: int) -> list[int]:
+        """The cells wanted at the next change (sorted).
+
+        Parameters
+        ----------
+        cell : int
+        changes : int
+
+        Returns
+        -------
+        list of int
+        """
+        return sorted(int(c) for c in self._choose(int(cell), int(changes)))
+
+
 def cells_of_state(env: EnvModel, state: int) -> set[int]:
     """The cells a placement state occupies."""
     return set(np.flatnonzero(env.occupancy([state])[0]).tolist())
@@ -161,6 +205,41 @@ class AppearingKind(CaseKind):
         new = rng.choice(candidates, size=size, replace=False).astype(np.int64) if size > 0 else np.zeros(0, np.int64)
         kept = state.cells if self.accumulates else state.cells[:0]
         return EnvState(np.sort(np.concatenate([kept, new])), state.movers, state.changes + 1)
+
+    def scripted_step(self, model, state: EnvState, history, wanted) -> tuple[EnvState | None, str]:
+        """The change the simulator's rule makes when the draw is ``wanted`` (a scripted environment).
+
+        The cells must be candidates of :meth:`appearing` (the rule
+        :meth:`step` samples from); further candidates are added, in cell
+        order, up to the exact number the rule draws.
+
+        Parameters
+        ----------
+        model : CaseModel
+        state : EnvState
+        history : sequence of int
+            Cells covered so far, the last the agent's.
+        wanted : iterable of int
+
+        Returns
+        -------
+        state : EnvState or None
+            None when the rule cannot draw ``wanted``.
+        reason : str
+            Why not ("" when it can).
+        """
+        candidates, size = self.appearing(model, state, np.asarray(history, dtype=np.int64))
+        wanted = sorted(set(int(c) for c in wanted))
+        pool = set(candidates.tolist())
+        outside = [c for c in wanted if c not in pool]
+        if outside:
+            return None, f"case {self.name} cannot put an obstacle on {outside}"
+        if len(wanted) > size:
+            return None, f"case {self.name} adds {size} cells at this change, the script wants {len(wanted)}"
+        extra = [c for c in candidates.tolist() if c not in set(wanted)][: size - len(wanted)]
+        new = np.asarray(wanted + extra, dtype=np.int64)
+        kept = state.cells if self.accumulates else state.cells[:0]
+        return EnvState(np.sort(np.concatenate([kept, new])), state.movers, state.changes + 1), ""
 
     def enumerate_sets(self, model, max_size: int, parameter: str, extra_states: int = 0,
                        check=None) -> tuple[np.ndarray, list[tuple[int, ...]]]:

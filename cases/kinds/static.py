@@ -25,6 +25,12 @@ class StaticKind(CaseKind):
 
     name = "static"
     title = "the static world"
+    face_exact = True
+    obstacles_persist = True
+
+    def schedule_matters(self, model) -> bool:
+        # Nothing ever changes.
+        return False
 
     @property
     def slug(self) -> str:

@@ -41,7 +41,9 @@ def test_solve_case_methods_on_the_paper_cases():
     with pytest.raises(InputError, match="exactly one mover, the model has 2 components"):
         solve_case(world, spec, method="bitset")
     auto = solve_case(world, paper_case("1", world, count=1))
-    assert auto.method == "explicit" and auto.winnable
+    explicit = solve_case(world, paper_case("1", world, count=1), method="explicit")
+    assert auto.method == "most-vital" and explicit.method == "explicit"
+    assert auto.winnable and (auto.worst_case_steps == explicit.worst_case_steps)
 
 
 def test_a_one_cell_mover_scenario_solves_the_same_both_ways():

@@ -114,7 +114,7 @@ TINY = build_world([[0, 1.6], [0, 1.2]], 0.2, [0.2, 0.2], [1.4, 1.0], [[[0.4, 0.
 )
 def test_game_agrees_with_brute_force_on_tiny_worlds(kind, options):
     spec = build_case_spec(TINY, kind, **options)
-    verdict = solve_case(TINY, spec, verify=True)
+    verdict = solve_case(TINY, spec, method="explicit", verify=True)
     expected = brute_force_winning_cells(TINY, spec)
     got = set(np.flatnonzero(verdict.winning_cells()).tolist())
     assert got == expected
@@ -138,11 +138,15 @@ def test_game_strategy_always_wins_within_worst_case_steps(name, options):
 def test_game_strategy_on_paper_case_1():
     w = get_world("paper-2d")
     spec = paper_case("1", w, count=2)
-    planner = GamePlanner.for_case(w, spec)
-    verify_solution(planner.verdict.game, Reachability(planner.verdict.encoding.target), planner.verdict.solution)
-    for seed in range(25):
-        trace = run_on_the_go(w, spec, planner, seed=seed)
-        assert trace.outcome is Outcome.REACHED and trace.steps <= planner.verdict.worst_case_steps
+    explicit = GamePlanner(verdict=solve_case(w, spec, method="explicit", verify=True))
+    structural = GamePlanner.for_case(w, spec)
+    assert structural.verdict.method == "most-vital"
+    assert structural.verdict.worst_case_steps == explicit.verdict.worst_case_steps == 47
+    for planner in (explicit, structural):
+        for seed in range(25):
+            trace = run_on_the_go(w, spec, planner, seed=seed)
+            assert trace.outcome is Outcome.REACHED and trace.steps <= planner.verdict.worst_case_steps
+        assert planner.fallbacks == 0
 
 
 # --------------------------------------------------------- counterexamples
@@ -193,7 +197,7 @@ def test_size_guard_refuses_before_allocating():
     w = get_world("paper-2d")
     tracemalloc.start()
     with pytest.raises(GameTooLargeError, match="over the ceiling .* reduce it"):
-        solve_case(w, paper_case("1", w, count=2), max_gib=0.01)
+        solve_case(w, paper_case("1", w, count=2), method="explicit", max_gib=0.01)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     assert peak < 50 * 1024**2  # the 340k-vertex game itself would need far more
@@ -219,7 +223,7 @@ def test_strategies_win_and_counter_strategies_trap(seed, kind, period):
         return  # a wall on the start or goal: not a world
     region = [[0.4, 1.6], [0.0, 1.6]] if kind == "2a" else None
     spec = build_case_spec(world, kind, region=region, count=1, max_total=1, period=period)
-    verdict = solve_case(world, spec, verify=True)
+    verdict = solve_case(world, spec, method="explicit", verify=True)
     game, enc, sol = verdict.game, verdict.encoding, verdict.solution
     depth = verdict.depth
     starts = enc.planner_vertex(enc.free_cells, np.full(enc.free_cells.shape, enc.env.initial_state))
@@ -233,7 +237,9 @@ def test_strategies_win_and_counter_strategies_trap(seed, kind, period):
                 succ = game.successors(v)
                 planner_moves += int(v < enc.n_planner)  # the agent moves from planner vertices
                 if game.owner[v] == winner:
-                    nxt = int(sol.strategy[winner][v])
+                    # the planner plays the minimax strategy (it keeps the proven bound), the environment its trap
+                    strategy = verdict.product.moves.strategy if winner == 0 else sol.strategy[1]
+                    nxt = int(strategy[v])
                     assert nxt in succ  # a strategy move is a move of the game
                     v = nxt
                 else:

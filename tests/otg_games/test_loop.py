@@ -88,8 +88,12 @@ def test_blocked_world_reports_blocked_and_case_1_waits():
     spec = build_case_spec(w, "1", region=[[0.8, 1.2], [0.0, 0.4]], count=1)
     trace = run_on_the_go(w, spec, seed=0, max_wait=3)
     check_consistent(trace, w)
-    # the doorway cell is taken at the first change and never clears: wait 3 periods, then stop
-    assert trace.outcome is Outcome.BLOCKED and "waited 3 periods" in trace.message
+    # the doorway cell is taken at the first change and case 1 never changes again: stop at once
+    assert trace.outcome is Outcome.BLOCKED and trace.message.endswith("case 1 changes only once")
+    # before the change the robot waits (a 2a doorway clears at the next change)
+    spec = build_case_spec(w, "2a", region=[[0.8, 1.2], [0.0, 0.4]], count=1)
+    trace = run_on_the_go(w, spec, seed=0, max_wait=3)
+    assert trace.outcome is not Outcome.BLOCKED or "waited" in trace.message
 
 
 def test_step_limit():

@@ -1,0 +1,161 @@
+"""Planner strategies of the structural solvers, played on the real occupancy.
+
+A structural solver (:mod:`abstraction.interdiction`) proves a bound on the
+grid itself rather than on a product game; its strategy is then a rule the
+on-the-go loop can follow directly: ``plan(grid, blocked, cell, goal,
+changes)`` returns the moves until the environment's next change (a path
+shorter than the period means "then wait in place"), or None.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from abstraction.grid import Grid
+from abstraction.moves import Connectivity, flat_offsets, legal_moves
+from abstraction.search import bfs_distances
+
+__all__ = ["ReachThenDescend", "GreedyOnValues", "FollowRounds", "descend"]
+
+
+def descend(legal: np.ndarray, offsets: np.ndarray, dist: np.ndarray, cell: int) -> list[int]:
+    """Cells from ``cell`` down the distance labels ``dist`` to their source (0).
+
+    Parameters
+    ----------
+    legal : bool[n_cells, n_moves]
+    offsets : int64[n_moves]
+    dist : int array
+        BFS distances to the target (-1 unreachable); ``dist[cell] >= 0``.
+    cell : int
+
+    Returns
+    -------
+    list of int
+        Starting with ``cell``; consecutive cells are legal moves.
+    """
+    out = [int(cell)]
+    while dist[cell] > 0:
+        dest = cell + offsets
+        ok = legal[cell].copy()
+        ok[0] = False
+        ok &= (dest >= 0) & (dest < dist.shape[0])
+        cand = np.flatnonzero(ok)
+        cand = cand[dist[dest[cand]] == dist[cell] - 1]
+        cell = int(dest[cand[0]])
+        out.append(cell)
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class ReachThenDescend:
+    """Case 1: walk to a chosen cell before the one change, then the shortest path.
+
+    Attributes
+    ----------
+    first_path : list of int
+        The moves before the change (from the start to the cell the solver
+        chose; empty when the goal is reached before the change).
+    corner_cutting : bool
+    connectivity : {"full", "axis"}
+    """
+
+    first_path: list
+    corner_cutting: bool = False
+    connectivity: Connectivity = "full"
+
+    def plan(self, grid: Grid, blocked: np.ndarray, cell: int, goal: int, changes: int) -> np.ndarray | None:
+        """The moves until the next change (see the module docstring).
+
+        Parameters
+        ----------
+        grid : Grid
+        blocked : bool[n_cells]
+            Static and real obstacles now.
+        cell, goal : int
+        changes : int
+            Environment changes so far.
+
+        Returns
+        -------
+        int64[k] or None
+        """
+        if changes == 0 and self.first_path and int(cell) == self.first_path[0]:
+            return np.asarray(self.first_path, dtype=np.int64)
+        legal = legal_moves(grid, blocked, corner_cutting=self.corner_cutting, connectivity=self.connectivity)
+        offsets = flat_offsets(grid, self.connectivity)
+        dist = bfs_distances(legal, offsets, goal)
+        if dist[cell] < 0:
+            return None
+        return np.asarray(descend(legal, offsets, dist, cell), dtype=np.int64)
+
+
+@dataclass(frozen=True, eq=False)
+class GreedyOnValues:
+    """Period one: move to the neighbour of least value (the minimax moves left).
+
+    Attributes
+    ----------
+    values : int64[n_cells]
+        :func:`abstraction.interdiction.period_one_values` (-1 where lost).
+    corner_cutting : bool
+    connectivity : {"full", "axis"}
+    """
+
+    values: np.ndarray
+    corner_cutting: bool = False
+    connectivity: Connectivity = "full"
+
+    def plan(self, grid: Grid, blocked: np.ndarray, cell: int, goal: int, changes: int) -> np.ndarray | None:
+        """One move (the period is one move), or None when every move leads to a lost cell.
+
+        Parameters
+        ----------
+        grid, blocked, cell, goal, changes : as for :meth:`ReachThenDescend.plan`
+
+        Returns
+        -------
+        int64[2] or None
+        """
+        legal = legal_moves(grid, blocked, corner_cutting=self.corner_cutting, connectivity=self.connectivity)
+        dest = int(cell) + flat_offsets(grid, self.connectivity)
+        ok = legal[cell]
+        vals = np.where(ok, self.values[np.where(ok, dest, 0)], -1)
+        vals = np.where(vals >= 0, vals, np.iinfo(np.int64).max)
+        m = int(np.argmin(vals))
+        if vals[m] == np.iinfo(np.int64).max:
+            return None
+        return np.asarray([int(cell), int(dest[m])], dtype=np.int64)
+
+
+@dataclass(frozen=True, eq=False)
+class FollowRounds:
+    """A fresh placement at every change of a schedule: the best option of the period, as the solver proved it.
+
+    Attributes
+    ----------
+    solver : ScheduledPlacements
+        The solved rounds (:class:`abstraction.interdiction.ScheduledPlacements`).
+    """
+
+    solver: object
+
+    def plan(self, grid: Grid, blocked: np.ndarray, cell: int, goal: int, changes: int) -> np.ndarray | None:
+        """The moves of period ``changes + 1`` (then wait), or None when the period is lost.
+
+        Parameters
+        ----------
+        grid, blocked, cell, goal, changes : as for :meth:`ReachThenDescend.plan`
+
+        Returns
+        -------
+        int64[k] or None
+        """
+        arena = self.solver.arena
+        placement = frozenset(np.flatnonzero(blocked & ~arena.static_blocked).tolist())
+        value, path = self.solver.period(changes + 1, int(cell), placement)
+        if value == float("inf"):
+            return None
+        return np.asarray(path(), dtype=np.int64)

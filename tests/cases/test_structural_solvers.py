@@ -1,0 +1,182 @@
+"""Every structural solver agrees with the explicit product game and its attractor.
+
+On random small worlds (tests/cases/random_worlds.py): the same
+``winnable`` and the same ``worst_case_steps`` (the minimax number of agent
+moves) from every start cell, under both schedules where the kind solves
+them; and a not-winnable verdict's counterexample replays as real.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cases import build_case, build_case_spec
+from otg_games.counterexample import find_counterexample
+from otg_games.verdict import solve_case
+from tests.cases.random_worlds import random_spec, random_world, with_start
+
+WORLDS_PER_SEED = 10
+
+
+def _compare(world, spec_of, all_starts: bool):
+    free = np.flatnonzero(~world.static_blocked)
+    starts = [c for c in free if c != world.goal_cell] if all_starts else [world.start_cell]
+    for cell in starts:
+        w = with_start(world, int(cell))
+        spec = spec_of(w)
+        explicit = solve_case(w, spec, method="explicit")
+        structural = solve_case(w, spec)
+        assert structural.method != "explicit"
+        # the game's own answer (before its counterexample is replayed: a face placement may be smaller
+        # than the real rule's, which dominance makes harmless but the replay refuses)
+        game_answer = (explicit.product.winnable, explicit.worst_case_steps)
+        assert (structural.winnable, structural.worst_case_steps) == game_answer, (
+            w.grid.flat_centre(int(cell)).tolist(), spec.period, spec.count)
+        if explicit.winnable is False:
+            cx = find_counterexample(w, spec)
+            assert cx is not None and not cx.spurious, cx.reason
+
+
+@pytest.mark.parametrize("seed", range(50))
+def test_case_1_matches_the_explicit_game(seed):
+    rng = np.random.default_rng(seed)
+    for k in range(WORLDS_PER_SEED):
+        world = random_world(rng)
+        if world is None:
+            continue
+        spec0 = random_spec(rng, world, "1")
+        region, count, period = spec0.region.tolist(), spec0.count, spec0.period
+        schedule = ("constant", "paper")[k % 2]
+        _compare(world, lambda w: build_case_spec(w, "1", region=region, count=count, period=period,
+                                                  schedule=schedule), all_starts=k < 2)
+
+
+@pytest.mark.parametrize("seed", range(50))
+def test_case_2a_period_one_matches_the_explicit_game(seed):
+    rng = np.random.default_rng(10_000 + seed)
+    for k in range(WORLDS_PER_SEED):
+        world = random_world(rng)
+        if world is None:
+            continue
+        spec0 = random_spec(rng, world, "2a", period=1)
+        region, count = spec0.region.tolist(), spec0.count
+        _compare(world, lambda w: build_case_spec(w, "2a", region=region, count=count, period=1),
+                 all_starts=k < 2)
+
+
+def test_case_2a_period_one_handles_3d():
+    """A 3 x 3 x 2 box, the middle layer cuttable: one obstacle above the robot each move keeps it below."""
+    from cases import build_world
+
+    world = build_world([[0, 1.2], [0, 1.2], [0, 1.2]], 0.2, [0.2, 0.2, 0.2], [1.0, 1.0, 1.0], name="cube")
+    for count in (1, 2):
+        spec = build_case_spec(world, "2a", region=[[0, 1.2], [0, 1.2], [0.4, 0.8]], count=count, period=1)
+        explicit = solve_case(world, spec, method="explicit")
+        structural = solve_case(world, spec)
+        assert structural.method == "period-one"
+        assert (structural.winnable, structural.worst_case_steps) == (explicit.product.winnable,
+                                                                       explicit.worst_case_steps)
+
+
+@pytest.mark.parametrize("kind", ["2b", "3"])
+@pytest.mark.parametrize("seed", range(25))
+def test_a_timed_cut_is_a_real_win_of_the_environment(kind, seed):
+    """Where the timed cut applies the explicit game agrees (constant schedule) and the script replays as real."""
+    rng = np.random.default_rng(20_000 + seed)
+    found = 0
+    for k in range(20):
+        world = random_world(rng, max_x=7, max_y=4)
+        if world is None:
+            continue
+        spec0 = random_spec(rng, world, kind if kind == "2b" else "2b")
+        schedule = ("constant", "paper")[k % 2]
+        params = dict(count=spec0.count, period=spec0.period, max_total=int(rng.integers(1, 4)), schedule=schedule)
+        if kind == "2b":
+            params["region"] = spec0.region.tolist()
+        spec = build_case_spec(world, kind, **params)
+        verdict = solve_case(world, spec)
+        if schedule == "constant":
+            explicit = solve_case(world, spec, method="explicit")
+            if verdict.method == "timed-cut":
+                assert explicit.product.winnable is False
+            else:
+                assert (verdict.winnable, verdict.worst_case_steps) == (explicit.winnable, explicit.worst_case_steps)
+        if verdict.method == "timed-cut" and verdict.winnable is False:
+            found += 1
+            cx = find_counterexample(world, spec)
+            assert cx is not None and not cx.spurious, cx.reason
+            assert world.goal_cell not in cx.trace.cells
+
+
+def unrolled_value(world, spec, horizon):
+    """Naive reference: the schedule unrolled move by move up to ``horizon`` (no freezing), Python loops.
+
+    value[t][(cell, placement)] = least agent moves to the goal the robot can guarantee from time t.
+    """
+    from itertools import combinations
+
+    from abstraction import neighbour_table
+    from cases import change_times
+
+    model = build_case(world, spec)
+    cells = model.rules.placement_cells(model).tolist()
+    placements = [frozenset(c) for k in range(spec.count + 1) for c in combinations(cells, k)]
+    times = set(change_times(spec.period, spec.schedule, horizon))
+    static = world.static_blocked
+    free = [int(c) for c in np.flatnonzero(~static)]
+    inf = float("inf")
+
+    def moves(cell, placement):
+        blocked = static.copy()
+        blocked[list(placement)] = True
+        row = neighbour_table(world.grid, blocked)[cell]
+        return [int(v) for v in row if v >= 0]  # stay included
+
+    later = {(c, p): (0 if c == world.goal_cell else inf) for c in free for p in placements if c not in p}
+    for t in range(horizon - 1, -1, -1):
+        now = {}
+        for (c, p) in later:
+            if c == world.goal_cell:
+                now[(c, p)] = 0
+                continue
+            best = inf
+            for d in moves(c, p):
+                if (t + 1) in times:
+                    worst = max(later[(d, q)] for q in placements if d not in q)
+                else:
+                    worst = later[(d, p)]
+                best = min(best, 1 + worst)
+            now[(c, p)] = best
+        later = now
+    return later[(world.start_cell, frozenset())]
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_case_2a_rounds_match_the_unrolled_schedule(seed):
+    rng = np.random.default_rng(30_000 + seed)
+    world = None
+    while world is None:
+        world = random_world(rng, max_x=4, max_y=3)
+    spec0 = random_spec(rng, world, "2a")
+    spec = build_case_spec(world, "2a", region=spec0.region.tolist(), count=spec0.count, period=spec0.period,
+                           schedule="paper")
+    n_free = int((~world.static_blocked).sum())
+    lengths = build_case(world, spec).rules.round_lengths(build_case(world, spec))
+    horizon = sum(lengths) + n_free + 2  # past the freeze: a cut-off robot would need more than this
+    ref = unrolled_value(world, spec, horizon)
+    verdict = solve_case(world, spec)
+    assert verdict.method == "rounds"
+    if ref == float("inf") or ref > sum(lengths[:-1]) + n_free:
+        assert verdict.winnable is False
+        cx = find_counterexample(world, spec)
+        assert cx is not None and not cx.spurious, cx.reason
+    else:
+        assert verdict.winnable and verdict.worst_case_steps == ref
+        from otg_games import Outcome, run_on_the_go
+        from otg_games.game_planner import GamePlanner
+
+        planner = GamePlanner.for_case(world, spec)
+        for run in range(5):
+            trace = run_on_the_go(world, spec, planner, seed=run)
+            assert trace.outcome is Outcome.REACHED and trace.steps <= ref
