@@ -180,6 +180,9 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", choices=("auto", "explicit", "bitset"), default="auto",
                    help="how to solve the game: auto (the case kind's choice), explicit (CSR product game + "
                         "attractor), bitset (one-cell mover games, no edges stored) (default: auto)")
+    p.add_argument("--export", type=Path, default=None, metavar="PG",
+                   help="write the product game as a PGSolver parity game (reachability: target priority 2, "
+                        "the rest 1) and both strategies to PG.sol; needs --method explicit")
 
     p = sub.add_parser("counterexample", help="when not winnable: the environment's blocking strategy, played")
     _add_scenario_args(p)
@@ -328,10 +331,18 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 def _cmd_solve(args: argparse.Namespace) -> int:
     from otg_games.verdict import solve_case
 
+    if args.export is not None:
+        if args.method != "explicit":
+            raise InputError("--export writes the product game: add --method explicit")
+        _check_output(args.export, "--export", (".pg",))
     world, spec = _scenario(args)
     verdict = solve_case(world, spec, method=args.method, max_gib=args.max_gib)
     out = verdict.summary()
     out["seed"] = args.seed
+    if args.export is not None:
+        from otg_games.verdict import export_pgsolver
+
+        out["export"] = list(export_pgsolver(verdict, args.export))
     if args.json:
         print(json.dumps(out))
     else:

@@ -34,7 +34,7 @@ from abstraction import DEFAULT_MAX_BYTES, GameEncoding, InputError, ProductSolu
 from cases import CaseSpec, World, build_case
 from solvers import Attractor, GameGraph, Reachability, Solution, verify_solution
 
-__all__ = ["Verdict", "solve_case"]
+__all__ = ["Verdict", "solve_case", "export_pgsolver"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -242,6 +242,63 @@ def solve_case(world: World, case: CaseSpec, *, method: str = "auto", max_gib: f
                                       (product.method == "explicit" and product.solution is not None)):
         verdict = _check_counterexample(verdict, world, case)
     return verdict
+
+
+def export_pgsolver(verdict: Verdict, path) -> tuple[str, str]:
+    """Write the explicit game as a PGSolver parity game, and both players' strategies beside it.
+
+    Reachability as a two-priority parity game: the target and the
+    environment's dead ends (it cannot move: it loses) get priority 2 and a
+    self-loop; every other vertex priority 1 (the planner's dead ends, the
+    collision sink, get a self-loop too).  The planner wins the parity game
+    exactly where it wins the reachability game.  ``PATH.sol`` is the
+    solution in PGSolver's format (``paritysol N;`` then ``vertex winner
+    [successor];``): the planner's minimax strategy on its winning region,
+    the environment's trap on the rest, so that other solvers can check it.
+
+    Parameters
+    ----------
+    verdict : Verdict
+        Solved with the explicit product game.
+    path : path-like
+        The ``.pg`` file.
+
+    Returns
+    -------
+    game_path, solution_path : str
+
+    Raises
+    ------
+    InputError
+        When the verdict has no explicit game.
+    """
+    from pathlib import Path
+
+    from solvers import GameGraph, write_pgsolver
+
+    product = verdict._explicit("--export")
+    game, enc = product.game, product.encoding
+    owner = game.owner
+    dead = game.out_degree == 0
+    n = game.n_vertices
+    src = np.concatenate([np.repeat(np.arange(n), game.out_degree), np.flatnonzero(dead)])
+    dst = np.concatenate([game.indices.astype(np.int64), np.flatnonzero(dead)])
+    parity = GameGraph.from_edges(owner, src, dst)
+    good = enc.target | (dead & (owner == 1))
+    priority = np.where(good, 2, 1)
+    write_pgsolver(parity, priority, path)
+    winner = np.where(product.moves.value >= 0, 0, 1)
+    strategy = np.where(winner == 0, product.moves.strategy, product.solution.strategy[1])
+    lines = [f"paritysol {n - 1};"]
+    for v in range(n):
+        move = int(strategy[v])
+        if good[v] or dead[v]:
+            move = v if owner[v] == winner[v] else -1
+        mine = owner[v] == winner[v] and move >= 0
+        lines.append(f"{v} {int(winner[v])}" + (f" {move};" if mine else ";"))
+    sol = Path(str(path) + ".sol")
+    sol.write_text("\n".join(lines) + "\n")
+    return str(path), str(sol)
 
 
 def peak_mib() -> float:

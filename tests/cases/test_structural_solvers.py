@@ -12,7 +12,9 @@ import numpy as np
 import pytest
 
 from cases import build_case, build_case_spec
+from otg_games import Outcome, run_on_the_go
 from otg_games.counterexample import find_counterexample
+from otg_games.game_planner import GamePlanner
 from otg_games.verdict import solve_case
 from tests.cases.random_worlds import random_spec, random_world, with_start
 
@@ -36,6 +38,12 @@ def _compare(world, spec_of, all_starts: bool):
         if explicit.winnable is False:
             cx = find_counterexample(w, spec)
             assert cx is not None and not cx.spurious, cx.reason
+        elif structural.winnable and cell == world.start_cell:
+            planner = GamePlanner(verdict=structural)
+            for seed in range(3):  # the structural strategy keeps its bound against the simulator
+                trace = run_on_the_go(w, spec, planner, seed=seed)
+                assert trace.outcome is Outcome.REACHED and trace.steps <= structural.worst_case_steps
+            assert planner.fallbacks == 0
 
 
 @pytest.mark.parametrize("seed", range(50))
@@ -173,9 +181,6 @@ def test_case_2a_rounds_match_the_unrolled_schedule(seed):
         assert cx is not None and not cx.spurious, cx.reason
     else:
         assert verdict.winnable and verdict.worst_case_steps == ref
-        from otg_games import Outcome, run_on_the_go
-        from otg_games.game_planner import GamePlanner
-
         planner = GamePlanner.for_case(world, spec)
         for run in range(5):
             trace = run_on_the_go(world, spec, planner, seed=run)

@@ -111,3 +111,29 @@ def test_version_and_help_show_defaults_and_exit_codes(capsys):
         main(["simulate", "--help"])
     text = capsys.readouterr().out
     assert "(default: wavefront)" in text and "exit codes: 0 success" in text and "(default: None)" not in text
+
+
+def test_solve_export_writes_a_parity_game_other_solvers_can_check(tmp_path, capsys):
+    from pathlib import Path
+
+    import numpy as np
+
+    from solvers import read_pgsolver, solve_parity
+
+    scenario = str(Path(__file__).resolve().parents[1] / "data" / "doorway-2a.toml")
+    pg = tmp_path / "game.pg"
+    assert main(["solve", scenario, "--count", "1", "--method", "explicit", "--export", str(pg), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["export"] == [str(pg), str(pg) + ".sol"]
+    game, priority = read_pgsolver(pg)
+    lines = (tmp_path / "game.pg.sol").read_text().splitlines()
+    assert lines[0] == f"paritysol {game.n_vertices - 1};"
+    winner = np.array([int(line.split()[1].rstrip(";")) for line in lines[1:]])
+    assert np.array_equal(solve_parity(game, priority).winner, winner)
+    for line in lines[1:]:
+        parts = line.rstrip(";").split()
+        if len(parts) == 3:  # the winner's own vertex: its move is an edge of the game
+            v, succ = int(parts[0]), int(parts[2])
+            assert succ in game.successors(v).tolist()
+    assert main(["solve", scenario, "--export", str(pg)]) == 2
+    assert "add --method explicit" in capsys.readouterr().err
