@@ -56,12 +56,15 @@ from abstraction.product import (
     estimate_product_size,
 )
 from abstraction.cell_strategies import FollowRounds, GreedyOnValues, ReachThenDescend, descend
-from abstraction.interdiction import CellArena, ScheduledPlacements, period_one_values, separating_cut
+from abstraction.interdiction import (
+    CellArena, ScheduledPlacements, SearchBudgetExceeded, period_one_values, separating_cut,
+)
 from abstraction.search import BFS_METHODS, bfs_distances, bitset_distances, grid_distances
 from abstraction.solve import SOLVE_METHODS, ProductSolution, bitset_applies, solve_product_game
 from abstraction.validation import check_box, check_point, check_seed, check_whole_number
 
 __all__ = [
+    "SearchBudgetExceeded",
     "FollowRounds",
     "ScheduledPlacements",
     "separating_cut",

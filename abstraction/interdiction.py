@@ -44,12 +44,35 @@ from abstraction.grid import Grid
 from abstraction.moves import Connectivity, flat_offsets, legal_moves, move_set
 from abstraction.search import bfs_distances, grid_distances
 
-__all__ = ["CellArena", "period_one_values", "separating_cut", "UNREACHABLE", "INFINITE"]
+__all__ = ["CellArena", "ScheduledPlacements", "SearchBudgetExceeded", "period_one_values", "separating_cut",
+           "UNREACHABLE", "INFINITE", "DEFAULT_SEARCH_BUDGET"]
 
 #: Distance label of a cell the goal cannot be reached from.
 UNREACHABLE = -1
 #: Value of a position the planner cannot win from (Python-level arithmetic).
 INFINITE = math.inf
+#: Placements a search may evaluate before it gives up (each is one BFS).
+DEFAULT_SEARCH_BUDGET = 200_000
+#: Wall seconds the searches on one arena may take before they give up.
+DEFAULT_SEARCH_SECONDS = 60.0
+
+
+class SearchBudgetExceeded(RuntimeError):
+    """A structural search evaluated more placements than its budget allows (the answer is then unknown)."""
+
+
+def _spend(counter: list, budget: int, seconds: float) -> None:
+    """Count one evaluation; stop the search past ``budget`` of them or ``seconds`` since the first."""
+    import time
+
+    if counter[0] == 0:
+        counter.append(time.perf_counter())
+    counter[0] += 1
+    if counter[0] > budget:
+        raise SearchBudgetExceeded(f"the placement search passed its budget of {budget:,} evaluations")
+    if counter[0] % 64 == 0 and time.perf_counter() - counter[1] > seconds:
+        raise SearchBudgetExceeded(f"the placement search passed its budget of {seconds:g} s "
+                                   f"({counter[0]:,} evaluations)")
 
 
 @dataclass(eq=False)
@@ -68,6 +91,12 @@ class CellArena:
     corner_cutting : bool
     connectivity : {"full", "axis"}
 
+    budget : int
+        Placements all searches on this arena may evaluate together
+        (:class:`SearchBudgetExceeded` past it).
+    seconds : float
+        Wall seconds they may take together.
+
     Examples
     --------
     A 5 x 1 corridor, one cuttable cell in the middle: one obstacle cuts it.
@@ -85,7 +114,10 @@ class CellArena:
     cuttable: np.ndarray
     corner_cutting: bool = False
     connectivity: Connectivity = "full"
+    budget: int = DEFAULT_SEARCH_BUDGET
+    seconds: float = DEFAULT_SEARCH_SECONDS
     _cache: dict = field(default_factory=dict, repr=False)
+    _spent: list = field(default_factory=lambda: [0], repr=False)
 
     @cached_property
     def offsets(self) -> np.ndarray:
@@ -298,12 +330,18 @@ class CellArena:
             exact when below ``cutoff``.
         placement : frozenset of int
             A placement that forces it.
+
+        Raises
+        ------
+        SearchBudgetExceeded
+            Past the arena's budget of evaluations or seconds.
         """
         exclude = set(int(c) for c in exclude)
         best = [-1.0, base]
         seen: set[frozenset] = {base}
 
         def value_of(p: frozenset) -> float:
+            _spend(self._spent, self.budget, self.seconds)
             d = int(self.distances(p)[source])
             return INFINITE if d < 0 else float(d)
 
@@ -619,6 +657,11 @@ class ScheduledPlacements:
         value : float
             Exact when below ``beta``.
         placement : frozenset of int
+
+        Raises
+        ------
+        SearchBudgetExceeded
+            Past the arena's budget of evaluations or seconds.
         """
         key = (k, int(cell))
         if key in self._memo:
@@ -629,6 +672,7 @@ class ScheduledPlacements:
         seen = {frozenset()}
 
         def search(p: frozenset, left: int) -> None:
+            _spend(self.arena._spent, self.arena.budget, self.arena.seconds)
             v, path = self.period(k + 1, cell, p, alpha=best[0])
             if v > best[0]:
                 best[0], best[1] = v, p

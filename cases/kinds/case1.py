@@ -26,7 +26,9 @@ import time
 
 import numpy as np
 
-from abstraction import DEFAULT_MAX_BYTES, CellArena, EnvModel, ProductSolution, ReachThenDescend, descend
+from abstraction import (
+    DEFAULT_MAX_BYTES, CellArena, EnvModel, ProductSolution, ReachThenDescend, SearchBudgetExceeded, descend,
+)
 from cases.env_state import EnvState
 from cases.kinds.base import ReplayStep
 from cases.kinds.placements import AppearingKind, PlacementScript, set_component
@@ -139,7 +141,12 @@ class Case1(AppearingKind):
                     break
                 cuts[x] = frozenset()  # walled off by the static obstacles alone
                 continue
-            value, placement = arena.most_vital(x, count, exclude=(x,), cutoff=best - period)
+            try:
+                value, placement = arena.most_vital(x, count, exclude=(x,), cutoff=best - period)
+            except SearchBudgetExceeded as exc:
+                bound = f"; a strategy with at most {int(best)} moves is known" if best < math.inf else ""
+                return ProductSolution(method="most-vital", winnable=None, solve_seconds=time.perf_counter() - t0,
+                                       reason=f"{exc} (count = {count}){bound}", **common)
             cuts[x] = placement
             if period + value < best:
                 best, best_cell = period + value, x

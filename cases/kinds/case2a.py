@@ -34,7 +34,7 @@ import numpy as np
 
 from abstraction import (
     DEFAULT_MAX_BYTES, CellArena, EnvModel, FollowRounds, GreedyOnValues, ProductSolution, ScheduledPlacements,
-    period_one_values,
+    SearchBudgetExceeded, period_one_values,
 )
 from abstraction.moves import legal_moves
 from cases.kinds.placements import AppearingKind, PlacementScript, set_component
@@ -136,9 +136,13 @@ class Case2a(AppearingKind):
     def _solve_rounds(self, model, arena: CellArena, t0: float) -> ProductSolution:
         lengths = self.round_lengths(model)
         solver = ScheduledPlacements(arena, model.spec.count, lengths)
-        value, _ = solver.value(model.world.start_cell)
         common = dict(method="rounds", start_rank=-1, vertices=0, edges=None, build_seconds=0.0,
                       reason=f"{len(lengths) - 1} changes, then a period of {lengths[-1]} moves")
+        try:
+            value, _ = solver.value(model.world.start_cell)
+        except SearchBudgetExceeded as exc:
+            return ProductSolution(winnable=None, solve_seconds=time.perf_counter() - t0,
+                                   **dict(common, reason=f"{exc} (count = {model.spec.count})"))
         if value < float("inf"):
             return ProductSolution(winnable=True, steps=int(value), solve_seconds=time.perf_counter() - t0,
                                    strategy=FollowRounds(solver), **common)
