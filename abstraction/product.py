@@ -46,11 +46,14 @@ Collision = Literal["forbid", "lose"]
 # reverse indices, build temporaries and the solver's scratch arrays.  An
 # environment edge costs more to build than a planner edge: every candidate
 # (successor value x agent cell) passes through int64 destination, rank and
-# position arrays at once.  Measured peaks (tests/abstraction/test_size_guard.py)
-# stay below these across the case kinds.
+# position arrays at once -- but the components are built one after the
+# other, so those temporaries are paid for the largest component only, the
+# kept blocks and the solver for all.  Measured peaks
+# (tests/abstraction/test_size_guard.py) stay below these across the case kinds.
 _BYTES_PER_PLANNER_EDGE = 40
-_BYTES_PER_ENV_EDGE = 96
-_BYTES_PER_VERTEX = 64
+_BYTES_PER_ENV_EDGE = 48
+_BYTES_PER_ENV_EDGE_BUILDING = 56
+_BYTES_PER_VERTEX = 96  # the attractor's and the minimax moves' per-vertex arrays, both strategies
 
 
 @dataclass(frozen=True)
@@ -62,13 +65,15 @@ class GameSize:
     env_states: int
     env_edges: int = 0
     model_bytes: int = 0
+    env_edges_max: int = -1   # edges of the largest environment component (-1: all in one)
 
     @property
     def bytes(self) -> int:
         """An upper bound on the peak memory of building and solving the game (tested by measurement)."""
         planner_edges = self.edges - self.env_edges
+        largest = self.env_edges if self.env_edges_max < 0 else self.env_edges_max
         return (_BYTES_PER_PLANNER_EDGE * planner_edges + _BYTES_PER_ENV_EDGE * self.env_edges
-                + _BYTES_PER_VERTEX * self.vertices + self.model_bytes)
+                + _BYTES_PER_ENV_EDGE_BUILDING * largest + _BYTES_PER_VERTEX * self.vertices + self.model_bytes)
 
     def describe(self) -> str:
         """One line: vertices, edges, environment states and the memory estimate.
@@ -301,18 +306,21 @@ def estimate_product_size(env: EnvModel, grid: Grid, static_blocked: np.ndarray,
     planner_edges = layout.n_planner * m
     vertices = layout.n_planner + layout.n_stage_vertices + 1
     env_edges = 0
+    largest = 0
     model_bytes = 0
     for j, comp in enumerate(env.components):
         deg = np.diff(comp.succ_indptr)
         model_bytes += comp.occupancy.nbytes + comp.core.nbytes + comp.succ_indices.nbytes
         if layout.shared:
-            env_edges += n_free * int(deg[0])
+            edges_j = n_free * int(deg[0])
         else:
             present = layout.present[j]
             values = env.decode(np.flatnonzero(present))[:, j] if present.any() else np.zeros(0, np.int64)
-            env_edges += n_free * int(deg[values].sum())
+            edges_j = n_free * int(deg[values].sum())
+        env_edges += edges_j
+        largest = max(largest, edges_j)
     return GameSize(vertices=vertices, edges=int(planner_edges + env_edges), env_states=env.n_states,
-                    env_edges=int(env_edges), model_bytes=int(model_bytes))
+                    env_edges=int(env_edges), model_bytes=int(model_bytes), env_edges_max=int(largest))
 
 
 def check_size(size: GameSize, max_bytes: int, hint: str = "") -> None:

@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from abstraction import DEFAULT_MAX_BYTES, GameEncoding, InputError, ProductSolution
+from abstraction import DEFAULT_MAX_BYTES, GameEncoding, GameTooLargeError, InputError, ProductSolution
 from cases import CaseSpec, World, build_case
 from solvers import Attractor, GameGraph, Reachability, Solution, verify_solution
 
@@ -187,7 +187,7 @@ class Verdict:
 
 
 def solve_case(world: World, case: CaseSpec, *, method: str = "auto", max_gib: float | None = None,
-               verify: bool = False) -> Verdict:
+               verify: bool = False, refine: bool = True) -> Verdict:
     """Decide whether the robot can always reach the goal: the case kind's game, solved.
 
     Parameters
@@ -204,6 +204,10 @@ def solve_case(world: World, case: CaseSpec, *, method: str = "auto", max_gib: f
         refused before it is allocated.
     verify : bool
         Also check both strategies with :func:`solvers.verify_solution`.
+    refine : bool
+        When a counterexample is spurious, solve again on finer faces while
+        the kind can refine and the game fits (:meth:`cases.CaseKind.refine`;
+        each game is guarded on its own, the previous one released first).
 
     Returns
     -------
@@ -227,6 +231,31 @@ def solve_case(world: World, case: CaseSpec, *, method: str = "auto", max_gib: f
     max_bytes = DEFAULT_MAX_BYTES if max_gib is None else int(max_gib * 1024**3)
     rules = model.rules
     product = rules.solve_game(model, method=method, max_bytes=max_bytes)
+    verdict, spurious = _verdict_of(product, world, case, rules, verify)
+    refinement, rounds = None, 0
+    while spurious and refine and method != "bitset":
+        # counterexample-guided refinement: a finer face where the play broke a rule
+        nxt = rules.refine(model, refinement, spurious)
+        if nxt is None:
+            break
+        kept = verdict
+        del product, verdict  # the coarser game is released before the finer one is built
+        kept = replace(kept, product=None, depth=None)
+        try:
+            product = rules.solve_product(model, method="explicit", max_bytes=max_bytes, refinement=nxt)
+        except GameTooLargeError as exc:
+            verdict = replace(kept, reason=f"{kept.reason}; the refined face would not fit: {exc}")
+            break
+        refinement, rounds = nxt, rounds + 1
+        verdict, spurious = _verdict_of(product, world, case, rules, verify)
+        verdict = replace(verdict, reason=(verdict.reason + "; " if verdict.reason else "")
+                          + f"after {rounds} refinement{'s' if rounds != 1 else ''} of the face ({nxt})")
+    return verdict
+
+
+def _verdict_of(product: ProductSolution, world: World, case: CaseSpec, rules, verify: bool
+                ) -> tuple[Verdict, str]:
+    """The verdict of one solved game, its counterexample replayed; and the spurious reason ("" if none)."""
     common = dict(vertices=product.vertices, edges=product.edges, build_seconds=product.build_seconds,
                   solve_seconds=product.solve_seconds, world=world.name, case=case.kind, method=product.method,
                   product=product, reason=product.reason)
@@ -240,8 +269,8 @@ def solve_case(world: World, case: CaseSpec, *, method: str = "auto", max_gib: f
                       steps_exact=steps_exact, peak_mib=peak_mib(), **common)
     if verdict.winnable is False and (product.env_script is not None or
                                       (product.method == "explicit" and product.solution is not None)):
-        verdict = _check_counterexample(verdict, world, case)
-    return verdict
+        return _check_counterexample(verdict, world, case)
+    return verdict, ""
 
 
 def export_pgsolver(verdict: Verdict, path) -> tuple[str, str]:
@@ -302,12 +331,23 @@ def export_pgsolver(verdict: Verdict, path) -> tuple[str, str]:
 
 
 def peak_mib() -> float:
-    """Peak resident memory of this process so far, in MiB (``getrusage``; 0 where unavailable).
+    """Peak resident memory of this process so far, in MiB.
+
+    ``VmHWM`` of ``/proc/self/status`` where there is one (Linux: it starts
+    afresh at exec, whereas ``getrusage``'s maximum is inherited from the
+    parent across fork and exec), else ``getrusage``; 0 where neither is.
 
     Returns
     -------
     float
     """
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
     try:
         import resource
     except ImportError:  # pragma: no cover - not on POSIX
@@ -316,7 +356,7 @@ def peak_mib() -> float:
     return peak / 1024 if sys.platform != "darwin" else peak / 1024**2
 
 
-def _check_counterexample(verdict: Verdict, world: World, case: CaseSpec) -> Verdict:
+def _check_counterexample(verdict: Verdict, world: World, case: CaseSpec) -> tuple[Verdict, str]:
     """A not-winnable game verdict stands only when its counterexample replays as real; else unknown."""
     from otg_games.counterexample import counterexample_of, replay_script
 
@@ -324,24 +364,10 @@ def _check_counterexample(verdict: Verdict, world: World, case: CaseSpec) -> Ver
     cx = (replay_script(world, case, verdict, script) if script is not None else
           counterexample_of(verdict, world, case))
     if not cx.spurious:
-        return verdict
+        return verdict, ""
     if script is not None:
         return replace(verdict, winnable=None, reason=f"the {verdict.method} counter-strategy does not replay "
-                                                      f"in the simulator ({cx.reason})")
+                                                      f"in the simulator ({cx.reason})"), ""
     return replace(verdict, winnable=None, reason=(
         f"the game face over-approximates {verdict.case if verdict.case == 'static' else 'case ' + verdict.case}: "
-        f"its environment wins, but with a play the real case cannot make ({cx.reason})"))
-
-
-def attractor_from(solution: Solution) -> Attractor:
-    """The planner's attractor (region, rank, strategy) carried by a reachability solution.
-
-    Parameters
-    ----------
-    solution : Solution
-
-    Returns
-    -------
-    Attractor
-    """
-    return Attractor(region=solution.winner == 0, rank=solution.rank, strategy=solution.strategy[0], player=0)
+        f"its environment wins, but with a play the real case cannot make ({cx.reason})")), cx.reason

@@ -357,15 +357,47 @@ class CaseKind:
         UnsupportedParameterError
             For the paper's schedule where it matters.
         """
+        self.check_schedule(model)
+        world = model.world
+        return solve_product_game(self.game_face(model), world.grid, world.static_blocked, world.start_cell,
+                                  world.goal_cell, model.spec.period, method=method, max_bytes=max_bytes,
+                                  size_hint=SIZE_HINT)
+
+    def check_schedule(self, model: "CaseModel") -> None:
+        """Refuse the paper's schedule where it matters: the product game models a constant period.
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Raises
+        ------
+        UnsupportedParameterError
+            For ``schedule = "paper"`` when :meth:`schedule_matters`.
+        """
         if model.spec.schedule != "constant" and self.schedule_matters(model):
             raise UnsupportedParameterError(
                 f"{self.title or self.name}: schedule = {model.spec.schedule!r} (changes after steps 1, 2, 4, 10, "
                 f"34, ... for T = 1) cannot be represented by the product game, which models a constant period "
                 f"(use schedule = 'constant')")
-        world = model.world
-        return solve_product_game(self.game_face(model), world.grid, world.static_blocked, world.start_cell,
-                                  world.goal_cell, model.spec.period, method=method, max_bytes=max_bytes,
-                                  size_hint=SIZE_HINT)
+
+    def refine(self, model: "CaseModel", refinement, reason: str):
+        """A finer game face after a spurious counterexample (None: this kind does not refine).
+
+        Parameters
+        ----------
+        model : CaseModel
+        refinement : object or None
+            The refinement the spurious play came from.
+        reason : str
+            Why the play was spurious.
+
+        Returns
+        -------
+        object or None
+            Passed back to :meth:`solve_product` as ``refinement``.
+        """
+        return None
 
     @property
     def slug(self) -> str:

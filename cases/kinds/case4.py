@@ -19,11 +19,23 @@ Replay: a play's anchors are realised by concrete boxes that the simulator
 could reach (within the step, inside the region, off static obstacles,
 the covered path and the goal); a play that needs an unreachable anchor is
 spurious.
+
+Refinement (counterexample-guided): when a play is spurious because a
+mover cannot reach an anchor, :meth:`Case4.refine` halves that mover's
+anchors along every axis whose step is not a whole number of anchors (the
+paper's y step is half a cell: the coarse face lets the mover move a whole
+cell), and the game is solved again on the finer face, until the verdict
+is definite, the play is spurious for a reason refinement cannot remove,
+or the finer game would not fit.  Each anchor width is remembered beside
+its component (:data:`_ANCHOR_WIDTHS`), so that states and replays read
+the face they belong to.
 """
 
 from __future__ import annotations
 
 import itertools
+import re
+import weakref
 
 import numpy as np
 
@@ -38,6 +50,18 @@ __all__ = ["Case4", "MOVER_RETRIES"]
 
 #: Redraws of an illegal case-4 step before the mover stays put.
 MOVER_RETRIES = 10
+
+#: Anchor widths (metres per axis) of every refined mover component; absent: one cell.
+_ANCHOR_WIDTHS: "weakref.WeakKeyDictionary[EnvComponent, np.ndarray]" = weakref.WeakKeyDictionary()
+
+#: How many times a mover's anchors may be halved.
+MAX_REFINEMENTS = 3
+
+
+def anchor_width(grid, comp: EnvComponent) -> np.ndarray:
+    """float[n]: the anchor width of a mover component (one cell unless refined)."""
+    width = _ANCHOR_WIDTHS.get(comp)
+    return np.full(grid.ndim, grid.cell_width) if width is None else width
 
 
 def default_step(world) -> np.ndarray:
@@ -119,19 +143,32 @@ class Case4(CaseKind):
         return EnvState(state.cells, out, state.changes + 1)
 
     # ------------------------------------------------------------ game face
-    def game_face(self, model) -> EnvModel:
-        # One component per mover over its anchor cells (see the module docstring).
-        comps = tuple(self._mover_component(model, i) for i in range(len(model.spec.movers)))
+    def game_face(self, model, refinement: tuple[int, ...] | None = None) -> EnvModel:
+        # One component per mover over its anchors (see the module docstring); refinement: halvings per mover.
+        levels = refinement or (0,) * len(model.spec.movers)
+        comps = tuple(self._mover_component(model, i, self._widths(model, i, levels[i]))
+                      for i in range(len(model.spec.movers)))
         n_states = int(np.prod([c.n_values for c in comps]))
         too_many_states(n_states, f"{len(comps)} movers", "use fewer movers or smaller regions")
         initial = tuple(self._anchor_value(model, comps[i], m.box) for i, m in enumerate(model.spec.movers))
         return EnvModel(comps, initial, model.grid.n_cells)
 
     @staticmethod
-    def _mover_component(model, i: int) -> EnvComponent:
+    def _widths(model, i: int, level: int) -> np.ndarray:
+        """Anchor widths of mover i after ``level`` halvings of the axes its step does not fill."""
+        w = np.full(model.world.ndim, model.grid.cell_width)
+        step = model.spec.movers[i].step
+        for _ in range(level):
+            ratio = step / w
+            fine = np.abs(ratio - np.round(ratio)) > 1e-9
+            w = np.where(fine, w / 2, w)
+        return w
+
+    @staticmethod
+    def _mover_component(model, i: int, w: np.ndarray | None = None) -> EnvComponent:
         grid = model.grid
         spec = model.spec.movers[i]
-        w = grid.cell_width
+        w = np.full(grid.ndim, grid.cell_width) if w is None else np.asarray(w, dtype=float)
         size = spec.box[:, 1] - spec.box[:, 0]
         lo_min = spec.region[:, 0]
         lo_max = spec.region[:, 1] - size
@@ -162,13 +199,17 @@ class Case4(CaseKind):
             succ.append([lookup[t] for t in map(tuple, (np.asarray(a) + offs).tolist()) if t in lookup])
         indptr = np.concatenate([[0], np.cumsum([len(x) for x in succ])]).astype(np.int64)
         indices = np.fromiter(itertools.chain.from_iterable(succ), dtype=np.int64, count=int(indptr[-1]))
-        return EnvComponent(name=f"mover {i}", occupancy=footprint, core=core, succ_indptr=indptr,
+        comp = EnvComponent(name=f"mover {i}", occupancy=footprint, core=core, succ_indptr=indptr,
                             succ_indices=indices, labels=[tuple(a) for a in anchors.tolist()])
+        if not np.allclose(w, grid.cell_width):
+            _ANCHOR_WIDTHS[comp] = w
+        return comp
 
     @staticmethod
     def _anchor_value(model, comp: EnvComponent, box: np.ndarray) -> int:
         grid = model.grid
-        anchor = tuple(np.floor((box[:, 0] - grid.lo) / grid.cell_width + 1e-9).astype(np.int64).tolist())
+        w = anchor_width(grid, comp)
+        anchor = tuple(np.floor((box[:, 0] - grid.lo) / w + 1e-9).astype(np.int64).tolist())
         try:
             return comp.value_of(anchor)
         except InputError:
@@ -187,7 +228,6 @@ class Case4(CaseKind):
     def replay_change(self, model, env, old, new, covered, context, n_change):
         # Find concrete boxes in the new anchors that the simulator could reach.
         grid = model.grid
-        w = grid.cell_width
         boxes = context
         values = env.decode(new)
         banned = model.world.static_blocked.copy()
@@ -196,6 +236,7 @@ class Case4(CaseKind):
         out = boxes.copy()
         for i, spec in enumerate(model.spec.movers):
             anchor = np.asarray(env.components[i].labels[values[i]], dtype=float)
+            w = anchor_width(grid, env.components[i])
             size = spec.box[:, 1] - spec.box[:, 0]
             lo_cell = grid.lo + anchor * w
             old_lo = boxes[i][:, 0]
@@ -218,6 +259,68 @@ class Case4(CaseKind):
                                          "covered path, the static obstacles and the goal", boxes)
             out[i] = found if found is not None else boxes[i]
         return ReplayStep(True, "", out)
+
+
+    # ----------------------------------------------------------- refinement
+    def solve_product(self, model, *, method="auto", max_bytes=None, refinement=None):
+        """The product game on the (refined) mover face; see :meth:`CaseKind.solve_product`.
+
+        Parameters
+        ----------
+        model : CaseModel
+        method : {"auto", "explicit", "bitset"}
+        max_bytes : int, optional
+            Memory ceiling (default 4 GiB).
+        refinement : tuple of int, optional
+            Halvings per mover (:meth:`refine`).
+
+        Returns
+        -------
+        ProductSolution
+
+        Raises
+        ------
+        GameTooLargeError
+            Before allocating, when the game would not fit.
+        UnsupportedParameterError
+            For the paper's schedule.
+        """
+        from abstraction import DEFAULT_MAX_BYTES, solve_product_game
+        from cases.kinds.base import SIZE_HINT
+
+        self.check_schedule(model)
+        world = model.world
+        return solve_product_game(self.game_face(model, refinement), world.grid, world.static_blocked,
+                                  world.start_cell, world.goal_cell, model.spec.period, method=method,
+                                  max_bytes=DEFAULT_MAX_BYTES if max_bytes is None else max_bytes,
+                                  size_hint=SIZE_HINT)
+
+    def refine(self, model, refinement, reason: str):
+        """The next refinement after a spurious play (None when refining cannot help).
+
+        Parameters
+        ----------
+        model : CaseModel
+        refinement : tuple of int or None
+            The current halvings per mover.
+        reason : str
+            Why the play was spurious (it names the mover that could not
+            reach an anchor).
+
+        Returns
+        -------
+        tuple of int or None
+        """
+        found = re.search(r"mover (\d+) cannot reach anchor", reason)
+        if not found:
+            return None
+        i = int(found.group(1))
+        levels = list(refinement or (0,) * len(model.spec.movers))
+        if levels[i] >= MAX_REFINEMENTS or np.allclose(self._widths(model, i, levels[i] + 1),
+                                                       self._widths(model, i, levels[i])):
+            return None
+        levels[i] += 1
+        return tuple(levels)
 
 
 register_case_kind(Case4)

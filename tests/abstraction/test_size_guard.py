@@ -7,10 +7,11 @@ import sys
 import pytest
 
 MEASURE = r"""
-import json, resource, sys
+import json, sys
 from cases import build_case, build_case_spec, estimate_game_size, get_world, paper_case
 from cases.game_face import game_face
 from otg_games import solve_case
+from otg_games.verdict import peak_mib  # VmHWM: getrusage's maximum is inherited from the parent process
 
 w = get_world("paper-2d")
 specs = {
@@ -20,18 +21,20 @@ specs = {
     "step beyond the region": lambda: build_case_spec(w, "4", movers=[
         {"box": [[4.0, 4.4], [1.2, 1.6]], "region": [[2.8, 7.2], [0.0, 2.4]], "step": [3.0, 3.0]}]),
     "1, count 1": lambda: paper_case("1", w, count=1),
+    "4, the paper's two movers": lambda: paper_case("4", w),
 }
 spec = specs[sys.argv[1]]()
 game_face(build_case(w, spec))          # the interpreter, numpy and the model: the baseline
-base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+base = peak_mib() * 2**20
 estimate = estimate_game_size(w, spec).bytes
-solve_case(w, spec, max_gib=8)
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+solve_case(w, spec, method="explicit", max_gib=8, refine=False)
+peak = peak_mib() * 2**20
 print(json.dumps({"estimate": estimate, "used": peak - base}))
 """
 
 
-@pytest.mark.parametrize("scenario", ["2a", "2b", "one mover", "step beyond the region", "1, count 1"])
+@pytest.mark.parametrize("scenario", ["2a", "2b", "one mover", "step beyond the region", "1, count 1",
+                                      "4, the paper's two movers"])
 def test_the_estimate_bounds_the_measured_peak(scenario):
     out = subprocess.run([sys.executable, "-c", MEASURE, scenario], capture_output=True, text=True, check=True)
     result = json.loads(out.stdout)

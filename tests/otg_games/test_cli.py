@@ -146,7 +146,7 @@ def test_verdicts_table_decides_the_paper_experiments(capsys):
     assert (rows["static"]["verdict"], rows["static"]["worst_case_steps"]) == ("winnable", 43)
     assert (rows["1"]["verdict"], rows["1"]["worst_case_steps"], rows["1"]["method"]) == ("winnable", 48, "most-vital")
     assert rows["2b"]["verdict"] == "not winnable" and rows["2b"]["method"] == "timed-cut"
-    assert rows["4"]["verdict"] == "unknown" and "cannot make" in rows["4"]["reason"]
+    assert rows["4"]["verdict"] == "not winnable" and "refinement" in rows["4"]["reason"]
     for row in rows.values():
         assert row["peak_mib"] > 0 and row["seconds"] >= 0
     assert main(["verdicts", "--world", "nowhere"]) == 2
@@ -154,10 +154,10 @@ def test_verdicts_table_decides_the_paper_experiments(capsys):
 
 
 def test_solve_json_says_unknown_with_the_reason_and_exits_1(capsys):
-    assert main(["solve", "paper-2d", "--case", "4", "--json"]) == 1
+    assert main(["solve", "paper-2d", "--case", "4", "--schedule", "paper", "--json"]) == 1
     out = json.loads(capsys.readouterr().out)
     assert out["winnable"] is None and out["verdict"] == "unknown" and out["exact"] is False
-    assert "over-approximates case 4" in out["reason"] and out["worst_case_steps"] is None
+    assert "constant period" in out["reason"] and out["worst_case_steps"] is None
     assert main(["solve", "paper-2d", "--case", "1", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert (out["verdict"], out["exact"], out["steps_exact"], out["worst_case_steps"]) == ("winnable", True, True, 48)

@@ -183,13 +183,23 @@ def test_mover_parked_at_the_doorway_is_a_real_trap():
     assert cx is not None and not cx.spurious
 
 
-def test_paper_case_4_counterexample_is_spurious_and_says_why():
-    # The anchor abstraction lets a mover reach the next cell in y from
+def test_paper_case_4_coarse_counterexample_is_spurious_and_refinement_makes_it_real():
+    # The cell-sized anchors let a mover reach the next cell in y from
     # anywhere in its anchor; from its real initial position it cannot.
+    from otg_games.counterexample import counterexample_of
+
     w = get_world("paper-2d")
-    cx = find_counterexample(w, paper_case("4", w))
-    assert cx is not None and cx.spurious
-    assert "mover 0" in cx.reason and "step" in cx.reason
+    spec = paper_case("4", w)
+    coarse = solve_case(w, spec, method="explicit", refine=False)
+    cx = counterexample_of(coarse, w, spec)
+    assert cx.spurious and "mover 0" in cx.reason and "step" in cx.reason
+    assert coarse.winnable is None and "over-approximates" in coarse.reason
+    # halving the anchors along y (mover 0, then mover 1) gives a play the simulator can make
+    refined = solve_case(w, spec)
+    assert refined.winnable is False and "2 refinements" in refined.reason
+    real = find_counterexample(w, spec)
+    assert real is not None and not real.spurious
+    assert w.goal_cell not in real.trace.cells
 
 
 # ---------------------------------------------------------------- sizes
