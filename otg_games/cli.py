@@ -198,6 +198,34 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gif", type=Path, default=None, metavar="GIF", help="the run, one frame per step")
     p.add_argument("--step", type=int, default=None, help="draw this step instead of the last (with --png)")
 
+    p = sub.add_parser("sweep", help="many seeded runs over a parameter grid, on Dask: success rates with intervals",
+                       description="Run the on-the-go loop --runs times for every combination of the --param "
+                                   "values, on a local Dask cluster (one worker per core) or --scheduler ADDRESS. "
+                                   "Run i of every combination uses a seed derived from --seed and i (the same for "
+                                   "any number of workers). Prints, per combination, the outcome counts, the success "
+                                   "rate with its exact (Clopper-Pearson) 95%% interval, and steps, path length, "
+                                   "replans and planning time (mean / median / p95).")
+    p.add_argument("world", metavar="WORLD_OR_TOML", help="a built-in world or a TOML scenario")
+    p.add_argument("--case", default=None, help="the case kind (default: the file's, or static)")
+    p.add_argument("--runs", type=_positive, default=100, help="runs per combination (default: 100)")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=V1,V2",
+                   help="a swept parameter (period, count, max_total, schedule); repeatable")
+    p.add_argument("--planner", choices=("wavefront", "astar"), default="wavefront",
+                   help="the planner of every run (default: wavefront)")
+    p.add_argument("--seed", type=_seed, default=0, help="the base seed (default: 0)")
+    p.add_argument("--max-steps", type=_positive, default=2000, help="step budget of each run (default: 2000)")
+    p.add_argument("--out", type=Path, default=None, metavar="FILE",
+                   help="one row per run: .csv (appended as runs finish) or .parquet")
+    p.add_argument("--resume", type=Path, default=None, metavar="CSV",
+                   help="continue an interrupted sweep from its CSV (its runs are kept)")
+    p.add_argument("--plot", type=Path, default=None, metavar="PNG",
+                   help="success rate with its interval per combination, and the steps histogram")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="an existing Dask scheduler (e.g. tcp://127.0.0.1:8786; default: a local cluster)")
+    p.add_argument("--workers", type=_positive, default=None, help="local worker processes (default: the cores)")
+    p.add_argument("--chunk", type=_positive, default=25, help="runs per task (default: 25)")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON list")
+
     p = sub.add_parser("verdicts", help="the verdict of every experiment of the paper, as a table",
                        description="Decide the paper's 18 experiments (3 worlds x static and cases 1-4, the "
                                    "paper's parameters) under the constant schedule and/or the paper's, each in a "
@@ -419,6 +447,51 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from otg_games.sweep import parse_param, sweep
+
+    params: dict = {}
+    for text in args.param:
+        name, values = parse_param(text)
+        if name in params:
+            raise InputError(f"--param {name} is given twice")
+        params[name] = values
+    if args.out is not None and args.resume is None:
+        _check_output(args.out, "--out", (".csv", ".parquet"))
+    if args.resume is not None and args.out is not None and args.out != args.resume:
+        _check_output(args.out, "--out", (".csv",))
+    if args.plot is not None:
+        _check_output(args.plot, "--plot", _image_suffixes())
+    result = sweep(args.world, args.case, runs=args.runs, params=params, planner=args.planner, seed=args.seed,
+                   max_steps=args.max_steps, out=args.out, resume=args.resume, scheduler=args.scheduler,
+                   workers=args.workers, chunk=args.chunk, progress=not args.json)
+    if args.plot is not None:
+        from otg_games import plotting
+
+        plotting.plot_sweep(result, args.plot)
+    if args.json:
+        print(json.dumps(result.summary))
+        return EXIT_OK
+    names = list(result.params)
+    head = " ".join(f"{n:>9}" for n in names)
+    print(f"{head}{' ' if names else ''}{'runs':>5} {'reached':>7} {'blocked':>7} {'collis.':>7} {'limit':>6} "
+          f"{'error':>5} {'success':>7} {'95% interval':>15} {'steps mean':>10} {'median':>6} {'p95':>6}")
+    for s in result.summary:
+        o = s["outcomes"]
+        st = s["steps"]
+        fmt = (lambda v: "-" if v is None else f"{v:.1f}")
+        vals = " ".join(f"{str(s['params'][n]):>9}" for n in names)
+        print(f"{vals}{' ' if names else ''}{s['runs']:>5} {o['reached']:>7} {o['blocked']:>7} {o['collision']:>7} "
+              f"{o['step_limit']:>6} {o['error']:>5} {s['success_rate']:>7.3f} "
+              f"{'[' + format(s['ci_low'], '.3f') + ', ' + format(s['ci_high'], '.3f') + ']':>15} "
+              f"{fmt(st['mean']):>10} {fmt(st['median']):>6} {fmt(st['p95']):>6}")
+    if result.out:
+        print(f"wrote {result.out} ({len(result.rows)} runs{', ' + str(result.resumed) + ' resumed' if result.resumed else ''})")
+    if args.plot is not None:
+        print(f"wrote {args.plot}")
+    return EXIT_OK
+
+
 def _cmd_verdicts(args: argparse.Namespace) -> int:
     from cases import WORLDS
     from otg_games.experiments import paper_verdicts
@@ -457,6 +530,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
 
 COMMANDS = {
+    "sweep": _cmd_sweep,
     "verdicts": _cmd_verdicts,
     "worlds": _cmd_worlds,
     "simulate": _cmd_simulate,

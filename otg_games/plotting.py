@@ -36,7 +36,7 @@ from otg_games.trace import Trace
 
 __all__ = [
     "COLOURS", "new_figure", "plot_frame", "plot_strip", "plot_heatmap", "plot_kinodynamic", "plot_closed_loop",
-    "save_frame", "save_strip", "save_gif", "save_figure", "gif_frame_steps",
+    "save_frame", "save_strip", "save_gif", "save_figure", "gif_frame_steps", "plot_sweep",
 ]
 
 COLOURS = {
@@ -440,3 +440,41 @@ def save_gif(trace: Trace, world: World, path: str | os.PathLike, every: int = 1
     with progress_bar(len(steps), f"rendering {path.name}") as bar:
         anim.save(path, writer=PillowWriter(fps=fps), progress_callback=lambda i, n: bar.update(1))
     return path
+
+
+def plot_sweep(result, path: str | os.PathLike) -> Path:
+    """Success rate with its exact 95% interval per combination, and the steps histogram.
+
+    Parameters
+    ----------
+    result : SweepResult
+        :func:`otg_games.sweep.sweep`'s answer.
+    path : path-like
+        The image.
+
+    Returns
+    -------
+    Path
+    """
+    fig = new_figure(10.0, 4.0)
+    left, right = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
+    labels = [", ".join(f"{k}={v}" for k, v in s["params"].items()) or "all runs" for s in result.summary]
+    rate = np.array([s["success_rate"] for s in result.summary], dtype=float)
+    lo = np.array([s["ci_low"] for s in result.summary], dtype=float)
+    hi = np.array([s["ci_high"] for s in result.summary], dtype=float)
+    x = np.arange(len(labels))
+    left.errorbar(x, rate, yerr=[rate - lo, hi - rate], fmt="o", capsize=4, color="tab:blue")
+    left.set_xticks(x, labels, rotation=30, ha="right", fontsize=8)
+    left.set_ylim(-0.05, 1.05)
+    left.set_xlim(-0.5, len(labels) - 0.5)
+    left.set_ylabel("success rate (95% Clopper-Pearson)")
+    left.set_title(f"{result.summary[0]['runs'] if result.summary else 0} runs per combination", fontsize=9)
+    for i, label in enumerate(labels):
+        steps = [r["steps"] for r in result.rows if int(r["combination"]) == i and r["outcome"] == "reached"]
+        if steps:
+            right.hist(steps, bins=np.arange(min(steps), max(steps) + 2) - 0.5, alpha=0.5, label=label)
+    right.set_xlabel("steps to the goal (reached runs)")
+    right.set_ylabel("runs")
+    if labels:
+        right.legend(fontsize=7)
+    return save_figure(fig, path)

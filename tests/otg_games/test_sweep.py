@@ -1,0 +1,84 @@
+"""Sweeps: deterministic whatever the workers and chunks, exact intervals, failures kept, resumable."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from otg_games.cli import main
+from otg_games.sweep import clopper_pearson, parse_param, run_chunk, run_seed, summarize, sweep
+
+KEY = ("combination", "run", "seed", "outcome", "steps", "path_length", "replans", "message", "count")
+
+
+def _keyed(rows):
+    return [tuple(str(r.get(k)) for k in KEY) for r in rows]
+
+
+def test_clopper_pearson_matches_known_values():
+    assert [round(x, 4) for x in clopper_pearson(0, 10)] == [0.0, 0.3085]
+    assert [round(x, 4) for x in clopper_pearson(10, 10)] == [0.6915, 1.0]
+    assert [round(x, 4) for x in clopper_pearson(5, 10)] == [0.1871, 0.8129]
+
+
+def test_the_same_rows_for_any_number_of_workers_and_any_chunking(tmp_path):
+    params = {"count": [1, 3]}
+    one = sweep("paper-2d", "3", runs=8, params=params, workers=1, chunk=8, seed=5)
+    two = sweep("paper-2d", "3", runs=8, params=params, workers=2, chunk=3, seed=5, out=tmp_path / "r.csv")
+    assert _keyed(one.rows) == _keyed(two.rows)
+    assert [r["seed"] for r in one.rows[:8]] == [run_seed(5, i) for i in range(8)]
+    assert [s["runs"] for s in one.summary] == [8, 8]
+    with (tmp_path / "r.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert {"seed", "outcome", "steps", "path_length", "count"} <= set(rows[0]) and len(rows) == 16
+
+
+def test_a_resumed_sweep_keeps_the_finished_runs_and_runs_the_rest(tmp_path):
+    full = sweep("paper-2d", "2a", runs=6, workers=1, chunk=2, out=tmp_path / "full.csv")
+    lines = (tmp_path / "full.csv").read_text().splitlines()
+    partial = tmp_path / "partial.csv"
+    partial.write_text("\n".join(lines[:4]) + "\n")           # the header and 3 finished runs
+    resumed = sweep("paper-2d", "2a", runs=6, workers=1, chunk=2, resume=partial)
+    assert resumed.resumed == 3
+    assert _keyed(resumed.rows) == _keyed(full.rows)
+    assert len(partial.read_text().splitlines()) == 7
+    with pytest.raises(ValueError, match="another sweep"):
+        sweep("paper-2d", "2a", runs=6, workers=1, seed=9, resume=partial)
+
+
+def test_a_failing_run_is_a_row_with_its_seed_and_message():
+    rows = run_chunk("nowhere-world", None, "wavefront", 0, {}, [0, 1], 0, 10)
+    assert [r["outcome"] for r in rows] == ["error", "error"]
+    assert rows[0]["seed"] == run_seed(0, 0) and "unknown world" in rows[0]["message"]
+    summary = summarize(rows, [{}])[0]
+    assert summary["outcomes"]["error"] == 2 and summary["success_rate"] == 0.0
+
+
+def test_parquet_rows_and_the_cli(tmp_path, capsys):
+    pyarrow = pytest.importorskip("pyarrow.parquet")
+    out = tmp_path / "runs.parquet"
+    assert main(["sweep", "paper-2d", "--case", "static", "--runs", "3", "--workers", "1", "--out", str(out),
+                 "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary[0]["success_rate"] == 1.0 and summary[0]["ci_low"] > 0.29 and summary[0]["steps"]["median"] == 43
+    table = pyarrow.read_table(out)
+    assert table.num_rows == 3 and {"seed", "outcome", "steps", "path_length"} <= set(table.column_names)
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["sweep", "paper-2d", "--param", "colour=1"], "cannot be swept"),
+    (["sweep", "paper-2d", "--param", "count=0"], "whole numbers >= 1"),
+    (["sweep", "paper-2d", "--param", "count=1", "--param", "count=2"], "given twice"),
+    (["sweep", "paper-2d", "--out", "runs.txt"], ".csv"),
+    (["sweep", "paper-2d", "--case", "2a", "--param", "max_total=3"], "does not apply to case 2a"),
+])
+def test_bad_sweeps_exit_2_before_any_run(capsys, argv, words):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert words in err and err.count("\n") == 1
+
+
+def test_parse_param():
+    assert parse_param("schedule=constant,paper") == ("schedule", ["constant", "paper"])
