@@ -235,6 +235,8 @@ def _build_parser() -> argparse.ArgumentParser:
                    help="which schedule(s) (default: both, 36 rows)")
     p.add_argument("--world", action="append", default=None, metavar="WORLD",
                    help="only this built-in world (repeatable; default: all three)")
+    p.add_argument("--case", action="append", default=None, metavar="KIND",
+                   help="only this case (repeatable; default: static, 1, 2a, 2b, 3, 4)")
     p.add_argument("--method", choices=("auto", "explicit"), default="auto",
                    help="the case kinds' own methods, or the product game everywhere (default: auto)")
     p.add_argument("--json", action="store_true", help="print the rows as one JSON list")
@@ -496,9 +498,14 @@ def _cmd_verdicts(args: argparse.Namespace) -> int:
     from cases import WORLDS
     from otg_games.experiments import paper_verdicts
 
+    from otg_games.experiments import PAPER_CASES
+
     for name in args.world or ():
         if name not in WORLDS:
             raise InputError(f"unknown world {name!r}; built-in worlds: {', '.join(WORLDS)}")
+    for kind in args.case or ():
+        if kind not in PAPER_CASES:
+            raise InputError(f"unknown case {kind!r}; the paper's cases: {', '.join(PAPER_CASES)}")
     schedules = ("constant", "paper") if args.schedule == "both" else (args.schedule,)
     header = f"{'world':<11} {'case':<6} {'schedule':<9} {'verdict':<13} {'steps':>5}  {'method':<11} {'s':>7} {'MiB':>7}"
 
@@ -511,7 +518,8 @@ def _cmd_verdicts(args: argparse.Namespace) -> int:
 
     if not args.json:
         print(header, flush=True)
-    rows = paper_verdicts(schedules, args.world, method=args.method, progress=None if args.json else line)
+    rows = paper_verdicts(schedules, args.world, args.case or PAPER_CASES, method=args.method,
+                          progress=None if args.json else line)
     if args.json:
         print(json.dumps(rows))
     else:

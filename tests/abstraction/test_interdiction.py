@@ -54,6 +54,8 @@ def test_separating_cut_is_a_minimum_cut(seed):
     if made is None:
         return
     arena, src = made
+    if arena.cuttable.sum() > 10:  # the brute force below is exponential
+        arena.cuttable[np.flatnonzero(arena.cuttable)[10:]] = False
     cut = separating_cut(arena.grid, arena.static_blocked, src, arena.goal, arena.cuttable)
     cells = np.flatnonzero(arena.cuttable).tolist()
 

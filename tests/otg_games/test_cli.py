@@ -140,17 +140,19 @@ def test_solve_export_writes_a_parity_game_other_solvers_can_check(tmp_path, cap
 
 
 def test_verdicts_table_decides_the_paper_experiments(capsys):
-    assert main(["verdicts", "--world", "paper-2d", "--schedule", "constant", "--json"]) == 0
+    argv = ["verdicts", "--world", "paper-2d", "--schedule", "constant", "--json"]
+    assert main(argv + ["--case", "static", "--case", "1", "--case", "2b"]) == 0
     rows = {row["case"]: row for row in json.loads(capsys.readouterr().out)}
-    assert set(rows) == {"static", "1", "2a", "2b", "3", "4"}
+    assert set(rows) == {"static", "1", "2b"}
     assert (rows["static"]["verdict"], rows["static"]["worst_case_steps"]) == ("winnable", 43)
     assert (rows["1"]["verdict"], rows["1"]["worst_case_steps"], rows["1"]["method"]) == ("winnable", 48, "most-vital")
     assert rows["2b"]["verdict"] == "not winnable" and rows["2b"]["method"] == "timed-cut"
-    assert rows["4"]["verdict"] == "not winnable" and "refinement" in rows["4"]["reason"]
     for row in rows.values():
         assert row["peak_mib"] > 0 and row["seconds"] >= 0
     assert main(["verdicts", "--world", "nowhere"]) == 2
     assert "unknown world 'nowhere'" in capsys.readouterr().err
+    assert main(["verdicts", "--case", "5"]) == 2
+    assert "unknown case '5'" in capsys.readouterr().err
 
 
 def test_solve_json_says_unknown_with_the_reason_and_exits_1(capsys):

@@ -197,9 +197,8 @@ def test_paper_case_4_coarse_counterexample_is_spurious_and_refinement_makes_it_
     # halving the anchors along y (mover 0, then mover 1) gives a play the simulator can make
     refined = solve_case(w, spec)
     assert refined.winnable is False and "2 refinements" in refined.reason
-    real = find_counterexample(w, spec)
-    assert real is not None and not real.spurious
-    assert w.goal_cell not in real.trace.cells
+    real = counterexample_of(refined, w, spec)
+    assert not real.spurious and w.goal_cell not in real.trace.cells
 
 
 # ---------------------------------------------------------------- sizes
