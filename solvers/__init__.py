@@ -21,6 +21,7 @@ from solvers.attractor import Attractor, attractor, strategy_depth
 from solvers.errors import InvalidGameError, PGSolverFormatError, SolverError, VerificationError
 from solvers.constants import NO_MOVE, PLAYER_ENVIRONMENT, PLAYER_PLANNER
 from solvers.graph import GameGraph
+from solvers.markov import MDP, Bounds, maximal_end_components, prob0, prob1, reach_probability
 from solvers.minimax import MinimaxMoves, minimax_moves
 from solvers.objectives import Buchi, CoBuchi, Objective, Parity, ReachAvoid, Reachability, Safety, Solution
 from solvers.parity import solve_parity
@@ -38,6 +39,12 @@ __all__ = [
     "strategy_depth",
     "MinimaxMoves",
     "minimax_moves",
+    "MDP",
+    "Bounds",
+    "reach_probability",
+    "prob0",
+    "prob1",
+    "maximal_end_components",
     "Reachability",
     "Safety",
     "ReachAvoid",

@@ -1,0 +1,378 @@
+"""Reachability in Markov chains and Markov decision processes, with sound bounds.
+
+An :class:`MDP` stores its choices as the rows of a sparse matrix: choice
+r belongs to state ``choice_state[r]`` and moves to state s with
+probability ``probabilities[r, s]``.  A Markov chain is an MDP with one
+choice per state (:meth:`MDP.from_chain`).
+
+* :func:`prob0` and :func:`prob1` -- the states of probability exactly 0 and
+  exactly 1 (maximal or minimal over the policies), by graph algorithms
+  alone: no floating point (Baier & Katoen, *Principles of Model
+  Checking*, 2008, algorithms 45-48).
+* :func:`reach_probability` -- the maximal (or minimal) probability of
+  reaching the target, by *interval iteration*: a lower value from 0 and an
+  upper value from 1 that both converge to the answer, iterated until they
+  are ``eps`` apart, so the answer comes with a proof of its precision
+  (Haddad & Monmege, TCS 2018; Baier et al., CAV 2017).  For the maximum
+  the upper iteration is deflated on the maximal end components (Kelmendi
+  et al., CAV 2018): inside one, the value is at most the best way out.
+  ``horizon=N`` gives the exact probability of reaching the target within
+  N steps instead.
+
+Every step is a sparse matrix-vector product and a segment maximum over
+the choices of each state (``np.maximum.reduceat``); the loops run over
+iterations, never over states.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+
+from solvers.errors import InvalidGameError
+
+__all__ = ["MDP", "Bounds", "prob0", "prob1", "reach_probability", "maximal_end_components"]
+
+
+@dataclass(frozen=True, eq=False)
+class MDP:
+    """A finite MDP: choices as rows (see the module docstring).
+
+    Attributes
+    ----------
+    n_states : int
+    choice_state : int64[n_choices]
+        The state of each choice, nondecreasing, every state with one at least.
+    probabilities : scipy.sparse.csr_matrix
+        (n_choices x n_states), every row summing to 1.
+    """
+
+    n_states: int
+    choice_state: np.ndarray
+    probabilities: sp.csr_matrix
+
+    def __post_init__(self) -> None:
+        cs = np.asarray(self.choice_state, dtype=np.int64)
+        p = sp.csr_matrix(self.probabilities, dtype=float)
+        if p.shape != (cs.shape[0], self.n_states):
+            raise InvalidGameError(f"probabilities must be {cs.shape[0]} x {self.n_states}, got {p.shape}")
+        if cs.shape[0] and (np.any(np.diff(cs) < 0) or cs[0] < 0 or cs[-1] >= self.n_states):
+            raise InvalidGameError("choice_state must be nondecreasing state ids")
+        if np.unique(cs).shape[0] != self.n_states:
+            raise InvalidGameError("every state needs at least one choice")
+        if p.data.size and (p.data.min() < 0 or not np.allclose(np.asarray(p.sum(axis=1)).ravel(), 1.0)):
+            raise InvalidGameError("every choice's probabilities must be non-negative and sum to 1")
+        object.__setattr__(self, "choice_state", cs)
+        object.__setattr__(self, "probabilities", p)
+
+    @classmethod
+    def from_chain(cls, matrix: Any) -> "MDP":
+        """A Markov chain (one choice per state) from its transition matrix.
+
+        Parameters
+        ----------
+        matrix : array-like or sparse (n x n)
+
+        Returns
+        -------
+        MDP
+
+        Examples
+        --------
+        >>> MDP.from_chain([[0.5, 0.5], [0.0, 1.0]]).n_states
+        2
+        """
+        m = sp.csr_matrix(matrix, dtype=float)
+        return cls(n_states=m.shape[0], choice_state=np.arange(m.shape[0]), probabilities=m)
+
+    @property
+    def first_choice(self) -> np.ndarray:
+        """int64[n_states]: the first choice row of each state."""
+        return np.searchsorted(self.choice_state, np.arange(self.n_states))
+
+    def state_max(self, choice_values: np.ndarray) -> np.ndarray:
+        """Per state, the maximum over its choices.
+
+        Parameters
+        ----------
+        choice_values : float64[n_choices]
+
+        Returns
+        -------
+        float64[n_states]
+        """
+        return np.maximum.reduceat(choice_values, self.first_choice)
+
+    def state_min(self, choice_values: np.ndarray) -> np.ndarray:
+        """Per state, the minimum over its choices.
+
+        Parameters
+        ----------
+        choice_values : float64[n_choices]
+
+        Returns
+        -------
+        float64[n_states]
+        """
+        return np.minimum.reduceat(choice_values, self.first_choice)
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """A reachability probability per state, with a sound interval.
+
+    Attributes
+    ----------
+    lower, upper : float64[n_states]
+        The true value lies in [lower, upper]; ``upper - lower <= eps``
+        where the iteration converged (exact 0 and 1 where the graph
+        algorithms decided).
+    iterations : int
+    """
+
+    lower: np.ndarray
+    upper: np.ndarray
+    iterations: int
+
+    @property
+    def value(self) -> np.ndarray:
+        """The interval's midpoint."""
+        return (self.lower + self.upper) / 2
+
+
+def _mask(mdp: MDP, target: Any) -> np.ndarray:
+    t = np.asarray(target)
+    if t.dtype == bool:
+        if t.shape != (mdp.n_states,):
+            raise InvalidGameError(f"target mask must have shape ({mdp.n_states},)")
+        return t.copy()
+    out = np.zeros(mdp.n_states, dtype=bool)
+    out[t.astype(np.int64)] = True
+    return out
+
+
+def _support(mdp: MDP) -> sp.csr_matrix:
+    s = mdp.probabilities.copy()
+    s.data = (s.data > 0).astype(np.int8)
+    s.eliminate_zeros()
+    return s
+
+
+def _exists_pre_closure(mdp: MDP, support: sp.csr_matrix, start: np.ndarray, allowed_choice: np.ndarray
+                        ) -> np.ndarray:
+    """States that reach ``start`` through allowed choices with positive probability (backward closure)."""
+    reached = start.copy()
+    while True:
+        hit = (support @ reached.astype(np.int8)) > 0
+        hit &= allowed_choice
+        new = np.zeros(mdp.n_states, dtype=bool)
+        new[mdp.choice_state[hit]] = True
+        new &= ~reached
+        if not new.any():
+            return reached
+        reached |= new
+
+
+def prob0(mdp: MDP, target: Any, *, maximise: bool = True) -> np.ndarray:
+    """bool[n_states]: where the (maximal or minimal) probability of reaching ``target`` is exactly 0.
+
+    Parameters
+    ----------
+    mdp : MDP
+    target : bool mask or state ids
+    maximise : bool
+        True: no policy reaches the target; False: some policy avoids it surely.
+
+    Returns
+    -------
+    bool[n_states]
+
+    Examples
+    --------
+    >>> chain = MDP.from_chain([[1, 0, 0], [0.5, 0, 0.5], [0, 0, 1]])
+    >>> prob0(chain, [2]).tolist()
+    [True, False, False]
+    """
+    t = _mask(mdp, target)
+    support = _support(mdp)
+    every = np.ones(mdp.choice_state.shape[0], dtype=bool)
+    if maximise:
+        return ~_exists_pre_closure(mdp, support, t, every)
+    # greatest fixpoint: non-target states with a choice staying inside
+    inside = ~t
+    while True:
+        leaving = (support @ (~inside).astype(np.int8)) > 0
+        stay = np.zeros(mdp.n_states, dtype=bool)
+        stay[mdp.choice_state[~leaving]] = True
+        nxt = inside & stay
+        if np.array_equal(nxt, inside):
+            return inside
+        inside = nxt
+
+
+def prob1(mdp: MDP, target: Any, *, maximise: bool = True) -> np.ndarray:
+    """bool[n_states]: where the (maximal or minimal) probability of reaching ``target`` is exactly 1.
+
+    Parameters
+    ----------
+    mdp : MDP
+    target : bool mask or state ids
+    maximise : bool
+        True: some policy reaches it almost surely; False: every policy does.
+
+    Returns
+    -------
+    bool[n_states]
+
+    Examples
+    --------
+    >>> chain = MDP.from_chain([[1, 0, 0], [0.5, 0, 0.5], [0, 0, 1]])
+    >>> prob1(chain, [2]).tolist()
+    [False, False, True]
+    """
+    t = _mask(mdp, target)
+    support = _support(mdp)
+    if not maximise:
+        # every policy reaches the target surely-eventually unless some policy can get into prob0(min) avoiding it
+        avoid = prob0(mdp, t, maximise=False)
+        allowed = ~t[mdp.choice_state]
+        return ~_exists_pre_closure(mdp, support, avoid & ~t, allowed) | t
+    u = np.ones(mdp.n_states, dtype=bool)
+    while True:
+        stays = (support @ (~u).astype(np.int8)) == 0  # choices whose successors all lie in u
+        r = _exists_pre_closure(mdp, support, t, stays & u[mdp.choice_state])
+        r &= u
+        if np.array_equal(r, u):
+            return u
+        u = r
+
+
+def _entries(mdp: MDP) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
+    """The support, and the (choice row, successor state) of every positive entry."""
+    support = _support(mdp)
+    rows = np.repeat(np.arange(mdp.choice_state.shape[0]), np.diff(support.indptr))
+    return support, rows, support.indices.astype(np.int64)
+
+
+def _row_any(n_rows: int, rows: np.ndarray, flags: np.ndarray) -> np.ndarray:
+    out = np.zeros(n_rows, dtype=bool)
+    out[rows[flags]] = True
+    return out
+
+
+def maximal_end_components(mdp: MDP, within: np.ndarray) -> np.ndarray:
+    """int64[n_states]: the maximal end component of each state inside ``within`` (-1 outside any).
+
+    Repeatedly: strongly connected components of the graph of the choices
+    still kept, then drop every choice that can leave its state's component
+    (or the set), until nothing changes.
+
+    Parameters
+    ----------
+    mdp : MDP
+    within : bool[n_states]
+        The sub-MDP to decompose.
+
+    Returns
+    -------
+    int64[n_states]
+
+    Examples
+    --------
+    >>> mdp = MDP(3, np.array([0, 0, 1, 2]), [[0, 1, 0], [0, 0, 1], [1, 0, 0], [0, 0, 1]])
+    >>> maximal_end_components(mdp, np.array([True, True, True])).tolist()   # {0, 1} and {2}
+    [0, 0, 1]
+    """
+    _, rows, cols = _entries(mdp)
+    n, n_choices = mdp.n_states, mdp.choice_state.shape[0]
+    own = mdp.choice_state[rows]
+    alive = np.asarray(within, dtype=bool)[mdp.choice_state] & ~_row_any(n_choices, rows, ~within[cols])
+    while True:
+        keep = alive[rows]
+        graph = sp.csr_matrix((np.ones(int(keep.sum()), dtype=np.int8), (own[keep], cols[keep])), shape=(n, n))
+        _, label = connected_components(graph, directed=True, connection="strong")
+        states = np.zeros(n, dtype=bool)
+        states[mdp.choice_state[alive]] = True
+        leaves = (label[cols] != label[own]) | ~states[cols]
+        nxt = alive & ~_row_any(n_choices, rows, leaves)
+        if np.array_equal(nxt, alive):
+            break
+        alive = nxt
+    out = np.full(n, -1, dtype=np.int64)
+    members = np.zeros(n, dtype=bool)
+    members[mdp.choice_state[alive]] = True
+    if members.any():
+        _, comp = np.unique(label[members], return_inverse=True)
+        out[members] = comp
+    return out
+
+
+def reach_probability(mdp: MDP, target: Any, *, maximise: bool = True, eps: float = 1e-9,
+                      horizon: int | None = None, max_iterations: int = 1_000_000) -> Bounds:
+    """The maximal (or minimal) probability of reaching ``target``, with sound bounds.
+
+    Parameters
+    ----------
+    mdp : MDP
+    target : bool mask or state ids
+    maximise : bool
+    eps : float
+        Stop when ``upper - lower <= eps`` everywhere.
+    horizon : int, optional
+        Reach within this many steps: exact after ``horizon`` iterations
+        (lower = upper).
+    max_iterations : int
+        Give up (the bounds then stay apart, still sound).
+
+    Returns
+    -------
+    Bounds
+
+    Examples
+    --------
+    A fair coin, repeated until heads (state 1) or tails twice in a row:
+
+    >>> chain = MDP.from_chain([[0, 0.5, 0.5, 0], [0, 1, 0, 0], [0, 0.5, 0, 0.5], [0, 0, 0, 1]])
+    >>> b = reach_probability(chain, [1])
+    >>> round(float(b.lower[0]), 6), round(float(b.upper[0]), 6)
+    (0.75, 0.75)
+    """
+    t = _mask(mdp, target)
+    p = mdp.probabilities
+    pick = mdp.state_max if maximise else mdp.state_min
+    if horizon is not None:
+        v = t.astype(float)
+        for _ in range(int(horizon)):
+            v = np.where(t, 1.0, pick(p @ v))
+        return Bounds(lower=v, upper=v.copy(), iterations=int(horizon))
+    zero = prob0(mdp, t, maximise=maximise)
+    one = prob1(mdp, t, maximise=maximise)
+    lower = one.astype(float)
+    upper = (~zero).astype(float)
+    unknown = ~(zero | one)
+    mec = maximal_end_components(mdp, unknown) if maximise and unknown.any() else np.full(mdp.n_states, -1)
+    has_mec = mec >= 0
+    leaving = None
+    if has_mec.any():
+        _, rows, cols = _entries(mdp)
+        out_of_mec = mec[cols] != mec[mdp.choice_state[rows]]
+        leaving = _row_any(mdp.choice_state.shape[0], rows, out_of_mec) & has_mec[mdp.choice_state]
+    it = 0
+    while it < max_iterations:
+        it += 1
+        lower = np.where(unknown, pick(p @ lower), lower)
+        choice_up = p @ upper
+        upper = np.where(unknown, pick(choice_up), upper)
+        if leaving is not None:
+            # deflate: inside an end component the value is at most its best way out
+            exits = np.where(leaving, choice_up, 0.0)
+            best_exit = np.zeros(int(mec.max()) + 1)
+            np.maximum.at(best_exit, mec[mdp.choice_state][leaving], exits[leaving])
+            upper = np.where(has_mec, np.minimum(upper, best_exit[np.maximum(mec, 0)]), upper)
+        if not unknown.any() or float(np.max(upper - lower)) <= eps:
+            break
+    return Bounds(lower=lower, upper=upper, iterations=it)
