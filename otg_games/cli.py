@@ -226,6 +226,20 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--chunk", type=_positive, default=25, help="runs per task (default: 25)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON list")
 
+    p = sub.add_parser("probability", help="the exact probability of reaching the goal (the random model as an MDP)",
+                       description="The case's random model (the simulator's own draws) on its product game, as a "
+                                   "Markov decision process: the maximal probability of reaching the goal "
+                                   "(--planner optimal) or the wavefront's (a Markov chain, T = 1), eventually or "
+                                   "within --horizon moves, with sound lower and upper bounds (interval iteration). "
+                                   "Cases 1, 2a, 2b with a constant period; 3 and 4 are refused.")
+    _add_scenario_args(p)
+    p.add_argument("--planner", choices=("optimal", "wavefront"), default="optimal",
+                   help="the best planner, or the paper's wavefront (default: optimal)")
+    p.add_argument("--horizon", type=_positive, default=None, metavar="N",
+                   help="within N agent moves (exact); default: eventually")
+    p.add_argument("--eps", type=float, default=1e-9, help="width of the bounds (default: 1e-9)")
+    p.add_argument("--max-gib", type=_gib, default=None, help="memory ceiling for the game in GiB (default: 4)")
+
     p = sub.add_parser("verdicts", help="the verdict of every experiment of the paper, as a table",
                        description="Decide the paper's 18 experiments (3 worlds x static and cases 1-4, the "
                                    "paper's parameters) under the constant schedule and/or the paper's, each in a "
@@ -494,6 +508,25 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_probability(args: argparse.Namespace) -> int:
+    from otg_games.probability import case_probability
+
+    if not (0 < args.eps < 1):
+        raise InputError(f"--eps must be in (0, 1), got {args.eps}")
+    world, spec = _scenario(args)
+    result = case_probability(world, spec, planner=args.planner, horizon=args.horizon, eps=args.eps,
+                              max_gib=args.max_gib)
+    out = result.summary()
+    if args.json:
+        print(json.dumps(out))
+    else:
+        within = f"within {_count(args.horizon, 'move')}" if args.horizon else "eventually"
+        print(f"{world.name} case {spec.kind}, {args.planner} planner: reaches the goal {within} with probability "
+              f"{result.probability:.9f} (in [{result.lower:.9f}, {result.upper:.9f}]; {out['states']:,} states, "
+              f"{out['choices']:,} choices, {out['seconds']:.2f} s)")
+    return EXIT_OK
+
+
 def _cmd_verdicts(args: argparse.Namespace) -> int:
     from cases import WORLDS
     from otg_games.experiments import paper_verdicts
@@ -538,6 +571,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
 
 COMMANDS = {
+    "probability": _cmd_probability,
     "sweep": _cmd_sweep,
     "verdicts": _cmd_verdicts,
     "worlds": _cmd_worlds,

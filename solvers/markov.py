@@ -62,7 +62,7 @@ class MDP:
             raise InvalidGameError(f"probabilities must be {cs.shape[0]} x {self.n_states}, got {p.shape}")
         if cs.shape[0] and (np.any(np.diff(cs) < 0) or cs[0] < 0 or cs[-1] >= self.n_states):
             raise InvalidGameError("choice_state must be nondecreasing state ids")
-        if np.unique(cs).shape[0] != self.n_states:
+        if cs.shape[0] == 0 or np.bincount(cs, minlength=self.n_states).min() == 0:
             raise InvalidGameError("every state needs at least one choice")
         if p.data.size and (p.data.min() < 0 or not np.allclose(np.asarray(p.sum(axis=1)).ravel(), 1.0)):
             raise InvalidGameError("every choice's probabilities must be non-negative and sum to 1")
@@ -164,17 +164,23 @@ def _support(mdp: MDP) -> sp.csr_matrix:
 
 def _exists_pre_closure(mdp: MDP, support: sp.csr_matrix, start: np.ndarray, allowed_choice: np.ndarray
                         ) -> np.ndarray:
-    """States that reach ``start`` through allowed choices with positive probability (backward closure)."""
-    reached = start.copy()
-    while True:
-        hit = (support @ reached.astype(np.int8)) > 0
-        hit &= allowed_choice
-        new = np.zeros(mdp.n_states, dtype=bool)
-        new[mdp.choice_state[hit]] = True
-        new &= ~reached
-        if not new.any():
-            return reached
-        reached |= new
+    """States that reach ``start`` through allowed choices with positive probability (backward closure).
+
+    One breadth-first search on the reversed state graph (scipy), from a
+    virtual source joined to every state of ``start``.
+    """
+    from scipy.sparse.csgraph import breadth_first_order
+
+    n = mdp.n_states
+    rows = np.repeat(np.arange(mdp.choice_state.shape[0]), np.diff(support.indptr))
+    keep = allowed_choice[rows]
+    # reversed edges successor -> state, plus the virtual source n -> every start state
+    src = np.concatenate([support.indices[keep].astype(np.int64), np.full(int(start.sum()), n)])
+    dst = np.concatenate([mdp.choice_state[rows[keep]], np.flatnonzero(start)])
+    graph = sp.csr_matrix((np.ones(src.shape[0], dtype=np.int8), (src, dst)), shape=(n + 1, n + 1))
+    reached = np.zeros(n + 1, dtype=bool)
+    reached[breadth_first_order(graph, n, directed=True, return_predecessors=False)] = True
+    return reached[:n] | start
 
 
 def prob0(mdp: MDP, target: Any, *, maximise: bool = True) -> np.ndarray:

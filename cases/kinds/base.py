@@ -381,6 +381,46 @@ class CaseKind:
                 f"34, ... for T = 1) cannot be represented by the product game, which models a constant period "
                 f"(use schedule = 'constant')")
 
+    def markov_reason(self, model: "CaseModel") -> str:
+        """Why the kind's random process is not a finite Markov model over its game states ("" when it is).
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Returns
+        -------
+        str
+        """
+        return (f"{self.title or self.name}: its random process is not a finite Markov model over its game states "
+                "(estimate it with otg sweep)")
+
+    def change_probabilities(self, model: "CaseModel", env: EnvModel, agent: np.ndarray, old: np.ndarray,
+                             new: np.ndarray) -> np.ndarray:
+        """The simulator's probability of each change ``old -> new`` with the agent in ``agent`` (its random model).
+
+        Only kinds whose random process is a finite Markov model over their
+        game states answer; the others refuse.
+
+        Parameters
+        ----------
+        model : CaseModel
+        env : EnvModel
+            :meth:`game_face` of ``model``.
+        agent, old, new : int64[k]
+            Agent cells, game states before and after, one per change.
+
+        Returns
+        -------
+        float64[k]
+
+        Raises
+        ------
+        UnsupportedParameterError
+            When the kind's random process is not a finite Markov model.
+        """
+        raise UnsupportedParameterError(self.markov_reason(model))
+
     def refine(self, model: "CaseModel", refinement, reason: str):
         """A finer game face after a spurious counterexample (None: this kind does not refine).
 

@@ -152,6 +152,16 @@ class PlacementScript:
         return sorted(int(c) for c in self._choose(int(cell), int(changes)))
 
 
+def _comb(n: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """C(n, k) for arrays, through the distinct pairs (few: one per size of the kept set)."""
+    n = np.asarray(n, dtype=np.int64)
+    k = np.asarray(k, dtype=np.int64)
+    keys, inverse = np.unique(n * (int(k.max(initial=0)) + 1) + k, return_inverse=True)
+    width = int(k.max(initial=0)) + 1
+    vals = np.array([math.comb(int(key // width), int(key % width)) for key in keys.tolist()], dtype=float)
+    return vals[inverse.reshape(-1)]
+
+
 def cells_of_state(env: EnvModel, state: int) -> set[int]:
     """The cells a placement state occupies."""
     return set(np.flatnonzero(env.occupancy([state])[0]).tolist())
@@ -240,6 +250,71 @@ class AppearingKind(CaseKind):
         new = np.asarray(wanted + extra, dtype=np.int64)
         kept = state.cells if self.accumulates else state.cells[:0]
         return EnvState(np.sort(np.concatenate([kept, new])), state.movers, state.changes + 1), ""
+
+    def markov_reason(self, model) -> str:
+        """"" where obstacles appear in R; case 3's candidates depend on the covered path.
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Returns
+        -------
+        str
+        """
+        if self.uses_region:
+            return ""
+        return (f"{self.title}: its candidates depend on the whole covered path, which the game state does not "
+                "keep: no finite Markov model (estimate it with otg sweep)")
+
+    def change_probabilities(self, model, env, agent, old, new):
+        """Uniform draws without replacement, as :meth:`step` samples (see :meth:`CaseKind.change_probabilities`).
+
+        The next change keeps the old cells (accumulating kinds) and adds
+        ``size`` cells drawn uniformly from the candidates of :meth:`appearing`
+        (the region or X, less the start, the goal, the agent's cell and the
+        cells already there): each such set has probability
+        1 / C(candidates, size), every other set 0.  Case 3's candidates
+        depend on the whole covered path, which its game states do not keep.
+
+        Parameters
+        ----------
+        model : CaseModel
+        env : EnvModel
+        agent, old, new : int64[k]
+
+        Returns
+        -------
+        float64[k]
+
+        Raises
+        ------
+        UnsupportedParameterError
+            For case 3 (not Markov in the game state).
+        """
+        from abstraction import UnsupportedParameterError
+
+        if self.markov_reason(model):
+            raise UnsupportedParameterError(self.markov_reason(model))
+        occ = env.components[0].occupancy
+        values = env.decode(np.arange(env.n_states))[:, 0]
+        sizes = occ.sum(axis=1)[values]
+        placeable = np.zeros(model.grid.n_cells, dtype=bool)
+        placeable[self.placement_cells(model)] = True
+        agent = np.asarray(agent, dtype=np.int64)
+        old = np.asarray(old, dtype=np.int64)
+        new = np.asarray(new, dtype=np.int64)
+        kept = sizes[old] if self.accumulates else np.zeros(old.shape[0], dtype=np.int64)
+        on_agent = placeable[agent]
+        if self.accumulates:
+            on_agent = on_agent & ~occ[values[old], agent]
+        n_cand = int(placeable.sum()) - kept - on_agent.astype(np.int64)
+        size = np.minimum(model.spec.count, n_cand)
+        if self.accumulates:
+            size = np.minimum(size, np.maximum(0, model.spec.max_total - kept))
+        ways = np.array([math.comb(int(n), int(k)) for n, k in zip(n_cand.tolist(), size.tolist())], dtype=float) \
+            if n_cand.shape[0] < 4096 else _comb(n_cand, size)
+        return np.where(sizes[new] - kept == size, 1.0 / ways, 0.0)
 
     def enumerate_sets(self, model, max_size: int, parameter: str, extra_states: int = 0,
                        check=None) -> tuple[np.ndarray, list[tuple[int, ...]]]:

@@ -32,6 +32,10 @@ class StaticKind(CaseKind):
         # Nothing ever changes.
         return False
 
+    def markov_reason(self, model) -> str:
+        # Nothing is random.
+        return ""
+
     @property
     def slug(self) -> str:
         """The static world's file-name word: "static"."""

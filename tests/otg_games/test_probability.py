@@ -1,0 +1,77 @@
+"""Exact reachability probabilities of the random model against brute force over the simulator's draws."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from abstraction import UnsupportedParameterError, grid_distances, neighbour_table
+from cases import build_case, build_case_spec, get_world, paper_case
+from otg_games.planners import WavefrontPlanner
+from otg_games.probability import case_probability
+from tests.cases.random_worlds import random_region, random_world
+
+
+def case_1_reference(world, spec, first_cell):
+    """Case 1, T = 1: the fraction of the simulator's equally likely placements that leave the cell joined to the goal."""
+    model = build_case(world, spec)
+    cands = [c for c in model.rules.placement_cells(model).tolist() if c != first_cell]
+    size = min(spec.count, len(cands))
+    ok = total = 0
+    for placement in itertools.combinations(cands, size):
+        blocked = world.static_blocked.copy()
+        blocked[list(placement)] = True
+        total += 1
+        ok += grid_distances(world.grid, blocked, world.goal_cell)[first_cell] >= 0
+    return ok / total
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_case_1_probabilities_match_the_average_over_placements(seed):
+    rng = np.random.default_rng(40_000 + seed)
+    world = None
+    while world is None:
+        world = random_world(rng, max_x=5, max_y=3)
+    spec = build_case_spec(world, "1", region=random_region(rng, world), count=int(rng.integers(1, 3)))
+    if world.start_cell == world.goal_cell:
+        return
+    d0 = grid_distances(world.grid, world.static_blocked, world.goal_cell)
+    if d0[world.start_cell] <= 1:  # reached before the change
+        assert case_probability(world, spec).probability == (1.0 if d0[world.start_cell] >= 0 else 0.0)
+        return
+    row = neighbour_table(world.grid, world.static_blocked)[world.start_cell]
+    moves = [int(c) for c in row if c >= 0]
+    best = max(case_1_reference(world, spec, c) for c in moves)
+    exact = case_probability(world, spec)
+    assert exact.lower <= best + 1e-9 and best <= exact.upper + 1e-9 and exact.upper - exact.lower <= 1e-8
+    path = WavefrontPlanner().plan(world.grid, world.static_blocked, world.start_cell, world.goal_cell)
+    first = world.start_cell if path is None else int(path[1])
+    wave = case_probability(world, spec, planner="wavefront")
+    assert abs(wave.probability - case_1_reference(world, spec, first)) <= 1e-8
+    assert wave.probability <= exact.probability + 1e-9
+    # within a horizon: never more than eventually, and exact
+    h = case_probability(world, spec, horizon=2 * world.grid.n_cells)
+    assert abs(h.probability - exact.probability) <= 1e-8
+
+
+def test_the_paper_2d_case_2a_probability_is_bracketed_and_bounded_in_time():
+    w = get_world("paper-2d")
+    spec = paper_case("2a", w, count=1)
+    r = case_probability(w, spec, eps=1e-6)
+    assert 0.0 <= r.lower <= r.upper <= 1.0 and r.upper - r.lower <= 1e-6
+    assert case_probability(w, spec, horizon=10).probability == 0.0    # 43 moves at least
+
+
+@pytest.mark.parametrize("kind, words", [("3", "covered path"), ("4", "not a finite Markov model")])
+def test_kinds_without_a_finite_markov_model_are_refused(kind, words):
+    w = get_world("paper-2d")
+    with pytest.raises(UnsupportedParameterError, match=words):
+        case_probability(w, paper_case(kind, w, count=1, max_total=1) if kind == "3" else paper_case(kind, w))
+
+
+def test_the_paper_schedule_is_refused():
+    w = get_world("paper-2d")
+    with pytest.raises(UnsupportedParameterError, match="constant period"):
+        case_probability(w, paper_case("2a", w, count=1, schedule="paper"))
