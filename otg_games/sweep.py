@@ -414,7 +414,7 @@ def _client(scheduler: str | None, workers: int | None):
         raise InputError("otg sweep needs dask[distributed] (pip install 'dask[distributed]')") from None
     if scheduler is not None:
         try:
-            return Client(scheduler, timeout="10s"), None
+            return Client(scheduler, timeout="5s"), None
         except (OSError, TimeoutError) as exc:
             raise InputError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
     n = workers or os.cpu_count() or 1

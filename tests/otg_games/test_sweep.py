@@ -82,3 +82,14 @@ def test_bad_sweeps_exit_2_before_any_run(capsys, argv, words):
 
 def test_parse_param():
     assert parse_param("schedule=constant,paper") == ("schedule", ["constant", "paper"])
+
+
+def test_a_sweep_runs_on_an_existing_scheduler_by_address():
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        remote = sweep("paper-2d", "static", runs=4, chunk=2, scheduler=cluster.scheduler_address)
+    local = sweep("paper-2d", "static", runs=4, chunk=4, workers=1)
+    assert _keyed(remote.rows) == _keyed(local.rows)
+    with pytest.raises(ValueError, match="cannot connect"):
+        sweep("paper-2d", "static", runs=1, scheduler="tcp://127.0.0.1:1")
