@@ -42,7 +42,7 @@ import numpy as np
 
 from abstraction.grid import Grid
 from abstraction.moves import Connectivity, flat_offsets, legal_moves, move_set
-from abstraction.search import bfs_distances, grid_distances
+from abstraction.search import grid_distances
 
 __all__ = ["CellArena", "ScheduledPlacements", "SearchBudgetExceeded", "period_one_values", "separating_cut",
            "UNREACHABLE", "INFINITE", "DEFAULT_SEARCH_BUDGET"]

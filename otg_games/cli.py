@@ -517,6 +517,7 @@ def _cmd_probability(args: argparse.Namespace) -> int:
     result = case_probability(world, spec, planner=args.planner, horizon=args.horizon, eps=args.eps,
                               max_gib=args.max_gib)
     out = result.summary()
+    out["seed"] = args.seed  # exact: no randomness to seed (echoed, as otg solve does)
     if args.json:
         print(json.dumps(out))
     else:

@@ -314,6 +314,8 @@ def sweep(world_or_toml: str, kind: str | None = None, *, runs: int = 100,
     max_steps = check_whole_number(max_steps, "max_steps")
     if workers is not None:
         workers = check_whole_number(workers, "workers")
+        if scheduler is not None:
+            raise InputError("--workers sets the local cluster's size; an existing --scheduler has its own workers")
     if planner not in ("wavefront", "astar"):
         raise InputError(f"a sweep runs the wavefront or astar planner, got {planner!r}")
     params = dict(params or {})

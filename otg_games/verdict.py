@@ -32,7 +32,7 @@ import numpy as np
 
 from abstraction import DEFAULT_MAX_BYTES, GameEncoding, GameTooLargeError, InputError, ProductSolution
 from cases import CaseSpec, World, build_case
-from solvers import Attractor, GameGraph, Reachability, Solution, verify_solution
+from solvers import GameGraph, Reachability, Solution, verify_solution
 
 __all__ = ["Verdict", "solve_case", "export_pgsolver"]
 

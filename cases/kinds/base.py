@@ -335,7 +335,7 @@ class CaseKind:
                                    reason=f"no exact method of {self.title or self.name} fits: {exc}")
 
     def solve_product(self, model: "CaseModel", *, method: Literal["auto", "explicit", "bitset"] = "auto",
-                      max_bytes: int = DEFAULT_MAX_BYTES) -> ProductSolution:
+                      max_bytes: int = DEFAULT_MAX_BYTES, refinement: Any = None) -> ProductSolution:
         """The product game and its attractor (the reference every structural solver must match).
 
         Parameters
@@ -345,6 +345,8 @@ class CaseKind:
             See :func:`abstraction.solve_product_game`.
         max_bytes : int
             Memory ceiling.
+        refinement : object, optional
+            A finer face from :meth:`refine` (:meth:`refined_face` builds it).
 
         Returns
         -------
@@ -359,7 +361,8 @@ class CaseKind:
         """
         self.check_schedule(model)
         world = model.world
-        return solve_product_game(self.game_face(model), world.grid, world.static_blocked, world.start_cell,
+        face = self.game_face(model) if refinement is None else self.refined_face(model, refinement)
+        return solve_product_game(face, world.grid, world.static_blocked, world.start_cell,
                                   world.goal_cell, model.spec.period, method=method, max_bytes=max_bytes,
                                   size_hint=SIZE_HINT)
 
@@ -420,6 +423,25 @@ class CaseKind:
             When the kind's random process is not a finite Markov model.
         """
         raise UnsupportedParameterError(self.markov_reason(model))
+
+    def refined_face(self, model: "CaseModel", refinement: Any) -> EnvModel:
+        """The game face after a refinement from :meth:`refine`.
+
+        Parameters
+        ----------
+        model : CaseModel
+        refinement : object
+
+        Returns
+        -------
+        EnvModel
+
+        Raises
+        ------
+        NotImplementedError
+            In a kind that does not refine.
+        """
+        raise NotImplementedError(f"case kind {self.name!r} does not refine its game face")
 
     def refine(self, model: "CaseModel", refinement, reason: str):
         """A finer game face after a spurious counterexample (None: this kind does not refine).

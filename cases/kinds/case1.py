@@ -27,7 +27,7 @@ import time
 import numpy as np
 
 from abstraction import (
-    DEFAULT_MAX_BYTES, CellArena, EnvModel, ProductSolution, ReachThenDescend, SearchBudgetExceeded, descend,
+    DEFAULT_MAX_BYTES, EnvModel, ProductSolution, ReachThenDescend, SearchBudgetExceeded, descend,
 )
 from cases.env_state import EnvState
 from cases.kinds.base import ReplayStep
@@ -119,9 +119,7 @@ class Case1(AppearingKind):
             return self.solve_product(model, method=method, max_bytes=max_bytes)
         t0 = time.perf_counter()
         world = model.world
-        cuttable = np.zeros(world.grid.n_cells, dtype=bool)
-        cuttable[self.placement_cells(model)] = True
-        arena = CellArena(world.grid, world.static_blocked, world.goal_cell, cuttable)
+        arena = self.cell_arena(model)
         period, count = model.spec.period, model.spec.count
         start = world.start_cell
         to_goal = arena.distances(frozenset())

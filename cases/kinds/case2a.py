@@ -87,9 +87,7 @@ class Case2a(AppearingKind):
             return self.solve_product(model, method=method, max_bytes=max_bytes)
         t0 = time.perf_counter()
         world = model.world
-        cuttable = np.zeros(world.grid.n_cells, dtype=bool)
-        cuttable[self.placement_cells(model)] = True
-        arena = CellArena(world.grid, world.static_blocked, world.goal_cell, cuttable)
+        arena = self.cell_arena(model)
         if spec.schedule == "paper":
             return self._solve_rounds(model, arena, t0)
         if spec.period != 1:

@@ -262,38 +262,9 @@ class Case4(CaseKind):
 
 
     # ----------------------------------------------------------- refinement
-    def solve_product(self, model, *, method="auto", max_bytes=None, refinement=None):
-        """The product game on the (refined) mover face; see :meth:`CaseKind.solve_product`.
-
-        Parameters
-        ----------
-        model : CaseModel
-        method : {"auto", "explicit", "bitset"}
-        max_bytes : int, optional
-            Memory ceiling (default 4 GiB).
-        refinement : tuple of int, optional
-            Halvings per mover (:meth:`refine`).
-
-        Returns
-        -------
-        ProductSolution
-
-        Raises
-        ------
-        GameTooLargeError
-            Before allocating, when the game would not fit.
-        UnsupportedParameterError
-            For the paper's schedule.
-        """
-        from abstraction import DEFAULT_MAX_BYTES, solve_product_game
-        from cases.kinds.base import SIZE_HINT
-
-        self.check_schedule(model)
-        world = model.world
-        return solve_product_game(self.game_face(model, refinement), world.grid, world.static_blocked,
-                                  world.start_cell, world.goal_cell, model.spec.period, method=method,
-                                  max_bytes=DEFAULT_MAX_BYTES if max_bytes is None else max_bytes,
-                                  size_hint=SIZE_HINT)
+    def refined_face(self, model, refinement):
+        # The mover face with ``refinement[i]`` halvings of mover i's anchors.
+        return self.game_face(model, refinement)
 
     def refine(self, model, refinement, reason: str):
         """The next refinement after a spurious play (None when refining cannot help).

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from abstraction import EnvComponent, EnvModel, GameTooLargeError, InputError, check_box
+from abstraction import CellArena, EnvComponent, EnvModel, GameTooLargeError, InputError, check_box
 from cases.env_state import EnvState
 from cases.kinds.base import CaseKind, ReplayStep, box_inside
 
@@ -312,8 +312,7 @@ class AppearingKind(CaseKind):
         size = np.minimum(model.spec.count, n_cand)
         if self.accumulates:
             size = np.minimum(size, np.maximum(0, model.spec.max_total - kept))
-        ways = np.array([math.comb(int(n), int(k)) for n, k in zip(n_cand.tolist(), size.tolist())], dtype=float) \
-            if n_cand.shape[0] < 4096 else _comb(n_cand, size)
+        ways = _comb(n_cand, size)
         return np.where(sizes[new] - kept == size, 1.0 / ways, 0.0)
 
     def enumerate_sets(self, model, max_size: int, parameter: str, extra_states: int = 0,
@@ -350,6 +349,22 @@ class AppearingKind(CaseKind):
         if check is not None:
             check(cells, hint)
         return cells, subsets(cells, max_size)
+
+    def cell_arena(self, model):
+        """The grid, its static obstacles, the goal and the placement cells, for the structural solvers.
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Returns
+        -------
+        abstraction.CellArena
+        """
+        world = model.world
+        cuttable = np.zeros(world.grid.n_cells, dtype=bool)
+        cuttable[self.placement_cells(model)] = True
+        return CellArena(world.grid, world.static_blocked, world.goal_cell, cuttable)
 
     def placement_cells(self, model) -> np.ndarray:
         """Cells where an obstacle may ever appear in the game face (start, goal, static excluded)."""

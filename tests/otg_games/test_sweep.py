@@ -72,6 +72,7 @@ def test_parquet_rows_and_the_cli(tmp_path, capsys):
     (["sweep", "paper-2d", "--param", "count=0"], "whole numbers >= 1"),
     (["sweep", "paper-2d", "--param", "count=1", "--param", "count=2"], "given twice"),
     (["sweep", "paper-2d", "--out", "runs.txt"], ".csv"),
+    (["sweep", "paper-2d", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "has its own workers"),
     (["sweep", "paper-2d", "--case", "2a", "--param", "max_total=3"], "does not apply to case 2a"),
 ])
 def test_bad_sweeps_exit_2_before_any_run(capsys, argv, words):

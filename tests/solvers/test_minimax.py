@@ -36,7 +36,6 @@ def test_strategy_achieves_the_value_against_every_opponent(seed):
     owner, edges = random_edges(rng, n, max_out=3)
     target = {int(rng.integers(0, n))}
     game = to_game(owner, edges)
-    counted = np.asarray(owner) == 0
     mm = minimax_moves(game, sorted(target), 0)
     succ = adjacency(owner, edges)
 
@@ -52,7 +51,6 @@ def test_strategy_achieves_the_value_against_every_opponent(seed):
 
     for v in np.flatnonzero(mm.value >= 0):
         assert worst(int(v), 0) <= mm.value[v]
-    assert counted.dtype == bool
 
 
 def test_opponent_moves_are_free_and_planner_moves_cost_one():
