@@ -7,18 +7,29 @@ torus whose cells alternate owners, 5 moves per cell) at 10^5, 10^6 and
 10^7 edges: build (GameGraph.from_edges + reverse CSR), attractor time,
 edges per second, bytes per edge, and the ratio against a plain
 Python/networkx worklist attractor (skipped above 10^6 edges).  Then
-Zielonka on random parity games.  Medians of --repeat runs.
+Zielonka on random parity games.  Then reading PGSolver files the size of
+the ones Oink was timed on (../shared/BENCHMARKS.md): a random game of 10^6
+vertices, 3.5 M edges and 1,001 priorities (38 MB), and a labelled
+grid-shaped reach-avoid game of 1.7 M vertices and 7.6 M edges; the
+vectorised reader against the line-by-line reader (--quick skips the
+latter).  Medians of --repeat runs.
 """
 
 from __future__ import annotations
 
 import argparse
+import tempfile
 from collections import deque
+from pathlib import Path
 
 import numpy as np
 
 from _timing import median_time
-from solvers import GameGraph, attractor, solve_parity
+from solvers import GameGraph, attractor, read_pgsolver, solve_parity
+from solvers.pgsolver import _assemble, _scan_lines
+
+#: Oink's parse times for the same sizes (BENCHMARKS.md), seconds.
+OINK_PARSE = {"random": (0.44, 0.57), "reach-avoid": (0.6, 0.8)}
 
 
 def random_game(n_edges: int, rng: np.random.Generator):
@@ -116,7 +127,46 @@ def main(argv=None) -> int:
             prio = rng.integers(0, n_prio, size=game.n_vertices)
             t, _ = median_time(lambda: solve_parity(game, prio), args.repeat)
             print(f"| random | {game.n_vertices:,} | {game.n_edges:,} | {n_prio:,} | {t:.3f} |")
+    print()
+    pgsolver_table(rng, args.repeat, line_reader=not args.quick)
     return 0
+
+
+def write_pgsolver_file(path: Path, owner, src, dst, priority, labels: bool) -> None:
+    """Write a PGSolver file fast (numpy formatting by rows), for the read benchmark."""
+    game = GameGraph.from_edges(owner, src, dst)
+    lines = ["parity %d;" % (game.n_vertices - 1)]
+    succ = np.split(game.indices, game.indptr[1:-1])
+    for v, row in enumerate(succ):
+        text = ",".join(map(str, row.tolist()))
+        label = f' "{v}"' if labels else ""
+        lines.append(f"{v} {priority[v]} {game.owner[v]} {text}{label};")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def pgsolver_table(rng: np.random.Generator, repeat: int, line_reader: bool) -> None:
+    print("| PGSolver file | vertices | edges | MB | vectorised read s | line reader s | speed-up | Oink parse s | ratio to Oink |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as folder:
+        n = 10**6  # out-degree uniform in 1..6: no dead ends (the format needs a successor per line)
+        src = np.repeat(np.arange(n), rng.integers(1, 7, size=n))
+        owner, dst = rng.integers(0, 2, size=n), rng.integers(0, n, size=src.shape[0])
+        cases = [("random", owner, src, dst, rng.integers(0, 1001, size=n), False)]
+        owner, src, dst = grid_game(int(7.6e6), rng)
+        cases.append(("reach-avoid", owner, src, dst, rng.integers(0, 2, size=owner.shape[0]), True))
+        for name, owner, src, dst, prio, labels in cases:
+            path = Path(folder) / f"{name}.pg"
+            write_pgsolver_file(path, owner, src, dst, prio, labels)
+            t_fast, (game, _) = median_time(lambda: read_pgsolver(path), repeat)
+            if line_reader:
+                text = path.read_text()
+                t_line, _ = median_time(lambda: _assemble(_scan_lines(text, str(path), False), str(path)), 1)
+                line, ratio = f"{t_line:.2f}", f"{t_line / t_fast:.0f}x"
+            else:
+                line, ratio = "skipped (--quick)", "-"
+            lo, hi = OINK_PARSE[name]
+            print(f"| {name} | {game.n_vertices:,} | {game.n_edges:,} | {path.stat().st_size / 1e6:.0f} | "
+                  f"{t_fast:.2f} | {line} | {ratio} | {lo}-{hi} | {t_fast / hi:.1f}-{t_fast / lo:.1f}x |")
 
 
 if __name__ == "__main__":

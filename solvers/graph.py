@@ -253,9 +253,14 @@ class GameGraph:
         if n < 0:
             raise InvalidGameError(f"owner must be one-dimensional, got shape {owner.shape}")
         # sort + drop repeats: much faster than np.unique on large int64 keys
-        keys = np.sort(src.astype(np.int64) * n + dst.astype(np.int64))
+        keys = src.astype(np.int64) * n + dst.astype(np.int64)
         if keys.shape[0] > 1:
-            keys = keys[np.concatenate([[True], keys[1:] != keys[:-1]])]
+            step = np.diff(keys)
+            if (step < 0).any():  # files and builders often list edges in order already
+                keys.sort()
+                step = np.diff(keys)
+            if not step.all():
+                keys = keys[np.concatenate([[True], step != 0])]
         src_u = keys // max(n, 1)
         dst_u = keys % max(n, 1)
         indptr = np.zeros(n + 1, dtype=np.int64)

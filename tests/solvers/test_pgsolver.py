@@ -86,3 +86,85 @@ def test_huge_numbers_and_binary_files_are_format_errors(tmp_path):
     binary.write_bytes(b"parity 1;\n\x00\xff\xfe garbage")
     with pytest.raises(PGSolverFormatError, match="line 2: not a text PGSolver file"):
         read_pgsolver(binary)
+
+
+# --- the vectorised reader against the line reader ---------------------------------------------------------
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+from solvers.pgsolver import _assemble, _scan_bytes, _scan_lines  # noqa: E402
+
+
+def _outcome(rows, text):
+    """What a reader makes of ``text``: the game and labels, or the error message."""
+    try:
+        game, prio = _assemble(rows if rows is not None else _scan_lines(text, "<s>", True), "<s>")
+    except PGSolverFormatError as exc:
+        return ("error", str(exc))
+    return ("game", game.owner.tolist(), game.indptr.tolist(), game.indices.tolist(), prio.tolist())
+
+
+@st.composite
+def pgsolver_texts(draw):
+    """Valid files in many layouts: spacing, commas or blanks, labels, comments, start lines, CRLF."""
+    n = draw(st.integers(1, 8))
+    blank = st.sampled_from([" ", "  ", "\t", " \t "])
+    lines = []
+    if draw(st.booleans()):
+        lines.append(draw(st.sampled_from(["// a comment", "# another", "  // 1 2 3;"])))
+    if draw(st.booleans()):
+        lines.append(f"parity {draw(st.sampled_from([n, n - 1]))};")
+    if draw(st.booleans()):
+        lines.append("start 0;")
+    order = draw(st.permutations(range(n)))
+    for v in order:
+        succ = draw(st.lists(st.integers(0, n - 1), min_size=1, max_size=4))
+        seps = [draw(st.sampled_from([",", ", ", " ", " , "])) for _ in succ[1:]]
+        succ_text = str(succ[0]) + "".join(s + str(t) for s, t in zip(seps, succ[1:]))
+        label = draw(st.sampled_from(["", ' "x"', ' "a b;c,1 2"', '"7"', ' ""']))
+        lead, mid, tail = draw(blank) if draw(st.booleans()) else "", draw(blank), draw(st.sampled_from(["", " "]))
+        lines.append(f"{lead}{v}{mid}{draw(st.integers(0, 10**12))}{draw(blank)}{draw(st.integers(0, 1))}"
+                     f"{draw(blank)}{succ_text}{label}{tail};{tail}")
+        if draw(st.integers(0, 5)) == 0:
+            lines.append(draw(st.sampled_from(["", "   ", "# mid 3 4;", "start 1;"])))
+    end = draw(st.sampled_from(["\n", "\r\n"]))
+    return end.join(lines) + draw(st.sampled_from(["", end]))
+
+
+@settings(max_examples=300, deadline=None)
+@given(pgsolver_texts())
+def test_the_vectorised_reader_reads_what_the_line_reader_reads(text):
+    rows = _scan_bytes(text.encode(), want_labels=True)
+    assert rows is not None, "the common layout should take the fast path"
+    assert _outcome(rows, text) == _outcome(None, text)
+    assert rows.labels == _scan_lines(text, "<s>", True).labels
+
+
+@settings(max_examples=400, deadline=None)
+@given(pgsolver_texts(), st.data())
+def test_a_damaged_file_gets_the_same_answer_either_way(text, data):
+    """Mutate bytes: the fast path either declines or agrees (same game, or the line reader's message)."""
+    raw = bytearray(text.encode())
+    for _ in range(data.draw(st.integers(1, 3))):
+        i = data.draw(st.integers(0, len(raw) - 1))
+        raw[i] = ord(data.draw(st.sampled_from(list('0123456789 ,;"\n\r\tx#/-'))))
+    damaged = raw.decode()
+    rows = _scan_bytes(bytes(raw), want_labels=True)
+    if rows is None:
+        return  # the line reader decides
+    try:
+        reference = _scan_lines(damaged, "<s>", True)
+    except PGSolverFormatError as exc:
+        pytest.fail(f"the fast path accepted a line the line reader rejects: {exc}")
+    assert _outcome(rows, damaged) == _outcome(reference, damaged)
+    assert rows.labels == reference.labels
+
+
+def test_malformed_files_get_the_line_readers_message_through_read(tmp_path):
+    path = tmp_path / "bad.pg"
+    path.write_text("parity 2;\n0 1 0 1;\n1 1 1 0 x;\n2 0 0 0;\n")
+    with pytest.raises(PGSolverFormatError, match="line 3"):
+        read_pgsolver(path)
+    path.write_text("0 1 0 1;\n1 1 1 7;\n")  # no header: the line number must still be right
+    with pytest.raises(PGSolverFormatError, match="line 2: successor 7"):
+        read_pgsolver(path)
