@@ -47,7 +47,7 @@ Structural solvers (no product game)
 from abstraction.drone_moves import drone_legal_moves, drone_moves
 from abstraction.env_model import EnvComponent, EnvModel
 from abstraction.errors import GameTooLargeError, InputError, UnsupportedParameterError
-from abstraction.grid import MAX_CELLS, Grid, c_strides
+from abstraction.grid import MAX_CELLS, OBSTACLE_RULES, Grid, c_strides, corner_rule
 from abstraction.moves import (
     NO_CELL, MoveSet, flat_offsets, free_adjacency, legal_moves, legal_moves_batch, move_set, neighbour_table,
 )
@@ -64,6 +64,8 @@ from abstraction.solve import SOLVE_METHODS, ProductSolution, bitset_applies, so
 from abstraction.validation import check_box, check_point, check_seed, check_whole_number
 
 __all__ = [
+    "OBSTACLE_RULES",
+    "corner_rule",
     "SearchBudgetExceeded",
     "FollowRounds",
     "ScheduledPlacements",

@@ -58,12 +58,13 @@ class ReachThenDescend:
     first_path : list of int
         The moves before the change (from the start to the cell the solver
         chose; empty when the goal is reached before the change).
-    corner_cutting : bool
+    corner_cutting : bool, optional
+        Default: the grid's rule (:class:`abstraction.Grid`).
     connectivity : {"full", "axis"}
     """
 
     first_path: list
-    corner_cutting: bool = False
+    corner_cutting: bool | None = None
     connectivity: Connectivity = "full"
 
     def plan(self, grid: Grid, blocked: np.ndarray, cell: int, goal: int, changes: int) -> np.ndarray | None:
@@ -100,12 +101,13 @@ class GreedyOnValues:
     ----------
     values : int64[n_cells]
         :func:`abstraction.interdiction.period_one_values` (-1 where lost).
-    corner_cutting : bool
+    corner_cutting : bool, optional
+        Default: the grid's rule (:class:`abstraction.Grid`).
     connectivity : {"full", "axis"}
     """
 
     values: np.ndarray
-    corner_cutting: bool = False
+    corner_cutting: bool | None = None
     connectivity: Connectivity = "full"
 
     def plan(self, grid: Grid, blocked: np.ndarray, cell: int, goal: int, changes: int) -> np.ndarray | None:

@@ -28,7 +28,7 @@ import numpy as np
 from abstraction.errors import InputError
 from abstraction.validation import _finite_array, check_box
 
-__all__ = ["Grid", "MAX_CELLS", "c_strides"]
+__all__ = ["Grid", "MAX_CELLS", "OBSTACLE_RULES", "c_strides", "corner_rule"]
 
 #: Refuse grids with more cells than this (memory for labels and moves).
 MAX_CELLS = 50_000_000
@@ -52,6 +52,30 @@ def c_strides(shape) -> np.ndarray:
     """
     shape = np.asarray(shape, dtype=np.int64)
     return np.concatenate([np.cumprod(shape[::-1])[::-1][1:], [1]]).astype(np.int64)
+
+
+#: When a box blocks a cell (see :class:`Grid`).
+OBSTACLE_RULES: tuple[str, ...] = ("overlap", "touch")
+
+
+def corner_rule(grid: "Grid", corner_cutting: bool | None) -> bool:
+    """``corner_cutting`` if given, else the grid's rule.
+
+    Parameters
+    ----------
+    grid : Grid
+    corner_cutting : bool or None
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> corner_rule(Grid([[0, 1], [0, 1]], 0.5, corner_cutting=True), None)
+    True
+    """
+    return grid.corner_cutting if corner_cutting is None else bool(corner_cutting)
 
 
 class CellIndexing:
@@ -117,6 +141,20 @@ class Grid(CellIndexing):
         Cell half-width (cells are 2h wide).  The extent on each axis must be
         a whole number of cells (to 1e-9 relative).
 
+    corner_cutting : bool
+        The paper-literal move rule: a diagonal move needs only its
+        destination free.  Default False: every cell a diagonal sweeps must
+        be free too.
+    obstacle_rule : {"overlap", "touch"}
+        When a box blocks a cell.  ``"overlap"`` (default): the cell overlaps
+        the box with positive length on every axis.  ``"touch"``: the paper's
+        ``IsObstacle``, the closed cell meets the closed box (touching at a
+        face, edge or corner blocks).
+
+    The two rules travel with the grid so that every planner, game and
+    simulator built on it applies them alike; functions that take a
+    ``corner_cutting`` argument use the grid's rule when it is None.
+
     Examples
     --------
     >>> grid = Grid([[0, 10], [0, 8]], 0.2)
@@ -130,8 +168,15 @@ class Grid(CellIndexing):
 
     bounds: np.ndarray
     h: float
+    corner_cutting: bool = False
+    obstacle_rule: str = "overlap"
 
     def __post_init__(self) -> None:
+        if not isinstance(self.corner_cutting, (bool, np.bool_)):
+            raise InputError(f"corner_cutting must be true or false, got {self.corner_cutting!r}")
+        if self.obstacle_rule not in OBSTACLE_RULES:
+            raise InputError(f"obstacle_rule must be one of {list(OBSTACLE_RULES)}, got {self.obstacle_rule!r}")
+        object.__setattr__(self, "corner_cutting", bool(self.corner_cutting))
         bounds = _finite_array(self.bounds, "bounds")
         if bounds.ndim != 2 or bounds.shape[1] != 2 or bounds.shape[0] not in (2, 3):
             raise InputError(f"bounds must be 2 or 3 [lo, hi] pairs, got shape {bounds.shape}")
@@ -305,38 +350,52 @@ class Grid(CellIndexing):
         return np.stack([c - self.h, c + self.h], axis=-1)
 
     # -------------------------------------------------------------- blocking
-    def box_index_range(self, box: Any) -> tuple[np.ndarray, np.ndarray]:
+    def box_index_range(self, box: Any, rule: str | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Per axis, the half-open index range ``[first, stop)`` of cells the box blocks.
 
-        A cell is blocked when it overlaps the box with positive length on
-        every axis: touching at a face, edge or corner does not block.  The
-        box is clipped to X.
+        Under ``"overlap"`` a cell is blocked when it overlaps the box with
+        positive length on every axis (touching does not block); under
+        ``"touch"`` when the closed cell meets the closed box.  The box is
+        clipped to X.  Coordinates within 1e-9 cells of a grid line count
+        as on it.
 
         Parameters
         ----------
         box : float array (n, 2)
+        rule : {"overlap", "touch"}, optional
+            Default: the grid's ``obstacle_rule``.
 
         Returns
         -------
         first, stop : int64[n]
         """
+        rule = self.obstacle_rule if rule is None else rule
+        if rule not in OBSTACLE_RULES:
+            raise InputError(f"rule must be one of {list(OBSTACLE_RULES)}, got {rule!r}")
         b = check_box(box, self.ndim)
         w = self.cell_width
         rel_lo = (b[:, 0] - self.lo) / w
         rel_hi = (b[:, 1] - self.lo) / w
-        # cell k spans [k, k+1) in these units; overlap needs k < rel_hi and k + 1 > rel_lo
-        first = np.floor(rel_lo + 1e-9).astype(np.int64)
-        stop = np.ceil(rel_hi - 1e-9).astype(np.int64)
+        # cell k spans [k, k+1] in these units; overlap needs k < rel_hi and k + 1 > rel_lo,
+        # touch needs k <= rel_hi and k + 1 >= rel_lo
+        if rule == "overlap":
+            first = np.floor(rel_lo + 1e-9).astype(np.int64)
+            stop = np.ceil(rel_hi - 1e-9).astype(np.int64)
+        else:
+            first = np.ceil(rel_lo - 1 - 1e-9).astype(np.int64)
+            stop = np.floor(rel_hi + 1e-9).astype(np.int64) + 1
         first = np.clip(first, 0, np.asarray(self.shape))
         stop = np.clip(stop, 0, np.asarray(self.shape))
         return first, np.maximum(stop, first)
 
-    def blocked_by_boxes(self, boxes: Any) -> np.ndarray:
-        """Cells blocked by any of the closed boxes (positive overlap on every axis).
+    def blocked_by_boxes(self, boxes: Any, rule: str | None = None) -> np.ndarray:
+        """Cells blocked by any of the closed boxes, under the grid's obstacle rule.
 
         Parameters
         ----------
         boxes : float array (k, n, 2)
+        rule : {"overlap", "touch"}, optional
+            Default: the grid's ``obstacle_rule``.
 
         Returns
         -------
@@ -349,9 +408,11 @@ class Grid(CellIndexing):
         [False, False, True, False, False, False]
         >>> grid.blocked_by_boxes([[[0.8, 1.0], [0.4, 0.8]]]).tolist()  # touches cell 3's face only
         [False, False, False, False, False, True]
+        >>> grid.blocked_by_boxes([[[0.8, 1.0], [0.4, 0.8]]], rule="touch").tolist()
+        [False, False, False, True, False, True]
         """
         mask = np.zeros(self.shape, dtype=bool)
         for box in boxes:
-            first, stop = self.box_index_range(box)
+            first, stop = self.box_index_range(box, rule)
             mask[tuple(slice(a, b) for a, b in zip(first, stop))] = True
         return mask.reshape(-1)

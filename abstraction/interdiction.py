@@ -40,7 +40,7 @@ from functools import cached_property
 
 import numpy as np
 
-from abstraction.grid import Grid
+from abstraction.grid import Grid, corner_rule
 from abstraction.moves import Connectivity, flat_offsets, legal_moves, move_set
 from abstraction.search import grid_distances
 
@@ -88,7 +88,8 @@ class CellArena:
     cuttable : bool[n_cells]
         Cells a placement may take (start, goal and static cells excluded by
         the caller).
-    corner_cutting : bool
+    corner_cutting : bool, optional
+        Default: the grid's rule (:class:`abstraction.Grid`).
     connectivity : {"full", "axis"}
 
     budget : int
@@ -112,12 +113,15 @@ class CellArena:
     static_blocked: np.ndarray
     goal: int
     cuttable: np.ndarray
-    corner_cutting: bool = False
+    corner_cutting: bool | None = None
     connectivity: Connectivity = "full"
     budget: int = DEFAULT_SEARCH_BUDGET
     seconds: float = DEFAULT_SEARCH_SECONDS
     _cache: dict = field(default_factory=dict, repr=False)
     _spent: list = field(default_factory=lambda: [0], repr=False)
+
+    def __post_init__(self) -> None:
+        self.corner_cutting = corner_rule(self.grid, self.corner_cutting)
 
     @cached_property
     def offsets(self) -> np.ndarray:
@@ -367,7 +371,7 @@ class CellArena:
 
 
 def separating_cut(grid: Grid, static_blocked: np.ndarray, source: int, target: int, eligible: np.ndarray, *,
-                   corner_cutting: bool = False, connectivity: Connectivity = "full") -> np.ndarray | None:
+                   corner_cutting: bool | None = None, connectivity: Connectivity = "full") -> np.ndarray | None:
     """A minimum set of ``eligible`` cells whose blocking cuts ``source`` off ``target``.
 
     Parameters
@@ -378,7 +382,8 @@ def separating_cut(grid: Grid, static_blocked: np.ndarray, source: int, target: 
         Flat cells (never in the cut).
     eligible : bool[n_cells]
         Cells the cut may take.
-    corner_cutting : bool
+    corner_cutting : bool, optional
+        Default: the grid's rule (:class:`abstraction.Grid`).
         With the corner rule (False) a diagonal needs its swept cells free,
         so the axis moves alone decide whether a cut separates (every legal
         diagonal is also an axis path through cells it needs free): the
@@ -409,7 +414,7 @@ def separating_cut(grid: Grid, static_blocked: np.ndarray, source: int, target: 
     from scipy.sparse.csgraph import breadth_first_order, maximum_flow
 
     n = grid.n_cells
-    conn = connectivity if corner_cutting else "axis"
+    conn = connectivity if corner_rule(grid, corner_cutting) else "axis"
     legal = legal_moves(grid, static_blocked, corner_cutting=True, connectivity=conn)
     offsets = flat_offsets(grid, conn)
     big = n + 1

@@ -22,7 +22,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from abstraction.errors import InputError
-from abstraction.grid import Grid
+from abstraction.grid import Grid, corner_rule
 
 __all__ = ["MoveSet", "move_set", "legal_moves", "legal_moves_batch", "flat_offsets", "neighbour_table", "free_adjacency", "NO_CELL"]
 
@@ -120,7 +120,7 @@ def legal_moves(
     grid: Grid,
     blocked: np.ndarray,
     *,
-    corner_cutting: bool = False,
+    corner_cutting: bool | None = None,
     connectivity: Connectivity = "full",
 ) -> np.ndarray:
     """Which moves are legal from which cell.
@@ -134,7 +134,8 @@ def legal_moves(
     ----------
     grid : Grid
     blocked : bool[n_cells]
-    corner_cutting : bool
+    corner_cutting : bool, optional
+        Default: the grid's rule (:class:`abstraction.Grid`).
     connectivity : {"full", "axis"}
 
     Returns
@@ -158,7 +159,7 @@ def legal_moves_batch(
     grid: Grid,
     blocked: np.ndarray,
     *,
-    corner_cutting: bool = False,
+    corner_cutting: bool | None = None,
     connectivity: Connectivity = "full",
 ) -> np.ndarray:
     """Legal moves under many occupancies at once, *not* requiring the start free.
@@ -167,7 +168,8 @@ def legal_moves_batch(
     ----------
     grid : Grid
     blocked : bool[n_states, n_cells]
-    corner_cutting : bool
+    corner_cutting : bool, optional
+        Default: the grid's rule (:class:`abstraction.Grid`).
     connectivity : {"full", "axis"}
 
     Returns
@@ -182,6 +184,7 @@ def legal_moves_batch(
     -----
     One slice of a padded free-cell image per offset: no integer tables.
     """
+    corner_cutting = corner_rule(grid, corner_cutting)
     blocked = np.asarray(blocked, dtype=bool)
     n_states = blocked.shape[0]
     moves = move_set(grid.ndim, connectivity)
@@ -207,7 +210,7 @@ def neighbour_table(
     grid: Grid,
     blocked: np.ndarray,
     *,
-    corner_cutting: bool = False,
+    corner_cutting: bool | None = None,
     connectivity: Connectivity = "full",
 ) -> np.ndarray:
     """Legal destination of every move from every cell.
@@ -216,9 +219,10 @@ def neighbour_table(
     ----------
     grid : Grid
     blocked : bool[n_cells]
-    corner_cutting : bool
-        False (default): a diagonal needs every swept cell free.  True: only
-        the destination (the paper's literal rule).
+    corner_cutting : bool, optional
+        Default: the grid's rule (:class:`abstraction.Grid`).  False: a
+        diagonal needs every swept cell free.  True: only the destination
+        (the paper's literal rule).
     connectivity : {"full", "axis"}
         All 3^n - 1 neighbours, or axis moves only.
 

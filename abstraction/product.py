@@ -30,7 +30,7 @@ import numpy as np
 
 from abstraction.env_model import EnvModel
 from abstraction.errors import GameTooLargeError, InputError
-from abstraction.grid import Grid
+from abstraction.grid import Grid, corner_rule
 from abstraction.validation import check_whole_number
 from abstraction.moves import Connectivity, flat_offsets, legal_moves_batch, move_set
 from solvers import GameGraph
@@ -342,7 +342,7 @@ def build_product_game(
     *,
     collision: Collision = "forbid",
     connectivity: Connectivity = "full",
-    corner_cutting: bool = False,
+    corner_cutting: bool | None = None,
     max_bytes: int = DEFAULT_MAX_BYTES,
     size_hint: str = "",
 ) -> tuple[GameGraph, GameEncoding]:
@@ -363,7 +363,8 @@ def build_product_game(
         cases).  "lose": it may, and the planner then loses.
     connectivity : {"full", "axis"}
         The agent's moves.
-    corner_cutting : bool
+    corner_cutting : bool, optional
+        Default: the grid's rule (:class:`abstraction.Grid`).
         Diagonals without the corner rule.
     max_bytes : int
         Memory ceiling; :class:`GameTooLargeError` is raised before
@@ -396,6 +397,7 @@ def build_product_game(
     if collision not in ("forbid", "lose"):
         raise InputError(f"collision must be 'forbid' or 'lose', got {collision!r}")
     period = check_whole_number(period, "period")
+    corner_cutting = corner_rule(grid, corner_cutting)
     static_blocked = np.asarray(static_blocked, dtype=bool)
     size = estimate_product_size(env, grid, static_blocked, period, connectivity)
     check_size(size, max_bytes, size_hint)

@@ -25,7 +25,7 @@ from typing import Literal
 import numpy as np
 
 from abstraction.errors import InputError
-from abstraction.grid import Grid, c_strides
+from abstraction.grid import Grid, c_strides, corner_rule
 from abstraction.moves import Connectivity, flat_offsets, legal_moves, move_set
 
 __all__ = ["grid_distances", "bfs_distances", "bitset_distances", "BITSET_LIMIT", "BFS_METHODS"]
@@ -33,7 +33,7 @@ __all__ = ["grid_distances", "bfs_distances", "bitset_distances", "BITSET_LIMIT"
 #: The methods of :func:`grid_distances`.
 BFS_METHODS: tuple[str, ...] = ("auto", "bitset", "frontier")
 
-def grid_distances(grid: Grid, blocked: np.ndarray, source, *, corner_cutting: bool = False,
+def grid_distances(grid: Grid, blocked: np.ndarray, source, *, corner_cutting: bool | None = None,
                    connectivity: Connectivity = "full", legal: np.ndarray | None = None,
                    offsets: np.ndarray | None = None,
                    method: Literal["auto", "bitset", "frontier"] = "auto") -> np.ndarray:
@@ -45,7 +45,8 @@ def grid_distances(grid: Grid, blocked: np.ndarray, source, *, corner_cutting: b
     blocked : bool[n_cells]
     source : int
         Flat cell (the goal, for the wavefront).
-    corner_cutting : bool
+    corner_cutting : bool, optional
+        Default: the grid's rule (:class:`abstraction.Grid`).
         Diagonals without the corner rule.
     connectivity : {"full", "axis"}
         The grid's move set.
@@ -152,7 +153,7 @@ def _padded_strides(shape: tuple[int, ...]) -> tuple[tuple[int, ...], np.ndarray
     return padded, c_strides(padded)
 
 
-def bitset_distances(grid: Grid, blocked: np.ndarray, source: int, *, corner_cutting: bool = False,
+def bitset_distances(grid: Grid, blocked: np.ndarray, source: int, *, corner_cutting: bool | None = None,
                      connectivity: Connectivity = "full") -> np.ndarray:
     """Moves from ``source`` to every cell (-1 where unreachable), bit-parallel.
 
@@ -164,7 +165,8 @@ def bitset_distances(grid: Grid, blocked: np.ndarray, source: int, *, corner_cut
     grid : Grid
     blocked : bool[n_cells]
     source : int
-    corner_cutting : bool
+    corner_cutting : bool, optional
+        Default: the grid's rule (:class:`abstraction.Grid`).
     connectivity : {"full", "axis"}
 
     Returns
@@ -177,6 +179,7 @@ def bitset_distances(grid: Grid, blocked: np.ndarray, source: int, *, corner_cut
     >>> bitset_distances(g, np.array([0, 0, 1, 0, 0, 0], bool), 4).tolist()
     [4, 3, -1, 2, 0, 1]
     """
+    corner_cutting = corner_rule(grid, corner_cutting)
     shape = grid.shape
     padded, strides = _padded_strides(shape)
     free = np.zeros(padded, dtype=bool)

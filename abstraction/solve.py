@@ -24,7 +24,7 @@ import numpy as np
 from abstraction.bitset_attractor import MoverGameAttractor, mover_game_attractor
 from abstraction.env_model import EnvModel
 from abstraction.errors import InputError
-from abstraction.grid import Grid
+from abstraction.grid import Grid, corner_rule
 from abstraction.moves import Connectivity, flat_offsets, legal_moves
 from abstraction.product import DEFAULT_MAX_BYTES, Collision, GameEncoding, build_product_game
 from abstraction.validation import check_whole_number
@@ -149,7 +149,7 @@ def _mover_zone(env: EnvModel, grid: Grid, static_blocked: np.ndarray, connectiv
 
 
 def bitset_applies(env: EnvModel, grid: Grid, static_blocked: np.ndarray, period: int, *,
-                   connectivity: Connectivity = "full", corner_cutting: bool = False) -> str:
+                   connectivity: Connectivity = "full", corner_cutting: bool | None = None) -> str:
     """Why the bitset method cannot solve this game ("" when it can).
 
     Parameters
@@ -159,7 +159,8 @@ def bitset_applies(env: EnvModel, grid: Grid, static_blocked: np.ndarray, period
     static_blocked : bool[n_cells]
     period : int
     connectivity : {"full", "axis"}
-    corner_cutting : bool
+    corner_cutting : bool, optional
+        Default: the grid's rule (:class:`abstraction.Grid`).
 
     Returns
     -------
@@ -173,7 +174,7 @@ def bitset_applies(env: EnvModel, grid: Grid, static_blocked: np.ndarray, period
     >>> bitset_applies(env, grid, np.zeros(4, bool), 1, connectivity="axis")
     'the bitset method does not apply: it needs exactly one mover, the model has 0 components'
     """
-    return _bitset_check(env, grid, static_blocked, period, connectivity, corner_cutting)[1]
+    return _bitset_check(env, grid, static_blocked, period, connectivity, corner_rule(grid, corner_cutting))[1]
 
 
 def _bitset_check(env: EnvModel, grid: Grid, static_blocked: np.ndarray, period: int, connectivity: Connectivity,
@@ -206,7 +207,7 @@ def solve_product_game(
     *,
     collision: Collision = "forbid",
     connectivity: Connectivity = "full",
-    corner_cutting: bool = False,
+    corner_cutting: bool | None = None,
     method: SolveMethod = "auto",
     witness: Literal["both", "planner"] = "both",
     max_bytes: int = DEFAULT_MAX_BYTES,
@@ -227,7 +228,8 @@ def solve_product_game(
         See :func:`build_product_game`.
     connectivity : {"full", "axis"}
         The agent's moves.
-    corner_cutting : bool
+    corner_cutting : bool, optional
+        Default: the grid's rule (:class:`abstraction.Grid`).
         Diagonals without the corner rule.
     method : {"auto", "explicit", "bitset"}
         See the module docstring; ``auto`` picks ``bitset`` where it applies.
@@ -268,7 +270,7 @@ def solve_product_game(
     period = check_whole_number(period, "period")
     static_blocked = np.asarray(static_blocked, dtype=bool)
     if method != "explicit":
-        zone, why = _bitset_check(env, grid, static_blocked, period, connectivity, corner_cutting)
+        zone, why = _bitset_check(env, grid, static_blocked, period, connectivity, corner_rule(grid, corner_cutting))
         if not why:
             return _solve_bitset(env, grid, static_blocked, zone, start_cell, goal_cell, collision, connectivity)
         if method == "bitset":

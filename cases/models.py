@@ -65,10 +65,14 @@ class CaseModel:
 
     @cached_property
     def region_cells(self) -> np.ndarray:
-        """bool[n_cells]: cells of the region R (cases 1, 2a, 2b); all of X otherwise."""
+        """bool[n_cells]: cells of the region R (cases 1, 2a, 2b); all of X otherwise.
+
+        R is a place, not an obstacle: its cells are those it overlaps with
+        positive length, under either obstacle rule.
+        """
         if self.spec.region is None:
             return np.ones(self.grid.n_cells, dtype=bool)
-        return self.grid.blocked_by_boxes([self.spec.region])
+        return self.grid.blocked_by_boxes([self.spec.region], rule="overlap")
 
     @cached_property
     def protected(self) -> np.ndarray:

@@ -29,7 +29,7 @@ from cases.world import World, build_world
 
 __all__ = ["Scenario", "load_scenario", "parse_scenario", "resolve_scenario"]
 
-_WORLD_KEYS = {"name", "bounds", "h", "start", "goal", "obstacles"}
+_WORLD_KEYS = {"name", "bounds", "h", "start", "goal", "obstacles", "corner_cutting", "obstacle_rule"}
 _CASE_KEYS = {"kind", "period", "schedule", "region", "count", "max_total", "movers"}
 
 
@@ -86,6 +86,7 @@ def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
         world = build_world(
             bounds=w["bounds"], h=w.get("h", 0.2), start=w["start"], goal=w["goal"],
             obstacles=w.get("obstacles", []), name=w.get("name", Path(source).stem),
+            corner_cutting=w.get("corner_cutting", False), obstacle_rule=w.get("obstacle_rule", "overlap"),
         )
     except InputError as exc:
         raise InputError(f"{source}: world.{exc}") from None
@@ -170,7 +171,8 @@ def resolve_scenario(world_or_toml: str, kind: str | None = None, **options: Any
     kind : str, optional
     **options
         period, schedule, count, max_total: override what the file or the
-        paper says (None keeps it).
+        paper says (None keeps it); corner_cutting, obstacle_rule: the
+        grid's rules (None keeps the file's, or the defaults).
 
     Returns
     -------
@@ -186,8 +188,9 @@ def resolve_scenario(world_or_toml: str, kind: str | None = None, **options: Any
         _check_applies({k: v for k, v in options.items() if k in ("count", "max_total")}, run_kind, "options",
                        prefix="")
 
+    rules = {"corner_cutting": options.pop("corner_cutting", None), "obstacle_rule": options.pop("obstacle_rule", None)}
     if world_or_toml in WORLDS:
-        world = get_world(world_or_toml)
+        world = get_world(world_or_toml).with_rules(**rules)
         refuse_inapplicable(kind or "static")
         return world, paper_case(kind or "static", world, **options)
     if not world_or_toml.endswith(".toml") and not Path(world_or_toml).exists():
@@ -195,8 +198,11 @@ def resolve_scenario(world_or_toml: str, kind: str | None = None, **options: Any
             f"unknown world {world_or_toml!r}: not a built-in world ({', '.join(WORLDS)}) nor a TOML file"
         )
     scenario = load_scenario(world_or_toml)
-    world = scenario.world
+    world = scenario.world.with_rules(**rules)
     base = scenario.case
+    if base is not None and world is not scenario.world:  # validated again under the new rules
+        base = build_case_spec(world, base.kind, period=base.period, schedule=base.schedule, region=base.region,
+                               count=base.count, max_total=base.max_total, movers=base.movers)
     refuse_inapplicable(kind or ("static" if base is None else base.kind))
     if base is None or (kind is not None and kind != base.kind):
         params: dict[str, Any] = {}

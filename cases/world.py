@@ -54,16 +54,58 @@ class World:
         """Flat index of the goal cell."""
         return int(self.grid.point_to_flat(self.goal))
 
+    @property
+    def rules(self) -> dict[str, Any]:
+        """The grid's cell and move rules: ``{"corner_cutting": bool, "obstacle_rule": str}``."""
+        return {"corner_cutting": self.grid.corner_cutting, "obstacle_rule": self.grid.obstacle_rule}
+
+    def with_rules(self, corner_cutting: bool | None = None, obstacle_rule: str | None = None) -> "World":
+        """The same world under other grid rules (None keeps a rule), validated again.
+
+        Parameters
+        ----------
+        corner_cutting : bool, optional
+        obstacle_rule : {"overlap", "touch"}, optional
+
+        Returns
+        -------
+        World
+
+        Raises
+        ------
+        InputError
+            For a bad rule, or a start or goal the new rule blocks.
+
+        Examples
+        --------
+        >>> w = build_world([[0, 3], [0, 2]], 0.5, [0.2, 0.2], [2.8, 1.8], [[[1.0, 2.0], [0, 1.0]]])
+        >>> int(w.static_blocked.sum()), int(w.with_rules(obstacle_rule="touch").static_blocked.sum())
+        (1, 4)
+        """
+        rules = self.rules
+        if corner_cutting is not None:
+            rules["corner_cutting"] = corner_cutting
+        if obstacle_rule is not None:
+            rules["obstacle_rule"] = obstacle_rule
+        if rules == self.rules:
+            return self
+        return build_world(self.grid.bounds, self.grid.h, self.start, self.goal, self.obstacles, self.name, **rules)
+
     def describe(self) -> str:
-        """One line: name, dimension, cells, obstacles.
+        """One line: name, dimension, cells, obstacles (and the grid's rules when not the defaults).
 
         Returns
         -------
         str
         """
         shape = " x ".join(map(str, self.grid.shape))
+        rules = []
+        if self.grid.corner_cutting:
+            rules.append("corner cutting")
+        if self.grid.obstacle_rule != "overlap":
+            rules.append(f"obstacles block the cells they {self.grid.obstacle_rule}")
         return (f"{self.name}: {self.ndim}D, X = {self.grid.bounds.tolist()}, h = {self.grid.h}, "
-                f"{shape} cells, {len(self.obstacles)} static obstacles")
+                f"{shape} cells, {len(self.obstacles)} static obstacles" + "".join(f", {r}" for r in rules))
 
 
 def build_world(
@@ -73,6 +115,8 @@ def build_world(
     goal: Any,
     obstacles: Any = (),
     name: str = "world",
+    corner_cutting: bool = False,
+    obstacle_rule: str = "overlap",
 ) -> World:
     """Validate the pieces of a world and build it.
 
@@ -87,6 +131,11 @@ def build_world(
     obstacles : sequence of boxes
         Static closed boxes, per axis ``[lo, hi]``.
     name : str
+    corner_cutting : bool
+        The paper-literal move rule (see :class:`abstraction.Grid`).
+    obstacle_rule : {"overlap", "touch"}
+        ``"touch"``: the paper's ``IsObstacle`` (a cell touching a box is
+        blocked); default ``"overlap"``: positive overlap on every axis.
 
     Returns
     -------
@@ -103,7 +152,7 @@ def build_world(
     >>> w.grid.shape, w.start_cell, w.goal_cell, np.flatnonzero(w.static_blocked).tolist()
     ((3, 2), 0, 5, [2])
     """
-    grid = Grid(bounds, h)
+    grid = Grid(bounds, h, corner_cutting=corner_cutting, obstacle_rule=obstacle_rule)
     ndim = grid.ndim
     start_pt = check_point(start, ndim, "start")
     goal_pt = check_point(goal, ndim, "goal")
@@ -114,7 +163,11 @@ def build_world(
         raise InputError(f"obstacles must be a list of boxes, got {obstacles!r}") from None
     for i, box in enumerate(items):
         checked = check_box(box, ndim, f"obstacles[{i}]")
-        if np.any(checked[:, 1] <= grid.lo) or np.any(checked[:, 0] >= grid.hi):
+        if grid.obstacle_rule == "touch":
+            outside = np.any(checked[:, 1] < grid.lo) or np.any(checked[:, 0] > grid.hi)
+        else:
+            outside = np.any(checked[:, 1] <= grid.lo) or np.any(checked[:, 0] >= grid.hi)
+        if outside:
             raise InputError(f"obstacles[{i}] {checked.tolist()} lies entirely outside X = {grid.bounds.tolist()}")
         boxes.append(checked)
     box_arr = np.asarray(boxes, dtype=float).reshape(len(boxes), ndim, 2)

@@ -127,6 +127,12 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
                    help="cases 1-3: cells per change (default: the file's, or the paper's 3)")
     p.add_argument("--max-total", type=_positive, default=None,
                    help="cases 2b, 3: cap on accumulated cells (default: the file's, or the paper's 12)")
+    p.add_argument("--corner-cutting", action="store_true", default=None,
+                   help="the paper-literal move rule: a diagonal needs only its destination free (default: the "
+                        "file's corner_cutting, or off: every cell a diagonal sweeps must be free)")
+    p.add_argument("--obstacle-rule", choices=("overlap", "touch"), default=None,
+                   help="when an obstacle blocks a cell: overlap (positive length on every axis) or touch (the "
+                        "paper's IsObstacle: touching blocks) (default: the file's obstacle_rule, or overlap)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a summary line")
 
 
@@ -134,7 +140,8 @@ def _scenario(args: argparse.Namespace):
     from cases import resolve_scenario
 
     return resolve_scenario(args.world, args.case, period=args.period, schedule=args.schedule,
-                            count=args.count, max_total=args.max_total)
+                            count=args.count, max_total=args.max_total, corner_cutting=args.corner_cutting,
+                            obstacle_rule=args.obstacle_rule)
 
 
 def _build_parser() -> argparse.ArgumentParser:
@@ -449,7 +456,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     source = args.world or trace.world
     if args.world is None and source not in WORLDS:
         raise InputError(f"the trace ran in {source!r}, not a built-in world; give its TOML with --world")
-    world, _ = resolve_scenario(source)
+    world, _ = resolve_scenario(source, **{k: trace.rules.get(k) for k in ("corner_cutting", "obstacle_rule")})
     if trace.cells and max(trace.cells) >= world.grid.n_cells:
         raise InputError(f"the trace does not fit {world.name}'s grid; give the world it ran in with --world")
     from otg_games import plotting

@@ -264,7 +264,8 @@ def replay_script(world: World, case: CaseSpec, verdict: Verdict, script, *, see
     rules = model.rules
     grid, goal = world.grid, world.goal_cell
     planner = WavefrontPlanner()
-    trace = Trace(world=world.name, case=case.kind, planner="counterexample", seed=seed, period=case.period,
+    trace = Trace(world=world.name, rules=world.rules,
+                  case=case.kind, planner="counterexample", seed=seed, period=case.period,
                   schedule=case.schedule)
     state = model.reset()
     cell = world.start_cell
@@ -335,7 +336,8 @@ def replay_script(world: World, case: CaseSpec, verdict: Verdict, script, *, see
 def _play_to_trace(verdict: Verdict, world: World, case: CaseSpec, play: list[int], cycle_start: int, seed):
     enc = verdict.encoding
     info = enc.decode(play)
-    trace = Trace(world=world.name, case=case.kind, planner="counterexample", seed=seed, period=case.period,
+    trace = Trace(world=world.name, rules=world.rules,
+                  case=case.kind, planner="counterexample", seed=seed, period=case.period,
                   schedule=case.schedule)
     grid = world.grid
     last_state = None

@@ -193,7 +193,8 @@ def run_on_the_go(
     model = build_case(world, case)
     rules = model.rules
     rng = np.random.default_rng(seed)
-    trace = Trace(world=world.name, case=case.kind, planner=agent.name, seed=seed, period=case.period,
+    trace = Trace(world=world.name, rules=world.rules,
+                  case=case.kind, planner=agent.name, seed=seed, period=case.period,
                   schedule=case.schedule)
     rec = _Recorder(model, trace)
     grid, goal = world.grid, world.goal_cell

@@ -104,7 +104,7 @@ def _check_cells(grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.n
     return blocked
 
 
-def wavefront_labels(grid: Grid, blocked: np.ndarray, goal: int, *, corner_cutting: bool = False,
+def wavefront_labels(grid: Grid, blocked: np.ndarray, goal: int, *, corner_cutting: bool | None = None,
                      legal: np.ndarray | None = None, offsets: np.ndarray | None = None,
                      method: str = "auto") -> np.ndarray:
     """The paper's wavefront labels L (Algorithm 2).
@@ -118,7 +118,8 @@ def wavefront_labels(grid: Grid, blocked: np.ndarray, goal: int, *, corner_cutti
     grid : Grid
     blocked : bool[n_cells]
     goal : int
-    corner_cutting : bool
+    corner_cutting : bool, optional
+        Default: the grid's rule (:class:`abstraction.Grid`).
         Diagonals without the corner rule (the paper-literal moves).
     legal, offsets : bool[n_cells, n_moves], int64[n_moves], optional
         Another (symmetric) move set, such as the drone's
@@ -198,7 +199,7 @@ class WavefrontPlanner(_Oblivious):
     [0, 1, 3, 5, 4]
     """
 
-    corner_cutting: bool = False
+    corner_cutting: bool | None = None
     name: str = "wavefront"
 
     def labels(self, grid: Grid, blocked: np.ndarray, goal: int) -> np.ndarray:
@@ -257,7 +258,7 @@ class AStarPlanner(_Oblivious):
     [0, 2, 5]
     """
 
-    corner_cutting: bool = False
+    corner_cutting: bool | None = None
     name: str = "astar"
 
     def plan(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
@@ -322,7 +323,7 @@ class AStarPlanner(_Oblivious):
 PLANNERS = {"wavefront": WavefrontPlanner, "astar": AStarPlanner}
 
 
-def get_planner(name: str, *, corner_cutting: bool = False) -> Planner:
+def get_planner(name: str, *, corner_cutting: bool | None = None) -> Planner:
     """A planner by name: ``wavefront`` or ``astar``.
 
     The game planner needs a solved game: build it with
@@ -331,7 +332,8 @@ def get_planner(name: str, *, corner_cutting: bool = False) -> Planner:
     Parameters
     ----------
     name : {"wavefront", "astar"}
-    corner_cutting : bool
+    corner_cutting : bool, optional
+        Default: the grid's rule (:class:`abstraction.Grid`).
 
     Returns
     -------

@@ -121,6 +121,8 @@ class Trace:
         Counterexample plays: prefix and cycle.
     planner_stats : PlannerStats or None
         Runs of the game planner: strategy periods and fallbacks.
+    rules : dict
+        The grid's rules it ran under (``corner_cutting``, ``obstacle_rule``).
     """
 
     world: str
@@ -141,6 +143,7 @@ class Trace:
     flight: FlightRecord | None = None
     lasso: LassoRecord | None = None
     planner_stats: PlannerStats | None = None
+    rules: dict = field(default_factory=lambda: {"corner_cutting": False, "obstacle_rule": "overlap"})
 
     @property
     def steps(self) -> int:
@@ -188,7 +191,7 @@ class Trace:
             "world": self.world, "case": self.case, "planner": self.planner, "seed": self.seed,
             "outcome": self.outcome.value, "steps": self.steps, "replans": self.replans,
             "path_length": round(self.path_length, 6), "seconds": round(self.seconds, 6),
-            "planning_seconds": round(self.planning_seconds, 6), "message": self.message,
+            "planning_seconds": round(self.planning_seconds, 6), "message": self.message, "rules": dict(self.rules),
         }
         if self.planner_stats is not None:
             out["strategy_periods"] = self.planner_stats.strategy_periods
