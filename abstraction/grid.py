@@ -368,6 +368,11 @@ class Grid(CellIndexing):
         Returns
         -------
         first, stop : int64[n]
+
+        Raises
+        ------
+        InputError
+            For a malformed box or an unknown rule.
         """
         rule = self.obstacle_rule if rule is None else rule
         if rule not in OBSTACLE_RULES:
