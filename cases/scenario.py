@@ -35,10 +35,15 @@ _CASE_KEYS = {"kind", "period", "schedule", "region", "count", "max_total", "mov
 
 @dataclass(frozen=True, eq=False)
 class Scenario:
-    """A world and (optionally) the case written beside it."""
+    """A world, (optionally) the case written beside it, and (optionally) a ``[drone]`` table.
+
+    The drone table is kept as written (key -> value): the drone model lives
+    in ``otg_games`` (``otg_games.drone.DroneParams.from_table`` validates it).
+    """
 
     world: World
     case: CaseSpec | None
+    drone: dict[str, Any] | None = None
 
 
 def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
@@ -68,10 +73,12 @@ def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
     >>> sc.world.grid.shape, sc.case.kind, sc.case.count
     ((4, 4), '3', 2)
     """
-    unknown_top = set(data) - {"world", "case"}
+    unknown_top = set(data) - {"world", "case", "drone"}
     if unknown_top:
-        raise InputError(f"{source}: unknown table(s) {sorted(unknown_top)}; expected [world] and [case] "
-                         f"(see {SCHEMA_DOC})")
+        raise InputError(f"{source}: unknown table(s) {sorted(unknown_top)}; expected [world], [case] and "
+                         f"[drone] (see {SCHEMA_DOC})")
+    if "drone" in data and not isinstance(data["drone"], dict):
+        raise InputError(f"{source}: [drone] must be a table")
     if "world" not in data or not isinstance(data["world"], dict):
         raise InputError(f"{source}: missing the [world] table")
     w = data["world"]
@@ -110,7 +117,7 @@ def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
         except InputError as exc:
             raise InputError(f"{source}: {exc}") from None
         _check_applies(c, case.kind, source)
-    return Scenario(world=world, case=case)
+    return Scenario(world=world, case=case, drone=dict(data["drone"]) if "drone" in data else None)
 
 
 _GENERIC_CASE_KEYS = {"kind", "period", "schedule"}

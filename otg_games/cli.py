@@ -136,9 +136,27 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a summary line")
 
 
+def _drone_table(world_or_toml: str) -> dict | None:
+    """The scenario file's ``[drone]`` table, or None (built-in worlds have none)."""
+    from cases import WORLDS, load_scenario
+
+    if world_or_toml in WORLDS or not Path(world_or_toml).is_file():
+        return None
+    return load_scenario(world_or_toml).drone
+
+
+def _refuse_drone_table(world_or_toml: str, command: str) -> None:
+    """A [drone] table where no drone flies would be ignored silently: refuse it."""
+    if _drone_table(world_or_toml) is not None:
+        raise InputError(f"{world_or_toml}: the [drone] table is read only by otg simulate --kinodynamic; "
+                         f"otg {command} does not fly the drone (remove the table, or use a copy of the file)")
+
+
 def _scenario(args: argparse.Namespace):
     from cases import resolve_scenario
 
+    if not getattr(args, "kinodynamic", False):
+        _refuse_drone_table(args.world, args.command)
     return resolve_scenario(args.world, args.case, period=args.period, schedule=args.schedule,
                             count=args.count, max_total=args.max_total, corner_cutting=args.corner_cutting,
                             obstacle_rule=args.obstacle_rule)
@@ -301,7 +319,10 @@ def _run_simulation(args: argparse.Namespace, world, spec):
                              f"--planner {args.planner} cannot be combined with it")
         if world.ndim != 3:
             raise InputError(f"--kinodynamic needs a 3D world (the drone model is 3D); {world.name} is {world.ndim}D")
-        return run_on_the_go(world, spec, DroneAgent(), seed=args.seed, max_steps=args.max_steps,
+        from otg_games.drone import DroneParams
+
+        params = DroneParams.from_table(_drone_table(args.world), source=args.world)
+        return run_on_the_go(world, spec, DroneAgent(params), seed=args.seed, max_steps=args.max_steps,
                              max_gib=args.max_gib)
     planner = args.planner
     if planner == "game":
@@ -485,6 +506,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         _check_output(args.out, "--out", (".csv",))
     if args.plot is not None:
         _check_output(args.plot, "--plot", _image_suffixes())
+    _refuse_drone_table(args.world, "sweep")
     result = sweep(args.world, args.case, runs=args.runs, params=params, planner=args.planner, seed=args.seed,
                    max_steps=args.max_steps, out=args.out, resume=args.resume, scheduler=args.scheduler,
                    workers=args.workers, chunk=args.chunk, progress=not args.json)

@@ -21,10 +21,13 @@ ends, which is what :func:`admissible` checks.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
+
+from abstraction import InputError, check_whole_number
 
 __all__ = ["DroneParams", "dynamics", "integrate_rk4", "integrate_reference", "admissible", "RK4_TOLERANCE",
            "input_grid"]
@@ -34,7 +37,25 @@ RK4_TOLERANCE = 1e-6
 
 @dataclass(frozen=True)
 class DroneParams:
-    """Bounds and timing of the drone model (the paper's values by default)."""
+    """Bounds and timing of the drone model (the paper's values by default).
+
+    Angles in radians, rates in rad/s, speed in m/s, acceleration in m/s²,
+    ``tau`` (the control interval) in seconds; ``substeps`` RK4 steps per
+    interval.  Written in a scenario's ``[drone]`` table under the same
+    names (:meth:`from_table`).
+
+    Raises
+    ------
+    InputError
+        For a bound that is not a positive finite number (an angle bound
+        must also stay below π/2), or substeps that are not a whole number
+        of at least 1.
+
+    Examples
+    --------
+    >>> DroneParams(v_max=1.0).tau
+    0.3
+    """
 
     psi_max: float = np.pi / 6
     theta_max: float = np.pi / 6
@@ -44,6 +65,54 @@ class DroneParams:
     a_max: float = 1.0
     tau: float = 0.3
     substeps: int = 6
+
+    def __post_init__(self) -> None:
+        for name in ("psi_max", "theta_max", "v_max", "omega_max", "alpha_max", "a_max", "tau"):
+            value = getattr(self, name)
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+                raise InputError(f"drone.{name} must be a number, got {value!r}")
+            if not (np.isfinite(value) and value > 0):
+                raise InputError(f"drone.{name} must be positive and finite, got {value!r}")
+            object.__setattr__(self, name, float(value))
+        for name in ("psi_max", "theta_max"):
+            if getattr(self, name) >= np.pi / 2:
+                raise InputError(f"drone.{name} must stay below pi/2 (the model flies forward), got "
+                                 f"{getattr(self, name)!r}")
+        object.__setattr__(self, "substeps", check_whole_number(self.substeps, "drone.substeps"))
+
+    @classmethod
+    def from_table(cls, table: dict[str, Any] | None, source: str = "[drone]") -> "DroneParams":
+        """The parameters a scenario's ``[drone]`` table gives (the paper's for the rest).
+
+        Parameters
+        ----------
+        table : dict or None
+        source : str
+            For messages.
+
+        Returns
+        -------
+        DroneParams
+
+        Raises
+        ------
+        InputError
+            Naming an unknown key or a bad value.
+
+        Examples
+        --------
+        >>> DroneParams.from_table({"v_max": 0.8, "tau": 0.2}).v_max
+        0.8
+        """
+        table = dict(table or {})
+        known = [f.name for f in fields(cls)]
+        unknown = sorted(set(table) - set(known))
+        if unknown:
+            raise InputError(f"{source}: drone has unknown key(s) {unknown}; expected {known}")
+        try:
+            return cls(**table)
+        except InputError as exc:
+            raise InputError(f"{source}: {exc}") from None
 
 
 def dynamics(t: float, x: np.ndarray, u: np.ndarray, params: DroneParams | None = None) -> np.ndarray:
