@@ -33,6 +33,25 @@ __all__ = ["make_paper_figures", "PAPER_CASES"]
 #: The paper's experiments, in its order.
 PAPER_CASES: tuple[str, ...] = ("static", "1", "2a", "2b", "3", "4")
 
+#: Settings of the figures whose runs, with the paper's own settings and seeds
+#: 0-4, show no repair at all (the obstacles never touch the path): the first
+#: seed, in order, whose run repairs (and, for paper-3d-a's case 1, where 3 of
+#: its 1,250 region cells never met the path, 30 cells per change).  Each
+#: caption states the settings it ran with; tests check every one repairs.
+#: ``otg paper --seed`` / ``--count`` replace them for every figure.
+VISIBLE_SETTINGS: dict[tuple[str, str], dict[str, int]] = {
+    ("paper-2d", "1"): {"seed": 8},      # the case-1 comparison's on-the-go panel
+    ("paper-3d-a", "1"): {"seed": 3, "count": 30},
+    ("paper-3d-a", "4"): {"seed": 39},
+    ("paper-3d-b", "1"): {"seed": 1},
+    ("paper-3d-b", "4"): {"seed": 6},
+}
+
+#: The case-1 comparison's static obstacle: R as one box, less a one-cell
+#: passage along its right side (all of R closes paper-2d's corridor, so
+#: there would be no path to compare).
+COMPARISON_OBSTACLE = [[2.8, 4.4], [3.2, 6.4]]
+
 
 def _write_index(out: Path, entries: list[tuple[str, str]]) -> None:
     rows = "\n".join(
@@ -51,7 +70,7 @@ def _setup_trace(world) -> Trace:
     return run_on_the_go(world, paper_case("static", world), max_steps=1)
 
 
-def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[str], None] | None = None,
+def make_paper_figures(out: str | Path, *, seed: int | None = None, progress: Callable[[str], None] | None = None,
                        kinodynamic: bool = True, period: int | None = None, schedule: str | None = None,
                        count: int | None = None) -> list[Path]:
     """Write every figure into ``out`` and return their paths.
@@ -60,8 +79,9 @@ def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[st
     ----------
     out : path-like
         The folder (made when missing).
-    seed : int
-        Seed of every run.
+    seed : int, optional
+        Seed of every run.  Default: 0, except the runs of
+        :data:`VISIBLE_SETTINGS` (chosen so that their repair shows).
     progress : callable, optional
         Gets one line per figure (the CLI prints them).
     kinodynamic : bool
@@ -77,8 +97,22 @@ def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[st
     overrides = {"period": period, "schedule": schedule, "count": count}
 
     def case(kind: str, world):
-        return paper_case(kind, world, **{k: v for k, v in overrides.items()
-                                          if v is not None and (k != "count" or "count" in get_case_kind(kind).parameters)})
+        settings = {} if count is not None else {k: v for k, v in VISIBLE_SETTINGS.get((world.name, kind), {}).items()
+                                                  if k != "seed"}
+        settings.update({k: v for k, v in overrides.items() if v is not None})
+        if "count" not in get_case_kind(kind).parameters:
+            settings.pop("count", None)
+        return paper_case(kind, world, **settings)
+
+    def seed_of(world, kind: str) -> int:
+        if seed is not None:
+            return seed
+        return VISIBLE_SETTINGS.get((world.name, kind), {}).get("seed", 0)
+
+    def settings_text(world, kind: str) -> str:
+        spec = case(kind, world)
+        count_text = f", {spec.count} cells per change" if "count" in get_case_kind(kind).parameters else ""
+        return f"seed {seed_of(world, kind)}{count_text}"
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -106,45 +140,51 @@ def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[st
              lambda p, world=world: plotting.save_frame(_setup_trace(world), world, p, step=0))
     traces = {}
     for kind in PAPER_CASES:
-        trace = run_on_the_go(w2, case(kind, w2), seed=seed)
+        trace = run_on_the_go(w2, case(kind, w2), seed=seed or 0)
         traces[kind] = trace
-        rules = get_case_kind(kind)
-        label = rules.title
-        emit(f"2d-{rules.slug}.png",
-             f"paper-2d, {label}, wavefront replanned every period (seed {seed}): {trace.outcome.value} after "
-             f"{trace.steps} steps, {trace.replans} replans, {trace.path_length:.2f} m.",
+        rules = get_case_kind(kind).title
+        emit(f"2d-{get_case_kind(kind).slug}.png",
+             f"paper-2d, {rules}, wavefront replanned every period (seed {seed or 0}): {trace.outcome.value} "
+             f"after {trace.steps} steps, {trace.replans} replans, {trace.path_length:.2f} m.",
              lambda p, trace=trace: plotting.save_strip(trace, w2, p, n_frames=4))
     emit("2d-case-4.gif", "paper-2d, case 4 (two adversarially moving obstacles), one frame per step.",
          lambda p: plotting.save_gif(traces["4"], w2, p, every=1, fps=8))
 
-    # case-1 comparison: a big static obstacle filling R vs random small ones in R
-    region = paper_case("1", w2).region
-    big = build_world(w2.grid.bounds, w2.grid.h, w2.start, w2.goal, list(w2.obstacles) + [region],
-                      name="paper-2d + R as one obstacle")
+    # case-1 comparison, in the paper's order: the obstacle known in advance (a static box over R, the
+    # planner goes around it), then on the go (small obstacles appear in R; the robot repairs its path)
+    big = build_world(w2.grid.bounds, w2.grid.h, w2.start, w2.goal, list(w2.obstacles) + [COMPARISON_OBSTACLE],
+                      name="paper-2d + R as a static obstacle", **w2.rules)
+    static_run = run_on_the_go(big, case("static", big), seed=0)
+    on_the_go = run_on_the_go(w2, case("1", w2), seed=seed_of(w2, "1"))
 
     def comparison(p: Path) -> None:
         fig = plotting.new_figure(12, 4.8)
-        static_run = run_on_the_go(big, case("static", big), seed=seed)
         plotting.plot_frame(static_run, big, ax=fig.add_subplot(1, 2, 1))
-        plotting.plot_frame(traces["1"], w2, ax=fig.add_subplot(1, 2, 2))
+        plotting.plot_frame(on_the_go, w2, ax=fig.add_subplot(1, 2, 2))
         plotting.save_figure(fig, p)
 
-    emit("2d-case-1-comparison.png", "Case 1 comparison: one big static obstacle filling R (left) versus "
-         "random small obstacles appearing in R (right).", comparison)
+    emit("2d-case-1-comparison.png",
+         f"Case 1 comparison. Left: R as one static obstacle known in advance (less a one-cell passage on its right, "
+         f"since all of R closes the corridor): the path goes around it, {static_run.steps} steps, "
+         f"{static_run.path_length:.2f} m. Right: on the go, {case('1', w2).count} cells of R appear after the first "
+         f"period and the robot repairs its path ({settings_text(w2, '1')}): {on_the_go.outcome.value} after "
+         f"{on_the_go.steps} steps, {on_the_go.path_length:.2f} m.", comparison)
 
     for name in ("paper-3d-a", "paper-3d-b"):
         world = get_world(name)
         for kind in ("1", "4"):
-            trace = run_on_the_go(world, case(kind, world), seed=seed)
+            spec, run_seed = case(kind, world), seed_of(world, kind)
+            trace = run_on_the_go(world, spec, seed=run_seed)
             emit(f"3d-{name[-1]}-case-{kind}.png",
-                 f"{name}, case {kind}, no kinodynamics: {trace.outcome.value} after {trace.steps} steps.",
+                 f"{name}, case {kind}, no kinodynamics ({settings_text(world, kind)}): {trace.outcome.value} after "
+                 f"{trace.steps} steps, {trace.replans} replans, {trace.path_length:.2f} m.",
                  lambda p, trace=trace, world=world: plotting.save_strip(trace, world, p, n_frames=3))
             if kinodynamic:
-                kt = run_on_the_go(world, case(kind, world), DroneAgent(), seed=seed)
+                kt = run_on_the_go(world, spec, DroneAgent(), seed=run_seed)
                 emit(f"3d-{name[-1]}-case-{kind}-kinodynamic.png",
-                     f"{name}, case {kind}, with the drone's kinodynamics: {kt.outcome.value} after "
-                     f"{len(kt.flight.inputs)} control intervals; the progression in three frames (top, the "
-                     "path drawn in depth order behind the walls) and the inputs (below).",
+                     f"{name}, case {kind}, with the drone's kinodynamics ({settings_text(world, kind)}): "
+                     f"{kt.outcome.value} after {len(kt.flight.inputs)} control intervals; the progression in three "
+                     "frames (top, the path drawn in depth order behind the walls) and the inputs (below).",
                      lambda p, kt=kt, world=world: plotting.save_figure(plotting.plot_kinodynamic(kt, world)["fig"], p))
 
     from otg_games.counterexample import find_counterexample
@@ -160,7 +200,7 @@ def make_paper_figures(out: str | Path, *, seed: int = 0, progress: Callable[[st
     emit("game-case-1-heatmap.png", f"The game of case 1 (count 2): worst-case agent moves to the goal from each "
          f"cell before the change (the minimax number of moves); winnable from the start in {verdict.worst_case_steps} moves.",
          heat)
-    cx = find_counterexample(w2, paper_case("2a", w2, count=1), seed=seed)
+    cx = find_counterexample(w2, paper_case("2a", w2, count=1), seed=seed or 0)
     emit("game-case-2a-counterexample.gif",
          "Counterexample blockage, case 2a with one obstacle per period: " + cx.describe(),
          lambda p: plotting.save_gif(cx.trace, w2, p, every=1, fps=4))
