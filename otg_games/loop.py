@@ -35,6 +35,7 @@ from abstraction import InputError, check_seed, check_whole_number
 from cases import CaseSpec, World, build_case, next_period
 from otg_games.agents import Agent, AgentStep, AgentView, GridAgent, Stop
 from otg_games.planners import Planner, get_planner
+from otg_games.progress import start_progress
 from otg_games.trace import Outcome, PlanRecord, Trace
 
 __all__ = ["run_on_the_go", "next_period", "simulate", "replan_bytes", "check_replan_memory", "DEFAULT_MAX_STEPS",
@@ -199,6 +200,20 @@ def run_on_the_go(
     rec = _Recorder(model, trace)
     grid, goal = world.grid, world.goal_cell
     started = time.perf_counter()
+    # long runs (over 2 s) show a bar on a terminal; short ones, sweeps and pipes never do
+    bar = start_progress(max_steps, f"{world.name} case {case.kind}", delay=2.0)
+    try:
+        _run(world, case, agent, model, rules, rng, rec, trace, max_steps, max_wait, bar)
+    finally:
+        bar.close()
+    trace.flight, trace.planner_stats = agent.stats()
+    trace.seconds = time.perf_counter() - started
+    return trace
+
+
+def _run(world, case, agent, model, rules, rng, rec, trace, max_steps, max_wait, bar) -> None:
+    """The loop of :func:`run_on_the_go` (Algorithm 1), recording into ``rec``."""
+    grid, goal = world.grid, world.goal_cell
     state = model.reset()
     rec.env(state)
     first = agent.start(world, model)
@@ -240,6 +255,7 @@ def run_on_the_go(
                 stop = step
                 break
             rec.at(step)
+            bar.update(1)
             covered.extend(step.covered)
             if step.cell == goal:
                 break
@@ -256,9 +272,6 @@ def run_on_the_go(
             break
         period = next_period(period, i, case.schedule)
         i += 1
-    trace.flight, trace.planner_stats = agent.stats()
-    trace.seconds = time.perf_counter() - started
-    return trace
 
 
 def simulate(world_or_toml: str, kind: str | None = None, *, planner: str = "wavefront", seed: int | None = 0,

@@ -10,7 +10,7 @@ import sys
 from contextlib import contextmanager
 from typing import Iterator
 
-__all__ = ["progress_bar", "start_progress"]
+__all__ = ["progress_bar", "stage_progress", "start_progress"]
 
 
 class _Silent:
@@ -24,15 +24,18 @@ class _Silent:
         pass
 
 
-def start_progress(total: int, desc: str, *, enabled: bool | None = None):
+def start_progress(total: int | None, desc: str, *, enabled: bool | None = None, delay: float = 0.0):
     """A bar to ``update()`` and ``close()`` by hand (see :func:`progress_bar`).
 
     Parameters
     ----------
-    total : int
+    total : int or None
+        None: no total (elapsed time and count only).
     desc : str
     enabled : bool, optional
         Force it on or off (default: whether stderr is a terminal).
+    delay : float
+        Seconds before the bar appears (a job done sooner shows none).
 
     Returns
     -------
@@ -43,7 +46,41 @@ def start_progress(total: int, desc: str, *, enabled: bool | None = None):
         return _Silent()
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, file=sys.stderr, leave=False)
+    return tqdm(total=total, desc=desc, file=sys.stderr, leave=False, delay=delay)
+
+
+@contextmanager
+def stage_progress(desc: str, *, enabled: bool | None = None, delay: float = 2.0) -> Iterator:
+    """A bar for a job of named stages: ``stage(name)`` shows where it is, with the elapsed time.
+
+    Parameters
+    ----------
+    desc : str
+    enabled : bool, optional
+        Force it on or off (default: whether stderr is a terminal).
+    delay : float
+        Seconds before it appears.
+
+    Yields
+    ------
+    callable
+        ``stage(name)``: the job has moved on to ``name``.
+
+    Examples
+    --------
+    >>> with stage_progress("solve", enabled=False) as stage:
+    ...     stage("building the game")
+    """
+    bar = start_progress(None, desc, enabled=enabled, delay=delay)
+
+    def stage(name: str) -> None:
+        bar.set_postfix_str(name) if hasattr(bar, "set_postfix_str") else None
+        bar.update(1)
+
+    try:
+        yield stage
+    finally:
+        bar.close()
 
 
 @contextmanager

@@ -227,10 +227,19 @@ def solve_case(world: World, case: CaseSpec, *, method: str = "auto", max_gib: f
     >>> v.winnable, v.worst_case_steps
     (True, 43)
     """
+    from otg_games.progress import stage_progress
+
+    with stage_progress(f"solving {world.name} case {case.kind}") as stage:
+        return _solve_case(world, case, method, max_gib, refine, verify, stage)
+
+
+def _solve_case(world, case, method, max_gib, refine, verify, stage) -> Verdict:
     model = build_case(world, case)
     max_bytes = DEFAULT_MAX_BYTES if max_gib is None else int(max_gib * 1024**3)
     rules = model.rules
+    stage(f"solving the game ({method})")
     product = rules.solve_game(model, method=method, max_bytes=max_bytes)
+    stage("checking the verdict")
     verdict, spurious = _verdict_of(product, world, case, rules, verify)
     refinement, rounds = None, 0
     while spurious and refine and method != "bitset":
@@ -241,6 +250,7 @@ def solve_case(world: World, case: CaseSpec, *, method: str = "auto", max_gib: f
         kept = verdict
         del product, verdict  # the coarser game is released before the finer one is built
         kept = replace(kept, product=None, depth=None)
+        stage(f"refinement {rounds + 1}: {nxt}")
         try:
             product = rules.solve_product(model, method="explicit", max_bytes=max_bytes, refinement=nxt)
         except GameTooLargeError as exc:
