@@ -413,8 +413,8 @@ class Grid(CellIndexing):
         [False, False, True, False, False, False]
         >>> grid.blocked_by_boxes([[[0.8, 1.0], [0.4, 0.8]]]).tolist()  # touches cell 3's face only
         [False, False, False, False, False, True]
-        >>> grid.blocked_by_boxes([[[0.8, 1.0], [0.4, 0.8]]], rule="touch").tolist()
-        [False, False, False, True, False, True]
+        >>> grid.blocked_by_boxes([[[0.8, 1.0], [0.4, 0.8]]], rule="touch").tolist()  # and the cells it touches
+        [False, False, True, True, True, True]
         """
         mask = np.zeros(self.shape, dtype=bool)
         for box in boxes:

@@ -187,21 +187,28 @@ def _scan_bytes(data: bytes, want_labels: bool) -> _Rows | None:
         q_line = np.searchsorted(newlines, q_open)
         if (np.searchsorted(newlines, q_close) != q_line).any():
             return None
-        span = q_close - q_open + 1  # labels are short: index their bytes rather than mask the file
-        offsets = np.repeat(q_open - np.cumsum(span) + span, span)
-        offsets += np.arange(offsets.shape[0])
-        work[offsets] = ord(" ")
-        del offsets
+        span = q_close - q_open + 1
+        if span.max() <= 32:  # short labels (the usual): blank byte k of every label at once, k = 0, 1, ...
+            for k in range(int(span.max())):
+                work[np.minimum(q_open + k, q_close)] = ord(" ")
+        else:
+            offsets = np.repeat(q_open - np.cumsum(span) + span, span)
+            offsets += np.arange(offsets.shape[0])
+            work[offsets] = ord(" ")
+            del offsets
 
     # header, start and comment lines: those with a byte, outside a label, that no vertex line has
     padded_digit = np.zeros(size + 2, dtype=bool)  # False at both ends, so runs start and stop inside
     digit = padded_digit[1:-1]
     np.less(work - np.uint8(ord("0")), 10, out=digit)
     allowed = digit.copy()
+    scratch = np.empty(size, dtype=bool)
     for byte in b" \n,;\t\r":
-        allowed |= work == byte
-    strange = np.flatnonzero(~allowed)
-    del allowed
+        np.equal(work, byte, out=scratch)
+        allowed |= scratch
+    np.logical_not(allowed, out=allowed)
+    strange = np.flatnonzero(allowed)
+    del allowed, scratch
     special = np.unique(np.searchsorted(newlines, strange))
     if special.size > _MAX_SPECIAL_LINES:
         return None
