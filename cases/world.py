@@ -78,9 +78,9 @@ class World:
 
         Examples
         --------
-        >>> w = build_world([[0, 3], [0, 2]], 0.5, [0.2, 0.2], [2.8, 1.8], [[[1.0, 2.0], [0, 1.0]]])
+        >>> w = build_world([[0, 5], [0, 2]], 0.5, [0.2, 0.2], [4.8, 1.8], [[[2.0, 3.0], [0, 1.0]]])
         >>> int(w.static_blocked.sum()), int(w.with_rules(obstacle_rule="touch").static_blocked.sum())
-        (1, 4)
+        (1, 6)
         """
         rules = self.rules
         if corner_cutting is not None:

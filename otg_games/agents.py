@@ -35,8 +35,9 @@ import numpy as np
 from abstraction import Grid, InputError, drone_legal_moves
 from otg_games.drone import DroneParams, admissible, input_grid, integrate_rk4
 from otg_games.drone_controller import (
-    MAX_INTERVALS_PER_WAYPOINT, any_safe_input, cells_of, satisfy_dynamic_constraint,
+    MAX_INTERVALS_PER_WAYPOINT, TRACK_WINDOW, any_safe_input, cells_of, path_progress, track_path,
 )
+from otg_games.drone_route import fastest_route
 from otg_games.planners import LABEL_GOAL, Planner, descent_successors, follow_successors, wavefront_labels
 from otg_games.trace import FlightRecord, Outcome, PlanRecord, PlannerStats
 
@@ -44,6 +45,12 @@ __all__ = ["Agent", "AgentView", "AgentStep", "PlanResult", "Stop", "GridAgent",
 
 #: Waypoints a drone run may give up before it stops as blocked.
 MAX_REPAIRS = 200
+#: Farther than this from its plan's centreline, the drone plans anew from where it is.
+OFF_PLAN_METRES = 0.6
+#: Within this of a reversal point (or the plan's end), the drone has arrived there.
+ARRIVAL_METRES = 0.15
+#: Progress along the plan below this, interval after interval, is a stall.
+MIN_PROGRESS_METRES = 0.02
 
 
 @dataclass(frozen=True)
@@ -287,9 +294,10 @@ class DroneAgent(Agent):
         self._cell = -1
         self.flight = FlightRecord(tau=params.tau, initial_state=[])
         self.excluded: set[tuple[int, int]] = set()
-        self.waypoint: int | None = None
-        self.move: int | None = None
-        self.on_waypoint = 0
+        self.path: np.ndarray | None = None  # the planned cells, the drone's cell at self.index
+        self.index = 0
+        self.offsets: np.ndarray | None = None
+        self.stalled = 0  # intervals since the drone last moved on along the path
 
     @property
     def cell(self) -> int:
@@ -321,7 +329,7 @@ class DroneAgent(Agent):
             raise InputError(f"the drone model flies in 3D worlds; {world.name} is {world.ndim}D")
         self.x = np.array([*world.start, 0.0, 0.0, 0.0])
         self.flight = FlightRecord(tau=self.params.tau, initial_state=self.x.tolist())
-        self.excluded, self.waypoint, self.move, self.on_waypoint = set(), None, None, 0
+        self.excluded, self.path, self.index, self.stalled = set(), None, 0, 0
         self._locate(world.grid)
         return AgentStep(self._cell, self.x[:3].round(9).tolist(), [self._cell])
 
@@ -330,26 +338,50 @@ class DroneAgent(Agent):
         legal, offsets = drone_legal_moves(view.grid, view.blocked)
         for c, m in self.excluded:
             legal[c, m] = False
-        labels = wavefront_labels(view.grid, view.blocked, view.goal, legal=legal, offsets=offsets)
-        path = None
-        if labels[self._cell] >= LABEL_GOAL:
-            path = follow_successors(descent_successors(view.grid, labels, legal, view.goal, offsets), self._cell,
-                                     view.goal)
+        path = fastest_route(view.grid, legal, offsets, self._cell, self._heading(), view.goal, self.params)
         seconds = time.perf_counter() - t0
         if path is None or len(path) < 2:
-            self.waypoint = None
+            self.path = None
             repairs = f" after {self.flight.repairs} repairs" if self.flight.repairs else ""
             return PlanResult(None, True, seconds, "no drone-feasible path to the goal (yaw and pitch within ±30° "
                                                    "allow only the drone's move set)" + repairs)
-        self.waypoint = int(path[1])
-        self.move = int(np.flatnonzero(self._cell + offsets == self.waypoint)[0])
-        self.on_waypoint = 0
-        return PlanResult(path, True, seconds)
+        self.path, self.index, self.offsets, self.stalled = np.asarray(path), 0, offsets, 0
+        self._x_stride = int(view.grid.strides[0])
+        return PlanResult(self.path, True, seconds)
+
+    def _heading(self) -> int:
+        """The drone's direction of travel in x: +1, -1, or 0 when (nearly) at rest."""
+        vx = self.x[5] * np.cos(self.x[3]) * np.cos(self.x[4])
+        return 0 if abs(vx) < 0.05 * self.params.v_max else int(np.sign(vx))
+
+    def _ahead(self) -> np.ndarray:
+        """The planned cells ahead, up to the next reversal in x (past it, progress would be ambiguous)."""
+        ahead = self.path[self.index:self.index + TRACK_WINDOW + 1]
+        if ahead.shape[0] > 2:
+            step_x = np.sign(np.diff(ahead // self._x_stride))
+            turns = np.flatnonzero(step_x[1:] != step_x[0])
+            if turns.size:
+                ahead = ahead[: turns[0] + 2]
+        return ahead
+
+    def _window(self, grid: Grid) -> np.ndarray:
+        """The centreline ahead: the planned cells' centres (two points at least)."""
+        ahead = self._ahead()
+        if ahead.shape[0] < 2:
+            ahead = np.concatenate([ahead, ahead])
+        return grid.flat_centre(ahead)
+
+    def _on_plan(self, view: AgentView) -> bool:
+        """The drone flies near its plan's centreline, and the cells ahead are still free."""
+        if self.path is None or view.blocked[self._ahead()].any():
+            return False
+        _, off = path_progress(self.x[:3], self._window(view.grid))
+        return bool(off <= OFF_PLAN_METRES)
 
     def plan(self, view: AgentView) -> PlanResult:
-        # Keep the plan while its waypoint is free; else plan anew over the drone's moves.
-        if self.waypoint is not None and not view.blocked[self.waypoint]:
-            return PlanResult(np.asarray([self._cell, self.waypoint]), fresh=False)
+        # Keep the plan while the drone is on it and every cell ahead is free; else plan anew over its moves.
+        if self._on_plan(view) and not view.blocked[self.path[self.index:]].any():
+            return PlanResult(self.path[self.index:], fresh=False)
         return self._replan(view)
 
     @staticmethod
@@ -364,32 +396,63 @@ class DroneAgent(Agent):
         sampled, _ = cells_of(view.grid, samples[:, :3])
         return AgentStep(self._cell, self.x[:3].round(9).tolist(), [int(c) for c in np.unique(sampled)], plans)
 
+    def _give_up_next_move(self) -> None:
+        """Repair: the move to the next planned cell is excluded, and the drone plans anew from where it is."""
+        nxt = int(self.path[self.index + 1]) if self.path is not None and self.index + 1 < len(self.path) else None
+        if nxt is not None and self._cell == int(self.path[self.index]):
+            move = np.flatnonzero(self._cell + self.offsets == nxt)
+            if move.size:
+                self.excluded.add((self._cell, int(move[0])))
+        self.flight.repairs += 1
+        self.flight.excluded_moves = len(self.excluded)
+        self.path = None
+
     def advance(self, view: AgentView) -> AgentStep | Stop:
-        # One control interval toward the waypoint, repairing what it cannot reach.
+        # One control interval along the plan (track_path), repairing a move it cannot make.
         plans: list[PlanRecord] = []
         while True:
-            if self.waypoint is None:
+            if not self._on_plan(view):
                 plan = self._replan(view)
                 plans.append(self._record(plan, view.steps))
                 if plan.path is None:
                     return Stop(Outcome.BLOCKED, plan.reason, tuple(plans))
-            decision = satisfy_dynamic_constraint(self.x, self.waypoint, view.grid, view.blocked, self.params)
-            if decision.feasible and self.on_waypoint < MAX_INTERVALS_PER_WAYPOINT:
+            polyline = self._window(view.grid)
+            decision = track_path(self.x, polyline, view.goal, view.grid, view.blocked, self.params)
+            if decision.feasible and self.stalled < MAX_INTERVALS_PER_WAYPOINT:
                 break
             if not decision.feasible and not any_safe_input(self.x, view.grid, view.blocked, self.params):
                 return Stop(Outcome.BLOCKED, decision.reason, tuple(plans))
-            self.excluded.add((self._cell, self.move))
-            self.flight.repairs += 1
-            self.flight.excluded_moves = len(self.excluded)
-            self.waypoint = None
+            self._give_up_next_move()
             if self.flight.repairs > MAX_REPAIRS:
                 return Stop(Outcome.BLOCKED, f"the drone could not follow any plan after {MAX_REPAIRS} repairs",
                             tuple(plans))
+        before = self._progress(view.grid)
         step = self._fly(view, decision.inputs, decision.samples, plans)
-        self.on_waypoint += 1
-        if self._cell == self.waypoint:
-            self.waypoint = None
+        self._move_on(view.grid)
+        if self.path is not None and self._progress(view.grid) > before + MIN_PROGRESS_METRES:
+            self.stalled = 0
+        else:
+            self.stalled += 1
         return step
+
+    def _progress(self, grid: Grid) -> float:
+        """Metres along the whole plan to the drone's projection (to tell progress from a stall)."""
+        if self.path is None:
+            return -np.inf
+        s, _ = path_progress(self.x[:3], self._window(grid))
+        done = np.linalg.norm(np.diff(grid.flat_centre(self.path[: self.index + 1]), axis=0), axis=1).sum()
+        return float(done + s)
+
+    def _move_on(self, grid: Grid) -> None:
+        """Advance ``index`` to the planned cell the drone has passed (the segment its projection lies on)."""
+        window = self._window(grid)
+        seg = np.linalg.norm(np.diff(window, axis=0), axis=1)
+        s, _ = path_progress(self.x[:3], window)
+        ends = np.cumsum(seg)
+        passed = int(np.searchsorted(ends, s - 1e-9, side="left"))  # segments fully behind the projection
+        at_turn = s >= ends[-1] - ARRIVAL_METRES and self._ahead().shape[0] >= 2
+        step = passed if not at_turn else len(seg)
+        self.index = min(self.index + step, len(self.path) - 1)
 
     def wait(self, view: AgentView) -> AgentStep | Stop:
         # One interval of braking in place: turn rates zero, speed toward zero.
@@ -404,7 +467,7 @@ class DroneAgent(Agent):
             return Stop(Outcome.BLOCKED, "the drone cannot hold its place off the obstacles")
         speed_left = np.where(ok, np.abs(traj[:, -1, 5]), np.inf)
         pick = 0 if ok[0] else int(np.argmin(speed_left))
-        self.waypoint = None
+        self.path = None
         return self._fly(view, candidates[pick], traj[pick], [])
 
     def stats(self) -> tuple[FlightRecord | None, PlannerStats | None]:

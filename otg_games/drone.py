@@ -135,10 +135,20 @@ def integrate_rk4(x0: np.ndarray, u: np.ndarray, params: DroneParams = DronePara
                   substeps: int | None = None) -> np.ndarray:
     """Fixed-step RK4 over one interval for many (x0, u) pairs at once.
 
+    For this vector field RK4 needs no stage-by-stage loop: with the inputs
+    constant, ψ, θ and v are linear in time and the position's derivative
+    depends on time alone, so RK4's stages are the velocity at the start,
+    middle (twice) and end of each sub-step, exactly, and a sub-step is
+    Simpson's rule on the velocity.  Evaluated that way, once for all
+    sub-steps (the same numbers as the stage loop up to rounding: tested).
+
     Parameters
     ----------
     x0 : float[..., 6]
     u : float[..., 3]   (broadcast against x0)
+    params : DroneParams
+        ``tau`` and the default ``substeps``.
+    substeps : int, optional
 
     Returns
     -------
@@ -155,17 +165,18 @@ def integrate_rk4(x0: np.ndarray, u: np.ndarray, params: DroneParams = DronePara
     h = params.tau / n
     x0, u = np.asarray(x0, dtype=float), np.asarray(u, dtype=float)
     shape = np.broadcast_shapes(x0.shape[:-1], u.shape[:-1])
-    x = np.broadcast_to(x0, shape + (6,)).astype(float)
+    x0 = np.broadcast_to(x0, shape + (6,))
     u = np.broadcast_to(u, shape + (3,))
+    t = np.arange(2 * n + 1) * (0.5 * h)                           # sub-step ends and middles
+    angles_speed = x0[..., None, 3:] + t[:, None] * u[..., None, :]  # (..., 2n+1, 3): ψ, θ, v
+    psi, theta, v = angles_speed[..., 0], angles_speed[..., 1], angles_speed[..., 2]
+    ct = np.cos(theta)
+    vel = np.stack([v * np.cos(psi) * ct, v * np.sin(psi) * ct, v * np.sin(theta)], axis=-1)
+    increments = (h / 6.0) * (vel[..., 0:-1:2, :] + 4.0 * vel[..., 1::2, :] + vel[..., 2::2, :])
     out = np.empty(shape + (n + 1, 6))
-    out[..., 0, :] = x
-    for i in range(n):
-        k1 = dynamics(0.0, x, u)
-        k2 = dynamics(0.0, x + 0.5 * h * k1, u)
-        k3 = dynamics(0.0, x + 0.5 * h * k2, u)
-        k4 = dynamics(0.0, x + h * k3, u)
-        x = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
-        out[..., i + 1, :] = x
+    out[..., 0, :3] = x0[..., :3]
+    out[..., 1:, :3] = x0[..., None, :3] + np.cumsum(increments, axis=-2)
+    out[..., :, 3:] = angles_speed[..., 0::2, :]
     return out
 
 

@@ -23,7 +23,8 @@ from abstraction import Grid
 from otg_games.drone import DroneParams, admissible, input_grid, integrate_rk4
 
 __all__ = ["Decision", "Flight", "satisfy_dynamic_constraint", "fly_to_cell", "any_safe_input", "cells_of",
-           "MAX_INTERVALS_PER_WAYPOINT", "ENTER_NOW_BONUS", "ENTER_NEXT_BONUS", "LOOKAHEAD_DELAY_COST", "BEAM"]
+           "MAX_INTERVALS_PER_WAYPOINT", "ENTER_NOW_BONUS", "ENTER_NEXT_BONUS", "LOOKAHEAD_DELAY_COST", "BEAM",
+           "track_path", "path_progress", "CROSS_TRACK_WEIGHT", "TRACK_WINDOW"]
 
 #: Intervals the drone may spend on one waypoint before the move is given up (repaired).
 MAX_INTERVALS_PER_WAYPOINT = 14
@@ -153,6 +154,116 @@ def satisfy_dynamic_constraint(state: np.ndarray, target_cell: int, grid: Grid, 
     total = np.where(viable, np.minimum(score1[first], best2 + LOOKAHEAD_DELAY_COST), np.inf)
     pick = first[int(np.argmin(total))]
     return Decision(True, u[pick], traj1[pick], bool(cell1[pick] == target_cell))
+
+
+#: Metres of progress a metre of cross-track error costs in :func:`track_path`:
+#: the drone keeps near the planned centreline, whose cells are free.
+CROSS_TRACK_WEIGHT = 1.5
+#: Path segments ahead that :func:`track_path` measures progress along.
+TRACK_WINDOW = 8
+
+
+def path_progress(points: np.ndarray, polyline: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Arc length of each point's projection on a polyline, and its distance from it.
+
+    Parameters
+    ----------
+    points : float[..., 3]
+    polyline : float[m, 3], m >= 2
+
+    Returns
+    -------
+    progress, distance : float[...]
+        Along the nearest segment (ties: the farther along).
+
+    Examples
+    --------
+    >>> line = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0]])
+    >>> s, d = path_progress(np.array([[0.5, 0.2, 0], [1.1, 0.5, 0]]), line)
+    >>> s.round(3).tolist(), d.round(3).tolist()
+    ([0.5, 1.5], [0.2, 0.1])
+    """
+    a, b = polyline[:-1], polyline[1:]
+    seg = b - a
+    length = np.linalg.norm(seg, axis=1)
+    start = np.concatenate([[0.0], np.cumsum(length)[:-1]])
+    rel = points[..., None, :] - a                                     # (..., m-1, 3)
+    t = np.clip(np.einsum("...sk,sk->...s", rel, seg) / np.maximum(length**2, 1e-12), 0.0, 1.0)
+    dist = np.linalg.norm(rel - t[..., None] * seg, axis=-1)
+    along = start + t * length
+    # nearest segment, the farther one on ties (a corner belongs to the next segment)
+    key = np.round(dist, 9) - 1e-12 * along
+    k = np.argmin(key, axis=-1)[..., None]
+    return np.take_along_axis(along, k, -1)[..., 0], np.take_along_axis(dist, k, -1)[..., 0]
+
+
+def track_path(state: np.ndarray, polyline: np.ndarray, goal_cell: int, grid: Grid, blocked: np.ndarray,
+               params: DroneParams = DroneParams(), candidates: np.ndarray | None = None,
+               beam: int = BEAM) -> Decision:
+    """One control interval along a planned path: the most progress that stays safe.
+
+    The same two-interval search as :func:`satisfy_dynamic_constraint`
+    (admissible inputs, every sampled point in a free cell of X, a safe
+    continuation), scored by the progress along ``polyline`` (the planned
+    cells' centres) less :data:`CROSS_TRACK_WEIGHT` times the distance from
+    it; ending in the goal cell beats everything.  Flying the centreline at
+    speed instead of stopping in every cell is what makes the flight short.
+
+    Parameters
+    ----------
+    state : float[6]
+    polyline : float[m, 3]
+        The path ahead, the drone's current cell first.
+    goal_cell : int
+    grid : Grid
+    blocked : bool[n_cells]
+    params : DroneParams
+    candidates : float[K, 3], optional
+    beam : int
+
+    Returns
+    -------
+    Decision
+        ``reached``: the interval ends in the goal cell.
+
+    Examples
+    --------
+    >>> from cases import get_world
+    >>> w = get_world("paper-3d-b")
+    >>> x0 = np.array([*w.start, 0.0, 0.0, 0.0])
+    >>> line = np.array([w.start, w.start + [2.0, 0, 0]])
+    >>> d = track_path(x0, line, w.goal_cell, w.grid, w.static_blocked)
+    >>> d.feasible, bool(d.samples[-1, 0] > x0[0])
+    (True, True)
+    """
+    u = input_grid(params) if candidates is None else candidates
+    ok1 = admissible(state, u, params)
+    traj1 = integrate_rk4(state, u, params)
+    ok1 &= _safe(grid, blocked, traj1)
+    if not ok1.any():
+        return Decision(False, np.zeros(3), traj1[0], False, "no admissible input keeps the drone off obstacles")
+    end1 = traj1[:, -1, :]
+    cell1, _ = cells_of(grid, end1[:, :3])
+    s1, d1 = path_progress(end1[:, :3], polyline)
+    score1 = np.where(cell1 == goal_cell, np.inf, s1 - CROSS_TRACK_WEIGHT * d1)
+    first = np.flatnonzero(ok1)
+    first = first[np.argsort(-score1[first], kind="stable")[: max(beam, 1)]]
+    x1 = end1[first]
+    ok2 = admissible(x1[:, None, :], u[None, :, :], params)
+    traj2 = integrate_rk4(x1[:, None, :], u[None, :, :], params)
+    ok2 &= _safe(grid, blocked, traj2)
+    end2 = traj2[:, :, -1, :3]
+    cell2, _ = cells_of(grid, end2)
+    s2, d2 = path_progress(end2, polyline)
+    score2 = np.where(cell2 == goal_cell, 1e9, s2 - CROSS_TRACK_WEIGHT * d2)
+    best2 = np.where(ok2, score2, -np.inf).max(axis=1)
+    viable = np.isfinite(best2) | (cell1[first] == goal_cell)
+    if not viable.any():
+        return Decision(False, np.zeros(3), traj1[first[0]], False,
+                        "every safe first input leads to a state with no safe continuation")
+    total = np.where(viable, np.maximum(score1[first], best2), -np.inf)
+    pick = first[int(np.argmax(total))]
+    return Decision(True, u[pick], traj1[pick], bool(cell1[pick] == goal_cell))
 
 
 @dataclass(frozen=True)

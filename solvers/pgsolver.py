@@ -297,8 +297,8 @@ def _scan_bytes(data: bytes, want_labels: bool) -> _Rows | None:
     if header_line is not None and header_line != min(content_lines + [int(semi_line[0])]):
         return None  # a header after the first statement is an error the line reader names
     owners = values[first + 2]
-    if owners.max() > 1:
-        return None
+    if owners.max() > 1 or (stops[first + 2] - starts[first + 2] != 1).any():
+        return None  # the line reader names an owner other than "0" or "1" ("00" included)
     is_succ = np.ones(n_tokens, dtype=bool)
     for k in range(3):
         is_succ[first + k] = False

@@ -107,15 +107,23 @@ def test_the_schema_document_examples_load_and_every_kind_has_one():
 
     text = (Path(__file__).resolve().parents[2] / "docs" / "scenarios.md").read_text()
     blocks = re.findall(r"```toml\n(.*?)```", text, flags=re.S)
-    world = blocks[0].split("[case]")[0]
-    kinds = []
+    world = next(b for b in blocks if "[world]" in b).split("[case]")[0]
+    kinds, drones = [], 0
     for block in blocks:
+        if "[drone]" in block:  # the drone table's example: the drone model reads it
+            from otg_games.drone import DroneParams
+
+            scenario = parse_scenario(tomllib.loads(world + block), source="docs/scenarios.md")
+            assert DroneParams.from_table(scenario.drone) != DroneParams()
+            drones += 1
+            continue
         case = block[block.index("[case]"):]
         scenario = parse_scenario(tomllib.loads(world + case), source="docs/scenarios.md")
         kinds.append(scenario.case.kind)
-    assert sorted(kinds) == sorted(CASE_KINDS)
-    for key in ("name", "bounds", "h", "start", "goal", "obstacles", "kind", "period", "schedule", "region", "count",
-                "max_total", "box", "step"):
+    assert sorted(kinds) == sorted(CASE_KINDS) and drones == 1
+    for key in ("name", "bounds", "h", "start", "goal", "obstacles", "obstacle_rule", "corner_cutting", "kind",
+                "period", "schedule", "region", "count", "max_total", "box", "step", "psi_max", "theta_max", "v_max",
+                "omega_max", "alpha_max", "a_max", "tau", "substeps"):
         assert f"`{key}`" in text, key
 
 

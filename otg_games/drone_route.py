@@ -1,0 +1,117 @@
+"""Routes for the drone: the fastest cell path over its moves, reversals priced.
+
+The drone's moves (:func:`abstraction.drone_legal_moves`) gain sideways
+ground only with the "knight" moves, so paper-3d-a's first wall needs a
+zig-zag; a breadth-first wavefront counts moves and happily reverses the
+direction of flight after every knight.  A reversal costs the drone time
+(braking from full speed to rest and back, ``2 v_max / a_max``), so the
+route is planned over (cell, direction of travel in x) with every move
+costing its flight time at top speed and a change of direction costing a
+reversal: Dijkstra's algorithm on that graph (scipy), vectorised over the
+legal-move mask.  The result is a path of drone moves like the wavefront's,
+with fewer, longer zig-zag legs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import dijkstra
+
+from abstraction import Grid, InputError, drone_moves
+from otg_games.drone import DroneParams
+
+__all__ = ["fastest_route", "reversal_seconds"]
+
+
+def reversal_seconds(params: DroneParams) -> float:
+    """Seconds a reversal costs: full speed to rest and back, ``2 v_max / a_max``.
+
+    Parameters
+    ----------
+    params : DroneParams
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> reversal_seconds(DroneParams())
+    1.0
+    """
+    return 2.0 * params.v_max / params.a_max
+
+
+def fastest_route(grid: Grid, legal: np.ndarray, offsets: np.ndarray, start: int, heading: int, goal: int,
+                  params: DroneParams = DroneParams()) -> np.ndarray | None:
+    """The quickest cell path from ``start`` to ``goal`` over the legal drone moves.
+
+    Parameters
+    ----------
+    grid : Grid
+    legal : bool[n_cells, m]
+        :func:`abstraction.drone_legal_moves` (column 0, "stay", is ignored).
+    offsets : int64[m]
+        Flat offset of each move.
+    start : int
+    heading : {-1, 0, 1}
+        The drone's current direction of travel in x (0: at rest).
+    goal : int
+    params : DroneParams
+
+    Returns
+    -------
+    int64[k] or None
+        The cells from ``start`` to ``goal``; None when the goal cannot be reached.
+
+    Raises
+    ------
+    InputError
+        When ``offsets`` are not the drone's moves.
+
+    Examples
+    --------
+    >>> from abstraction import drone_legal_moves
+    >>> g = Grid([[0, 2.0], [0, 0.4], [0, 0.4]], 0.2)               # a 5-cell corridor in x
+    >>> legal, offsets = drone_legal_moves(g, np.zeros(g.n_cells, bool))
+    >>> fastest_route(g, legal, offsets, 0, 0, 4).tolist()  # two moves of 2 cells beat four of 1
+    [0, 2, 4]
+    """
+    n = grid.n_cells
+    vec, _ = drone_moves(grid.ndim)  # the cell vectors behind ``offsets``, in the same order
+    if vec.shape[0] != offsets.shape[0]:
+        raise InputError(f"offsets must be the {vec.shape[0]} drone moves, got {offsets.shape[0]}")
+    seconds = np.linalg.norm(vec, axis=1) * grid.cell_width / params.v_max  # each move at top speed
+    direction = np.sign(vec[:, 0])  # +1 / -1 (every drone move changes x)
+    reverse = reversal_seconds(params)
+    rows, moves = np.nonzero(legal[:, 1:])
+    moves = moves + 1
+    dest = rows + offsets[moves]
+    # node (cell, d): d = 0 for x-forward (+1), 1 for backward (-1); node id = 2 * cell + d
+    d_new = (direction[moves] < 0).astype(np.int64)
+    src_nodes, dst_nodes, weights = [], [], []
+    for d_old in (0, 1):
+        cost = seconds[moves] + np.where(d_new != d_old, reverse, 0.0)
+        src_nodes.append(2 * rows + d_old)
+        dst_nodes.append(2 * dest + d_new)
+        weights.append(cost)
+    source = 2 * n  # the start at rest: no reversal either way
+    start_rows = np.flatnonzero(rows == start)
+    src_nodes.append(np.full(start_rows.shape[0], source))
+    dst_nodes.append(2 * dest[start_rows] + d_new[start_rows])
+    weights.append(seconds[moves[start_rows]])
+    graph = sp.csr_matrix((np.concatenate(weights), (np.concatenate(src_nodes), np.concatenate(dst_nodes))),
+                          shape=(2 * n + 1, 2 * n + 1))
+    origin = source if heading == 0 else 2 * start + (0 if heading > 0 else 1)
+    dist, pred = dijkstra(graph, directed=True, indices=origin, return_predecessors=True)
+    ends = np.array([2 * goal, 2 * goal + 1])
+    if not np.isfinite(dist[ends]).any():
+        return None
+    node = int(ends[np.argmin(dist[ends])])
+    path = [node]
+    while path[-1] != origin:
+        path.append(int(pred[path[-1]]))
+    cells = [start] + [node // 2 for node in reversed(path[:-1])]
+    return np.asarray(cells, dtype=np.int64)
+
