@@ -6,9 +6,15 @@
    second: vectorised RK4 (6 sub-steps) at several batch sizes against a
    Python loop over scipy ``solve_ivp`` (RK45, rtol 1e-10), and their
    largest disagreement.
-2. Time per control decision (``satisfy_dynamic_constraint``: 245
-   candidates, 24-wide beam, two intervals ahead).
-3. Whole kinodynamic runs on the 3D worlds, cases static, 1 and 4.
+2. Time per control decision: ``track_path`` (what the drone flies with:
+   245 first inputs, a 12-wide beam of 27 continuations) and the older
+   cell-by-cell ``satisfy_dynamic_constraint`` (245, 24-wide beam of 245).
+3. Whole kinodynamic runs on the 3D worlds, static and cases 1-4 (seed 0):
+   control intervals, flight seconds beside the sound lower bound
+   (``flight_time_lower_bound``), metres flown, repairs, input reversals
+   between bounds, and compute seconds per run (median of --repeat).
+   ``BEFORE`` holds the same runs measured on commit c1d6fff (the
+   cell-by-cell tracker over the breadth-first wavefront).
 """
 
 from __future__ import annotations
@@ -19,9 +25,13 @@ import numpy as np
 
 from _timing import median_time
 from cases import get_world, paper_case
-from otg_games.drone import DroneParams, input_grid, integrate_reference, integrate_rk4
+from otg_games.drone import DroneParams, integrate_reference, integrate_rk4
 from otg_games import DroneAgent, run_on_the_go
-from otg_games.drone_controller import satisfy_dynamic_constraint
+from otg_games.drone_controller import satisfy_dynamic_constraint, track_path
+from otg_games.drone_route import flight_time_lower_bound
+
+#: (world, case) -> (control intervals, metres flown, compute seconds) on commit c1d6fff, seed 0, this machine.
+BEFORE: dict[tuple[str, str], tuple[int, float, float]] = {}
 
 
 def median(fn, repeat):
@@ -60,18 +70,29 @@ def main(argv=None) -> int:
     state = np.array([*world.start, 0.0, 0.0, 0.2])
     target = int(world.grid.point_to_flat(world.start + np.array([0.8, 0.0, 0.0])))
     t_dec = median(lambda: satisfy_dynamic_constraint(state, target, world.grid, blocked, p), args.repeat * 4)
-    n_cand = input_grid(p).shape[0] * (1 + 24)
-    print(f"control decision: {1e3 * t_dec:.2f} ms median ({n_cand:,} trajectories integrated and checked)\n")
+    line = world.grid.flat_centre(np.array([world.start_cell, target]))
+    t_track = median(lambda: track_path(state, line, world.goal_cell, world.grid, blocked, p), args.repeat * 4)
+    print(f"control decision: track_path {1e3 * t_track:.2f} ms, satisfy_dynamic_constraint {1e3 * t_dec:.2f} ms "
+          "(medians)\n")
 
-    print("| world | case | outcome | control intervals | flight s | repairs | run s |")
-    print("|---|---|---|---|---|---|---|")
+    print("| world | case | outcome | control intervals | flight s | lower bound s | flown m | repairs | "
+          "bang-bang input flips | compute s | before: intervals / flown m / compute s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    bounds = np.array([p.omega_max, p.alpha_max, p.a_max])
     for name in ("paper-3d-a", "paper-3d-b"):
         w = get_world(name)
-        for kind in ("static", "1", "4"):
-            tr = run_on_the_go(w, paper_case(kind, w), DroneAgent(), seed=0)
+        bound = flight_time_lower_bound(w.grid, w.static_blocked, w.start_cell, w.goal_cell, p)
+        for kind in ("static", "1", "2a", "2b", "3", "4"):
+            seconds, tr = median_time(lambda: run_on_the_go(w, paper_case(kind, w), DroneAgent(), seed=0),
+                                      args.repeat)
             n = len(tr.flight.inputs)
-            print(f"| {name} | {kind} | {tr.outcome.value} | {n} | {n * p.tau:.1f} | "
-                  f"{tr.flight.repairs} | {tr.seconds:.2f} |")
+            u = np.asarray(tr.flight.inputs).reshape(-1, 3)
+            at_bound = np.abs(np.abs(u) - bounds) < 1e-9
+            flips = int(((np.sign(u[1:]) * np.sign(u[:-1]) < 0) & at_bound[1:] & at_bound[:-1]).sum())
+            before = BEFORE.get((name, kind))
+            then = f"{before[0]} / {before[1]:.1f} / {before[2]:.2f}" if before else "-"
+            print(f"| {name} | {kind} | {tr.outcome.value} | {n} | {n * p.tau:.1f} | {bound:.1f} | "
+                  f"{tr.path_length:.1f} | {tr.flight.repairs} | {flips} | {seconds:.2f} | {then} |")
     return 0
 
 

@@ -13,15 +13,18 @@ the outcomes, the step budget and the trace; an agent owns how it moves:
 * ``cell`` — the flat cell it stands in now.
 
 :class:`GridAgent` moves cell to cell along any :class:`Planner`'s path.
-:class:`DroneAgent` flies the paper's drone: it plans with the wavefront
-over the drone-feasible moves (:func:`abstraction.drone_legal_moves`) and
-flies to each waypoint with the controller
-(:func:`otg_games.drone_controller.satisfy_dynamic_constraint`).  It keeps
-its plan while the next waypoint stays free (Algorithm 1's "plan on the
-current environment" then only re-derives the same descent), replans when
-the waypoint is reached or taken, and repairs a waypoint it cannot reach
-within :data:`~otg_games.drone_controller.MAX_INTERVALS_PER_WAYPOINT`
-intervals by excluding that move and replanning from its actual state.
+:class:`DroneAgent` flies the paper's drone.  It plans the fastest route
+over the drone-feasible moves (:func:`abstraction.drone_legal_moves`),
+pricing reversals of its direction of flight
+(:func:`otg_games.drone_route.fastest_route`), and flies the route's
+centreline with :func:`otg_games.drone_controller.track_path`: every control
+interval, the admissible input whose integrated trajectory (two intervals
+ahead, every sampled point in a free cell) makes the most progress along
+the planned cells.  It keeps its plan while it flies near it and every cell
+ahead stays free; it plans anew from its actual state when it strays or
+the environment takes a planned cell, and repairs a move it cannot make
+(no progress for :data:`~otg_games.drone_controller.MAX_INTERVALS_PER_WAYPOINT`
+intervals, or no safe input toward it) by excluding that move.
 """
 
 from __future__ import annotations
@@ -38,7 +41,7 @@ from otg_games.drone_controller import (
     MAX_INTERVALS_PER_WAYPOINT, TRACK_WINDOW, any_safe_input, cells_of, path_progress, track_path,
 )
 from otg_games.drone_route import fastest_route
-from otg_games.planners import LABEL_GOAL, Planner, descent_successors, follow_successors, wavefront_labels
+from otg_games.planners import Planner
 from otg_games.trace import FlightRecord, Outcome, PlanRecord, PlannerStats
 
 __all__ = ["Agent", "AgentView", "AgentStep", "PlanResult", "Stop", "GridAgent", "DroneAgent", "MAX_REPAIRS"]
@@ -49,6 +52,7 @@ MAX_REPAIRS = 200
 OFF_PLAN_METRES = 0.6
 #: Within this of a reversal point (or the plan's end), the drone has arrived there.
 ARRIVAL_METRES = 0.15
+CUT_AT_REVERSAL = True
 #: Progress along the plan below this, interval after interval, is a stall.
 MIN_PROGRESS_METRES = 0.02
 
@@ -357,7 +361,7 @@ class DroneAgent(Agent):
     def _ahead(self) -> np.ndarray:
         """The planned cells ahead, up to the next reversal in x (past it, progress would be ambiguous)."""
         ahead = self.path[self.index:self.index + TRACK_WINDOW + 1]
-        if ahead.shape[0] > 2:
+        if CUT_AT_REVERSAL and ahead.shape[0] > 2:
             step_x = np.sign(np.diff(ahead // self._x_stride))
             turns = np.flatnonzero(step_x[1:] != step_x[0])
             if turns.size:

@@ -24,7 +24,7 @@ from otg_games.drone import DroneParams, admissible, input_grid, integrate_rk4
 
 __all__ = ["Decision", "Flight", "satisfy_dynamic_constraint", "fly_to_cell", "any_safe_input", "cells_of",
            "MAX_INTERVALS_PER_WAYPOINT", "ENTER_NOW_BONUS", "ENTER_NEXT_BONUS", "LOOKAHEAD_DELAY_COST", "BEAM",
-           "track_path", "path_progress", "CROSS_TRACK_WEIGHT", "TRACK_WINDOW"]
+           "track_path", "path_progress", "CROSS_TRACK_WEIGHT", "TRACK_WINDOW", "TRACK_BEAM", "CONTINUATIONS"]
 
 #: Intervals the drone may spend on one waypoint before the move is given up (repaired).
 MAX_INTERVALS_PER_WAYPOINT = 14
@@ -161,6 +161,19 @@ def satisfy_dynamic_constraint(state: np.ndarray, target_cell: int, grid: Grid, 
 CROSS_TRACK_WEIGHT = 1.5
 #: Path segments ahead that :func:`track_path` measures progress along.
 TRACK_WINDOW = 8
+#: First-interval inputs whose continuations :func:`track_path` integrates.
+TRACK_BEAM = 12
+
+
+def CONTINUATIONS(params: DroneParams) -> np.ndarray:  # noqa: N802 - a named setting, swappable in tuning
+    """The second interval's inputs in :func:`track_path`: a coarser grid than the first's.
+
+    The look-ahead only has to show that some safe, well-placed continuation
+    exists; the 27 inputs of the box's corners, edge mid-points, face
+    centres and centre do that at a ninth of the cost of the full grid (the
+    flights are as short: measured in benchmarks/bench_kinodynamics.py).
+    """
+    return input_grid(params, n_rate=3, n_acc=3)
 
 
 def path_progress(points: np.ndarray, polyline: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -199,7 +212,7 @@ def path_progress(points: np.ndarray, polyline: np.ndarray) -> tuple[np.ndarray,
 
 def track_path(state: np.ndarray, polyline: np.ndarray, goal_cell: int, grid: Grid, blocked: np.ndarray,
                params: DroneParams = DroneParams(), candidates: np.ndarray | None = None,
-               beam: int = BEAM) -> Decision:
+               beam: int = TRACK_BEAM) -> Decision:
     """One control interval along a planned path: the most progress that stays safe.
 
     The same two-interval search as :func:`satisfy_dynamic_constraint`
@@ -249,8 +262,9 @@ def track_path(state: np.ndarray, polyline: np.ndarray, goal_cell: int, grid: Gr
     first = np.flatnonzero(ok1)
     first = first[np.argsort(-score1[first], kind="stable")[: max(beam, 1)]]
     x1 = end1[first]
-    ok2 = admissible(x1[:, None, :], u[None, :, :], params)
-    traj2 = integrate_rk4(x1[:, None, :], u[None, :, :], params)
+    u2 = CONTINUATIONS(params) if candidates is None else u
+    ok2 = admissible(x1[:, None, :], u2[None, :, :], params)
+    traj2 = integrate_rk4(x1[:, None, :], u2[None, :, :], params)
     ok2 &= _safe(grid, blocked, traj2)
     end2 = traj2[:, :, -1, :3]
     cell2, _ = cells_of(grid, end2)

@@ -21,7 +21,7 @@ from scipy.sparse.csgraph import dijkstra
 from abstraction import Grid, InputError, drone_moves
 from otg_games.drone import DroneParams
 
-__all__ = ["fastest_route", "reversal_seconds"]
+__all__ = ["axis_travel_lower_bound", "fastest_route", "flight_time_lower_bound", "reversal_seconds"]
 
 
 def reversal_seconds(params: DroneParams) -> float:
@@ -115,3 +115,100 @@ def fastest_route(grid: Grid, legal: np.ndarray, offsets: np.ndarray, start: int
     cells = [start] + [node // 2 for node in reversed(path[:-1])]
     return np.asarray(cells, dtype=np.int64)
 
+
+
+def axis_travel_lower_bound(grid: Grid, blocked: np.ndarray, start: int, goal: int, axis: int) -> float:
+    """The least travel along ``axis`` of any flight from ``start`` to ``goal`` through free cells (metres).
+
+    A flight through free cells visits a 26-connected sequence of them.
+    Split the sequence's indices along ``axis`` into maximal monotone runs:
+    a run across k cell rows moves the drone at least (k - 1) cell widths
+    (it may start at the top of its first row and end at the bottom of its
+    last).  So the least sum over such sequences, computed by Dijkstra over
+    (cell, direction of the current run) with a step costing one width
+    except the first of each run, bounds the flight's travel from below.
+
+    Parameters
+    ----------
+    grid : Grid
+        3D.
+    blocked : bool[n_cells]
+    start, goal : int
+    axis : int
+
+    Returns
+    -------
+    float
+        ``inf`` when the goal is cut off.
+
+    Examples
+    --------
+    >>> g = Grid([[0, 2.0], [0, 0.4], [0, 0.4]], 0.2)              # 5 cells in x
+    >>> round(axis_travel_lower_bound(g, np.zeros(5, bool), 0, 4, 0), 9)  # 4 rows apart: at least 3 widths
+    1.2
+    """
+    from abstraction import legal_moves, move_set
+
+    n = grid.n_cells
+    moves = move_set(grid.ndim)
+    legal = legal_moves(grid, blocked, corner_cutting=True)  # every 26-neighbour of a free cell
+    rows, m = np.nonzero(legal[:, 1:])
+    m = m + 1
+    dest = rows + moves.offsets[m] @ grid.strides
+    step = moves.offsets[m, axis]
+    src, dst, cost = [], [], []
+    for run in (0, 1, 2):  # 0: no run yet, 1: increasing, 2: decreasing
+        new_run = np.where(step > 0, 1, np.where(step < 0, 2, run))
+        src.append(3 * rows + run)
+        dst.append(3 * dest + new_run)
+        cost.append(np.where((step != 0) & (new_run == run), 1.0, 0.0))  # in cell widths
+    # a zero cost would vanish from the sparse matrix: every edge gets a tiny epsilon, rounded off after
+    # (a path has fewer than 3n edges, so their epsilons sum to far less than half a width)
+    eps = 1e-9
+    graph = sp.csr_matrix((np.concatenate(cost) + eps, (np.concatenate(src), np.concatenate(dst))),
+                          shape=(3 * n, 3 * n))
+    dist = dijkstra(graph, directed=True, indices=3 * start)
+    best = float(dist[3 * goal: 3 * goal + 3].min())
+    return best if not np.isfinite(best) else float(np.floor(best + 0.5)) * grid.cell_width
+
+
+def flight_time_lower_bound(grid: Grid, blocked: np.ndarray, start: int, goal: int,
+                            params: DroneParams = DroneParams()) -> float:
+    """Seconds no flight of the drone from rest can beat, through free cells, to the goal cell.
+
+    Along x the drone moves at most ``v_max``, along y at most
+    ``v_max sin psi_max`` and along z ``v_max sin theta_max``; from rest,
+    with ``|dv/dt| <= a_max``, the speed integrates to at most
+    ``D(T) = v_max T - v_max^2 / (2 a_max)`` (``a_max T^2 / 2`` before full
+    speed).  With each axis's least travel
+    (:func:`axis_travel_lower_bound`), the bound is the largest T an axis
+    forces.  Obstacles enter only through that travel, so the bound is
+    sound and usually well below the flight (it ignores the turns).
+
+    Parameters
+    ----------
+    grid : Grid
+    blocked : bool[n_cells]
+    start, goal : int
+    params : DroneParams
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> g = Grid([[0, 2.0], [0, 0.4], [0, 0.4]], 0.2)
+    >>> round(flight_time_lower_bound(g, np.zeros(5, bool), 0, 4), 3)  # 1.2 m: 2.4 s at 0.5 m/s, + 0.25 s
+    2.65
+    """
+    v, a = params.v_max, params.a_max
+    share = (1.0, np.sin(params.psi_max), np.sin(params.theta_max))
+    worst = 0.0
+    for axis in range(grid.ndim):
+        need = axis_travel_lower_bound(grid, blocked, start, goal, axis) / share[axis]
+        if not np.isfinite(need):
+            return float("inf")
+        seconds = np.sqrt(2 * need / a) if need <= v * v / (2 * a) else need / v + v / (2 * a)
+        worst = max(worst, float(seconds))
+    return worst

@@ -198,7 +198,6 @@ def run_on_the_go(
                   case=case.kind, planner=agent.name, seed=seed, period=case.period,
                   schedule=case.schedule)
     rec = _Recorder(model, trace)
-    grid, goal = world.grid, world.goal_cell
     started = time.perf_counter()
     # long runs (over 2 s) show a bar on a terminal; short ones, sweeps and pipes never do
     bar = start_progress(max_steps, f"{world.name} case {case.kind}", delay=2.0)

@@ -24,6 +24,7 @@ from typing import Callable
 from cases import build_world, get_case_kind, get_world, paper_case
 from otg_games import plotting
 from otg_games.agents import DroneAgent
+from otg_games.drone_route import flight_time_lower_bound
 from otg_games.progress import start_progress
 from otg_games.loop import run_on_the_go
 from otg_games.trace import Trace
@@ -181,10 +182,14 @@ def make_paper_figures(out: str | Path, *, seed: int | None = None, progress: Ca
                  lambda p, trace=trace, world=world: plotting.save_strip(trace, world, p, n_frames=3))
             if kinodynamic:
                 kt = run_on_the_go(world, spec, DroneAgent(), seed=run_seed)
+                bound = flight_time_lower_bound(world.grid, world.static_blocked, world.start_cell, world.goal_cell)
                 emit(f"3d-{name[-1]}-case-{kind}-kinodynamic.png",
                      f"{name}, case {kind}, with the drone's kinodynamics ({settings_text(world, kind)}): "
-                     f"{kt.outcome.value} after {len(kt.flight.inputs)} control intervals; the progression in three "
-                     "frames (top, the path drawn in depth order behind the walls) and the inputs (below).",
+                     f"{kt.outcome.value} after {len(kt.flight.inputs)} control intervals "
+                     f"({len(kt.flight.inputs) * kt.flight.tau:.1f} s of flight; no flight can beat "
+                     f"{bound:.1f} s, the sound lower bound of otg_games.drone_route.flight_time_lower_bound); "
+                     "the progression in three frames (top, the path drawn in depth order behind the walls) and "
+                     "the inputs (below).",
                      lambda p, kt=kt, world=world: plotting.save_figure(plotting.plot_kinodynamic(kt, world)["fig"], p))
 
     from otg_games.counterexample import find_counterexample

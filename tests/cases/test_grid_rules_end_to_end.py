@@ -3,7 +3,6 @@
 import json
 
 import numpy as np
-import pytest
 
 from cases import build_world, parse_scenario, paper_case, resolve_scenario
 from otg_games.loop import run_on_the_go

@@ -13,7 +13,6 @@ from otg_games import Outcome, run_on_the_go
 from otg_games.counterexample import find_counterexample
 from otg_games.game_planner import GamePlanner
 from otg_games.verdict import solve_case
-from solvers import Reachability, verify_solution
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 

@@ -78,6 +78,17 @@ def check_run(world, trace):
     if trace.outcome is Outcome.REACHED:
         assert trace.cells[-1] == world.goal_cell
         assert int(world.grid.point_to_flat(states[-1, :3])) == world.goal_cell
+        # the lower bounds hold: the flight's travel along every axis, and its duration
+        from otg_games.drone_route import axis_travel_lower_bound, flight_time_lower_bound
+
+        fine = np.concatenate([integrate_rk4(states[i], inputs[i], substeps=24)[:-1, :3]
+                               for i in range(inputs.shape[0])] + [states[-1:, :3]])
+        travel = np.abs(np.diff(fine, axis=0)).sum(axis=0)
+        for axis in range(3):
+            assert travel[axis] >= axis_travel_lower_bound(grid, world.static_blocked, world.start_cell,
+                                                           world.goal_cell, axis) - 1e-9
+        assert inputs.shape[0] * P.tau >= flight_time_lower_bound(grid, world.static_blocked, world.start_cell,
+                                                                  world.goal_cell, P)
 
 
 @pytest.mark.parametrize("world", ["paper-3d-a", "paper-3d-b"])
@@ -180,3 +191,14 @@ def test_the_drone_does_not_wait_where_the_case_does_not():
     trace = run_on_the_go(w, spec, DroneAgent(), seed=0)
     assert trace.outcome is Outcome.BLOCKED and trace.steps == 0
     assert "waited" not in trace.message and "no drone-feasible path" in trace.message
+
+
+def test_the_lower_bound_on_open_ground_is_the_straight_run():
+    from cases import build_world
+    from otg_games.drone_route import axis_travel_lower_bound, flight_time_lower_bound
+
+    w = build_world([[0, 4.0], [0, 0.8], [0, 0.8]], 0.2, [0.2, 0.2, 0.2], [3.8, 0.6, 0.6], name="open")
+    travel = [axis_travel_lower_bound(w.grid, w.static_blocked, w.start_cell, w.goal_cell, a) for a in range(3)]
+    assert np.allclose(travel, [8 * 0.4, 0.0, 0.0])  # 9 rows apart in x: at least 8 widths; 1 row in y, z: 0
+    assert np.isclose(flight_time_lower_bound(w.grid, w.static_blocked, w.start_cell, w.goal_cell, P),
+                      3.2 / P.v_max + P.v_max / (2 * P.a_max))
