@@ -30,8 +30,16 @@ from otg_games import DroneAgent, run_on_the_go
 from otg_games.drone_controller import satisfy_dynamic_constraint, track_path
 from otg_games.drone_route import flight_time_lower_bound
 
-#: (world, case) -> (control intervals, metres flown, compute seconds) on commit c1d6fff, seed 0, this machine.
-BEFORE: dict[tuple[str, str], tuple[int, float, float]] = {}
+#: (world, case) -> (control intervals, metres flown, compute seconds) on commit c1d6fff, seed 0, this machine
+#: (median of 3; measured beside a running test suite, so the seconds are on the high side).
+BEFORE: dict[tuple[str, str], tuple[int, float, float]] = {
+    ("paper-3d-a", "static"): (240, 26.8, 4.89), ("paper-3d-a", "1"): (240, 26.8, 4.93),
+    ("paper-3d-a", "2a"): (240, 26.8, 4.93), ("paper-3d-a", "2b"): (240, 26.8, 4.98),
+    ("paper-3d-a", "3"): (240, 26.8, 4.99), ("paper-3d-a", "4"): (240, 26.8, 5.25),
+    ("paper-3d-b", "static"): (88, 11.31, 1.90), ("paper-3d-b", "1"): (88, 11.31, 1.84),
+    ("paper-3d-b", "2a"): (88, 11.31, 1.82), ("paper-3d-b", "2b"): (88, 11.31, 1.85),
+    ("paper-3d-b", "3"): (88, 11.31, 1.84), ("paper-3d-b", "4"): (88, 11.31, 1.96),
+}
 
 
 def median(fn, repeat):

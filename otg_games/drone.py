@@ -29,7 +29,7 @@ from scipy.integrate import solve_ivp
 
 from abstraction import InputError, check_whole_number
 
-__all__ = ["DroneParams", "dynamics", "integrate_rk4", "integrate_reference", "admissible", "RK4_TOLERANCE",
+__all__ = ["DroneParams", "dynamics", "integrate_rk4", "integrate_reference", "admissible", "saturating_inputs", "RK4_TOLERANCE",
            "input_grid"]
 
 RK4_TOLERANCE = 1e-6
@@ -208,6 +208,37 @@ def admissible(x0: np.ndarray, u: np.ndarray, params: DroneParams = DroneParams(
     for k, bound in enumerate((params.psi_max, params.theta_max, params.v_max)):
         ok &= (np.abs(x0[..., 3 + k]) <= bound + tol) & (np.abs(end[..., k]) <= bound + tol)
     return ok
+
+
+def saturating_inputs(state: np.ndarray, u: np.ndarray, params: DroneParams = DroneParams()) -> np.ndarray:
+    """Candidate inputs that would carry ψ, θ or v past its bound, cut to reach the bound exactly.
+
+    A fixed input grid moves v in steps of ``a tau``: from rest, the
+    paper's 5 accelerations reach 0.45 m/s and never the bound 0.5 (nor
+    ψ its 30°).  Cutting each overshooting input to the one that ends the
+    interval on the bound lets the drone fly at full speed and full yaw.
+
+    Parameters
+    ----------
+    state : float[..., 6]
+    u : float[K, 3]
+    params : DroneParams
+
+    Returns
+    -------
+    float[..., K, 3]
+
+    Examples
+    --------
+    >>> u = saturating_inputs(np.array([0, 0, 0, 0, 0, 0.45]), np.array([[0.0, 0.0, 1.0]]))
+    >>> round(float(u[0, 2]), 6)      # not 1 m/s^2 (0.75 m/s): just enough for 0.5 m/s
+    0.166667
+    """
+    state = np.asarray(state, dtype=float)
+    bound = np.array([params.psi_max, params.theta_max, params.v_max])
+    now = state[..., None, 3:]
+    end = np.clip(now + params.tau * u, -bound, bound)
+    return (end - now) / params.tau
 
 
 def input_grid(params: DroneParams = DroneParams(), n_rate: int = 7, n_acc: int = 5) -> np.ndarray:

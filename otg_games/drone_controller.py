@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from abstraction import Grid
-from otg_games.drone import DroneParams, admissible, input_grid, integrate_rk4
+from otg_games.drone import DroneParams, admissible, input_grid, integrate_rk4, saturating_inputs
 
 __all__ = ["Decision", "Flight", "satisfy_dynamic_constraint", "fly_to_cell", "any_safe_input", "cells_of",
            "MAX_INTERVALS_PER_WAYPOINT", "ENTER_NOW_BONUS", "ENTER_NEXT_BONUS", "LOOKAHEAD_DELAY_COST", "BEAM",
@@ -158,7 +158,7 @@ def satisfy_dynamic_constraint(state: np.ndarray, target_cell: int, grid: Grid, 
 
 #: Metres of progress a metre of cross-track error costs in :func:`track_path`:
 #: the drone keeps near the planned centreline, whose cells are free.
-CROSS_TRACK_WEIGHT = 1.5
+CROSS_TRACK_WEIGHT = 0.7
 #: Path segments ahead that :func:`track_path` measures progress along.
 TRACK_WINDOW = 8
 #: First-interval inputs whose continuations :func:`track_path` integrates.
@@ -249,7 +249,7 @@ def track_path(state: np.ndarray, polyline: np.ndarray, goal_cell: int, grid: Gr
     >>> d.feasible, bool(d.samples[-1, 0] > x0[0])
     (True, True)
     """
-    u = input_grid(params) if candidates is None else candidates
+    u = saturating_inputs(state, input_grid(params), params) if candidates is None else candidates
     ok1 = admissible(state, u, params)
     traj1 = integrate_rk4(state, u, params)
     ok1 &= _safe(grid, blocked, traj1)
@@ -262,9 +262,9 @@ def track_path(state: np.ndarray, polyline: np.ndarray, goal_cell: int, grid: Gr
     first = np.flatnonzero(ok1)
     first = first[np.argsort(-score1[first], kind="stable")[: max(beam, 1)]]
     x1 = end1[first]
-    u2 = CONTINUATIONS(params) if candidates is None else u
-    ok2 = admissible(x1[:, None, :], u2[None, :, :], params)
-    traj2 = integrate_rk4(x1[:, None, :], u2[None, :, :], params)
+    u2 = saturating_inputs(x1, CONTINUATIONS(params), params) if candidates is None else u[None, :, :]
+    ok2 = admissible(x1[:, None, :], u2, params)
+    traj2 = integrate_rk4(x1[:, None, :], u2, params)
     ok2 &= _safe(grid, blocked, traj2)
     end2 = traj2[:, :, -1, :3]
     cell2, _ = cells_of(grid, end2)

@@ -202,3 +202,26 @@ def test_the_lower_bound_on_open_ground_is_the_straight_run():
     assert np.allclose(travel, [8 * 0.4, 0.0, 0.0])  # 9 rows apart in x: at least 8 widths; 1 row in y, z: 0
     assert np.isclose(flight_time_lower_bound(w.grid, w.static_blocked, w.start_cell, w.goal_cell, P),
                       3.2 / P.v_max + P.v_max / (2 * P.a_max))
+
+
+def test_saturating_inputs_reach_the_bounds_exactly_and_stay_admissible():
+    from otg_games.drone import admissible, input_grid, saturating_inputs
+
+    rng = np.random.default_rng(4)
+    bound = np.array([P.psi_max, P.theta_max, P.v_max])
+    for _ in range(50):
+        state = np.concatenate([rng.random(3), rng.uniform(-bound, bound)])
+        u = saturating_inputs(state, input_grid(P), P)
+        assert admissible(state, u, P).all()
+        end = state[3:] + P.tau * u
+        raw_end = state[3:] + P.tau * input_grid(P)
+        over = np.abs(raw_end) > bound
+        assert np.allclose(np.abs(end[over]), np.broadcast_to(bound, raw_end.shape)[over])
+        assert np.allclose(u[~over], input_grid(P)[~over])
+
+
+def test_the_drone_flies_at_full_speed_and_full_yaw():
+    w = get_world("paper-3d-b")
+    trace = run_on_the_go(w, paper_case("static", w), DroneAgent(), seed=0)
+    states = np.asarray(trace.flight.states)
+    assert np.isclose(np.abs(states[:, 5]).max(), P.v_max) and np.isclose(np.abs(states[:, 3]).max(), P.psi_max)
