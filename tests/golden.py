@@ -5,7 +5,10 @@ left out); ``GRID_RUNS``, ``DRONE_RUNS`` and ``VERDICT_RUNS`` list what was
 recorded.  The files under ``tests/data/golden/`` were written with the
 code as it stood before the restructure (the commit "Golden traces and
 verdicts recorded before the case-registry restructure");
-``tests/test_golden.py`` compares today's runs with them.
+``tests/test_golden.py`` compares today's runs with them.  The drone runs
+were recorded again when issue 13 changed how the drone flies (the route
+with priced reversals, the centreline tracker, inputs cut to reach their
+bounds): they now guard that flight.
 """
 
 from __future__ import annotations
