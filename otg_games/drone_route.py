@@ -14,6 +14,8 @@ with fewer, longer zig-zag legs.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
@@ -79,42 +81,52 @@ def fastest_route(grid: Grid, legal: np.ndarray, offsets: np.ndarray, start: int
     [0, 2, 4]
     """
     n = grid.n_cells
-    vec, _ = drone_moves(grid.ndim)  # the cell vectors behind ``offsets``, in the same order
+    vec = _move_vectors()
     if vec.shape[0] != offsets.shape[0]:
         raise InputError(f"offsets must be the {vec.shape[0]} drone moves, got {offsets.shape[0]}")
     seconds = np.linalg.norm(vec, axis=1) * grid.cell_width / params.v_max  # each move at top speed
-    direction = np.sign(vec[:, 0])  # +1 / -1 (every drone move changes x)
     reverse = reversal_seconds(params)
-    rows, moves = np.nonzero(legal[:, 1:])
-    moves = moves + 1
-    dest = rows + offsets[moves]
-    # node (cell, d): d = 0 for x-forward (+1), 1 for backward (-1); node id = 2 * cell + d
-    d_new = (direction[moves] < 0).astype(np.int64)
-    src_nodes, dst_nodes, weights = [], [], []
-    for d_old in (0, 1):
-        cost = seconds[moves] + np.where(d_new != d_old, reverse, 0.0)
-        src_nodes.append(2 * rows + d_old)
-        dst_nodes.append(2 * dest + d_new)
-        weights.append(cost)
-    source = 2 * n  # the start at rest: no reversal either way
-    start_rows = np.flatnonzero(rows == start)
-    src_nodes.append(np.full(start_rows.shape[0], source))
-    dst_nodes.append(2 * dest[start_rows] + d_new[start_rows])
-    weights.append(seconds[moves[start_rows]])
-    graph = sp.csr_matrix((np.concatenate(weights), (np.concatenate(src_nodes), np.concatenate(dst_nodes))),
+    free = legal[:, 0]  # "stay" is legal exactly from the free cells
+    # Nodes: d * n + cell, d = 0 travelling +x, d = 1 travelling -x; node 2 n is the start at rest.
+    # A node's edges are the legal moves in its direction (keeping it) and a turn to its twin (a reversal),
+    # so each block's CSR rows come out of np.nonzero already in order.
+    blocks_indptr, blocks_indices, blocks_data = [], [], []
+    for d, cols in enumerate((np.flatnonzero(vec[:, 0] > 0), np.flatnonzero(vec[:, 0] < 0))):
+        usable = np.concatenate([legal[:, cols], free[:, None]], axis=1)
+        rows, k = np.nonzero(usable)
+        turn = k == cols.shape[0]
+        move = cols[np.minimum(k, cols.shape[0] - 1)]
+        blocks_indices.append(np.where(turn, (1 - d) * n + rows, d * n + rows + offsets[move]))
+        blocks_data.append(np.where(turn, reverse, seconds[move]))
+        blocks_indptr.append(usable.sum(axis=1))
+    start_moves = np.flatnonzero(legal[start, 1:]) + 1
+    blocks_indices.append((vec[start_moves, 0] < 0) * n + start + offsets[start_moves])
+    blocks_data.append(seconds[start_moves])
+    blocks_indptr.append(np.array([start_moves.shape[0]]))
+    indptr = np.concatenate([[0], np.cumsum(np.concatenate(blocks_indptr))])
+    source = 2 * n
+    graph = sp.csr_matrix((np.concatenate(blocks_data), np.concatenate(blocks_indices), indptr),
                           shape=(2 * n + 1, 2 * n + 1))
-    origin = source if heading == 0 else 2 * start + (0 if heading > 0 else 1)
+    origin = source if heading == 0 else start + (0 if heading > 0 else n)
     dist, pred = dijkstra(graph, directed=True, indices=origin, return_predecessors=True)
-    ends = np.array([2 * goal, 2 * goal + 1])
+    ends = np.array([goal, n + goal])
     if not np.isfinite(dist[ends]).any():
         return None
     node = int(ends[np.argmin(dist[ends])])
-    path = [node]
-    while path[-1] != origin:
-        path.append(int(pred[path[-1]]))
-    cells = [start] + [node // 2 for node in reversed(path[:-1])]
-    return np.asarray(cells, dtype=np.int64)
+    nodes = [node]
+    while nodes[-1] != origin:
+        nodes.append(int(pred[nodes[-1]]))
+    cells = [start] + [v % n for v in reversed(nodes[:-1])]
+    # a turn stays in its cell: drop the repeats
+    return np.asarray([c for i, c in enumerate(cells) if i == 0 or c != cells[i - 1]], dtype=np.int64)
 
+
+@lru_cache(maxsize=1)
+def _move_vectors() -> np.ndarray:
+    """The drone's moves as cell vectors, in :func:`abstraction.drone_moves` order (read-only)."""
+    vec = drone_moves(3)[0]
+    vec.flags.writeable = False
+    return vec
 
 
 def axis_travel_lower_bound(grid: Grid, blocked: np.ndarray, start: int, goal: int, axis: int) -> float:
