@@ -38,7 +38,7 @@ import numpy as np
 
 from abstraction.errors import InputError
 from abstraction.grid import CellIndexing, c_strides
-from solvers import GameGraph
+from solvers import GameGraph, predecessors
 
 __all__ = ["UniformGrid", "ContinuousAbstraction", "build_abstraction", "rk4"]
 
@@ -213,6 +213,10 @@ class ContinuousAbstraction:
     succ_indptr : int64[n_pairs + 1]
     succ_indices : int32[n_transitions]
         Successor cells of each pair.
+    pred_indptr : int64[n_cells + 1]
+    pred_pairs : int32[n_transitions]
+        The pairs that may land in each cell (built with the abstraction,
+        as SCOTS builds its ``pre`` arrays: synthesis starts from both).
     """
 
     states: UniformGrid
@@ -222,6 +226,14 @@ class ContinuousAbstraction:
     pair_input: np.ndarray = field(repr=False)
     succ_indptr: np.ndarray = field(repr=False)
     succ_indices: np.ndarray = field(repr=False)
+    pred_indptr: np.ndarray = field(repr=False, default=None)
+    pred_pairs: np.ndarray = field(repr=False, default=None)
+
+    def __post_init__(self) -> None:
+        if self.pred_indptr is None or self.pred_pairs is None:
+            indptr, pairs = predecessors(self.states.n_cells, self.succ_indptr, self.succ_indices)
+            object.__setattr__(self, "pred_indptr", indptr)
+            object.__setattr__(self, "pred_pairs", pairs)
 
     @property
     def n_pairs(self) -> int:
@@ -340,14 +352,20 @@ def build_abstraction(f: VectorField, growth: GrowthBound, states: UniformGrid, 
     z = states.eta * 1e-10
     radius = np.stack([growth(states.eta / 2 + z, u, params) for u in inputs.centres()])   # (n_inputs, n)
     reach = radius[None, :, :] + z
-    lo_pt, hi_pt = post - reach, post + reach
+    # memory: the post boxes' corners in place of the centres, and narrow integer types after
+    lo_pt = post - reach
+    hi_pt = post
+    hi_pt += reach
     del post
     usable = np.all((lo_pt > states.first - states.eta / 2) & (hi_pt < states.last + states.eta / 2), axis=-1)
     pc, pu = np.nonzero(usable)                         # pairs, sorted by cell then input
-    lo = np.floor((lo_pt[pc, pu] - states.first + states.eta / 2) / states.eta).astype(np.int64)
-    width = np.floor((hi_pt[pc, pu] - states.first + states.eta / 2) / states.eta).astype(np.int64) - lo + 1
-    del lo_pt, hi_pt, usable
-    counts = np.prod(width, axis=1)
+    del usable
+    pc, pu = pc.astype(np.int32), pu.astype(np.int32)
+    lo = np.floor((lo_pt[pc, pu] - states.first + states.eta / 2) / states.eta).astype(np.int32)
+    del lo_pt
+    width = (np.floor((hi_pt[pc, pu] - states.first + states.eta / 2) / states.eta).astype(np.int32) - lo + 1)
+    del hi_pt
+    counts = np.prod(width, axis=1, dtype=np.int64)
     indptr = np.zeros(pc.shape[0] + 1, dtype=np.int64)
     np.cumsum(counts, out=indptr[1:])
     strides = c_strides(states.shape)
@@ -355,15 +373,17 @@ def build_abstraction(f: VectorField, growth: GrowthBound, states: UniformGrid, 
     offsets = np.array(list(itertools.product(*[range(int(w)) for w in shape])), dtype=np.int64)
     flat_offsets = offsets @ strides
     indices = np.empty(int(indptr[-1]), dtype=np.int32)
-    chunk = max(1, 2**23 // max(1, offsets.shape[0]))
+    chunk = max(1, 2**21 // max(1, offsets.shape[0]))
+    base = inside = None
     for start in range(0, pc.shape[0], chunk):    # chunks bound the (pairs x offsets) temporaries
         stop = min(pc.shape[0], start + chunk)
         w = width[start:stop]
         inside = np.ones((stop - start, offsets.shape[0]), dtype=bool)
         for axis in range(states.ndim):
             inside &= offsets[None, :, axis] < w[:, axis, None]
-        base = (lo[start:stop] @ strides)[:, None] + flat_offsets[None, :]
+        base = (lo[start:stop].astype(np.int64) @ strides)[:, None] + flat_offsets[None, :]
         indices[indptr[start]:indptr[stop]] = base[inside]
-    return ContinuousAbstraction(states=states, inputs=inputs, obstacle=obstacle,
-                                 pair_cell=cells[pc].astype(np.int32), pair_input=pu.astype(np.int32),
-                                 succ_indptr=indptr, succ_indices=indices)
+    pair_cell = cells[pc].astype(np.int32)
+    del lo, width, counts, pc, base, inside  # before the predecessor relation is sorted: the peak
+    return ContinuousAbstraction(states=states, inputs=inputs, obstacle=obstacle, pair_cell=pair_cell,
+                                 pair_input=pu, succ_indptr=indptr, succ_indices=indices)

@@ -5,7 +5,8 @@ game: at a cell the controller picks an input, then the environment picks
 any successor cell of that (cell, input).  :func:`synthesize` solves it:
 
 * ``reach``: the least fixed point W = target ∪ {cells with an input whose
-  non-empty successor set lies in W} (:func:`solvers.attractor`); the
+  non-empty successor set lies in W} (:func:`solvers.bipartite_reach`,
+  the attractor on the abstraction's own arrays: no game graph built); the
   value of a cell is the number of steps the controller can guarantee
   (1 + the largest successor value, minimised over the inputs), and the
   controller keeps, per cell, the inputs that achieve it;
@@ -27,7 +28,7 @@ import numpy as np
 
 from abstraction.continuous import ContinuousAbstraction
 from abstraction.errors import InputError
-from solvers import attractor, solve_reach_avoid, solve_safety
+from solvers import bipartite_reach, solve_reach_avoid, solve_safety
 
 __all__ = ["Controller", "synthesize"]
 
@@ -147,10 +148,18 @@ def synthesize(abstraction: ContinuousAbstraction, *, reach=None, avoid=None, sa
     n, m = abstraction.states.n_cells, abstraction.n_pairs
     if (reach is None) == (safe is None):
         raise InputError("give exactly one objective: reach (optionally with avoid) or safe")
-    game = abstraction.game()
-    pad = np.zeros(m, dtype=bool)
     pair_input = abstraction.pair_input
     allowed = np.zeros((n, abstraction.inputs.n_cells), dtype=bool)
+    if reach is not None and avoid is None:
+        target = _mask(abstraction, reach, "reach")
+        fixed = bipartite_reach(n, abstraction.pair_cell, abstraction.succ_indptr, abstraction.succ_indices, target,
+                                pred=(abstraction.pred_indptr, abstraction.pred_pairs))
+        cells = abstraction.pair_cell
+        best = (fixed.pair_level >= 0) & (fixed.pair_level == fixed.value[cells] - 1) & ~target[cells]
+        allowed[cells[best], pair_input[best]] = True
+        return Controller(abstraction, "reach", fixed.value >= 0, target, fixed.value, allowed)
+    game = abstraction.game()
+    pad = np.zeros(m, dtype=bool)
     if safe is not None:
         if avoid is not None:
             raise InputError("avoid goes with reach; for safety give the safe cells alone")
@@ -163,13 +172,9 @@ def synthesize(abstraction: ContinuousAbstraction, *, reach=None, avoid=None, sa
         return Controller(abstraction, "safe", winning, np.zeros(n, dtype=bool), value, allowed)
     target = _mask(abstraction, reach, "reach")
     full_target = np.concatenate([target, pad])
-    if avoid is None:
-        attr = attractor(game, full_target, 0)
-        region, rank, objective = attr.region, attr.rank, "reach"
-    else:
-        avoid_mask = _mask(abstraction, avoid, "avoid")
-        sol = solve_reach_avoid(game, full_target, np.concatenate([avoid_mask, pad]), 0)
-        region, rank, objective = sol.winner == 0, sol.rank, "reach-avoid"
+    avoid_mask = _mask(abstraction, avoid, "avoid")
+    sol = solve_reach_avoid(game, full_target, np.concatenate([avoid_mask, pad]), 0)
+    region, rank, objective = sol.winner == 0, sol.rank, "reach-avoid"
     winning = region[:n]
     # cell rank 2v (v steps), pair rank 2v - 1: the pairs that achieve a cell's value
     cell_rank = rank[:n][abstraction.pair_cell]

@@ -10,10 +10,11 @@ process's (``resource.getrusage``).  SCOTS v0.2 on this kind of machine:
 abstraction 3.06-3.27 s, synthesis 0.18-0.40 s, 266 MB (shared/BENCHMARKS.md).
 
 Synthesis is timed two ways: ``synthesis_seconds`` is everything after the
-forward transition relation exists (the game's arrays, the predecessor
-relation, the attractor and the controller), ``attractor_seconds`` the
-fixed point alone (SCOTS builds its predecessor arrays inside its
-abstraction step).
+transition relation exists (the fixed point and the controller),
+``attractor_seconds`` the fixed point alone (``solvers.bipartite_reach``).
+Like SCOTS, the abstraction step builds the predecessor relation (``pre``)
+beside the successors, so the split of the work is SCOTS's.  Peak memory
+is the process's high-water mark (VmHWM) after abstraction and synthesis.
 """
 
 from __future__ import annotations
@@ -28,10 +29,17 @@ import numpy as np
 
 from abstraction.synthesis import synthesize
 from otg_games.vehicle import simulate_closed_loop, vehicle_dynamics, vehicle_problem
-from solvers import attractor
+from solvers import bipartite_reach
 
 
 def peak_mib() -> float:
+    """The process's peak resident memory (VmHWM; getrusage's maximum is inherited across exec)."""
+    try:
+        for line in open("/proc/self/status"):
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    except OSError:
+        pass
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
@@ -42,22 +50,22 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     problem = vehicle_problem()
     build, synth, fixpoint = [], [], []
+    abstraction = controller = None
     for _ in range(args.repeat):
+        abstraction = controller = None  # the previous repeat's arrays must not add to the peak
         t0 = time.perf_counter()
         abstraction = problem.build()
         t1 = time.perf_counter()
         controller = synthesize(abstraction, reach=problem.target)
         t2 = time.perf_counter()
-        game = abstraction.game()
-        game.reverse
-        target = np.concatenate([problem.target, np.zeros(abstraction.n_pairs, dtype=bool)])
+        peak = peak_mib()
+        bipartite_reach(problem.states.n_cells, abstraction.pair_cell, abstraction.succ_indptr,
+                        abstraction.succ_indices, np.asarray(problem.target, dtype=bool),
+                        pred=(abstraction.pred_indptr, abstraction.pred_pairs))
         t3 = time.perf_counter()
-        attractor(game, target, 0)
-        t4 = time.perf_counter()
         build.append(t1 - t0)
         synth.append(t2 - t1)
-        fixpoint.append(t4 - t3)
-        del game
+        fixpoint.append(t3 - t2)
     start = controller.cell_of([0.6, 0.6, 0.0])
     t5 = time.perf_counter()
     run = simulate_closed_loop(vehicle_dynamics, controller, [0.6, 0.6, 0.0])
@@ -70,7 +78,7 @@ def main(argv=None) -> int:
         "synthesis_seconds": round(statistics.median(synth), 3),
         "attractor_seconds": round(statistics.median(fixpoint), 3),
         "closed_loop_steps": int(run.inputs.shape[0]), "closed_loop_seconds": round(t6 - t5, 3),
-        "peak_mib": round(peak_mib(), 1),
+        "peak_mib": round(peak, 1),
     }
     if args.json:
         print(json.dumps(out))

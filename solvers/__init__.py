@@ -18,6 +18,7 @@ no move is owed), checkable by :func:`verify_solution`.
 """
 
 from solvers.attractor import Attractor, attractor, strategy_depth
+from solvers.bipartite import BipartiteReach, bipartite_reach, predecessors
 from solvers.errors import InvalidGameError, PGSolverFormatError, SolverError, VerificationError
 from solvers.constants import NO_MOVE, PLAYER_ENVIRONMENT, PLAYER_PLANNER
 from solvers.graph import GameGraph
@@ -37,6 +38,9 @@ __all__ = [
     "Attractor",
     "attractor",
     "strategy_depth",
+    "BipartiteReach",
+    "bipartite_reach",
+    "predecessors",
     "MinimaxMoves",
     "minimax_moves",
     "MDP",

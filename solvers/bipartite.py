@@ -1,0 +1,136 @@
+"""Reachability on a bipartite "choose, then nature picks" game: the shape of a controller-synthesis abstraction.
+
+A cell (player 0) picks one of its *pairs* (cell, input); the environment
+then picks any successor cell of the pair.  The cells from which player 0
+can force reaching ``target`` are the least fixed point of "some pair whose
+successors all win"; the value of a cell is the number of steps it can
+guarantee.  :func:`bipartite_reach` computes it layer by layer like
+:func:`solvers.attractor`, but on the pairs' successor CSR directly: no
+game graph is built (the pair layer's edges are implicit in ``pair_cell``),
+and the only extra storage is the predecessor relation (one counting sort)
+and a counter per pair.  The result equals :func:`solvers.attractor` on
+the equivalent game (tested).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import scipy.sparse as sp
+
+from solvers._kernels import expand_ranges, unique_ids
+from solvers.errors import InvalidGameError
+
+__all__ = ["BipartiteReach", "bipartite_reach", "predecessors"]
+
+
+class BipartiteReach(NamedTuple):
+    """The fixed point of :func:`bipartite_reach`."""
+
+    value: np.ndarray       # int64[n_cells]: guaranteed steps to the target, -1 where it cannot be forced
+    pair_level: np.ndarray  # int32[n_pairs]: the layer at which the pair's successors all won (-1: never)
+
+
+def predecessors(n_cells: int, succ_indptr: np.ndarray, succ_indices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For every cell, the pairs that may land in it: the successor CSR transposed (one counting sort).
+
+    Parameters
+    ----------
+    n_cells : int
+    succ_indptr : int array (n_pairs + 1,)
+    succ_indices : int array (n_transitions,)
+
+    Returns
+    -------
+    pred_indptr : int64[n_cells + 1]
+    pred_pairs : int32[n_transitions]
+
+    Examples
+    --------
+    >>> ptr, pairs = predecessors(3, np.array([0, 2, 3]), np.array([1, 2, 2]))
+    >>> ptr.tolist(), pairs.tolist()
+    ([0, 0, 1, 3], [0, 0, 1])
+    """
+    succ_indptr = np.asarray(succ_indptr)
+    succ_indices = np.asarray(succ_indices)
+    m = succ_indptr.shape[0] - 1
+    forward = sp.csr_matrix((np.ones(succ_indices.shape[0], dtype=np.int8), succ_indices, succ_indptr),
+                            shape=(m, n_cells), copy=False)
+    backward = forward.tocsc()
+    return backward.indptr.astype(np.int64, copy=False), backward.indices.astype(np.int32, copy=False)
+
+
+def bipartite_reach(n_cells: int, pair_cell: np.ndarray, succ_indptr: np.ndarray, succ_indices: np.ndarray,
+                    target: np.ndarray, pred: tuple[np.ndarray, np.ndarray] | None = None) -> BipartiteReach:
+    """Cells that can force reaching ``target``, with their values.
+
+    Parameters
+    ----------
+    n_cells : int
+    pair_cell : int array (n_pairs,)
+        The cell each pair belongs to (sorted or not).
+    succ_indptr : int array (n_pairs + 1,)
+    succ_indices : int array (n_transitions,)
+        CSR of each pair's successor cells (every pair has at least one).
+    target : bool[n_cells]
+    pred : (pred_indptr, pred_pairs), optional
+        :func:`predecessors` of the relation, when already built (else built here).
+
+    Returns
+    -------
+    BipartiteReach
+        ``value[c] = 0`` on the target, ``1 + min over c's pairs of the
+        largest successor value`` elsewhere in the winning domain.  A pair
+        ``p`` achieves its cell's value exactly when
+        ``pair_level[p] == value[pair_cell[p]] - 1`` (target cells excluded).
+
+    Raises
+    ------
+    InvalidGameError
+        For mismatched shapes, a pair without successors, or ids out of range.
+
+    Examples
+    --------
+    >>> # cell 0 --pair 0--> {1};  cell 1 --pair 1--> {2};  cell 2 is the target; cell 3 --pair 2--> {2, 3}
+    >>> r = bipartite_reach(4, np.array([0, 1, 3]), np.array([0, 1, 2, 4]), np.array([1, 2, 2, 3]),
+    ...                     np.array([False, False, True, False]))
+    >>> r.value.tolist(), r.pair_level.tolist()
+    ([2, 1, 0, -1], [1, 0, -1])
+    """
+    pair_cell = np.asarray(pair_cell, dtype=np.int64)
+    succ_indptr = np.asarray(succ_indptr, dtype=np.int64)
+    succ_indices = np.asarray(succ_indices)
+    target = np.asarray(target, dtype=bool)
+    m = pair_cell.shape[0]
+    if succ_indptr.shape != (m + 1,) or target.shape != (n_cells,):
+        raise InvalidGameError(f"expected succ_indptr of shape ({m + 1},) and target of shape ({n_cells},), "
+                               f"got {succ_indptr.shape} and {target.shape}")
+    count = np.diff(succ_indptr)
+    if m and count.min() < 1:
+        raise InvalidGameError(f"pair {int(np.argmin(count))} has no successor")
+    if succ_indices.size and (succ_indices.min() < 0 or succ_indices.max() >= n_cells):
+        raise InvalidGameError("a successor id lies outside the cells")
+    if m and (pair_cell.min() < 0 or pair_cell.max() >= n_cells):
+        raise InvalidGameError("a pair's cell lies outside the cells")
+    rindptr, rpairs = predecessors(n_cells, succ_indptr, succ_indices) if pred is None else pred
+    count = count.astype(np.int64)  # np.subtract.at's fast path
+    value = np.full(n_cells, -1, dtype=np.int64)
+    value[target] = 0
+    pair_level = np.full(m, -1, dtype=np.int32)
+    stamp_pairs = np.empty(m, dtype=np.int32)
+    stamp_cells = np.empty(n_cells, dtype=np.int32)
+    frontier = np.flatnonzero(target)
+    level = 0
+    while frontier.shape[0]:
+        positions, _ = expand_ranges(rindptr, frontier)
+        preds = rpairs[positions]
+        np.subtract.at(count, preds, 1)
+        done = unique_ids(preds[count[preds] == 0], stamp_pairs)
+        done = done[value[pair_cell[done]] < 0]  # a decided cell's later pairs do not achieve its value
+        pair_level[done] = level
+        cells = unique_ids(pair_cell[done], stamp_cells)
+        level += 1
+        value[cells] = level
+        frontier = cells
+    return BipartiteReach(value, pair_level)

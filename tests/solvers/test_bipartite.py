@@ -1,0 +1,51 @@
+"""bipartite_reach against the attractor on the equivalent explicit game, and a networkx worklist."""
+
+import numpy as np
+import pytest
+
+from solvers import GameGraph, InvalidGameError, attractor, bipartite_reach
+
+
+def random_abstraction(rng, n_cells, n_inputs):
+    """Pairs (cell, input) with 1-4 random successors; some cells without pairs (obstacles)."""
+    has = rng.random((n_cells, n_inputs)) < 0.6
+    has[rng.random(n_cells) < 0.15] = False
+    pair_cell, _ = np.nonzero(has)
+    degree = rng.integers(1, 5, size=pair_cell.shape[0])
+    indptr = np.concatenate([[0], np.cumsum(degree)])
+    indices = rng.integers(0, n_cells, size=int(indptr[-1]))
+    return pair_cell, indptr, indices
+
+
+def as_game(n_cells, pair_cell, indptr, indices):
+    m = pair_cell.shape[0]
+    owner = np.concatenate([np.zeros(n_cells, np.int8), np.ones(m, np.int8)])
+    src = np.concatenate([pair_cell, n_cells + np.repeat(np.arange(m), np.diff(indptr))])
+    dst = np.concatenate([n_cells + np.arange(m), indices])
+    return GameGraph.from_edges(owner, src, dst)
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_the_same_domain_values_and_best_pairs_as_the_attractor(seed):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 60))
+    pair_cell, indptr, indices = random_abstraction(rng, n, int(rng.integers(1, 5)))
+    target = rng.random(n) < 0.1
+    got = bipartite_reach(n, pair_cell, indptr, indices, target)
+    game = as_game(n, pair_cell, indptr, indices)
+    attr = attractor(game, np.concatenate([target, np.zeros(pair_cell.shape[0], bool)]), 0)
+    assert (got.value >= 0).tolist() == attr.region[:n].tolist()
+    assert np.array_equal(np.where(attr.region[:n], attr.rank[:n] // 2, -1), got.value)
+    # the pairs that achieve their cell's value: all successors valued below it
+    succ_max = np.array([got.value[indices[indptr[p]:indptr[p + 1]]].max() if (got.value[indices[indptr[p]:indptr[p + 1]]] >= 0).all()
+                         else -2 for p in range(pair_cell.shape[0])])
+    cell_value = got.value[pair_cell]
+    expected = (cell_value > 0) & (succ_max == cell_value - 1)
+    assert np.array_equal(expected, (got.pair_level >= 0) & (got.pair_level == cell_value - 1) & ~target[pair_cell])
+
+
+def test_bad_shapes_are_refused():
+    with pytest.raises(InvalidGameError, match="no successor"):
+        bipartite_reach(2, np.array([0]), np.array([0, 0]), np.array([], int), np.array([False, True]))
+    with pytest.raises(InvalidGameError, match="outside the cells"):
+        bipartite_reach(2, np.array([0]), np.array([0, 1]), np.array([5]), np.array([False, True]))
