@@ -9,10 +9,10 @@ edges per second, bytes per edge, and the ratio against a plain
 Python/networkx worklist attractor (skipped above 10^6 edges).  Then
 Zielonka on random parity games.  Then reading PGSolver files the size of
 the ones Oink was timed on (../shared/BENCHMARKS.md): a random game of 10^6
-vertices, 3.5 M edges and 1,001 priorities (38 MB), and a labelled
-grid-shaped reach-avoid game of 1.7 M vertices and 7.6 M edges; the
-vectorised reader against the line-by-line reader (--quick skips the
-latter).  Medians of --repeat runs.
+vertices, 3.5 M edges and 1,001 priorities (38 MB), and a grid-shaped
+reach-avoid game of 1.6 M vertices and 7.6 M edges (75 MB; then 90 MB with
+a label on every line); the vectorised reader against the line-by-line
+reader (--quick skips the latter).  Medians of --repeat runs.
 """
 
 from __future__ import annotations
@@ -153,7 +153,9 @@ def pgsolver_table(rng: np.random.Generator, repeat: int, line_reader: bool) -> 
         owner, dst = rng.integers(0, 2, size=n), rng.integers(0, n, size=src.shape[0])
         cases = [("random", owner, src, dst, rng.integers(0, 1001, size=n), False)]
         owner, src, dst = grid_game(int(7.6e6), rng)
-        cases.append(("reach-avoid", owner, src, dst, rng.integers(0, 2, size=owner.shape[0]), True))
+        prio = rng.integers(0, 2, size=owner.shape[0])
+        cases.append(("reach-avoid", owner, src, dst, prio, False))  # about the size of Oink's 77 MB file
+        cases.append(("reach-avoid, every line labelled", owner, src, dst, prio, True))
         for name, owner, src, dst, prio, labels in cases:
             path = Path(folder) / f"{name}.pg"
             write_pgsolver_file(path, owner, src, dst, prio, labels)
@@ -164,7 +166,7 @@ def pgsolver_table(rng: np.random.Generator, repeat: int, line_reader: bool) -> 
                 line, ratio = f"{t_line:.2f}", f"{t_line / t_fast:.0f}x"
             else:
                 line, ratio = "skipped (--quick)", "-"
-            lo, hi = OINK_PARSE[name]
+            lo, hi = OINK_PARSE[name.split(",")[0]]
             print(f"| {name} | {game.n_vertices:,} | {game.n_edges:,} | {path.stat().st_size / 1e6:.0f} | "
                   f"{t_fast:.2f} | {line} | {ratio} | {lo}-{hi} | {t_fast / hi:.1f}-{t_fast / lo:.1f}x |")
 

@@ -168,3 +168,22 @@ def test_malformed_files_get_the_line_readers_message_through_read(tmp_path):
     path.write_text("0 1 0 1;\n1 1 1 7;\n")  # no header: the line number must still be right
     with pytest.raises(PGSolverFormatError, match="line 2: successor 7"):
         read_pgsolver(path)
+
+
+@settings(max_examples=100, deadline=None)
+@given(pgsolver_texts(), st.integers(8, 64))
+def test_reading_in_pieces_is_reading_at_once(text, piece):
+    import solvers.pgsolver as pg
+
+    data = text.encode()
+    whole = _scan_bytes(data, want_labels=True)
+    old = pg._PIECE_BYTES
+    pg._PIECE_BYTES = piece  # tiny pieces: many cuts, some beside comments, headers and start lines
+    try:
+        pieces = pg._scan_pieces(data, want_labels=True)
+    finally:
+        pg._PIECE_BYTES = old
+    if pieces is None:
+        return  # a piece the fast path declines: the line reader reads the file (tested above)
+    assert _outcome(pieces, text) == _outcome(whole, text)
+    assert pieces.labels == whole.labels and pieces.declared == whole.declared
