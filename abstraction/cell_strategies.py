@@ -17,7 +17,7 @@ from abstraction.grid import Grid
 from abstraction.moves import Connectivity, flat_offsets, legal_moves
 from abstraction.search import bfs_distances
 
-__all__ = ["ReachThenDescend", "GreedyOnValues", "FollowRounds", "descend"]
+__all__ = ["ReachThenDescend", "GreedyOnValues", "FollowRounds", "WaitThenDescend", "descend"]
 
 
 def descend(legal: np.ndarray, offsets: np.ndarray, dist: np.ndarray, cell: int) -> list[int]:
@@ -161,3 +161,36 @@ class FollowRounds:
         if value == float("inf"):
             return None
         return np.asarray(path(), dtype=np.int64)
+
+
+@dataclass(frozen=True, eq=False)
+class WaitThenDescend:
+    """Accumulating obstacles that can never cut the robot off: wait until the last change, then the shortest path.
+
+    Attributes
+    ----------
+    changes : int
+        The change after which no obstacle appears any more (the cap).
+    corner_cutting : bool, optional
+        Default: the grid's rule (:class:`abstraction.Grid`).
+    connectivity : {"full", "axis"}
+    """
+
+    changes: int
+    corner_cutting: bool | None = None
+    connectivity: Connectivity = "full"
+
+    def plan(self, grid: Grid, blocked: np.ndarray, cell: int, goal: int, changes: int) -> np.ndarray | None:
+        """Wait in place until ``changes`` changes have happened; then the shortest path (None if none).
+
+        Parameters
+        ----------
+        grid, blocked, cell, goal, changes : as for :meth:`ReachThenDescend.plan`
+
+        Returns
+        -------
+        int64[k] or None
+        """
+        if changes < self.changes:
+            return np.asarray([int(cell)], dtype=np.int64)
+        return ReachThenDescend([], self.corner_cutting, self.connectivity).plan(grid, blocked, cell, goal, changes)

@@ -44,7 +44,8 @@ from abstraction.grid import Grid, corner_rule
 from abstraction.moves import Connectivity, flat_offsets, legal_moves, move_set
 from abstraction.search import grid_distances
 
-__all__ = ["CellArena", "ScheduledPlacements", "SearchBudgetExceeded", "period_one_values", "separating_cut",
+__all__ = ["CellArena", "ScheduledPlacements", "SearchBudgetExceeded", "disjoint_walks", "period_one_values",
+           "separating_cut",
            "UNREACHABLE", "INFINITE", "DEFAULT_SEARCH_BUDGET"]
 
 #: Distance label of a cell the goal cannot be reached from.
@@ -410,23 +411,10 @@ def separating_cut(grid: Grid, static_blocked: np.ndarray, source: int, target: 
     >>> separating_cut(grid, np.zeros(5, bool), 0, 4, np.ones(5, bool)).tolist()
     [1]
     """
-    import scipy.sparse as sp
-    from scipy.sparse.csgraph import breadth_first_order, maximum_flow
+    from scipy.sparse.csgraph import breadth_first_order
 
     n = grid.n_cells
-    conn = connectivity if corner_rule(grid, corner_cutting) else "axis"
-    legal = legal_moves(grid, static_blocked, corner_cutting=True, connectivity=conn)
-    offsets = flat_offsets(grid, conn)
-    big = n + 1
-    cap_cell = np.where(eligible & ~static_blocked, 1, big).astype(np.int32)
-    cap_cell[[source, target]] = big
-    src_rows, moves = np.nonzero(legal[:, 1:])
-    dst = src_rows + offsets[1:][moves]
-    rows = np.concatenate([np.arange(n), n + src_rows])          # in(v) = v, out(v) = n + v
-    cols = np.concatenate([n + np.arange(n), dst])
-    caps = np.concatenate([cap_cell, np.full(src_rows.shape[0], big, dtype=np.int32)])
-    graph = sp.csr_matrix((caps, (rows, cols)), shape=(2 * n, 2 * n))
-    flow = maximum_flow(graph, n + source, target)
+    graph, flow, big = _cell_flow(grid, static_blocked, source, target, eligible, corner_cutting, connectivity)
     if flow.flow_value >= big:
         return None
     residual = graph - flow.flow
@@ -441,6 +429,91 @@ def separating_cut(grid: Grid, static_blocked: np.ndarray, source: int, target: 
     reached[breadth_first_order(reach_graph, n + source, directed=True, return_predecessors=False)] = True
     cut = np.flatnonzero(reached[:n] & ~reached[n:])
     return cut.astype(np.int64)
+
+
+def _cell_flow(grid: Grid, static_blocked: np.ndarray, source: int, target: int, eligible: np.ndarray,
+               corner_cutting: bool | None, connectivity: Connectivity):
+    """The node-split cell network (in(v) = v, out(v) = n + v) and its maximum flow out(source) -> in(target).
+
+    An eligible cell's in -> out arc has capacity 1, every other arc
+    ``big`` = n + 1 (a flow of ``big`` or more means no cut of eligible
+    cells exists).  With the corner rule the network uses the axis moves
+    (see :func:`separating_cut`).
+    """
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import maximum_flow
+
+    n = grid.n_cells
+    conn = connectivity if corner_rule(grid, corner_cutting) else "axis"
+    legal = legal_moves(grid, static_blocked, corner_cutting=True, connectivity=conn)
+    offsets = flat_offsets(grid, conn)
+    big = n + 1
+    cap_cell = np.where(eligible & ~static_blocked, 1, big).astype(np.int32)
+    cap_cell[[source, target]] = big
+    src_rows, moves = np.nonzero(legal[:, 1:])
+    dst = src_rows + offsets[1:][moves]
+    rows = np.concatenate([np.arange(n), n + src_rows])
+    cols = np.concatenate([n + np.arange(n), dst])
+    caps = np.concatenate([cap_cell, np.full(src_rows.shape[0], big, dtype=np.int32)])
+    graph = sp.csr_matrix((caps, (rows, cols)), shape=(2 * n, 2 * n))
+    return graph, maximum_flow(graph, n + source, target), big
+
+
+def disjoint_walks(grid: Grid, static_blocked: np.ndarray, source: int, target: int, eligible: np.ndarray, *,
+                   corner_cutting: bool | None = None, connectivity: Connectivity = "full") -> np.ndarray | None:
+    """Moves of walks from ``source`` to ``target`` that share no ``eligible`` cell: a maximum family.
+
+    By Menger's theorem there are as many as the smallest cut of eligible
+    cells (:func:`separating_cut`); blocking ``k`` eligible cells leaves at
+    least one of any ``k + 1`` of them whole.  The walks come from
+    decomposing the maximum flow of the node-split network into unit paths
+    (a walk may wind; its length still bounds the shortest path it holds).
+
+    Parameters
+    ----------
+    grid : Grid
+    static_blocked : bool[n_cells]
+    source, target : int
+    eligible : bool[n_cells]
+    corner_cutting : bool, optional
+        Default: the grid's rule.
+    connectivity : {"full", "axis"}
+
+    Returns
+    -------
+    int64[k] or None
+        Each walk's number of moves, sorted; None when ``source`` and
+        ``target`` are joined through ineligible cells alone (no family is
+        needed: :func:`separating_cut` has no cut either).
+
+    Examples
+    --------
+    >>> grid = Grid([[0, 1.2], [0, 1.2]], 0.2)                   # 3 x 3, corner to corner
+    >>> disjoint_walks(grid, np.zeros(9, bool), 0, 8, np.ones(9, bool), connectivity="axis").tolist()
+    [4, 4]
+    """
+    n = grid.n_cells
+    graph, flow, big = _cell_flow(grid, static_blocked, source, target, eligible, corner_cutting, connectivity)
+    if flow.flow_value >= big:
+        return None
+    positive = flow.flow.tocsr()
+    positive.data = np.maximum(positive.data, 0)
+    positive.eliminate_zeros()
+    indptr, indices, left = positive.indptr, positive.indices, positive.data.astype(np.int64)
+    cursor = indptr[:-1].copy()
+    lengths = []
+    for _ in range(int(flow.flow_value)):  # one unit path per unit of flow: short walks, not the graph
+        node, cells = n + source, 0
+        while node != target:
+            while left[cursor[node]] == 0:
+                cursor[node] += 1
+            arc = cursor[node]
+            left[arc] -= 1
+            node = int(indices[arc])
+            if node < n:  # entering a cell
+                cells += 1
+        lengths.append(cells)
+    return np.sort(np.asarray(lengths, dtype=np.int64))
 
 
 def _slot_tables(ndim: int, connectivity: Connectivity, corner_cutting: bool, count: int):

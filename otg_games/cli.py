@@ -428,7 +428,7 @@ def describe_verdict(verdict, world_name: str, kind: str) -> str:
     """One human line: the verdict, its steps, its method and cost."""
     out = verdict.summary()
     if out["winnable"]:
-        bound = "" if out["steps_exact"] else " (an upper bound: the game face over-approximates the case)"
+        bound = "" if out["steps_exact"] else " (an upper bound, not the exact optimum)"
         head = f"winnable, at most {_count(out['worst_case_steps'], 'move')}{bound}"
     elif out["winnable"] is None:
         head = f"UNKNOWN ({out['reason']})"

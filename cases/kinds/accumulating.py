@@ -29,7 +29,8 @@ import numpy as np
 from abstraction import (
     DEFAULT_MAX_BYTES, EnvModel, GameTooLargeError, ProductSolution, UnsupportedParameterError, grid_distances,
 )
-from abstraction.interdiction import separating_cut
+from abstraction.cell_strategies import WaitThenDescend
+from abstraction.interdiction import disjoint_walks, separating_cut
 from cases.kinds.placements import MAX_ENV_MOVES, AppearingKind, PlacementScript, count_growth_moves, set_component
 from cases.spec import change_times
 
@@ -109,6 +110,53 @@ class AccumulatingKind(AppearingKind):
             return [cut[i : i + spec.count] for i in range(0, len(cut), spec.count)]
         return None
 
+    def never_cut(self, model) -> ProductSolution | None:
+        """Winnable when no ``max_total`` placeable cells can ever cut the start off the goal; else None.
+
+        Then the robot waits at the start until the change that reaches the
+        cap (nothing appears after it) and walks the shortest path of the
+        final, static world (:class:`abstraction.cell_strategies.WaitThenDescend`).
+        By Menger's theorem more than ``max_total`` walks share no
+        placeable cell (:func:`abstraction.interdiction.disjoint_walks`);
+        one of any ``max_total + 1`` of them survives every placement, so
+        the wait plus the (max_total + 1)-th shortest walk bounds the moves
+        from above (``steps_exact`` False: the optimum may be lower).
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Returns
+        -------
+        ProductSolution or None
+        """
+        t0 = time.perf_counter()
+        world, spec = model.world, model.spec
+        cells = self.placement_cells(model)
+        placeable = np.zeros(world.grid.n_cells, dtype=bool)
+        placeable[cells] = True
+        walks = disjoint_walks(world.grid, world.static_blocked, world.start_cell, world.goal_cell, placeable)
+        if walks is None:  # joined through cells where nothing may appear
+            walk = int(grid_distances(world.grid, world.static_blocked | placeable, world.start_cell)[world.goal_cell])
+            family = "a path through cells where no obstacle may appear"
+        elif walks.shape[0] > spec.max_total:
+            walk = int(walks[spec.max_total])
+            family = (f"the {spec.max_total + 1}th shortest of {walks.shape[0]} walks that share no cell where "
+                      "obstacles may appear")
+        else:
+            return None
+        final = min(spec.max_total, cells.shape[0])
+        changes = max(1, math.ceil(final / max(1, spec.count)))
+        wait = change_times(spec.period, spec.schedule, changes)[changes - 1]
+        return ProductSolution(
+            method="never-cut", winnable=True, start_rank=-1, vertices=0, edges=None, build_seconds=0.0,
+            solve_seconds=time.perf_counter() - t0, steps=int(wait + walk), steps_exact=False,
+            strategy=WaitThenDescend(changes),
+            reason=f"no {spec.max_total} cells where obstacles may appear cut the start off the goal"
+                   + (f" (the smallest such cut has {walks.shape[0]})" if walks is not None else "")
+                   + f": the robot waits until change {changes} (after step {wait}), when no obstacle appears any "
+                     f"more, then walks; at most {wait + walk} moves, an upper bound ({family})")
+
     def solve_game(self, model, *, method="auto", max_bytes=DEFAULT_MAX_BYTES):
         """A timed cut (``auto``), else the product game where it fits, else unknown.
 
@@ -138,6 +186,9 @@ class AccumulatingKind(AppearingKind):
         try:
             return self.solve_product(model, method="auto", max_bytes=max_bytes)
         except (GameTooLargeError, UnsupportedParameterError) as exc:
+            never = self.never_cut(model)
+            if never is not None:
+                return never
             return ProductSolution(
                 method="timed-cut", winnable=None, solve_seconds=time.perf_counter() - t0,
                 reason=f"no cut of at most max_total = {model.spec.max_total} cells can be placed before the robot "

@@ -185,3 +185,58 @@ def test_case_2a_rounds_match_the_unrolled_schedule(seed):
         for run in range(5):
             trace = run_on_the_go(world, spec, planner, seed=run)
             assert trace.outcome is Outcome.REACHED and trace.steps <= ref
+
+
+@pytest.mark.parametrize("kind", ["2b", "3"])
+@pytest.mark.parametrize("seed", range(20))
+def test_never_cut_is_a_real_win_within_its_bound(kind, seed):
+    """Where no max_total cells can ever cut the start off: brute force over every placement confirms the
+    bound, and the strategy (wait for the cap, then walk) reaches the goal within it in the simulator."""
+    from cases import get_case_kind
+
+    rng = np.random.default_rng(40_000 + seed)
+    found = 0
+    for k in range(30):
+        world = random_world(rng, max_x=6, max_y=4)
+        if world is None:
+            continue
+        spec0 = random_spec(rng, world, "2b")
+        schedule = ("constant", "paper")[k % 2]
+        params = dict(count=spec0.count, period=spec0.period, max_total=int(rng.integers(1, 3)), schedule=schedule)
+        if kind == "2b":
+            params["region"] = spec0.region.tolist()
+        spec = build_case_spec(world, kind, **params)
+        solution = get_case_kind(kind).never_cut(build_case(world, spec))
+        if solution is None:
+            continue
+        found += 1
+        assert solution.winnable and not solution.steps_exact
+        # brute force: every placement of at most max_total placeable cells leaves a path within the bound
+        from itertools import combinations
+
+        from abstraction import grid_distances
+        from cases import change_times
+
+        model = build_case(world, spec)
+        cells = get_case_kind(kind).placement_cells(model).tolist()
+        changes = solution.strategy.changes
+        wait = change_times(spec.period, spec.schedule, changes)[changes - 1]
+        for size in range(0, min(spec.max_total, len(cells)) + 1):
+            for placed in combinations(cells, size):
+                blocked = world.static_blocked.copy()
+                blocked[list(placed)] = True
+                d = int(grid_distances(world.grid, blocked, world.start_cell)[world.goal_cell])
+                assert 0 <= d <= solution.steps - wait, (placed, d, solution.steps, wait)
+        verdict = solve_case(world, spec)
+        planner_verdict = verdict if verdict.method == "never-cut" else None
+        if planner_verdict is None:  # another method decided first; play the never-cut strategy itself
+            from dataclasses import replace
+
+            planner_verdict = replace(verdict, product=solution, winnable=True, method="never-cut",
+                                      worst_case_steps=solution.steps)
+        planner = GamePlanner(verdict=planner_verdict)
+        for run_seed in range(2):
+            trace = run_on_the_go(world, spec, planner, seed=run_seed)
+            assert trace.outcome is Outcome.REACHED and trace.steps <= solution.steps
+        assert planner.fallbacks == 0
+    assert found > 0
