@@ -254,7 +254,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("probability", help="the exact probability of reaching the goal (the random model as an MDP)",
                        description="The case's random model (the simulator's own draws) on its product game, as a "
                                    "Markov decision process: the maximal probability of reaching the goal "
-                                   "(--planner optimal) or the wavefront's (a Markov chain, T = 1), eventually or "
+                                   "(--planner optimal) or the wavefront's (a Markov chain, any constant T), eventually or "
                                    "within --horizon moves, with sound lower and upper bounds (interval iteration). "
                                    "Cases 1, 2a, 2b with a constant period; 3 and 4 are refused.")
     _add_scenario_args(p)

@@ -11,10 +11,14 @@ Markov decision process; :func:`solvers.reach_probability` then gives
 * ``planner="optimal"``: the maximal probability of reaching the goal
   (the best any planner can do against the random environment);
 * ``planner="wavefront"``: the probability for the paper's replanning
-  wavefront (T = 1: it replans before every move), a Markov chain; the robot
-  waits in place while no path exists (the loop's ``max_wait`` bound on
-  waiting is not modelled: this is the probability of *eventually*
-  reaching, or of reaching within ``horizon`` moves).
+  wavefront, a Markov chain.  It plans at the start of every period and
+  follows the plan for T moves; with the environment fixed within the
+  period that plan is the descent of the wavefront labels, so its move
+  from every (cell, state) is the descent successor whatever the position
+  in the period, and any T is exact.  The robot waits in place while no
+  path exists (the loop's ``max_wait`` bound on waiting is not modelled:
+  this is the probability of *eventually* reaching, or of reaching within
+  ``horizon`` moves).
 
 Each comes with sound lower and upper bounds (interval iteration) or, with
 ``horizon``, exactly.  Cases whose random process is not a finite Markov
@@ -138,9 +142,6 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
     rules.check_schedule(model)
     if rules.markov_reason(model):
         raise UnsupportedParameterError(rules.markov_reason(model))
-    if planner == "wavefront" and case.period != 1:
-        raise UnsupportedParameterError("the wavefront's Markov chain is built for T = 1 (it replans before every "
-                                        "move); use --planner optimal or otg sweep")
     env = rules.game_face(model)
     if len(env.components) > 1:
         raise UnsupportedParameterError(f"{rules.title}: several independent random components are not modelled")

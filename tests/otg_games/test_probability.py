@@ -75,3 +75,43 @@ def test_the_paper_schedule_is_refused():
     w = get_world("paper-2d")
     with pytest.raises(UnsupportedParameterError, match="constant period"):
         case_probability(w, paper_case("2a", w, count=1, schedule="paper"))
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_the_wavefront_with_a_longer_period_matches_case_1_exactly(seed):
+    """T > 1: the wavefront walks T moves of its static path, then the one change decides (exact reference)."""
+    rng = np.random.default_rng(41_000 + seed)
+    world = None
+    while world is None:
+        world = random_world(rng, max_x=5, max_y=3)
+    period = int(rng.integers(2, 4))
+    spec = build_case_spec(world, "1", region=random_region(rng, world), count=int(rng.integers(1, 3)), period=period)
+    if world.start_cell == world.goal_cell:
+        return
+    path = WavefrontPlanner().plan(world.grid, world.static_blocked, world.start_cell, world.goal_cell)
+    wave = case_probability(world, spec, planner="wavefront")
+    if path is None:
+        assert wave.probability == 0.0
+        return
+    if len(path) - 1 <= period:  # the goal before the change
+        assert wave.probability == 1.0
+        return
+    assert abs(wave.probability - case_1_reference(world, spec, int(path[period]))) <= 1e-8
+
+
+@pytest.mark.parametrize("kind", ["2a", "2b"])
+def test_the_wavefront_with_a_longer_period_matches_the_simulator(kind):
+    """Cases 2a and 2b, T = 2: the chain's probability within a horizon against 600 simulated runs (5 sigma)."""
+    from otg_games import run_on_the_go
+
+    world = get_world("paper-2d")
+    spec = build_case_spec(world, kind, period=2, region=[[2.8, 4.8], [3.2, 6.4]], count=1, max_total=2)
+    horizon = 43  # the shortest path's length: a detour or a wait costs the goal (p about 0.88)
+    exact = case_probability(world, spec, planner="wavefront", horizon=horizon).probability
+    assert 0.5 < exact < 0.99
+    runs = 600
+    reached = sum(run_on_the_go(world, spec, "wavefront", seed=s, max_steps=horizon, max_wait=horizon).outcome.value
+                  == "reached" for s in range(runs))
+    p = min(max(exact, 0.0), 1.0)
+    sigma = max(np.sqrt(p * (1 - p) / runs), 1e-3)
+    assert abs(reached / runs - exact) <= 5 * sigma, (reached / runs, exact)
