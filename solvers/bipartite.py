@@ -55,6 +55,8 @@ def predecessors(n_cells: int, succ_indptr: np.ndarray, succ_indices: np.ndarray
     succ_indptr = np.asarray(succ_indptr)
     succ_indices = np.asarray(succ_indices)
     m = succ_indptr.shape[0] - 1
+    if succ_indices.shape[0] < 2**31 - 1:
+        succ_indptr = succ_indptr.astype(np.int32, copy=False)  # scipy's index type: no conversion inside
     forward = sp.csr_matrix((np.ones(succ_indices.shape[0], dtype=np.int8), succ_indices, succ_indptr),
                             shape=(m, n_cells), copy=False)
     backward = forward.tocsc()
