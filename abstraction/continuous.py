@@ -210,7 +210,8 @@ class ContinuousAbstraction:
         Cells with no outgoing transitions.
     pair_cell, pair_input : int32[n_pairs]
         The usable (cell, input) pairs, sorted by cell then input.
-    succ_indptr : int64[n_pairs + 1]
+    succ_indptr : int32 or int64 [n_pairs + 1]
+        int32 whenever the transitions fit (memory: the vehicle's has 2.9 M pairs).
     succ_indices : int32[n_transitions]
         Successor cells of each pair.
     pred_indptr : int64[n_cells + 1]
@@ -384,6 +385,8 @@ def build_abstraction(f: VectorField, growth: GrowthBound, states: UniformGrid, 
         base = (lo[start:stop].astype(np.int64) @ strides)[:, None] + flat_offsets[None, :]
         indices[indptr[start]:indptr[stop]] = base[inside]
     pair_cell = cells[pc].astype(np.int32)
+    if indptr[-1] < 2**31 - 1:
+        indptr = indptr.astype(np.int32)
     del lo, width, counts, pc, base, inside  # before the predecessor relation is sorted: the peak
     return ContinuousAbstraction(states=states, inputs=inputs, obstacle=obstacle, pair_cell=pair_cell,
                                  pair_input=pu, succ_indptr=indptr, succ_indices=indices)
