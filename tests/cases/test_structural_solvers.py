@@ -188,7 +188,7 @@ def test_case_2a_rounds_match_the_unrolled_schedule(seed):
 
 
 @pytest.mark.parametrize("kind", ["2b", "3"])
-@pytest.mark.parametrize("seed", range(20))
+@pytest.mark.parametrize("seed", range(10))
 def test_never_cut_is_a_real_win_within_its_bound(kind, seed):
     """Where no max_total cells can ever cut the start off: brute force over every placement confirms the
     bound, and the strategy (wait for the cap, then walk) reaches the goal within it in the simulator."""

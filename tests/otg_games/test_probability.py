@@ -102,11 +102,12 @@ def test_the_wavefront_with_a_longer_period_matches_case_1_exactly(seed):
 @pytest.mark.parametrize("kind", ["2a", "2b"])
 def test_the_wavefront_with_a_longer_period_matches_the_simulator(kind):
     """Cases 2a and 2b, T = 2: the chain's probability within a horizon against 600 simulated runs (5 sigma)."""
+    from cases import build_world
     from otg_games import run_on_the_go
 
-    world = get_world("paper-2d")
-    spec = build_case_spec(world, kind, period=2, region=[[2.8, 4.8], [3.2, 6.4]], count=1, max_total=2)
-    horizon = 43  # the shortest path's length: a detour or a wait costs the goal (p about 0.88)
+    world = build_world([[0, 4.0], [0, 1.2]], 0.2, [0.2, 0.6], [3.8, 0.6], name="corridor")
+    spec = build_case_spec(world, kind, period=2, region=[[1.6, 2.4], [0.0, 1.2]], count=1, max_total=2)
+    horizon = 9  # the shortest path's length: a detour or a wait costs the goal (p = 0.8 and 0.75)
     exact = case_probability(world, spec, planner="wavefront", horizon=horizon).probability
     assert 0.5 < exact < 0.99
     runs = 600
