@@ -460,7 +460,8 @@ def _cell_flow(grid: Grid, static_blocked: np.ndarray, source: int, target: int,
 
 
 def disjoint_walks(grid: Grid, static_blocked: np.ndarray, source: int, target: int, eligible: np.ndarray, *,
-                   corner_cutting: bool | None = None, connectivity: Connectivity = "full") -> np.ndarray | None:
+                   corner_cutting: bool | None = None, connectivity: Connectivity = "full",
+                   limit: int | None = None) -> np.ndarray | None:
     """Moves of walks from ``source`` to ``target`` that share no ``eligible`` cell: a maximum family.
 
     By Menger's theorem there are as many as the smallest cut of eligible
@@ -478,11 +479,15 @@ def disjoint_walks(grid: Grid, static_blocked: np.ndarray, source: int, target: 
     corner_cutting : bool, optional
         Default: the grid's rule.
     connectivity : {"full", "axis"}
+    limit : int, optional
+        Decompose at most this many walks (a family needs only as many as
+        it must survive; the decomposition walks each one step by step).
 
     Returns
     -------
     int64[k] or None
-        Each walk's number of moves, sorted; None when ``source`` and
+        Each walk's number of moves, sorted (k is the flow's value, or
+        ``limit`` when smaller); None when ``source`` and
         ``target`` are joined through ineligible cells alone (no family is
         needed: :func:`separating_cut` has no cut either).
 
@@ -502,7 +507,8 @@ def disjoint_walks(grid: Grid, static_blocked: np.ndarray, source: int, target: 
     indptr, indices, left = positive.indptr, positive.indices, positive.data.astype(np.int64)
     cursor = indptr[:-1].copy()
     lengths = []
-    for _ in range(int(flow.flow_value)):  # one unit path per unit of flow: short walks, not the graph
+    walks = int(flow.flow_value) if limit is None else min(int(flow.flow_value), int(limit))
+    for _ in range(walks):  # one unit path per unit of flow: short walks, not the graph
         node, cells = n + source, 0
         while node != target:
             while left[cursor[node]] == 0:

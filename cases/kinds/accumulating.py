@@ -53,6 +53,11 @@ def growth_successors(sets: list[tuple[int, ...]], cells: np.ndarray, per_change
     return succ
 
 
+#: Walks :meth:`AccumulatingKind.never_cut` decomposes at most: all of them on the paper's worlds (125 on
+#: paper-3d-a); on huge worlds fewer, for a looser but still sound bound and a bounded decomposition.
+_MAX_WALKS = 4096
+
+
 class AccumulatingKind(AppearingKind):
     """Old obstacles stay and new ones keep appearing, up to ``max_total``."""
 
@@ -135,7 +140,8 @@ class AccumulatingKind(AppearingKind):
         cells = self.placement_cells(model)
         placeable = np.zeros(world.grid.n_cells, dtype=bool)
         placeable[cells] = True
-        walks = disjoint_walks(world.grid, world.static_blocked, world.start_cell, world.goal_cell, placeable)
+        walks = disjoint_walks(world.grid, world.static_blocked, world.start_cell, world.goal_cell, placeable,
+                               limit=max(_MAX_WALKS, spec.max_total + 1))
         if walks is None:  # joined through cells where nothing may appear
             walk = int(grid_distances(world.grid, world.static_blocked | placeable, world.start_cell)[world.goal_cell])
             family = "a path through cells where no obstacle may appear"
@@ -143,6 +149,8 @@ class AccumulatingKind(AppearingKind):
             walk = int(walks[spec.max_total])
             family = (f"the {spec.max_total + 1}th shortest of {walks.shape[0]} walks that share no cell where "
                       "obstacles may appear")
+            smallest_cut = separating_cut(world.grid, world.static_blocked, world.start_cell, world.goal_cell,
+                                          placeable).shape[0]
         else:
             return None
         final = min(spec.max_total, cells.shape[0])
@@ -153,7 +161,7 @@ class AccumulatingKind(AppearingKind):
             solve_seconds=time.perf_counter() - t0, steps=int(wait + walk), steps_exact=False,
             strategy=WaitThenDescend(changes),
             reason=f"no {spec.max_total} cells where obstacles may appear cut the start off the goal"
-                   + (f" (the smallest such cut has {walks.shape[0]})" if walks is not None else "")
+                   + (f" (the smallest such cut has {smallest_cut})" if walks is not None else "")
                    + f": the robot waits until change {changes} (after step {wait}), when no obstacle appears any "
                      f"more, then walks; at most {wait + walk} moves, an upper bound ({family})")
 
