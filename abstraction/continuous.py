@@ -36,6 +36,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from abstraction._memory import release_freed_memory
 from abstraction.errors import InputError
 from abstraction.grid import CellIndexing, c_strides
 from solvers import GameGraph, predecessors
@@ -232,6 +233,7 @@ class ContinuousAbstraction:
 
     def __post_init__(self) -> None:
         if self.pred_indptr is None or self.pred_pairs is None:
+            release_freed_memory()  # the build's freed temporaries, before the largest allocation
             indptr, pairs = predecessors(self.states.n_cells, self.succ_indptr, self.succ_indices)
             object.__setattr__(self, "pred_indptr", indptr)
             object.__setattr__(self, "pred_pairs", pairs)

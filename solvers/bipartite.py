@@ -100,9 +100,11 @@ def bipartite_reach(n_cells: int, pair_cell: np.ndarray, succ_indptr: np.ndarray
     >>> r.value.tolist(), r.pair_level.tolist()
     ([2, 1, 0, -1], [1, 0, -1])
     """
-    pair_cell = np.asarray(pair_cell, dtype=np.int64)
-    succ_indptr = np.asarray(succ_indptr, dtype=np.int64)
+    pair_cell = np.asarray(pair_cell)  # kept in its own integer type: no copy of the abstraction's arrays
+    succ_indptr = np.asarray(succ_indptr)
     succ_indices = np.asarray(succ_indices)
+    if not (np.issubdtype(pair_cell.dtype, np.integer) and np.issubdtype(succ_indptr.dtype, np.integer)):
+        raise InvalidGameError("pair_cell and succ_indptr must hold integers")
     target = np.asarray(target, dtype=bool)
     m = pair_cell.shape[0]
     if succ_indptr.shape != (m + 1,) or target.shape != (n_cells,):
