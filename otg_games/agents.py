@@ -300,6 +300,8 @@ class DroneAgent(Agent):
         self.excluded: set[tuple[int, int]] = set()
         self.path: np.ndarray | None = None  # the planned cells, the drone's cell at self.index
         self.index = 0
+        self._along = np.zeros(1)
+        self._last_progress: tuple | None = None  # ((plan, index), progress) after the last interval
         self.offsets: np.ndarray | None = None
         self.stalled = 0  # intervals since the drone last moved on along the path
 
@@ -350,6 +352,10 @@ class DroneAgent(Agent):
             return PlanResult(None, True, seconds, "no drone-feasible path to the goal (yaw and pitch within ±30° "
                                                    "allow only the drone's move set)" + repairs)
         self.path, self.index, self.offsets, self.stalled = np.asarray(path), 0, offsets, 0
+        # metres along the plan to each of its cells (progress = this at the window's start + the window's)
+        self._along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(view.grid.flat_centre(self.path),
+                                                                              axis=0), axis=1))])
+        self._last_progress = None
         self._x_stride = int(view.grid.strides[0])
         return PlanResult(self.path, True, seconds)
 
@@ -430,10 +436,14 @@ class DroneAgent(Agent):
             if self.flight.repairs > MAX_REPAIRS:
                 return Stop(Outcome.BLOCKED, f"the drone could not follow any plan after {MAX_REPAIRS} repairs",
                             tuple(plans))
-        before = self._progress(view.grid)
+        key = (id(self.path), self.index)
+        cached = self._last_progress
+        before = cached[1] if cached is not None and cached[0] == key else self._progress(view.grid)
         step = self._fly(view, decision.inputs, decision.samples, plans)
         self._move_on(view.grid)
-        if self.path is not None and self._progress(view.grid) > before + MIN_PROGRESS_METRES:
+        after = self._progress(view.grid)
+        self._last_progress = ((id(self.path), self.index), after)
+        if self.path is not None and after > before + MIN_PROGRESS_METRES:
             self.stalled = 0
         else:
             self.stalled += 1
@@ -444,8 +454,7 @@ class DroneAgent(Agent):
         if self.path is None:
             return -np.inf
         s, _ = path_progress(self.x[:3], self._window(grid))
-        done = np.linalg.norm(np.diff(grid.flat_centre(self.path[: self.index + 1]), axis=0), axis=1).sum()
-        return float(done + s)
+        return float(self._along[self.index] + s)
 
     def _move_on(self, grid: Grid) -> None:
         """Advance ``index`` to the planned cell the drone has passed (the segment its projection lies on)."""

@@ -115,13 +115,13 @@ class _Recorder:
         self.model = model
         self.trace = trace
 
-    def env(self, state) -> None:
+    def env(self, state, occupancy: np.ndarray) -> None:
         self.trace.env_states.append(state.to_json())
-        self.trace.obstacles.append(np.flatnonzero(self.model.occupancy(state)).tolist())
+        self.trace.obstacles.append(np.flatnonzero(occupancy).tolist())
 
-    def changed(self, state) -> None:
+    def changed(self, state, occupancy: np.ndarray) -> None:
         """A change after the last step: the step's state is the new one."""
-        self.env(state)
+        self.env(state, occupancy)
         self.trace.env_index[-1] = len(self.trace.env_states) - 1
 
     def at(self, step: AgentStep) -> None:
@@ -214,7 +214,8 @@ def _run(world, case, agent, model, rules, rng, rec, trace, max_steps, max_wait,
     """The loop of :func:`run_on_the_go` (Algorithm 1), recording into ``rec``."""
     grid, goal = world.grid, world.goal_cell
     state = model.reset()
-    rec.env(state)
+    occupancy = model.occupancy(state)  # once per state: case 4's movers are boxes to rasterise
+    rec.env(state, occupancy)
     first = agent.start(world, model)
     rec.at(first)
     covered = list(first.covered)
@@ -227,7 +228,7 @@ def _run(world, case, agent, model, rules, rng, rec, trace, max_steps, max_wait,
         if trace.steps >= max_steps:
             rec.end(Outcome.STEP_LIMIT, f"no arrival within {max_steps} steps")
             break
-        blocked = world.static_blocked | model.occupancy(state)
+        blocked = world.static_blocked | occupancy
         if blocked[cell]:
             rec.end(Outcome.COLLISION, f"an obstacle took the agent's cell {cell}")
             break
@@ -265,8 +266,9 @@ def _run(world, case, agent, model, rules, rng, rec, trace, max_steps, max_wait,
         if agent.cell == goal or trace.steps >= max_steps:
             continue
         state = model.step(rng, state, covered + [agent.cell])
-        rec.changed(state)
-        if model.occupancy(state)[agent.cell]:
+        occupancy = model.occupancy(state)
+        rec.changed(state, occupancy)
+        if occupancy[agent.cell]:
             rec.end(Outcome.COLLISION, f"an obstacle moved onto the agent at cell {agent.cell}")
             break
         period = next_period(period, i, case.schedule)
