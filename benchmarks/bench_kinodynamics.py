@@ -84,8 +84,8 @@ def main(argv=None) -> int:
           "(medians)\n")
 
     print("| world | case | outcome | control intervals | flight s | lower bound s | flown m | repairs | "
-          "bang-bang input flips | compute s | before: intervals / flown m / compute s |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "bang-bang input flips | rate sign changes | compute s | before: intervals / flown m / compute s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     bounds = np.array([p.omega_max, p.alpha_max, p.a_max])
     for name in ("paper-3d-a", "paper-3d-b"):
         w = get_world(name)
@@ -97,10 +97,11 @@ def main(argv=None) -> int:
             u = np.asarray(tr.flight.inputs).reshape(-1, 3)
             at_bound = np.abs(np.abs(u) - bounds) < 1e-9
             flips = int(((np.sign(u[1:]) * np.sign(u[:-1]) < 0) & at_bound[1:] & at_bound[:-1]).sum())
+            turns = int((np.sign(u[1:, :2]) * np.sign(u[:-1, :2]) < 0).sum())  # yaw / pitch rate reversals
             before = BEFORE.get((name, kind))
             then = f"{before[0]} / {before[1]:.1f} / {before[2]:.2f}" if before else "-"
             print(f"| {name} | {kind} | {tr.outcome.value} | {n} | {n * p.tau:.1f} | {bound:.1f} | "
-                  f"{tr.path_length:.1f} | {tr.flight.repairs} | {flips} | {seconds:.2f} | {then} |")
+                  f"{tr.path_length:.1f} | {tr.flight.repairs} | {flips} | {turns} | {seconds:.2f} | {then} |")
     return 0
 
 

@@ -241,9 +241,34 @@ def saturating_inputs(state: np.ndarray, u: np.ndarray, params: DroneParams = Dr
     return (end - now) / params.tau
 
 
+def rate_levels(n: int) -> np.ndarray:
+    """Turn-rate levels as fractions of the bound: 0 and ±1, ±1/3, ±1/9, ... (``n`` odd).
+
+    Geometric levels reach many more angles in a few intervals than an even
+    grid does, so holding an angle between two levels needs no alternation
+    between large opposite rates (the inputs stay smooth).
+
+    Parameters
+    ----------
+    n : int
+        Odd, at least 1.
+
+    Returns
+    -------
+    float[n]
+
+    Examples
+    --------
+    >>> rate_levels(7).round(3).tolist()
+    [-1.0, -0.333, -0.111, 0.0, 0.111, 0.333, 1.0]
+    """
+    half = np.power(3.0, -np.arange((n - 1) // 2))
+    return np.concatenate([-half, [0.0], half[::-1]])
+
+
 def input_grid(params: DroneParams = DroneParams(), n_rate: int = 7, n_acc: int = 5) -> np.ndarray:
-    """Candidate inputs: an even grid over the input box, float[K, 3]."""
-    w = np.linspace(-params.omega_max, params.omega_max, n_rate)
-    al = np.linspace(-params.alpha_max, params.alpha_max, n_rate)
+    """Candidate inputs: turn rates on :func:`rate_levels`, accelerations on an even grid; float[K, 3]."""
+    w = rate_levels(n_rate) * params.omega_max
+    al = rate_levels(n_rate) * params.alpha_max
     a = np.linspace(-params.a_max, params.a_max, n_acc)
     return np.stack(np.meshgrid(w, al, a, indexing="ij"), axis=-1).reshape(-1, 3)
