@@ -52,7 +52,6 @@ MAX_REPAIRS = 200
 OFF_PLAN_METRES = 0.6
 #: Within this of a reversal point (or the plan's end), the drone has arrived there.
 ARRIVAL_METRES = 0.15
-CUT_AT_REVERSAL = True
 #: Progress along the plan below this, interval after interval, is a stall.
 MIN_PROGRESS_METRES = 0.02
 
@@ -329,10 +328,13 @@ class DroneAgent(Agent):
         Raises
         ------
         InputError
-            For a 2D world.
+            For a 2D world, or a grid with corner cutting (the drone's moves sweep their cells).
         """
         if world.ndim != 3:
             raise InputError(f"the drone model flies in 3D worlds; {world.name} is {world.ndim}D")
+        if world.grid.corner_cutting:
+            raise InputError("corner cutting does not apply to the drone: its moves need every cell their segment "
+                             "sweeps free (drop corner_cutting / --corner-cutting)")
         self.x = np.array([*world.start, 0.0, 0.0, 0.0])
         self.flight = FlightRecord(tau=self.params.tau, initial_state=self.x.tolist())
         self.excluded, self.path, self.index, self.stalled = set(), None, 0, 0
@@ -367,7 +369,7 @@ class DroneAgent(Agent):
     def _ahead(self) -> np.ndarray:
         """The planned cells ahead, up to the next reversal in x (past it, progress would be ambiguous)."""
         ahead = self.path[self.index:self.index + TRACK_WINDOW + 1]
-        if CUT_AT_REVERSAL and ahead.shape[0] > 2:
+        if ahead.shape[0] > 2:
             step_x = np.sign(np.diff(ahead // self._x_stride))
             turns = np.flatnonzero(step_x[1:] != step_x[0])
             if turns.size:

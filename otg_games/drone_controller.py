@@ -24,7 +24,7 @@ from otg_games.drone import DroneParams, admissible, input_grid, integrate_rk4, 
 
 __all__ = ["Decision", "Flight", "satisfy_dynamic_constraint", "fly_to_cell", "any_safe_input", "cells_of",
            "MAX_INTERVALS_PER_WAYPOINT", "ENTER_NOW_BONUS", "ENTER_NEXT_BONUS", "LOOKAHEAD_DELAY_COST", "BEAM",
-           "track_path", "path_progress", "CROSS_TRACK_WEIGHT", "TRACK_WINDOW", "TRACK_BEAM", "CONTINUATIONS"]
+           "track_path", "path_progress", "CROSS_TRACK_WEIGHT", "TRACK_WINDOW", "TRACK_BEAM", "continuation_inputs"]
 
 #: Intervals the drone may spend on one waypoint before the move is given up (repaired).
 MAX_INTERVALS_PER_WAYPOINT = 14
@@ -165,7 +165,7 @@ TRACK_WINDOW = 8
 TRACK_BEAM = 12
 
 
-def CONTINUATIONS(params: DroneParams) -> np.ndarray:  # noqa: N802 - a named setting, swappable in tuning
+def continuation_inputs(params: DroneParams) -> np.ndarray:
     """The second interval's inputs in :func:`track_path`: a coarser grid than the first's.
 
     The look-ahead only has to show that some safe, well-placed continuation
@@ -262,7 +262,7 @@ def track_path(state: np.ndarray, polyline: np.ndarray, goal_cell: int, grid: Gr
     first = np.flatnonzero(ok1)
     first = first[np.argsort(-score1[first], kind="stable")[: max(beam, 1)]]
     x1 = end1[first]
-    u2 = saturating_inputs(x1, CONTINUATIONS(params), params) if candidates is None else u[None, :, :]
+    u2 = saturating_inputs(x1, continuation_inputs(params), params) if candidates is None else u[None, :, :]
     ok2 = admissible(x1[:, None, :], u2, params)
     traj2 = integrate_rk4(x1[:, None, :], u2, params)
     ok2 &= _safe(grid, blocked, traj2)
