@@ -345,13 +345,20 @@ def _assemble(rows: _Rows, source: str) -> tuple[GameGraph, np.ndarray]:
             f"{source}, line {rows.line_numbers[int(id_arr.argmax())]}: vertex id {n - 1} exceeds the header's "
             f"'parity {rows.declared};'"
         )
+    if n > id_arr.shape[0]:
+        # ids with gaps (or repeats): found by sorting the declared ids, never by an array as long as the
+        # largest id (a single id of 3e9 would otherwise allocate 24 GB)
+        ids = np.sort(id_arr)
+        repeated = ids[1:][ids[1:] == ids[:-1]]
+        if repeated.size:
+            raise PGSolverFormatError(f"{source}: vertex {int(repeated[0])} is declared more than once")
+        gaps = np.flatnonzero(ids != np.arange(ids.shape[0]))
+        missing = int(gaps[0]) if gaps.size else ids.shape[0]
+        raise PGSolverFormatError(f"{source}: vertex {missing} is never declared (ids run to {n - 1})")
     counts = np.bincount(id_arr, minlength=n)
     if (counts > 1).any():
         dup = int(np.flatnonzero(counts > 1)[0])
         raise PGSolverFormatError(f"{source}: vertex {dup} is declared more than once")
-    if (counts == 0).any():
-        missing = int(np.flatnonzero(counts == 0)[0])
-        raise PGSolverFormatError(f"{source}: vertex {missing} is never declared (ids run to {n - 1})")
     dst = rows.dst
     if dst.max() >= n:
         bad = int(np.flatnonzero(dst >= n)[0])

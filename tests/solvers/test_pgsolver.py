@@ -187,3 +187,20 @@ def test_reading_in_pieces_is_reading_at_once(text, piece):
         return  # a piece the fast path declines: the line reader reads the file (tested above)
     assert _outcome(pieces, text) == _outcome(whole, text)
     assert pieces.labels == whole.labels and pieces.declared == whole.declared
+
+
+def test_a_huge_vertex_id_is_a_clear_error_without_a_huge_allocation(tmp_path):
+    """One id of 3e9 among two vertices: the missing ids are named, nothing of 3e9 entries is allocated."""
+    import resource
+
+    text = "0 1 0 3000000000;\n3000000000 1 1 0;\n"
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    with pytest.raises(PGSolverFormatError, match="vertex 1 is never declared"):
+        parse_pgsolver(text)
+    path = tmp_path / "huge.pg"
+    path.write_text(text)
+    with pytest.raises(PGSolverFormatError, match="vertex 1 is never declared"):
+        read_pgsolver(path)
+    with pytest.raises(PGSolverFormatError, match="vertex 3000000000 is declared more than once"):
+        parse_pgsolver(text + "3000000000 1 1 0;\n")
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before < 500 * 1024  # KiB: under 500 MB
