@@ -254,15 +254,19 @@ class GameGraph:
             raise InvalidGameError(f"owner must be one-dimensional, got shape {owner.shape}")
         # sort + drop repeats: much faster than np.unique on large int64 keys
         keys = src.astype(np.int64) * n + dst.astype(np.int64)
+        src_u, dst_u = src.astype(np.int64, copy=False), dst.astype(np.int64, copy=False)
         if keys.shape[0] > 1:
             step = np.diff(keys)
-            if (step < 0).any():  # files and builders often list edges in order already
+            changed = bool((step < 0).any())
+            if changed:  # files and builders often list edges in order already
                 keys.sort()
                 step = np.diff(keys)
             if not step.all():
                 keys = keys[np.concatenate([[True], step != 0])]
-        src_u = keys // max(n, 1)
-        dst_u = keys % max(n, 1)
+                changed = True
+            if changed:  # only then are the edges read back from the keys (a division is slow)
+                src_u = keys // max(n, 1)
+                dst_u = keys % max(n, 1)
         indptr = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(np.bincount(src_u, minlength=n), out=indptr[1:])
         return cls(owner, indptr, dst_u.astype(np.int32))

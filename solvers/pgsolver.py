@@ -260,8 +260,8 @@ def _scan_bytes(data: bytes, want_labels: bool) -> _Rows | None:
     del digit, padded_digit
     starts, stops = edge[0::2], edge[1::2]  # runs of digits alternate rising and falling edges
     semis = np.flatnonzero(work == ord(";"))
-    commas = np.flatnonzero(work == ord(","))
-    del work
+    is_comma = work == ord(",")
+    n_commas = int(np.count_nonzero(is_comma))
     if not semis.size or not starts.size:
         return None  # no vertex lines: the line reader says so
     before = np.searchsorted(starts, semis)  # numbers before each ';'
@@ -278,13 +278,10 @@ def _scan_bytes(data: bytes, want_labels: bool) -> _Rows | None:
     if (starts[first] < line_begins).any():
         return None  # a statement across lines, or numbers after a ';'
     n_tokens = starts.shape[0]
-    if commas.size:
-        # commas may only stand between successors: after the 4th number, before the last, of a statement
-        has_succ_list = per_stmt > 4
-        lo = stops[first[has_succ_list] + 3]
-        hi = starts[before[has_succ_list] - 1]
-        if int((np.searchsorted(commas, hi) - np.searchsorted(commas, lo)).sum()) != commas.size:
-            return None
+    # commas may only stand between successors: after the 4th number, before the last, of a statement
+    if n_commas and not _commas_between_successors(is_comma, starts, stops, first, before, per_stmt, n_commas):
+        return None
+    del work, is_comma
 
     lengths = stops - starts
     width = int(lengths.max())
@@ -333,6 +330,26 @@ def _scan_bytes(data: bytes, want_labels: bool) -> _Rows | None:
                  as_int64(values[is_succ]), semi_line + 1, labels, declared, True)
 
 
+def _commas_between_successors(is_comma: np.ndarray, starts: np.ndarray, stops: np.ndarray, first: np.ndarray,
+                                before: np.ndarray, per_stmt: np.ndarray, n_commas: int) -> bool:
+    """True when every comma lies between two successors of one statement.
+
+    The usual layout writes each comma right after a number: then it is
+    enough to look at the byte after every number (numbers 0-2 and the last
+    of a statement must not have one).  Otherwise the commas are counted
+    inside each statement's successor span.
+    """
+    after = is_comma[stops]  # the byte after each number (the last number is followed by ';', inside the piece)
+    if int(np.count_nonzero(after)) == n_commas:
+        return not (after[first].any() or after[first + 1].any() or after[first + 2].any()
+                    or after[before - 1].any())
+    commas = np.flatnonzero(is_comma)
+    has_succ_list = per_stmt > 4
+    lo = stops[first[has_succ_list] + 3]
+    hi = starts[before[has_succ_list] - 1]
+    return int((np.searchsorted(commas, hi) - np.searchsorted(commas, lo)).sum()) == n_commas
+
+
 def _assemble(rows: _Rows, source: str) -> tuple[GameGraph, np.ndarray]:
     """Checks across lines (ids declared once, successors declared, the header's N), then the game."""
     if not rows.ids.size:
@@ -370,7 +387,25 @@ def _assemble(rows: _Rows, source: str) -> tuple[GameGraph, np.ndarray]:
     owner[id_arr] = rows.owners
     priority = np.zeros(n, dtype=np.int64)
     priority[id_arr] = rows.prios
+    if _rows_are_csr(id_arr, rows.lengths, dst):
+        indptr = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(rows.lengths, out=indptr[1:])
+        return GameGraph(owner, indptr, dst), priority
     return GameGraph.from_edges(owner, np.repeat(id_arr, rows.lengths), dst), priority
+
+
+def _rows_are_csr(ids: np.ndarray, lengths: np.ndarray, dst: np.ndarray) -> bool:
+    """True when the file lists vertices 0, 1, ... in order, each with rising successors: already a CSR.
+
+    The usual layout (every writer we know emits it); the game is then built
+    without sorting or de-duplicating the edges.
+    """
+    if ids.shape[0] == 0 or ids[0] != 0 or (np.diff(ids) != 1).any():
+        return False
+    rising = np.diff(dst) > 0
+    row_ends = np.cumsum(lengths)[:-1]  # rising[e - 1] compares the last edge of a row with the next row's first
+    rising[row_ends[(row_ends > 0) & (row_ends < dst.shape[0])] - 1] = True
+    return bool(rising.all())
 
 
 def read_pgsolver(path: str | os.PathLike) -> tuple[GameGraph, np.ndarray]:

@@ -204,3 +204,40 @@ def test_a_huge_vertex_id_is_a_clear_error_without_a_huge_allocation(tmp_path):
     with pytest.raises(PGSolverFormatError, match="vertex 3000000000 is declared more than once"):
         parse_pgsolver(text + "3000000000 1 1 0;\n")
     assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before < 500 * 1024  # KiB: under 500 MB
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(1, 8), st.data())
+def test_a_file_already_in_csr_order_builds_the_game_edges_would(n, data):
+    """Vertices 0, 1, ... in order with successor rows that may rise, repeat or fall: the direct CSR
+    build and the sort-and-deduplicate build give one game."""
+    from solvers import GameGraph
+
+    rows_text, src, dst = [], [], []
+    for v in range(n):
+        succ = data.draw(st.lists(st.integers(0, n - 1), min_size=1, max_size=4))
+        if data.draw(st.booleans()):
+            succ = sorted(set(succ))
+        rows_text.append(f"{v} {v % 3} {v % 2} {','.join(map(str, succ))};")
+        src += [v] * len(succ)
+        dst += succ
+    text = "\n".join(rows_text) + "\n"
+    game, _ = _assemble(_scan_bytes(text.encode(), want_labels=False), "<s>")
+    reference = GameGraph.from_edges(np.arange(n) % 2, np.array(src), np.array(dst))
+    assert game.indptr.tolist() == reference.indptr.tolist()
+    assert game.indices.tolist() == reference.indices.tolist()
+    assert game.owner.tolist() == reference.owner.tolist()
+
+
+def test_from_edges_in_order_and_out_of_order_agree():
+    from solvers import GameGraph
+
+    rng = np.random.default_rng(3)
+    src, dst = rng.integers(0, 50, 400), rng.integers(0, 50, 400)
+    owner = rng.integers(0, 2, 50)
+    order = np.lexsort((dst, src))
+    keys = np.unique(src[order] * 50 + dst[order])
+    shuffled = GameGraph.from_edges(owner, src, dst)
+    ordered = GameGraph.from_edges(owner, keys // 50, keys % 50)  # sorted and distinct: no sort, no division
+    assert shuffled.indptr.tolist() == ordered.indptr.tolist()
+    assert shuffled.indices.tolist() == ordered.indices.tolist()
