@@ -211,6 +211,7 @@ def _within_moves(mdp: MDP, target: np.ndarray, owner: np.ndarray, horizon: int,
     v = target.astype(float)
     for _ in range(horizon):
         v[env] = (p @ v)[env_row]                       # the draw after a move, on the values left
-        v = np.where(target, 1.0, mdp.state_max(p @ v))  # one more move
+        v = mdp.bellman(v)  # one more move
+        v[target] = 1.0
     v[env] = (p @ v)[env_row]
     return float(v[enc.initial_vertex])

@@ -27,6 +27,7 @@ iterations, never over states.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -89,10 +90,53 @@ class MDP:
         m = sp.csr_matrix(matrix, dtype=float)
         return cls(n_states=m.shape[0], choice_state=np.arange(m.shape[0]), probabilities=m)
 
-    @property
+    @cached_property
     def first_choice(self) -> np.ndarray:
         """int64[n_states]: the first choice row of each state."""
         return np.searchsorted(self.choice_state, np.arange(self.n_states))
+
+    @cached_property
+    def _padded(self) -> tuple[sp.csr_matrix, int] | None:
+        """The choices laid out as ``k`` rows per state (a state's last choice repeated), or None.
+
+        With that layout (slot-major) the best choice of every state is a
+        ``max`` over the first axis of a ``(k, n_states)`` view, several times faster than a
+        segment reduction; used only where padding adds at most a quarter
+        of the rows (a few states with many choices would make it costly).
+        """
+        counts = np.diff(np.append(self.first_choice, self.choice_state.shape[0]))
+        k = int(counts.max())
+        if self.n_states * k > 1.25 * self.choice_state.shape[0]:
+            return None
+        slot = np.minimum(np.arange(k)[:, None], counts[None, :] - 1)  # slot-major: a slot's rows are contiguous
+        rows = (self.first_choice[None, :] + slot).ravel()
+        return self.probabilities[rows], k
+
+    def bellman(self, values: np.ndarray, *, maximise: bool = True) -> np.ndarray:
+        """Per state, the best (or worst) choice's expected ``values``: ``state_max(P @ values)``.
+
+        Parameters
+        ----------
+        values : float64[n_states]
+        maximise : bool
+
+        Returns
+        -------
+        float64[n_states]
+
+        Examples
+        --------
+        >>> mdp = MDP(2, np.array([0, 0, 1]), sp.csr_matrix([[1.0, 0], [0, 1.0], [0, 1.0]]))
+        >>> mdp.bellman(np.array([0.0, 1.0])).tolist(), mdp.bellman(np.array([0.0, 1.0]), maximise=False).tolist()
+        ([1.0, 1.0], [0.0, 1.0])
+        """
+        padded = self._padded
+        if padded is None:
+            choice_values = self.probabilities @ values
+            return self.state_max(choice_values) if maximise else self.state_min(choice_values)
+        matrix, k = padded
+        choice_values = (matrix @ values).reshape(k, self.n_states)
+        return choice_values.max(axis=0) if maximise else choice_values.min(axis=0)
 
     def state_max(self, choice_values: np.ndarray) -> np.ndarray:
         """Per state, the maximum over its choices.
@@ -353,7 +397,8 @@ def reach_probability(mdp: MDP, target: Any, *, maximise: bool = True, eps: floa
     if horizon is not None:
         v = t.astype(float)
         for _ in range(int(horizon)):
-            v = np.where(t, 1.0, pick(p @ v))
+            v = mdp.bellman(v, maximise=maximise)
+            v[t] = 1.0
         return Bounds(lower=v, upper=v.copy(), iterations=int(horizon))
     zero = prob0(mdp, t, maximise=maximise)
     one = prob1(mdp, t, maximise=maximise)
@@ -367,17 +412,20 @@ def reach_probability(mdp: MDP, target: Any, *, maximise: bool = True, eps: floa
         _, rows, cols = _entries(mdp)
         out_of_mec = mec[cols] != mec[mdp.choice_state[rows]]
         leaving = _row_any(mdp.choice_state.shape[0], rows, out_of_mec) & has_mec[mdp.choice_state]
+        exit_rows = np.flatnonzero(leaving)
+        exit_mec = mec[mdp.choice_state[exit_rows]]
     it = 0
     while it < max_iterations:
         it += 1
-        lower = np.where(unknown, pick(p @ lower), lower)
-        choice_up = p @ upper
-        upper = np.where(unknown, pick(choice_up), upper)
-        if leaving is not None:
+        lower = np.where(unknown, mdp.bellman(lower, maximise=maximise), lower)
+        if leaving is None:
+            upper = np.where(unknown, mdp.bellman(upper, maximise=maximise), upper)
+        else:
+            choice_up = p @ upper
+            upper = np.where(unknown, pick(choice_up), upper)
             # deflate: inside an end component the value is at most its best way out
-            exits = np.where(leaving, choice_up, 0.0)
             best_exit = np.zeros(int(mec.max()) + 1)
-            np.maximum.at(best_exit, mec[mdp.choice_state][leaving], exits[leaving])
+            np.maximum.at(best_exit, exit_mec, choice_up[exit_rows])
             upper = np.where(has_mec, np.minimum(upper, best_exit[np.maximum(mec, 0)]), upper)
         if not unknown.any() or float(np.max(upper - lower)) <= eps:
             break

@@ -88,3 +88,24 @@ def test_bad_models_are_refused():
         MDP.from_chain([[0.5, 0.4], [0, 1]])
     with pytest.raises(InvalidGameError, match="at least one choice"):
         MDP(2, np.array([0]), [[1.0, 0.0]])
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_the_bellman_operator_is_the_best_choice_per_state(seed):
+    """Padded (choices nearly uniform per state) or segmented (one state with many): the same values."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 30))
+    counts = np.full(n, 3)
+    counts[rng.integers(0, n)] = 2  # nearly uniform: padded
+    if seed % 2:
+        counts[0] = 40  # padding would double the rows: the segmented path is taken
+    state = np.repeat(np.arange(n), counts)
+    dense = rng.random((state.shape[0], n)) * (rng.random((state.shape[0], n)) < 0.4)
+    dense[np.arange(state.shape[0]), rng.integers(0, n, state.shape[0])] += 0.1
+    mdp = MDP(n, state, dense / dense.sum(axis=1, keepdims=True))
+    assert (mdp._padded is None) == bool(seed % 2)
+    values = rng.random(n)
+    choice = mdp.probabilities @ values
+    for maximise, reduce in ((True, np.max), (False, np.min)):
+        expected = [reduce(choice[state == s]) for s in range(n)]
+        np.testing.assert_allclose(mdp.bellman(values, maximise=maximise), expected, rtol=0, atol=1e-15)
