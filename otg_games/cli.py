@@ -264,6 +264,9 @@ def _build_parser() -> argparse.ArgumentParser:
                    help="within N agent moves (exact); default: eventually")
     p.add_argument("--eps", type=float, default=1e-9, help="width of the bounds (default: 1e-9)")
     p.add_argument("--max-gib", type=_gib, default=None, help="memory ceiling for the game in GiB (default: 4)")
+    p.add_argument("--method", choices=("auto", "mdp"), default="auto",
+                   help="auto: for --planner optimal, probability 1 without an MDP when the game's verdict says "
+                        "the robot always wins (in time); mdp: always the MDP (default: auto)")
 
     p = sub.add_parser("verdicts", help="the verdict of every experiment of the paper, as a table",
                        description="Decide the paper's 18 experiments (3 worlds x static and cases 1-4, the "
@@ -546,16 +549,17 @@ def _cmd_probability(args: argparse.Namespace) -> int:
         raise InputError(f"--eps must be in (0, 1), got {args.eps}")
     world, spec = _scenario(args)
     result = case_probability(world, spec, planner=args.planner, horizon=args.horizon, eps=args.eps,
-                              max_gib=args.max_gib)
+                              max_gib=args.max_gib, method=args.method)
     out = result.summary()
     out["seed"] = args.seed  # exact: no randomness to seed (echoed, as otg solve does)
     if args.json:
         print(json.dumps(out))
     else:
         within = f"within {_count(args.horizon, 'move')}" if args.horizon else "eventually"
+        how = (f"{result.reason}; {out['seconds']:.2f} s" if result.method == "sure-win" else
+               f"{out['states']:,} states, {out['choices']:,} choices, {out['seconds']:.2f} s")
         print(f"{world.name} case {spec.kind}, {args.planner} planner: reaches the goal {within} with probability "
-              f"{result.probability:.9f} (in [{result.lower:.9f}, {result.upper:.9f}]; {out['states']:,} states, "
-              f"{out['choices']:,} choices, {out['seconds']:.2f} s)")
+              f"{result.probability:.9f} (in [{result.lower:.9f}, {result.upper:.9f}]; {how})")
     return EXIT_OK
 
 

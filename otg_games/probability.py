@@ -21,7 +21,10 @@ Markov decision process; :func:`solvers.reach_probability` then gives
   ``horizon`` moves).
 
 Each comes with sound lower and upper bounds (interval iteration) or, with
-``horizon``, exactly.  Cases whose random process is not a finite Markov
+``horizon``, exactly.  For the optimal planner a case the game says the
+robot *always* wins is answered first, without any MDP: probability 1
+(``method="sure-win"``; the verdict's structural methods decide cases the
+MDP could not hold, 3D included).  Cases whose random process is not a finite Markov
 model over the game states (3: candidates depend on the covered path; 4:
 continuous steps) and the paper's schedule are refused.
 """
@@ -60,6 +63,8 @@ class Probability:
     choices: int
     seconds: float
     iterations: int
+    method: str = "mdp"
+    reason: str = ""
 
     def summary(self) -> dict[str, Any]:
         """What ``otg probability --json`` prints.
@@ -70,7 +75,8 @@ class Probability:
         """
         return {"world": self.world, "case": self.case, "planner": self.planner, "probability": self.probability,
                 "lower": self.lower, "upper": self.upper, "horizon": self.horizon, "states": self.states,
-                "choices": self.choices, "seconds": round(self.seconds, 6), "iterations": self.iterations}
+                "choices": self.choices, "seconds": round(self.seconds, 6), "iterations": self.iterations,
+                "method": self.method, "reason": self.reason}
 
 
 def _wavefront_moves(world: World, enc, env) -> np.ndarray:
@@ -97,7 +103,7 @@ def _wavefront_moves(world: World, enc, env) -> np.ndarray:
 
 
 def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", horizon: int | None = None,
-                     eps: float = 1e-9, max_gib: float | None = None) -> Probability:
+                     eps: float = 1e-9, max_gib: float | None = None, method: str = "auto") -> Probability:
     """The probability that the robot reaches the goal from the start (see the module docstring).
 
     Parameters
@@ -111,6 +117,15 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
     eps : float
     max_gib : float, optional
         Memory ceiling of the product game.
+    method : {"auto", "mdp"}
+        ``auto``: for the optimal planner, first the game's verdict
+        (:func:`otg_games.verdict.solve_case`): a case the robot surely wins
+        it wins with probability 1 under every distribution of the
+        environment's moves, and within ``horizon`` moves when the
+        verdict's ``worst_case_steps`` (exact or an upper bound) is at most
+        ``horizon``; then no MDP is built (``method="sure-win"`` in the
+        result), whatever the size, schedule or kind.  Otherwise, and with
+        ``mdp``, the MDP.
 
     Returns
     -------
@@ -136,7 +151,13 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
         raise InputError(f"horizon must be a whole number >= 0, got {horizon!r}")
     if not (isinstance(eps, (int, float)) and 0 < float(eps) < 1):
         raise InputError(f"eps must be in (0, 1), got {eps!r}")
+    if method not in ("auto", "mdp"):
+        raise InputError(f"method must be 'auto' or 'mdp', got {method!r}")
     t0 = time.perf_counter()
+    if planner == "optimal" and method == "auto":
+        sure = _sure_win(world, case, horizon, max_gib, t0)
+        if sure is not None:
+            return sure
     model = build_case(world, case)
     rules = model.rules
     rules.check_schedule(model)
@@ -171,26 +192,7 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
         keep = np.ones(src.shape[0], dtype=bool)
         keep[planner_edge] = dst_cell == want[src[planner_edge]]
         src, dst, prob, is_env_edge = src[keep], dst[keep], prob[keep], is_env_edge[keep]
-    # choices: every planner edge alone; every environment vertex's edges together; dead ends loop
-    env_rows = np.unique(src[is_env_edge])
-    has_out = np.zeros(n, dtype=bool)
-    has_out[src] = True
-    dead = np.flatnonzero(~has_out)
-    row_state = np.concatenate([src[~is_env_edge], env_rows, dead])
-    order = np.argsort(row_state, kind="stable")
-    rank = np.empty_like(order)
-    rank[order] = np.arange(order.shape[0])
-    n_planner_rows = int((~is_env_edge).sum())
-    env_row_index = np.searchsorted(env_rows, src[is_env_edge]) + n_planner_rows
-    row_of_edge = np.zeros(src.shape[0], dtype=np.int64)
-    row_of_edge[~is_env_edge] = np.arange(n_planner_rows)
-    row_of_edge[is_env_edge] = env_row_index
-    rows = np.concatenate([rank[row_of_edge], rank[n_planner_rows + env_rows.shape[0] + np.arange(dead.shape[0])]])
-    cols = np.concatenate([dst, dead])
-    vals = np.concatenate([prob, np.ones(dead.shape[0])])
-    nz = vals > 0
-    matrix = sp.csr_matrix((vals[nz], (rows[nz], cols[nz])), shape=(row_state.shape[0], n))
-    mdp = MDP(n_states=n, choice_state=row_state[order], probabilities=matrix)
+    mdp = _product_mdp(n, src, dst, prob, is_env_edge)
     target = enc.target
     if horizon is None:
         bounds = reach_probability(mdp, target, maximise=True, eps=eps)
@@ -199,9 +201,67 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
         lo = hi = _within_moves(mdp, target, game.owner, int(horizon), enc)
         iters = int(horizon)
     return Probability(world=world.name, case=case.kind, planner=planner, probability=(lo + hi) / 2, lower=lo,
-                       upper=hi, horizon=horizon, states=n, choices=int(row_state.shape[0]),
+                       upper=hi, horizon=horizon, states=n, choices=int(mdp.choice_state.shape[0]),
                        seconds=time.perf_counter() - t0, iterations=iters)
 
+
+def _sure_win(world: World, case: CaseSpec, horizon: int | None, max_gib: float | None,
+              t0: float) -> Probability | None:
+    """Probability 1 when the game's verdict says the robot always wins (in time), 0 when the horizon is
+    shorter than the static world's shortest path, else None.
+
+    Sound because every change the simulator can draw is a move of the
+    game's environment: a strategy that wins against all of them wins
+    against any distribution over them.  The game is solved without
+    refinement (a coarser face that is winnable is winnable).
+    """
+    from abstraction import grid_distances
+    from otg_games.verdict import solve_case
+
+    if horizon is not None:
+        nearest = int(grid_distances(world.grid, world.static_blocked, world.goal_cell)[world.start_cell])
+        if nearest < 0 or nearest > horizon:
+            return Probability(world=world.name, case=case.kind, planner="optimal", probability=0.0, lower=0.0,
+                               upper=0.0, horizon=horizon, states=0, choices=0, seconds=time.perf_counter() - t0,
+                               iterations=0, method="sure-win",
+                               reason=f"the goal is {'unreachable' if nearest < 0 else f'{nearest} moves away'} "
+                                      "even with no obstacle appearing, beyond the horizon")
+    verdict = solve_case(world, case, max_gib=max_gib, refine=False)
+    steps = verdict.worst_case_steps
+    if not verdict.winnable or (horizon is not None and (steps is None or steps > horizon)):
+        return None
+    bound = "" if verdict.steps_exact else "at most "
+    return Probability(world=world.name, case=case.kind, planner="optimal", probability=1.0, lower=1.0, upper=1.0,
+                       horizon=horizon, states=0, choices=0, seconds=time.perf_counter() - t0, iterations=0,
+                       method="sure-win",
+                       reason=f"the robot always wins ({verdict.method}: {bound}{steps} moves against every "
+                              "environment play), so with probability 1 under any distribution")
+
+
+def _product_mdp(n: int, src: np.ndarray, dst: np.ndarray, prob: np.ndarray, is_env_edge: np.ndarray) -> MDP:
+    """The MDP of a weighted product game, assembled directly in CSR order (no sort).
+
+    Every planner edge is a choice of its own, every environment vertex's
+    edges are one choice (its draw), and a vertex without edges loops on
+    itself.  ``src`` must be nondecreasing (the game's CSR order, possibly
+    filtered); edges of probability 0 are dropped.
+    """
+    keep = prob > 0
+    if not keep.all():
+        src, dst, prob, is_env_edge = src[keep], dst[keep], prob[keep], is_env_edge[keep]
+    degree = np.bincount(src, minlength=n)
+    dead_ids = np.flatnonzero(degree == 0)
+    at = np.searchsorted(src, dead_ids)  # a dead end's self-loop goes before the edges of later vertices
+    entry_vertex = np.insert(src, at, dead_ids)
+    indices = np.insert(dst, at, dead_ids)
+    data = np.insert(prob, at, 1.0)
+    # a choice starts at every planner edge and at the first entry of every vertex
+    starts = ~np.insert(is_env_edge, at, False)
+    first_entry = np.cumsum(degree + (degree == 0)) - (degree + (degree == 0))
+    starts[first_entry] = True
+    indptr = np.append(np.flatnonzero(starts), entry_vertex.shape[0])
+    matrix = sp.csr_matrix((data, indices, indptr), shape=(indptr.shape[0] - 1, n))
+    return MDP(n_states=n, choice_state=entry_vertex[starts], probabilities=matrix)
 
 def _within_moves(mdp: MDP, target: np.ndarray, owner: np.ndarray, horizon: int, enc) -> float:
     """Reach the target within ``horizon`` agent moves: a planner choice costs a move, a draw none."""

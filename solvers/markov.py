@@ -200,31 +200,56 @@ def _mask(mdp: MDP, target: Any) -> np.ndarray:
 
 
 def _support(mdp: MDP) -> sp.csr_matrix:
-    s = mdp.probabilities.copy()
-    s.data = (s.data > 0).astype(np.int8)
-    s.eliminate_zeros()
-    return s
+    """The 0/1 pattern of the positive entries (int8), built once per MDP."""
+    cached = mdp.__dict__.get("_support")
+    if cached is None:
+        cached = mdp.probabilities.copy()
+        cached.data = (cached.data > 0).astype(np.int8)
+        cached.eliminate_zeros()
+        mdp.__dict__["_support"] = cached
+    return cached
+
+
+def _support_by_successor(mdp: MDP) -> sp.csr_matrix:
+    """The support transposed (state -> the choices that may lead to it), built once per MDP."""
+    cached = mdp.__dict__.get("_support_t")
+    if cached is None:
+        cached = _support(mdp).T.tocsr()
+        mdp.__dict__["_support_t"] = cached
+    return cached
 
 
 def _exists_pre_closure(mdp: MDP, support: sp.csr_matrix, start: np.ndarray, allowed_choice: np.ndarray
                         ) -> np.ndarray:
     """States that reach ``start`` through allowed choices with positive probability (backward closure).
 
-    One breadth-first search on the reversed state graph (scipy), from a
-    virtual source joined to every state of ``start``.
+    A breadth-first search backwards over the transposed support, a whole
+    frontier per round: the choices that may lead into the frontier, then
+    their states.  Each choice is expanded once, so the cost is one pass
+    over the entries plus a few array operations per round.
     """
-    from scipy.sparse.csgraph import breadth_first_order
-
-    n = mdp.n_states
-    rows = np.repeat(np.arange(mdp.choice_state.shape[0]), np.diff(support.indptr))
-    keep = allowed_choice[rows]
-    # reversed edges successor -> state, plus the virtual source n -> every start state
-    src = np.concatenate([support.indices[keep].astype(np.int64), np.full(int(start.sum()), n)])
-    dst = np.concatenate([mdp.choice_state[rows[keep]], np.flatnonzero(start)])
-    graph = sp.csr_matrix((np.ones(src.shape[0], dtype=np.int8), (src, dst)), shape=(n + 1, n + 1))
-    reached = np.zeros(n + 1, dtype=bool)
-    reached[breadth_first_order(graph, n, directed=True, return_predecessors=False)] = True
-    return reached[:n] | start
+    by_succ = _support_by_successor(mdp)
+    reached = start.copy()
+    spent = ~allowed_choice  # a choice is looked at once; a forbidden one never
+    stamp = np.empty(mdp.n_states, dtype=np.int64)  # de-duplicates a round's states without sorting
+    frontier = np.flatnonzero(start)
+    while frontier.size:
+        lo, hi = by_succ.indptr[frontier], by_succ.indptr[frontier + 1]
+        lengths = hi - lo
+        total = int(lengths.sum())
+        if total == 0:
+            break
+        offsets = np.repeat(lo - np.cumsum(lengths) + lengths, lengths) + np.arange(total)
+        choices = by_succ.indices[offsets]
+        choices = choices[~spent[choices]]
+        spent[choices] = True
+        states = mdp.choice_state[choices]
+        states = states[~reached[states]]
+        order = np.arange(states.shape[0])
+        stamp[states] = order
+        frontier = states[stamp[states] == order]  # one entry per state: the one whose stamp stayed
+        reached[frontier] = True
+    return reached
 
 
 def prob0(mdp: MDP, target: Any, *, maximise: bool = True) -> np.ndarray:
@@ -264,7 +289,7 @@ def prob0(mdp: MDP, target: Any, *, maximise: bool = True) -> np.ndarray:
         inside = nxt
 
 
-def prob1(mdp: MDP, target: Any, *, maximise: bool = True) -> np.ndarray:
+def prob1(mdp: MDP, target: Any, *, maximise: bool = True, positive: np.ndarray | None = None) -> np.ndarray:
     """bool[n_states]: where the (maximal or minimal) probability of reaching ``target`` is exactly 1.
 
     Parameters
@@ -273,6 +298,10 @@ def prob1(mdp: MDP, target: Any, *, maximise: bool = True) -> np.ndarray:
     target : bool mask or state ids
     maximise : bool
         True: some policy reaches it almost surely; False: every policy does.
+    positive : bool[n_states], optional
+        With ``maximise``: the complement of :func:`prob0`, when already
+        known (the fixpoint starts there and skips its first closure,
+        which would compute it again).
 
     Returns
     -------
@@ -291,7 +320,7 @@ def prob1(mdp: MDP, target: Any, *, maximise: bool = True) -> np.ndarray:
         avoid = prob0(mdp, t, maximise=False)
         allowed = ~t[mdp.choice_state]
         return ~_exists_pre_closure(mdp, support, avoid & ~t, allowed) | t
-    u = np.ones(mdp.n_states, dtype=bool)
+    u = np.ones(mdp.n_states, dtype=bool) if positive is None else np.asarray(positive, dtype=bool).copy()
     while True:
         stays = (support @ (~u).astype(np.int8)) == 0  # choices whose successors all lie in u
         r = _exists_pre_closure(mdp, support, t, stays & u[mdp.choice_state])
@@ -401,11 +430,54 @@ def reach_probability(mdp: MDP, target: Any, *, maximise: bool = True, eps: floa
             v[t] = 1.0
         return Bounds(lower=v, upper=v.copy(), iterations=int(horizon))
     zero = prob0(mdp, t, maximise=maximise)
-    one = prob1(mdp, t, maximise=maximise)
-    lower = one.astype(float)
-    upper = (~zero).astype(float)
+    one = prob1(mdp, t, maximise=maximise, positive=~zero if maximise else None)
     unknown = ~(zero | one)
-    mec = maximal_end_components(mdp, unknown) if maximise and unknown.any() else np.full(mdp.n_states, -1)
+    lower, upper = one.astype(float), (~zero).astype(float)
+    if not unknown.any():
+        return Bounds(lower=lower, upper=upper, iterations=0)
+    sub, inside = _undecided_part(mdp, unknown, one)
+    sub_lower, sub_upper, it = _interval_iteration(sub, maximise, eps, max_iterations)
+    lower[inside] = sub_lower[: inside.shape[0]]
+    upper[inside] = sub_upper[: inside.shape[0]]
+    return Bounds(lower=lower, upper=upper, iterations=it)
+
+
+def _undecided_part(mdp: MDP, unknown: np.ndarray, one: np.ndarray) -> tuple[MDP, np.ndarray]:
+    """The MDP restricted to the undecided states, every decided state merged into ONE (value 1) or ZERO.
+
+    Returns the sub-MDP (states: the undecided ones in order, then ONE, then
+    ZERO, both absorbing) and the ids of the undecided states.  Iterating
+    on it costs what the undecided part costs, however large the rest.
+    """
+    inside = np.flatnonzero(unknown)
+    k = inside.shape[0]
+    column = np.where(one, k, k + 1)
+    column[inside] = np.arange(k)
+    first = mdp.first_choice
+    stop = np.append(first[1:], mdp.choice_state.shape[0])
+    lengths = stop[inside] - first[inside]
+    rows = np.repeat(first[inside] - np.cumsum(lengths) + lengths, lengths) + np.arange(int(lengths.sum()))
+    part = mdp.probabilities[rows]
+    part = sp.csr_matrix((part.data, column[part.indices], part.indptr), shape=(rows.shape[0], k + 2))
+    part.sum_duplicates()
+    loops = sp.csr_matrix((np.ones(2), ([0, 1], [k, k + 1])), shape=(2, k + 2))
+    sub = MDP(n_states=k + 2, choice_state=np.concatenate([np.repeat(np.arange(k), lengths), [k, k + 1]]),
+              probabilities=sp.vstack([part, loops], format="csr"))
+    return sub, inside
+
+
+def _interval_iteration(mdp: MDP, maximise: bool, eps: float, max_iterations: int
+                        ) -> tuple[np.ndarray, np.ndarray, int]:
+    """Interval iteration on an undecided part (:func:`_undecided_part`): its states but ONE and ZERO."""
+    n = mdp.n_states
+    unknown = np.ones(n, dtype=bool)
+    unknown[n - 2:] = False
+    lower = np.zeros(n)
+    upper = np.ones(n)
+    lower[n - 2], upper[n - 1] = 1.0, 0.0
+    pick = mdp.state_max if maximise else mdp.state_min
+    p = mdp.probabilities
+    mec = maximal_end_components(mdp, unknown) if maximise else np.full(n, -1)
     has_mec = mec >= 0
     leaving = None
     if has_mec.any():
@@ -427,6 +499,6 @@ def reach_probability(mdp: MDP, target: Any, *, maximise: bool = True, eps: floa
             best_exit = np.zeros(int(mec.max()) + 1)
             np.maximum.at(best_exit, exit_mec, choice_up[exit_rows])
             upper = np.where(has_mec, np.minimum(upper, best_exit[np.maximum(mec, 0)]), upper)
-        if not unknown.any() or float(np.max(upper - lower)) <= eps:
+        if float(np.max(upper - lower)) <= eps:
             break
-    return Bounds(lower=lower, upper=upper, iterations=it)
+    return lower, upper, it

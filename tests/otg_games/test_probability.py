@@ -68,13 +68,62 @@ def test_the_paper_2d_case_2a_probability_is_bracketed_and_bounded_in_time():
 def test_kinds_without_a_finite_markov_model_are_refused(kind, words):
     w = get_world("paper-2d")
     with pytest.raises(UnsupportedParameterError, match=words):
-        case_probability(w, paper_case(kind, w, count=1, max_total=1) if kind == "3" else paper_case(kind, w))
+        case_probability(w, paper_case(kind, w, count=1, max_total=1) if kind == "3" else paper_case(kind, w),
+                         method="mdp")
+    if kind == "3":  # not surely winnable: auto falls through to the same refusal
+        with pytest.raises(UnsupportedParameterError, match=words):
+            case_probability(w, paper_case(kind, w))
 
 
-def test_the_paper_schedule_is_refused():
+def test_the_paper_schedule_is_refused_by_the_mdp():
     w = get_world("paper-2d")
     with pytest.raises(UnsupportedParameterError, match="constant period"):
-        case_probability(w, paper_case("2a", w, count=1, schedule="paper"))
+        case_probability(w, paper_case("2a", w, count=1, schedule="paper"), method="mdp")
+
+
+def test_a_surely_winnable_case_has_probability_one_without_an_mdp():
+    """Case 3 with one cell and 3D case 2b (no finite model here, or far too large): the verdict decides."""
+    w = get_world("paper-2d")
+    r = case_probability(w, paper_case("3", w, count=1, max_total=1))
+    assert (r.method, r.lower, r.upper, r.states) == ("sure-win", 1.0, 1.0, 0)
+    assert "always wins" in r.reason
+    w3 = get_world("paper-3d-b")
+    r3 = case_probability(w3, paper_case("2b", w3))
+    assert (r3.method, r3.probability) == ("sure-win", 1.0)
+
+
+@pytest.mark.parametrize("seed", range(25))
+def test_the_sure_win_route_agrees_with_the_mdp(seed):
+    """Small random case-1 and case-2a worlds: auto (verdict first) and the MDP give the same probability,
+    eventually and within horizons below, at and above the worst-case steps."""
+    rng = np.random.default_rng(70_000 + seed)
+    world = None
+    while world is None:
+        world = random_world(rng, max_x=5, max_y=3)
+    kind = "1" if seed % 2 else "2a"
+    spec = build_case_spec(world, kind, region=random_region(rng, world), count=1)
+    mdp = case_probability(world, spec, method="mdp")
+    auto = case_probability(world, spec)
+    assert abs(auto.probability - mdp.probability) <= 1e-8
+    if auto.method == "sure-win":
+        assert auto.probability == 1.0 and mdp.lower >= 1.0 - 1e-9
+    from otg_games.verdict import solve_case
+    verdict = solve_case(world, spec)
+    steps = verdict.worst_case_steps if verdict.winnable else None
+    for horizon in {0, 1, 3, 6} | ({steps - 1, steps} if steps else set()):
+        if horizon < 0:
+            continue
+        a = case_probability(world, spec, horizon=horizon)
+        m = case_probability(world, spec, horizon=horizon, method="mdp")
+        assert abs(a.probability - m.probability) <= 1e-9, (horizon, a, m)
+        if steps is not None and horizon >= steps:
+            assert a.method == "sure-win" and a.probability == 1.0
+
+
+def test_the_wavefront_never_takes_the_sure_win_route():
+    w = get_world("paper-2d")
+    r = case_probability(w, paper_case("2a", w, count=1), planner="wavefront")
+    assert r.method == "mdp" and r.states > 0
 
 
 @pytest.mark.parametrize("seed", range(30))
@@ -116,3 +165,18 @@ def test_the_wavefront_with_a_longer_period_matches_the_simulator(kind):
     p = min(max(exact, 0.0), 1.0)
     sigma = max(np.sqrt(p * (1 - p) / runs), 1e-3)
     assert abs(reached / runs - exact) <= 5 * sigma, (reached / runs, exact)
+
+
+def test_a_corridor_with_a_fractional_probability_takes_the_mdp_either_way():
+    """10 x 2 corridor, case 1, two of the four cells of columns 4-5 placed: 4 of the 6 placements cut it
+    (a column, or a diagonal pair: no corner cutting), so the robot gets through with probability 1/3."""
+    from cases import build_world
+
+    world = build_world([[0, 4.0], [0, 0.8]], 0.2, [0.2, 0.2], [3.8, 0.2], [])  # cells of 2h = 0.4 m
+    spec = build_case_spec(world, "1", region=[[1.6, 2.4], [0.0, 0.8]], count=2)
+    auto, mdp = case_probability(world, spec), case_probability(world, spec, method="mdp")
+    assert auto.method == mdp.method == "mdp"
+    assert abs(auto.probability - 1 / 3) <= 1e-9 and abs(mdp.probability - 1 / 3) <= 1e-9
+    assert case_probability(world, spec, horizon=8).method == "sure-win"  # 9 moves at least: probability 0
+    assert case_probability(world, spec, horizon=8).probability == 0.0
+    assert abs(case_probability(world, spec, horizon=9).probability - 1 / 3) <= 1e-9

@@ -109,3 +109,11 @@ def test_the_bellman_operator_is_the_best_choice_per_state(seed):
     for maximise, reduce in ((True, np.max), (False, np.min)):
         expected = [reduce(choice[state == s]) for s in range(n)]
         np.testing.assert_allclose(mdp.bellman(values, maximise=maximise), expected, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_prob1_started_from_the_complement_of_prob0_is_prob1(seed):
+    rng = np.random.default_rng(seed)
+    mdp = random_mdp(rng, int(rng.integers(2, 12)))
+    target = rng.random(mdp.n_states) < 0.3
+    assert (prob1(mdp, target, positive=~prob0(mdp, target)) == prob1(mdp, target)).all()
