@@ -235,8 +235,9 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--runs", type=_positive, default=100, help="runs per combination (default: 100)")
     p.add_argument("--param", action="append", default=[], metavar="NAME=V1,V2",
                    help="a swept parameter (period, count, max_total, schedule); repeatable")
-    p.add_argument("--planner", choices=("wavefront", "astar"), default="wavefront",
-                   help="the planner of every run (default: wavefront)")
+    p.add_argument("--planner", choices=("wavefront", "astar", "game"), default="wavefront",
+                   help="the planner of every run; game: the solved game's winning strategy, each worker solving "
+                        "each combination once (default: wavefront)")
     p.add_argument("--seed", type=_seed, default=0, help="the base seed (default: 0)")
     p.add_argument("--max-steps", type=_positive, default=2000, help="step budget of each run (default: 2000)")
     p.add_argument("--out", type=Path, default=None, metavar="FILE",

@@ -275,7 +275,8 @@ def _run(world, case, agent, model, rules, rng, rec, trace, max_steps, max_wait,
         i += 1
 
 
-def simulate(world_or_toml: str, kind: str | None = None, *, planner: str = "wavefront", seed: int | None = 0,
+def simulate(world_or_toml: str, kind: str | None = None, *, planner: str | Planner = "wavefront",
+             seed: int | None = 0,
              **options: Any) -> Trace:
     """Resolve a world name or TOML path and run the loop.
 
@@ -285,7 +286,7 @@ def simulate(world_or_toml: str, kind: str | None = None, *, planner: str = "wav
         A built-in world or a TOML scenario.
     kind : str, optional
         The case kind (default: the file's, or static).
-    planner : {"wavefront", "astar"}
+    planner : {"wavefront", "astar"} or Planner
     seed : int or None
     **options
         ``max_steps`` and the case overrides of :func:`cases.resolve_scenario`.

@@ -48,7 +48,7 @@ SWEEPABLE: tuple[str, ...] = ("period", "count", "max_total", "schedule")
 OUTCOMES: tuple[str, ...] = ("reached", "blocked", "collision", "step_limit", "error")
 #: The columns of every row, before the swept parameters.
 ROW_FIELDS: tuple[str, ...] = ("combination", "run", "seed", "outcome", "steps", "path_length", "replans",
-                               "planning_seconds", "message")
+                               "planning_seconds", "message", "fallbacks")
 
 
 def run_seed(base_seed: int, run: int) -> int:
@@ -174,16 +174,40 @@ def run_chunk(world_or_toml: str, kind: str | None, planner: str, combination: i
         seed = run_seed(base_seed, run)
         row: dict[str, Any] = {"combination": combination, "run": run, "seed": seed}
         try:
-            trace = simulate(world_or_toml, kind, planner=planner, seed=seed, max_steps=max_steps, **params)
+            agent = planner if planner != "game" else _game_planner(world_or_toml, kind, params)
+            trace = simulate(world_or_toml, kind, planner=agent, seed=seed, max_steps=max_steps, **params)
             s = trace.summary()
             row.update(outcome=s["outcome"], steps=s["steps"], path_length=s["path_length"],
-                       replans=s["replans"], planning_seconds=s["planning_seconds"], message=s["message"])
+                       replans=s["replans"], planning_seconds=s["planning_seconds"], message=s["message"],
+                       fallbacks=s.get("fallbacks"))
         except Exception as exc:  # noqa: BLE001 - a failing run is data, the sweep goes on
             row.update(outcome="error", steps=None, path_length=None, replans=None, planning_seconds=None,
-                       message=f"{type(exc).__name__}: {exc}")
+                       message=f"{type(exc).__name__}: {exc}", fallbacks=None)
         row.update(params)
         rows.append(row)
     return rows
+
+
+#: Solved games of this process, by scenario: a worker solves each combination once, whatever its chunks.
+_VERDICTS: dict[tuple, Any] = {}
+
+
+def _game_planner(world_or_toml: str, kind: str | None, params: dict[str, Any]):
+    """A fresh :class:`~otg_games.game_planner.GamePlanner` (its own counters) on this process's solved game."""
+    from cases import resolve_scenario
+    from otg_games.game_planner import GamePlanner
+
+    key = (world_or_toml, kind, tuple(sorted((k, str(v)) for k, v in params.items())))
+    if key not in _VERDICTS:
+        world, spec = resolve_scenario(world_or_toml, kind, **params)
+        try:
+            _VERDICTS[key] = GamePlanner.for_case(world, spec).verdict
+        except Exception as exc:  # noqa: BLE001 - remembered: every run of the combination reports it
+            _VERDICTS[key] = exc
+    verdict = _VERDICTS[key]
+    if isinstance(verdict, Exception):
+        raise verdict
+    return GamePlanner(verdict=verdict)
 
 
 def _stats(values: list[float]) -> dict[str, float | None]:
@@ -270,7 +294,12 @@ def sweep(world_or_toml: str, kind: str | None = None, *, runs: int = 100,
         Runs per combination.
     params : dict, optional
         Swept parameter -> values (:data:`SWEEPABLE`); none: one combination.
-    planner : {"wavefront", "astar"}
+    planner : {"wavefront", "astar", "game"}
+        ``game``: the winning strategy of the case's solved game
+        (:class:`~otg_games.game_planner.GamePlanner`, the wavefront outside
+        its winning region); each worker solves each combination once.  A
+        combination no method can give a strategy for (for example a game
+        too large) makes its runs ``error`` rows with the reason.
     seed : int
         The base seed.
     max_steps : int
@@ -316,8 +345,8 @@ def sweep(world_or_toml: str, kind: str | None = None, *, runs: int = 100,
         workers = check_whole_number(workers, "workers")
         if scheduler is not None:
             raise InputError("--workers sets the local cluster's size; an existing --scheduler has its own workers")
-    if planner not in ("wavefront", "astar"):
-        raise InputError(f"a sweep runs the wavefront or astar planner, got {planner!r}")
+    if planner not in ("wavefront", "astar", "game"):
+        raise InputError(f"a sweep runs the wavefront, astar or game planner, got {planner!r}")
     params = dict(params or {})
     for name in params:
         if name not in SWEEPABLE:
@@ -325,7 +354,8 @@ def sweep(world_or_toml: str, kind: str | None = None, *, runs: int = 100,
     names = list(params)
     combinations = [dict(zip(names, values)) for values in itertools.product(*(params[n] for n in names))]
     for combo in combinations:  # every combination is a valid scenario before anything runs
-        simulate(world_or_toml, kind, planner=planner, seed=seed, max_steps=1, **combo)
+        simulate(world_or_toml, kind, planner="wavefront" if planner == "game" else planner, seed=seed, max_steps=1,
+                 **combo)
     out_path = None if out is None else Path(out)
     if out_path is not None and out_path.suffix not in (".csv", ".parquet"):
         raise InputError(f"--out must end in .csv or .parquet, got {out_path.name!r}")
@@ -408,6 +438,11 @@ def sweep(world_or_toml: str, kind: str | None = None, *, runs: int = 100,
                        out=None if out_path is None else str(out_path), resumed=len(done), params=params)
 
 
+#: Dask settings of the local cluster's workers (see :func:`_client`).
+_QUIET_WORKERS = {"distributed.admin.tick.interval": "1s", "distributed.admin.system-monitor.interval": "5s",
+                  "distributed.worker.memory.monitor-interval": "1s", "distributed.worker.profile.enabled": False}
+
+
 def _client(scheduler: str | None, workers: int | None):
     """A Dask client: on an existing scheduler, or on a fresh local cluster (and the cluster, to close)."""
     try:
@@ -419,7 +454,15 @@ def _client(scheduler: str | None, workers: int | None):
             return Client(scheduler, timeout="5s"), None
         except (OSError, TimeoutError) as exc:
             raise InputError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+    import dask
+
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                           silence_logs=40)
+    # A worker's own housekeeping wakes its event loop every 20 ms (tick), 100 ms (memory monitor) and
+    # 500 ms (system monitor), and its profiler samples every thread's stack every 10 ms; each wake-up takes
+    # the GIL from the run.  On a 2-core machine that cost ~10% of a sweep's wall time against a plain
+    # multiprocessing pool (benchmarks/bench_sweep.py); a sweep needs none of it that often.  The settings
+    # travel to the worker processes with the cluster's config.
+    with dask.config.set(_QUIET_WORKERS):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                               silence_logs=40)
     return Client(cluster), cluster

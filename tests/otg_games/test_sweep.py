@@ -94,3 +94,28 @@ def test_a_sweep_runs_on_an_existing_scheduler_by_address():
     assert _keyed(remote.rows) == _keyed(local.rows)
     with pytest.raises(ValueError, match="cannot connect"):
         sweep("paper-2d", "static", runs=1, scheduler="tcp://127.0.0.1:1")
+
+
+def test_the_game_planner_solves_each_combination_once_per_process(monkeypatch):
+    """Two chunks of case 1 (count 1): one solve; every run plays the strategy (no fallback) and reaches."""
+    import otg_games.sweep as sweep_module
+    from otg_games.game_planner import GamePlanner
+
+    calls = []
+    original = GamePlanner.for_case.__func__
+    monkeypatch.setattr(sweep_module, "_VERDICTS", {})
+    monkeypatch.setattr(GamePlanner, "for_case", classmethod(lambda cls, w, s, **k: calls.append(1) or
+                                                             original(cls, w, s, **k)))
+    rows = run_chunk("paper-2d", "1", "game", 0, {"count": 1}, [0, 1], 0, 2000)
+    rows += run_chunk("paper-2d", "1", "game", 0, {"count": 1}, [2], 0, 2000)
+    assert len(calls) == 1
+    assert [r["outcome"] for r in rows] == ["reached"] * 3 and all(r["fallbacks"] == 0 for r in rows)
+
+
+def test_a_combination_without_a_strategy_gives_error_rows_with_the_reason(monkeypatch):
+    import otg_games.sweep as sweep_module
+
+    monkeypatch.setattr(sweep_module, "_VERDICTS", {})
+    rows = run_chunk("paper-3d-a", "4", "game", 0, {}, [0, 1], 0, 5)  # the mover game would not fit
+    assert [r["outcome"] for r in rows] == ["error", "error"]
+    assert "GameTooLargeError" in rows[0]["message"] or "too large" in rows[0]["message"].lower()
