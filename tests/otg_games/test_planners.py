@@ -105,3 +105,22 @@ def test_planner_errors():
         AStarPlanner().plan(grid, np.zeros(9, bool), 0, 99)
     with pytest.raises(InputError, match="unknown planner 'rrt'"):
         get_planner("rrt")
+
+
+@pytest.mark.parametrize("ndim", [2, 3])
+@pytest.mark.parametrize("corner_cutting", [False, True])
+@pytest.mark.parametrize("seed", range(15))
+def test_the_path_descent_is_the_whole_grid_descent_followed(ndim, corner_cutting, seed):
+    """descend (cells on the path only) = follow_successors(descent_successors(...)) (every cell): same ties."""
+    from abstraction import legal_moves
+    from otg_games.planners import descend, descent_successors, follow_successors
+
+    grid, blocked, start, goal = random_world(500 + seed, ndim)
+    legal = legal_moves(grid, blocked, corner_cutting=corner_cutting)
+    labels = wavefront_labels(grid, blocked, goal, corner_cutting=corner_cutting, legal=legal)
+    for cell in [start] + np.flatnonzero(~blocked)[:: max(1, grid.n_cells // 40)].tolist():
+        whole = follow_successors(descent_successors(grid, labels, legal, goal), cell, goal)
+        mine = descend(grid, labels, legal, cell, goal)
+        assert (whole is None) == (mine is None)
+        if whole is not None:
+            assert whole.tolist() == mine.tolist()
