@@ -17,7 +17,7 @@ from abstraction.grid import Grid
 from abstraction.moves import Connectivity, flat_offsets, legal_moves
 from abstraction.search import bfs_distances
 
-__all__ = ["ReachThenDescend", "GreedyOnValues", "FollowRounds", "WaitThenDescend", "descend"]
+__all__ = ["ReachThenDescend", "GreedyOnValues", "FollowRounds", "WaitThenDescend", "TimedRoute", "descend"]
 
 
 def descend(legal: np.ndarray, offsets: np.ndarray, dist: np.ndarray, cell: int) -> list[int]:
@@ -194,3 +194,40 @@ class WaitThenDescend:
         if changes < self.changes:
             return np.asarray([int(cell)], dtype=np.int64)
         return ReachThenDescend([], self.corner_cutting, self.connectivity).plan(grid, blocked, cell, goal, changes)
+
+
+@dataclass(frozen=True, eq=False)
+class TimedRoute:
+    """A route fixed in time (waits included) that no obstacle can block: play it, whatever happens.
+
+    Attributes
+    ----------
+    route : tuple of int
+        ``route[t]``: the robot's cell after t moves; the last is the goal
+        (:func:`abstraction.outrun.outrun_route`).
+    change_times : tuple of int
+        The steps after which the environment changes, up to the route's
+        end (``change_times[i]``: after change i + 1).
+    """
+
+    route: tuple
+    change_times: tuple
+
+    def plan(self, grid: Grid, blocked: np.ndarray, cell: int, goal: int, changes: int) -> np.ndarray | None:
+        """The route's moves until the next change, or None when the robot is not where the route has it.
+
+        Parameters
+        ----------
+        grid, blocked, cell, goal, changes : as for :meth:`ReachThenDescend.plan`
+
+        Returns
+        -------
+        int64[k] or None
+        """
+        end = len(self.route) - 1
+        now = 0 if changes == 0 else (self.change_times[changes - 1] if changes <= len(self.change_times) else end)
+        now = min(now, end)
+        if int(cell) != self.route[now]:
+            return None
+        until = self.change_times[changes] if changes < len(self.change_times) else end
+        return np.asarray(self.route[now: min(until, end) + 1], dtype=np.int64)

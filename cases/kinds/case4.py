@@ -35,14 +35,21 @@ from __future__ import annotations
 
 import itertools
 import re
+import time
 import weakref
 
 import numpy as np
 
-from abstraction import EnvComponent, EnvModel, InputError, check_box
+from abstraction import (
+    DEFAULT_MAX_BYTES, EnvComponent, EnvModel, GameTooLargeError, InputError, ProductSolution,
+    UnsupportedParameterError, check_box, grid_distances,
+)
+from abstraction.cell_strategies import TimedRoute, WaitThenDescend
+from abstraction.outrun import ReachableOccupancy, frozen_worst_distance, outrun_route
 from cases.env_state import EnvState
 from cases.kinds.base import CaseKind, ReplayStep, box_inside
 from cases.kinds.placements import too_many_states
+from cases.spec import change_times
 from cases.kinds.registry import register_case_kind
 from cases.spec import MoverSpec
 
@@ -260,6 +267,144 @@ class Case4(CaseKind):
             out[i] = found if found is not None else boxes[i]
         return ReplayStep(True, "", out)
 
+
+    # -------------------------------------------------------------- solving
+    def solve_game(self, model, *, method="auto", max_bytes=DEFAULT_MAX_BYTES):
+        """The product game where it fits (constant period); else ``outrun``, then ``wait-frozen``; else unknown.
+
+        ``outrun`` (any schedule): the earliest route that no mover position
+        reachable by the time of each move can block
+        (:func:`abstraction.outrun.outrun_route` on the movers' anchor faces).
+        ``wait-frozen`` (a schedule whose periods grow): wait at the start
+        until the change after which the movers stand still long enough, then
+        walk the shortest path among them; the bound is that change's step
+        plus the longest shortest path over every joint mover position
+        reachable by then (:func:`abstraction.outrun.frozen_worst_distance`).
+        Both are winnable with an upper bound on the moves (exact when it
+        equals the static world's shortest path, a lower bound of every play).
+
+        Parameters
+        ----------
+        model : CaseModel
+        method : {"auto", "explicit", "bitset"}
+        max_bytes : int
+
+        Returns
+        -------
+        ProductSolution
+        """
+        if method != "auto":
+            return self.solve_product(model, method=method, max_bytes=max_bytes)
+        try:
+            return self.solve_product(model, method="auto", max_bytes=max_bytes)
+        except (GameTooLargeError, UnsupportedParameterError) as exc:
+            why = str(exc)
+        t0 = time.perf_counter()
+        found = self.outrun(model) or self.wait_frozen(model)
+        if found is not None:
+            return found
+        return ProductSolution(method="none", winnable=None, start_rank=-1, vertices=0, edges=None,
+                               build_seconds=0.0, solve_seconds=time.perf_counter() - t0,
+                               reason=f"no exact method of case 4 fits: the product game does not apply ({why}); "
+                                      "no route outruns the movers' reach and no wait outlasts them")
+
+    def _reach(self, model, keep_off_goal: bool = True) -> ReachableOccupancy:
+        """Where the movers may be after k changes (their one-cell anchor faces, each mover on its own).
+
+        ``keep_off_goal``: the simulator's movers never cover the goal cell,
+        so it is removed from every footprint; False keeps the face's
+        footprints as they are (what the explicit product game sees, which
+        may cover the goal from an anchor beside it).
+        """
+        comps = tuple(self._mover_component(model, i) for i in range(len(model.spec.movers)))
+        initial = tuple(self._anchor_value(model, c, m.box) for c, m in zip(comps, model.spec.movers))
+        never = np.zeros(model.grid.n_cells, dtype=bool)
+        never[model.world.goal_cell] = keep_off_goal
+        return ReachableOccupancy(EnvModel(comps, initial, model.grid.n_cells), never)
+
+    def _solution(self, model, method: str, steps: int, strategy, reason: str, t0: float) -> ProductSolution:
+        world = model.world
+        nearest = int(grid_distances(world.grid, world.static_blocked, world.goal_cell)[world.start_cell])
+        return ProductSolution(method=method, winnable=True, start_rank=-1, vertices=0, edges=None,
+                               build_seconds=0.0, solve_seconds=time.perf_counter() - t0, steps=int(steps),
+                               steps_exact=int(steps) == nearest, strategy=strategy, reason=reason)
+
+    def outrun(self, model, *, keep_off_goal: bool = True) -> ProductSolution | None:
+        """Winnable by a route no reachable mover can block in time (see :meth:`solve_game`), or None.
+
+        Parameters
+        ----------
+        model : CaseModel
+        keep_off_goal : bool
+            Movers never cover the goal (the simulator's rule; False: the
+            face's footprints as the product game has them).
+
+        Returns
+        -------
+        ProductSolution or None
+        """
+        t0 = time.perf_counter()
+        world, spec = model.world, model.spec
+        reach = self._reach(model, keep_off_goal)
+        times = change_times(spec.period, spec.schedule, 1)
+        horizon = [times]
+
+        def changes_before(j: int) -> int:
+            while horizon[0][-1] < j:  # enough change times to cover move j
+                horizon[0] = change_times(spec.period, spec.schedule, 2 * len(horizon[0]))
+            return int(np.searchsorted(horizon[0], j - 1, side="right"))
+
+        route = outrun_route(world.grid, world.static_blocked, world.start_cell, world.goal_cell, reach,
+                             changes_before)
+        if route is None:
+            return None
+        moves = len(route) - 1
+        n = max(1, changes_before(moves + 1))
+        times = change_times(spec.period, spec.schedule, n)
+        return self._solution(
+            model, "outrun", moves, TimedRoute(tuple(route), tuple(times)),
+            f"a route of {moves} moves (waits included) that no mover can block: every move enters only cells "
+            "no mover can reach by then", t0)
+
+    def wait_frozen(self, model, *, max_changes: int = 12, keep_off_goal: bool = True) -> ProductSolution | None:
+        """Winnable by waiting for a long still period (see :meth:`solve_game`), or None.
+
+        Parameters
+        ----------
+        model : CaseModel
+        max_changes : int
+            The latest change considered.
+        keep_off_goal : bool
+            As for :meth:`outrun`.
+
+        Returns
+        -------
+        ProductSolution or None
+        """
+        t0 = time.perf_counter()
+        world, spec = model.world, model.spec
+        reach = self._reach(model, keep_off_goal)
+        times = change_times(spec.period, spec.schedule, max_changes + 1)
+        nearest = int(grid_distances(world.grid, world.static_blocked, world.goal_cell)[world.start_cell])
+        if nearest < 0:
+            return None
+        for k in range(0, max_changes + 1):
+            now = 0 if k == 0 else times[k - 1]
+            still = times[k] - now
+            if still < nearest:
+                continue  # no walk fits in this still period, whatever the movers do
+            bound = frozen_worst_distance(world.grid, world.static_blocked, world.start_cell, world.goal_cell,
+                                          reach, k)
+            if bound is None:
+                return None  # a reachable position cuts the start off (it stays reachable) or too many positions
+            if bound.distance <= still:
+                steps = now + bound.distance
+                return self._solution(
+                    model, "wait-frozen", steps, WaitThenDescend(k),
+                    f"the robot waits at the start until change {k} (after step {now}); the movers then stand "
+                    f"still for {still} moves, and every one of their {bound.states:,} joint positions reachable "
+                    f"by then leaves a path of at most {bound.distance} moves", t0)
+        return None
 
     # ----------------------------------------------------------- refinement
     def refined_face(self, model, refinement):

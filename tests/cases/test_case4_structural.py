@@ -1,0 +1,115 @@
+"""Case 4's structural methods (outrun, wait-frozen) against the explicit mover game and the simulator."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from cases import build_case, build_case_spec, get_case_kind, get_world, paper_case
+from otg_games.game_planner import GamePlanner
+from otg_games.loop import run_on_the_go
+from otg_games.trace import Outcome
+from otg_games.verdict import solve_case
+from tests.cases.random_worlds import CELL, random_world
+
+STEPS = ([0.4, 0.4], [0.4, 0.2], [0.2, 0.2], [0.0, 0.4], [0.8, 0.4])
+
+
+def random_mover_case(rng, world, schedule):
+    """One or two one-cell movers in random regions, a random step and period; None if no cell fits."""
+    nx, ny = world.grid.shape
+    free = [c for c in np.flatnonzero(~world.static_blocked).tolist() if c not in (world.start_cell, world.goal_cell)]
+    if not free:
+        return None
+    movers = []
+    for cell in rng.choice(free, size=min(len(free), int(rng.integers(1, 3))), replace=False).tolist():
+        i, j = world.grid.unravel(cell).tolist()
+        x0, y0 = int(rng.integers(0, i + 1)), int(rng.integers(0, j + 1))
+        x1, y1 = int(rng.integers(i + 1, nx + 1)), int(rng.integers(j + 1, ny + 1))
+        movers.append({"box": [[i * CELL, (i + 1) * CELL], [j * CELL, (j + 1) * CELL]],
+                       "region": [[x0 * CELL, x1 * CELL], [y0 * CELL, y1 * CELL]],
+                       "step": STEPS[int(rng.integers(0, len(STEPS)))]})
+    return build_case_spec(world, "4", movers=movers, period=int(rng.integers(1, 5)), schedule=schedule)
+
+
+def _cases(seed, schedule, n=40):
+    rng = np.random.default_rng(90_000 + seed)
+    for _ in range(n):
+        world = random_world(rng, max_x=5, max_y=4)
+        if world is None:
+            continue
+        spec = random_mover_case(rng, world, schedule)
+        if spec is not None:
+            yield world, spec
+
+
+def _play(world, spec, solution, runs=3):
+    """The method's strategy in the simulator (random movers): it arrives within its bound, never falling back."""
+    verdict = solve_case(world, spec, method="explicit") if spec.schedule == "constant" else None
+    base = verdict if verdict is not None else solve_case(world, spec)
+    planner_verdict = replace(base, product=solution, winnable=True, method=solution.method,
+                              worst_case_steps=solution.steps)
+    for run in range(runs):
+        planner = GamePlanner(verdict=planner_verdict)
+        trace = run_on_the_go(world, spec, planner, seed=run)
+        assert trace.outcome is Outcome.REACHED and trace.steps <= solution.steps, (trace.outcome, trace.steps)
+        assert planner.fallbacks == 0
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_outrun_and_wait_frozen_are_sound_against_the_explicit_game(seed):
+    """Constant period: where a method says winnable within S moves, the explicit mover game (the same face,
+    solved exactly) is winnable within at most S; and the strategy arrives within S in the simulator."""
+    kind = get_case_kind("4")
+    found = 0
+    for world, spec in _cases(seed, "constant"):
+        model = build_case(world, spec)
+        for method in (kind.outrun, kind.wait_frozen):
+            face = method(model, keep_off_goal=False)  # the footprints exactly as the explicit game has them
+            if face is not None:
+                found += 1
+                exact = solve_case(world, spec, method="explicit")
+                assert exact.winnable, (face.method, face.reason)
+                assert exact.worst_case_steps <= face.steps
+                if face.steps_exact:
+                    assert exact.worst_case_steps == face.steps
+            solution = method(model)  # movers keep off the goal, as in the simulator: at least as strong
+            if face is not None:
+                assert solution is not None and solution.steps <= face.steps
+            if solution is not None:
+                _play(world, spec, solution)
+    assert found >= 3  # the draw is not vacuous
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_paper_schedule_strategies_arrive_within_their_bounds(seed):
+    kind = get_case_kind("4")
+    found = 0
+    for world, spec in _cases(seed, "paper", n=25):
+        model = build_case(world, spec)
+        for solution in (kind.outrun(model), kind.wait_frozen(model)):
+            if solution is not None:
+                found += 1
+                _play(world, spec, solution, runs=2)
+    assert found >= 2
+
+
+def test_the_paper_experiments_under_the_paper_schedule_are_winnable():
+    """paper-3d-a: a route of 35 moves (the static shortest path: exact); paper-3d-b: at most 26;
+    paper-2d: wait until change 5 (step 34), then at most 51 moves among the still movers."""
+    expected = {"paper-3d-a": ("outrun", 35, True), "paper-3d-b": ("outrun", 26, False),
+                "paper-2d": ("wait-frozen", 85, False)}
+    for name, (method, steps, exact) in expected.items():
+        world = get_world(name)
+        verdict = solve_case(world, paper_case("4", world, schedule="paper"))
+        assert (verdict.winnable, verdict.method, verdict.worst_case_steps, verdict.steps_exact) == \
+            (True, method, steps, exact)
+
+
+def test_the_constant_3d_experiments_stay_unknown_with_the_reason():
+    world = get_world("paper-3d-b")
+    verdict = solve_case(world, paper_case("4", world))
+    assert verdict.winnable is None
+    assert "no route outruns" in verdict.reason
