@@ -26,7 +26,7 @@ from typing import Sequence
 
 import numpy as np
 
-from abstraction import Grid, InputError
+from abstraction import GameTooLargeError, Grid, InputError, UnsupportedParameterError
 from cases import CaseModel, CaseSpec, EnvState, World, abstract_state
 from otg_games.planners import Planner, WavefrontPlanner
 from otg_games.trace import PlannerStats
@@ -101,12 +101,20 @@ class GamePlanner(Planner):
             When no method with a playable strategy applies (for example
             the paper's schedule in a case that has no exact method for it).
         GameTooLargeError
-            When the game would not fit.
+            When the game would not fit, unless a structural method proved
+            the case not winnable: then the planner is the wavefront
+            fallback throughout (its fallback count says so).
         """
         verdict = solve_case(world, case, max_gib=max_gib)
         product = verdict.product
         if product is None or (product.strategy is None and product.moves is None):
-            verdict = solve_case(world, case, method="explicit", max_gib=max_gib)
+            try:
+                verdict = solve_case(world, case, method="explicit", max_gib=max_gib)
+            except (GameTooLargeError, UnsupportedParameterError):
+                if verdict.winnable is not False or product is None:
+                    raise
+                # not winnable by a structural method and no explicit game: the start lies outside the
+                # winning region, and no region is known to re-enter, so every period is the fallback's
         return cls(verdict=verdict)
 
     def observe(self, model: CaseModel, state: EnvState, history: Sequence[int]) -> None:

@@ -270,3 +270,21 @@ def test_worst_case_steps_is_the_minimax_number_of_agent_moves():
     for seed in range(20):
         trace = run_on_the_go(world, spec, planner, seed=seed)
         assert trace.outcome is Outcome.REACHED and trace.steps <= 5
+
+
+def test_the_game_planner_of_a_structurally_lost_case_is_the_wavefront_throughout():
+    """paper-2d case 2b: a timed cut proves it not winnable and the explicit game would not fit; the game
+    planner then plans every period by the fallback (and says so), and an unknown verdict still refuses."""
+    from abstraction import GameTooLargeError
+    from cases import get_world, paper_case
+    from otg_games.game_planner import GamePlanner
+    from otg_games.loop import run_on_the_go
+
+    w = get_world("paper-2d")
+    planner = GamePlanner.for_case(w, paper_case("2b", w))
+    assert planner.verdict.winnable is False and planner.verdict.method == "timed-cut"
+    trace = run_on_the_go(w, paper_case("2b", w), planner, seed=1)
+    assert planner.strategy_periods == 0 and planner.fallbacks == trace.summary()["replans"] > 0
+    w3 = get_world("paper-3d-b")
+    with pytest.raises(GameTooLargeError):
+        GamePlanner.for_case(w3, paper_case("4", w3))  # unknown: no region to play or fall back from
