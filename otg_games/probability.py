@@ -16,9 +16,10 @@ Markov decision process; :func:`solvers.reach_probability` then gives
   period that plan is the descent of the wavefront labels, so its move
   from every (cell, state) is the descent successor whatever the position
   in the period, and any T is exact.  The robot waits in place while no
-  path exists (the loop's ``max_wait`` bound on waiting is not modelled:
-  this is the probability of *eventually* reaching, or of reaching within
-  ``horizon`` moves).
+  path exists, and gives up as the loop does after ``max_wait`` periods in
+  a row without one (the count of waits is part of the chain's state);
+  the probability of *eventually* reaching, or of reaching within
+  ``horizon`` moves.
 
 Each comes with sound lower and upper bounds (interval iteration) or, with
 ``horizon``, exactly.  For the optimal planner a case the game says the
@@ -40,6 +41,7 @@ import scipy.sparse as sp
 
 from abstraction import DEFAULT_MAX_BYTES, InputError, UnsupportedParameterError, build_product_game
 from cases import CaseSpec, World, build_case
+from otg_games.loop import DEFAULT_MAX_WAIT
 from solvers import MDP, reach_probability
 
 __all__ = ["Probability", "case_probability", "PLANNERS"]
@@ -103,7 +105,8 @@ def _wavefront_moves(world: World, enc, env) -> np.ndarray:
 
 
 def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", horizon: int | None = None,
-                     eps: float = 1e-9, max_gib: float | None = None, method: str = "auto") -> Probability:
+                     eps: float = 1e-9, max_gib: float | None = None, method: str = "auto",
+                     max_wait: int | None = DEFAULT_MAX_WAIT) -> Probability:
     """The probability that the robot reaches the goal from the start (see the module docstring).
 
     Parameters
@@ -117,6 +120,11 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
     eps : float
     max_gib : float, optional
         Memory ceiling of the product game.
+    max_wait : int or None
+        The wavefront only: the loop's bound on waiting (periods in a row
+        blocked before it gives up; default the loop's,
+        :data:`otg_games.loop.DEFAULT_MAX_WAIT`), modelled exactly: the
+        count is part of the state.  None: wait for ever.
     method : {"auto", "mdp"}
         ``auto``: for the optimal planner, first the game's verdict
         (:func:`otg_games.verdict.solve_case`): a case the robot surely wins
@@ -151,6 +159,9 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
         raise InputError(f"horizon must be a whole number >= 0, got {horizon!r}")
     if not (isinstance(eps, (int, float)) and 0 < float(eps) < 1):
         raise InputError(f"eps must be in (0, 1), got {eps!r}")
+    if max_wait is not None and (isinstance(max_wait, bool) or not isinstance(max_wait, (int, np.integer))
+                                 or max_wait < 0):
+        raise InputError(f"max_wait must be a whole number >= 0 or None, got {max_wait!r}")
     if method not in ("auto", "mdp"):
         raise InputError(f"method must be 'auto' or 'mdp', got {method!r}")
     t0 = time.perf_counter()
@@ -192,13 +203,16 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
         keep = np.ones(src.shape[0], dtype=bool)
         keep[planner_edge] = dst_cell == want[src[planner_edge]]
         src, dst, prob, is_env_edge = src[keep], dst[keep], prob[keep], is_env_edge[keep]
+    owner, target = game.owner, enc.target
+    if planner == "wavefront" and max_wait is not None:
+        n, owner, target, src, dst, prob, is_env_edge = _with_max_wait(n, owner, target, src, dst, prob,
+                                                                       is_env_edge, enc, max_wait)
     mdp = _product_mdp(n, src, dst, prob, is_env_edge)
-    target = enc.target
     if horizon is None:
         bounds = reach_probability(mdp, target, maximise=True, eps=eps)
         lo, hi, iters = float(bounds.lower[enc.initial_vertex]), float(bounds.upper[enc.initial_vertex]), bounds.iterations
     else:
-        lo = hi = _within_moves(mdp, target, game.owner, int(horizon), enc)
+        lo = hi = _within_moves(mdp, target, owner, int(horizon), enc)
         iters = int(horizon)
     return Probability(world=world.name, case=case.kind, planner=planner, probability=(lo + hi) / 2, lower=lo,
                        upper=hi, horizon=horizon, states=n, choices=int(mdp.choice_state.shape[0]),
@@ -236,6 +250,75 @@ def _sure_win(world: World, case: CaseSpec, horizon: int | None, max_gib: float 
                        method="sure-win",
                        reason=f"the robot always wins ({verdict.method}: {bound}{steps} moves against every "
                               "environment play), so with probability 1 under any distribution")
+
+
+def _with_max_wait(n: int, owner: np.ndarray, target: np.ndarray, src: np.ndarray, dst: np.ndarray,
+                   prob: np.ndarray, is_env_edge: np.ndarray, enc, max_wait: int) -> tuple:
+    """The wavefront's chain with the loop's bound on waiting: the waits so far become part of the state.
+
+    The loop (:func:`otg_games.loop.run_on_the_go`) counts the periods the
+    robot has waited in a row, blocked at a period's start; at the start of
+    one more blocked period after ``max_wait`` of them it gives up
+    (``blocked``), and any plan resets the count.  Here ``B`` are the
+    planner vertices at a period's start where the wavefront has no path.
+    The vertices of a waiting period (the later steps in place and the
+    draw) and ``B`` itself are copied once per count w = 1..max_wait: a
+    blocked period start moves into the waiting period of count w + 1, or,
+    at w = max_wait, to an absorbing LOST vertex; a period's end lands on
+    the copy of count w where the robot is still blocked and on the
+    original vertices (count 0) where a path exists again.
+
+    Returns ``(n', owner', target', src', dst', prob', is_env_edge')``, the
+    edges still in CSR order (``src'`` nondecreasing; the copies' ids come
+    after the originals and LOST).
+    """
+    info = enc.decode(np.arange(enc.n_planner))
+    edge_ptr = np.searchsorted(src, np.arange(n + 1))
+    first = edge_ptr[:-1]
+    starts = np.flatnonzero(~target[: enc.n_planner] & (info["counter"] == 0) & (np.diff(edge_ptr)[: enc.n_planner] > 0))
+    moves_to = dst[first[starts]]  # the wavefront's one move from each period start
+    blocked = starts[enc.decode(moves_to)["cell"] == info["cell"][starts]]
+    lost = n
+    if not blocked.size:
+        return n, owner, target, src, dst, prob, is_env_edge
+    in_period = np.zeros(n, dtype=bool)  # a step in place after the first, or a draw
+    in_period[enc.n_planner:] = True
+    in_period[: enc.n_planner] = info["counter"] > 0
+    is_blocked = np.zeros(n, dtype=bool)
+    is_blocked[blocked] = True
+    period, x = [], dst[first[blocked]]
+    for _ in range(int(enc.planner_slots.max()) + 1):  # follow each waiting period to its draw
+        x = x[in_period[x]]
+        period.append(x)
+        x = x[x < enc.n_planner]
+        x = dst[first[x]]
+    copied = np.unique(np.concatenate([blocked] + period))
+    k = copied.shape[0]
+
+    def copy_id(vertices: np.ndarray, w: int) -> np.ndarray:
+        return n + 1 + (w - 1) * k + np.searchsorted(copied, vertices)
+
+    lengths = edge_ptr[copied + 1] - edge_ptr[copied]
+    edges = np.repeat(edge_ptr[copied] - np.cumsum(lengths) + lengths, lengths) + np.arange(int(lengths.sum()))
+    head = src[edges]
+    land = dst[edges]
+    if not np.isin(land[in_period[land]], copied).all():
+        raise AssertionError("internal: a waiting period reaches a vertex outside its copies")
+    follows = in_period[land] | is_blocked[land]  # stays in this count's copies
+    new_src, new_dst = [src], [dst.copy()]
+    new_dst[0][first[blocked]] = copy_id(moves_to[is_blocked[starts]], 1) if max_wait >= 1 else lost
+    for w in range(1, max_wait + 1):
+        same = np.where(follows, copy_id(land, w), land)
+        nxt = np.where(is_blocked[head], copy_id(land, w + 1) if w < max_wait else lost, same)
+        new_src.append(copy_id(head, w))
+        new_dst.append(nxt)
+    reps = max_wait + 1
+    return (n + 1 + max_wait * k,
+            np.concatenate([owner, [0], np.tile(owner[copied], max_wait)]).astype(owner.dtype),
+            np.concatenate([target, [False], np.tile(target[copied], max_wait)]),
+            np.concatenate(new_src), np.concatenate(new_dst),
+            np.concatenate([prob] + [prob[edges]] * (reps - 1)),
+            np.concatenate([is_env_edge] + [is_env_edge[edges]] * (reps - 1)))
 
 
 def _product_mdp(n: int, src: np.ndarray, dst: np.ndarray, prob: np.ndarray, is_env_edge: np.ndarray) -> MDP:

@@ -180,3 +180,23 @@ def test_a_corridor_with_a_fractional_probability_takes_the_mdp_either_way():
     assert case_probability(world, spec, horizon=8).method == "sure-win"  # 9 moves at least: probability 0
     assert case_probability(world, spec, horizon=8).probability == 0.0
     assert abs(case_probability(world, spec, horizon=9).probability - 1 / 3) <= 1e-9
+
+
+@pytest.mark.parametrize("period, max_wait", [(1, 0), (1, 2), (2, 5)])
+def test_the_wavefront_gives_up_after_max_wait_as_the_loop_does(period, max_wait):
+    """The corridor of 10 x 2 cells, case 2a with two of four cells placed every period: the robot is often
+    cut off and waits; the chain with the count of waits in its state matches 500 simulated runs."""
+    from cases import build_world
+    from otg_games.loop import run_on_the_go
+
+    world = build_world([[0, 4.0], [0, 0.8]], 0.2, [0.2, 0.2], [3.8, 0.2], [])
+    spec = build_case_spec(world, "2a", region=[[1.6, 2.4], [0.0, 0.8]], count=2, period=period)
+    exact = case_probability(world, spec, planner="wavefront", max_wait=max_wait).probability
+    runs = 500
+    hits = sum(run_on_the_go(world, spec, "wavefront", seed=s, max_wait=max_wait).outcome.value == "reached"
+               for s in range(runs))
+    sd = max((exact * (1 - exact) / runs) ** 0.5, 1e-3)
+    assert abs(hits / runs - exact) <= 4.5 * sd, (hits / runs, exact)
+    forever = case_probability(world, spec, planner="wavefront", max_wait=None).probability
+    longer = case_probability(world, spec, planner="wavefront", max_wait=max_wait + 1).probability
+    assert exact <= longer + 1e-12 <= forever + 2e-12
