@@ -257,6 +257,10 @@ class WavefrontPlanner(_Oblivious):
         labels = wavefront_labels(grid, blocked, goal, corner_cutting=self.corner_cutting, legal=legal)
         if labels[start] < LABEL_GOAL:
             return None
+        # The whole-grid descent is one vectorised pass (~85 ns per cell and move), the path descent ~40 us
+        # per step: the cheaper of the two for this grid and this path's length (the start's label).
+        if grid.n_cells * legal.shape[1] <= 400 * int(labels[start] - LABEL_GOAL):
+            return follow_successors(descent_successors(grid, labels, legal, goal), start, goal)
         return descend(grid, labels, legal, start, goal)
 
 
