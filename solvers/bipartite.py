@@ -125,10 +125,19 @@ def bipartite_reach(n_cells: int, pair_cell: np.ndarray, succ_indptr: np.ndarray
     stamp_pairs = np.empty(m, dtype=np.int32)
     stamp_cells = np.empty(n_cells, dtype=np.int32)
     frontier = np.flatnonzero(target)
+    # pairs grouped by cell (the abstraction's layout): the pairs of a decided cell are closed at once and
+    # no longer counted down, which skips most of the predecessor entries late in the fixed point
+    cell_ptr = np.searchsorted(pair_cell, np.arange(n_cells + 1)) if m and (np.diff(pair_cell) >= 0).all() else None
+    open_pair = None
+    if cell_ptr is not None:
+        open_pair = np.ones(m, dtype=bool)
+        open_pair[expand_ranges(cell_ptr, frontier)[0]] = False
     level = 0
     while frontier.shape[0]:
         positions, _ = expand_ranges(rindptr, frontier)
         preds = rpairs[positions]
+        if open_pair is not None:
+            preds = preds[open_pair[preds]]
         np.subtract.at(count, preds, 1)
         done = unique_ids(preds[count[preds] == 0], stamp_pairs)
         done = done[value[pair_cell[done]] < 0]  # a decided cell's later pairs do not achieve its value
@@ -136,5 +145,7 @@ def bipartite_reach(n_cells: int, pair_cell: np.ndarray, succ_indptr: np.ndarray
         cells = unique_ids(pair_cell[done], stamp_cells)
         level += 1
         value[cells] = level
+        if open_pair is not None:
+            open_pair[expand_ranges(cell_ptr, cells)[0]] = False
         frontier = cells
     return BipartiteReach(value, pair_level)

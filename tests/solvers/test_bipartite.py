@@ -49,3 +49,20 @@ def test_bad_shapes_are_refused():
         bipartite_reach(2, np.array([0]), np.array([0, 0]), np.array([], int), np.array([False, True]))
     with pytest.raises(InvalidGameError, match="outside the cells"):
         bipartite_reach(2, np.array([0]), np.array([0, 1]), np.array([5]), np.array([False, True]))
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_pairs_in_any_order_give_the_same_values(seed):
+    """Pairs grouped by cell take the path that closes a decided cell's pairs; shuffled pairs the general one."""
+    rng = np.random.default_rng(500 + seed)
+    n = int(rng.integers(2, 60))
+    pair_cell, indptr, indices = random_abstraction(rng, n, int(rng.integers(1, 5)))
+    target = rng.random(n) < 0.1
+    grouped = bipartite_reach(n, pair_cell, indptr, indices, target)
+    order = rng.permutation(pair_cell.shape[0])
+    succ = [indices[indptr[p]:indptr[p + 1]] for p in order]
+    shuffled_ptr = np.concatenate([[0], np.cumsum([s.shape[0] for s in succ])])
+    shuffled = bipartite_reach(n, pair_cell[order], shuffled_ptr,
+                               np.concatenate(succ) if succ else np.zeros(0, np.int64), target)
+    assert np.array_equal(grouped.value, shuffled.value)
+    assert np.array_equal(grouped.pair_level[order], shuffled.pair_level)
