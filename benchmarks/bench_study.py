@@ -1,6 +1,6 @@
 """The paper's six cases under their random model: success rates with intervals, three planners; print a table.
 
-    python benchmarks/bench_study.py [--runs 1000] [--runs-3d 1000] [--worlds paper-2d paper-3d-a]
+    python benchmarks/bench_study.py [--runs 1000] [--runs-3d N] [--astar-runs-3d N] [--worlds paper-2d paper-3d-a]
                                      [--cases static 1 2a 2b 3 4] [--planners wavefront astar game]
                                      [--workers 2] [--no-exact]
 
@@ -50,6 +50,9 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=1000, help="runs per 2D combination (default 1000)")
     parser.add_argument("--runs-3d", type=int, default=None, help="runs per 3D combination (default: --runs)")
+    parser.add_argument("--astar-runs-3d", type=int, default=None,
+                        help="runs of A* per 3D combination (default: --runs-3d; the README's table: 200, A* being "
+                             "the slow sequential reference there)")
     parser.add_argument("--worlds", nargs="+", default=["paper-2d", "paper-3d-a"])
     parser.add_argument("--cases", nargs="+", default=list(CASES))
     parser.add_argument("--planners", nargs="+", default=["wavefront", "astar", "game"])
@@ -78,13 +81,15 @@ def main(argv=None) -> int:
                     exact = {p: _exact(world, case, p) for p in ("optimal", "wavefront")}
                 for planner in args.planners:
                     t0 = time.perf_counter()
-                    res = sweep(world, case, runs=runs, planner=planner, scheduler=cluster.scheduler_address)
+                    n_runs = args.astar_runs_3d if (planner == "astar" and world != "paper-2d"
+                                                    and args.astar_runs_3d) else runs
+                    res = sweep(world, case, runs=n_runs, planner=planner, scheduler=cluster.scheduler_address)
                     s = res.summary[0]
                     rows = [r for r in res.rows if r["outcome"] != "error"]
                     errors = [r for r in res.rows if r["outcome"] == "error"]
                     if not rows:
                         reason = errors[0]["message"].split(";")[0][:70] if errors else "no runs"
-                        print(f"| {world} | {case} | {planner} | {runs} | no strategy to play: {reason} "
+                        print(f"| {world} | {case} | {planner} | {n_runs} | no strategy to play: {reason} "
                               f"| | | | | | | |")
                         continue
                     arrived = [float(r["steps"]) for r in rows if r["outcome"] == "reached"]
