@@ -19,9 +19,11 @@ choice per state (:meth:`MDP.from_chain`).
   ``horizon=N`` gives the exact probability of reaching the target within
   N steps instead.
 
-Every step is a sparse matrix-vector product and a segment maximum over
-the choices of each state (``np.maximum.reduceat``); the loops run over
-iterations, never over states.
+Every step is a sparse matrix-vector product and the best choice of each
+state (:meth:`MDP.bellman`: a maximum over one axis of a padded layout,
+or a segment maximum where padding would cost too much); the loops run
+over iterations, never over states.  The interval iteration runs on the
+undecided states only, the decided ones merged into two absorbing states.
 """
 
 from __future__ import annotations
@@ -421,8 +423,6 @@ def reach_probability(mdp: MDP, target: Any, *, maximise: bool = True, eps: floa
     (0.75, 0.75)
     """
     t = _mask(mdp, target)
-    p = mdp.probabilities
-    pick = mdp.state_max if maximise else mdp.state_min
     if horizon is not None:
         v = t.astype(float)
         for _ in range(int(horizon)):
