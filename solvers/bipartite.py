@@ -125,19 +125,16 @@ def bipartite_reach(n_cells: int, pair_cell: np.ndarray, succ_indptr: np.ndarray
     stamp_pairs = np.empty(m, dtype=np.int32)
     stamp_cells = np.empty(n_cells, dtype=np.int32)
     frontier = np.flatnonzero(target)
-    # pairs grouped by cell (the abstraction's layout): the pairs of a decided cell are closed at once and
-    # no longer counted down, which skips most of the predecessor entries late in the fixed point
+    # pairs grouped by cell (the abstraction's layout): the pairs of a decided cell are closed at once, their
+    # counters set out of reach of zero, so that they never come up as done again (no de-duplication of them)
     cell_ptr = np.searchsorted(pair_cell, np.arange(n_cells + 1)) if m and (np.diff(pair_cell) >= 0).all() else None
-    open_pair = None
+    closed = np.int64(1) << np.int64(40)  # above any pair's number of successors
     if cell_ptr is not None:
-        open_pair = np.ones(m, dtype=bool)
-        open_pair[expand_ranges(cell_ptr, frontier)[0]] = False
+        count[expand_ranges(cell_ptr, frontier)[0]] = closed
     level = 0
     while frontier.shape[0]:
         positions, _ = expand_ranges(rindptr, frontier)
         preds = rpairs[positions]
-        if open_pair is not None:
-            preds = preds[open_pair[preds]]
         np.subtract.at(count, preds, 1)
         done = unique_ids(preds[count[preds] == 0], stamp_pairs)
         done = done[value[pair_cell[done]] < 0]  # a decided cell's later pairs do not achieve its value
@@ -145,7 +142,7 @@ def bipartite_reach(n_cells: int, pair_cell: np.ndarray, succ_indptr: np.ndarray
         cells = unique_ids(pair_cell[done], stamp_cells)
         level += 1
         value[cells] = level
-        if open_pair is not None:
-            open_pair[expand_ranges(cell_ptr, cells)[0]] = False
+        if cell_ptr is not None:
+            count[expand_ranges(cell_ptr, cells)[0]] = closed
         frontier = cells
     return BipartiteReach(value, pair_level)
