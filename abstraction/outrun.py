@@ -38,8 +38,9 @@ from abstraction.env_model import EnvModel
 from abstraction.grid import Grid
 from abstraction.moves import flat_offsets, legal_moves_batch
 from abstraction.search import grid_distances
+from solvers import expand_ranges
 
-__all__ = ["ReachableOccupancy", "outrun_route", "frozen_worst_distance"]
+__all__ = ["ReachableOccupancy", "FrozenBound", "outrun_route", "frozen_worst_distance"]
 
 
 class ReachableOccupancy:
@@ -65,15 +66,10 @@ class ReachableOccupancy:
     def __init__(self, env: EnvModel, never: np.ndarray | None = None) -> None:
         self.env = env
         self.never = None if never is None else np.asarray(never, dtype=bool)
-        self._values: list[list[np.ndarray]] = []   # per k: per component, bool[n_values] reached
-        for comp, init in zip(env.components, env.initial):
-            start = np.zeros(comp.n_values, dtype=bool)
-            start[init] = True
-            if not self._values:
-                self._values.append([])
-            self._values[0].append(start)
-        if not self._values:
-            self._values.append([])
+        start = [np.zeros(comp.n_values, dtype=bool) for comp in env.components]
+        for reached, init in zip(start, env.initial):
+            reached[init] = True
+        self._values: list[list[np.ndarray]] = [start]  # per k: per component, bool[n_values] reached
         self._cells: list[np.ndarray] = []
 
     def values(self, k: int) -> list[np.ndarray]:
@@ -82,13 +78,8 @@ class ReachableOccupancy:
             last = self._values[-1]
             nxt = []
             for comp, reached in zip(self.env.components, last):
-                src = np.flatnonzero(reached)
-                lo, hi = comp.succ_indptr[src], comp.succ_indptr[src + 1]
                 grown = reached.copy()
-                if src.size:
-                    lengths = hi - lo
-                    offsets = np.repeat(lo - np.cumsum(lengths) + lengths, lengths) + np.arange(int(lengths.sum()))
-                    grown[comp.succ_indices[offsets]] = True
+                grown[comp.succ_indices[expand_ranges(comp.succ_indptr, np.flatnonzero(reached))[0]]] = True
                 nxt.append(grown)
             self._values.append(nxt)
         return self._values[k]

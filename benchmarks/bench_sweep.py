@@ -17,9 +17,8 @@ from __future__ import annotations
 import argparse
 import multiprocessing
 import os
-import statistics
-import time
 
+from _timing import median_time
 from otg_games.sweep import run_chunk, sweep
 
 
@@ -38,15 +37,6 @@ def pool_sweep(world: str, case: str, runs: int, chunk: int, processes: int) -> 
     return sorted(rows, key=lambda r: r["run"])
 
 
-def _timed(fn, repeat: int):
-    times, out = [], None
-    for _ in range(max(1, repeat)):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
-
-
 def _key(rows):
     return [(r["run"], r["seed"], r["outcome"], r["steps"]) for r in rows]
 
@@ -61,9 +51,9 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     print(f"{args.runs} runs of {args.world} case {args.case} (wavefront), chunks of {args.chunk}, "
           f"{os.cpu_count()} cores")
-    t1, one = _timed(lambda: sweep(args.world, args.case, runs=args.runs, workers=1, chunk=args.chunk), args.repeat)
-    t2, two = _timed(lambda: sweep(args.world, args.case, runs=args.runs, workers=2, chunk=args.chunk), args.repeat)
-    tp, pool = _timed(lambda: pool_sweep(args.world, args.case, args.runs, args.chunk, 2), args.repeat)
+    t1, one = median_time(lambda: sweep(args.world, args.case, runs=args.runs, workers=1, chunk=args.chunk), args.repeat)
+    t2, two = median_time(lambda: sweep(args.world, args.case, runs=args.runs, workers=2, chunk=args.chunk), args.repeat)
+    tp, pool = median_time(lambda: pool_sweep(args.world, args.case, args.runs, args.chunk, 2), args.repeat)
     same = _key(one.rows) == _key(two.rows) == _key(pool)
     print()
     print("| how | wall s | runs / s | speed-up over one worker | vs the pool |")

@@ -42,7 +42,7 @@ import scipy.sparse as sp
 from abstraction import DEFAULT_MAX_BYTES, InputError, UnsupportedParameterError, build_product_game
 from cases import CaseSpec, World, build_case
 from otg_games.loop import DEFAULT_MAX_WAIT
-from solvers import MDP, reach_probability
+from solvers import MDP, expand_ranges, reach_probability
 
 __all__ = ["Probability", "case_probability", "PLANNERS"]
 
@@ -106,7 +106,7 @@ def _wavefront_moves(world: World, enc, env) -> np.ndarray:
 
 def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", horizon: int | None = None,
                      eps: float = 1e-9, max_gib: float | None = None, method: str = "auto",
-                     max_wait: int | None = DEFAULT_MAX_WAIT) -> Probability:
+                     max_wait: int | None | str = "loop") -> Probability:
     """The probability that the robot reaches the goal from the start (see the module docstring).
 
     Parameters
@@ -120,11 +120,12 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
     eps : float
     max_gib : float, optional
         Memory ceiling of the product game.
-    max_wait : int or None
+    max_wait : int, None or "loop"
         The wavefront only: the loop's bound on waiting (periods in a row
-        blocked before it gives up; default the loop's,
-        :data:`otg_games.loop.DEFAULT_MAX_WAIT`), modelled exactly: the
-        count is part of the state.  None: wait for ever.
+        blocked before it gives up), modelled exactly: the count is part of
+        the state.  ``"loop"`` (default): the loop's own,
+        :data:`otg_games.loop.DEFAULT_MAX_WAIT`; None: wait for ever.  The
+        optimal planner has no such rule: giving it a bound is an error.
     method : {"auto", "mdp"}
         ``auto``: for the optimal planner, first the game's verdict
         (:func:`otg_games.verdict.solve_case`): a case the robot surely wins
@@ -159,9 +160,14 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
         raise InputError(f"horizon must be a whole number >= 0, got {horizon!r}")
     if not (isinstance(eps, (int, float)) and 0 < float(eps) < 1):
         raise InputError(f"eps must be in (0, 1), got {eps!r}")
+    if planner != "wavefront" and max_wait != "loop":
+        raise InputError(f"max_wait is the wavefront's bound on waiting; the {planner} planner has none "
+                         f"(got max_wait={max_wait!r})")
+    if max_wait == "loop":
+        max_wait = DEFAULT_MAX_WAIT
     if max_wait is not None and (isinstance(max_wait, bool) or not isinstance(max_wait, (int, np.integer))
                                  or max_wait < 0):
-        raise InputError(f"max_wait must be a whole number >= 0 or None, got {max_wait!r}")
+        raise InputError(f"max_wait must be a whole number >= 0, None or 'loop', got {max_wait!r}")
     if method not in ("auto", "mdp"):
         raise InputError(f"method must be 'auto' or 'mdp', got {method!r}")
     t0 = time.perf_counter()
@@ -298,8 +304,7 @@ def _with_max_wait(n: int, owner: np.ndarray, target: np.ndarray, src: np.ndarra
     def copy_id(vertices: np.ndarray, w: int) -> np.ndarray:
         return n + 1 + (w - 1) * k + np.searchsorted(copied, vertices)
 
-    lengths = edge_ptr[copied + 1] - edge_ptr[copied]
-    edges = np.repeat(edge_ptr[copied] - np.cumsum(lengths) + lengths, lengths) + np.arange(int(lengths.sum()))
+    edges, _ = expand_ranges(edge_ptr, copied)
     head = src[edges]
     land = dst[edges]
     if not np.isin(land[in_period[land]], copied).all():

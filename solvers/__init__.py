@@ -17,6 +17,7 @@ no move is owed), checkable by :func:`verify_solution`.
 [1, 1, 0]
 """
 
+from solvers._kernels import expand_ranges
 from solvers.attractor import Attractor, attractor, strategy_depth
 from solvers.bipartite import BipartiteReach, bipartite_reach, predecessors
 from solvers.errors import InvalidGameError, PGSolverFormatError, SolverError, VerificationError
@@ -41,6 +42,7 @@ __all__ = [
     "BipartiteReach",
     "bipartite_reach",
     "predecessors",
+    "expand_ranges",
     "MinimaxMoves",
     "minimax_moves",
     "MDP",

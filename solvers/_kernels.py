@@ -15,7 +15,22 @@ from solvers.constants import NO_MOVE
 def expand_ranges(indptr: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Positions ``indptr[r] .. indptr[r+1]-1`` of every row in ``rows``, concatenated.
 
-    Returns ``(positions int64[k], lengths int64[len(rows)])``.
+    Parameters
+    ----------
+    indptr : int array (n_rows + 1,)
+        A CSR row pointer.
+    rows : int array
+        The rows wanted, in the order wanted.
+
+    Returns
+    -------
+    positions : int64[k]
+    lengths : int64[len(rows)]
+
+    Examples
+    --------
+    >>> expand_ranges(np.array([0, 2, 2, 5]), np.array([2, 0]))[0].tolist()
+    [2, 3, 4, 0, 1]
     """
     starts = indptr[rows]
     lengths = indptr[rows + 1] - starts

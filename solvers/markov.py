@@ -36,6 +36,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
+from solvers._kernels import expand_ranges
 from solvers.errors import InvalidGameError
 
 __all__ = ["MDP", "Bounds", "prob0", "prob1", "reach_probability", "maximal_end_components"]
@@ -236,12 +237,9 @@ def _exists_pre_closure(mdp: MDP, support: sp.csr_matrix, start: np.ndarray, all
     stamp = np.empty(mdp.n_states, dtype=np.int64)  # de-duplicates a round's states without sorting
     frontier = np.flatnonzero(start)
     while frontier.size:
-        lo, hi = by_succ.indptr[frontier], by_succ.indptr[frontier + 1]
-        lengths = hi - lo
-        total = int(lengths.sum())
-        if total == 0:
+        offsets, _ = expand_ranges(by_succ.indptr, frontier)
+        if not offsets.size:
             break
-        offsets = np.repeat(lo - np.cumsum(lengths) + lengths, lengths) + np.arange(total)
         choices = by_succ.indices[offsets]
         choices = choices[~spent[choices]]
         spent[choices] = True
@@ -309,6 +307,11 @@ def prob1(mdp: MDP, target: Any, *, maximise: bool = True, positive: np.ndarray 
     -------
     bool[n_states]
 
+    Raises
+    ------
+    InvalidGameError
+        For ``positive`` with ``maximise=False``.
+
     Examples
     --------
     >>> chain = MDP.from_chain([[1, 0, 0], [0.5, 0, 0.5], [0, 0, 1]])
@@ -317,6 +320,8 @@ def prob1(mdp: MDP, target: Any, *, maximise: bool = True, positive: np.ndarray 
     """
     t = _mask(mdp, target)
     support = _support(mdp)
+    if positive is not None and not maximise:
+        raise InvalidGameError("positive (prob0's complement) applies to the maximum only")
     if not maximise:
         # every policy reaches the target surely-eventually unless some policy can get into prob0(min) avoiding it
         avoid = prob0(mdp, t, maximise=False)
@@ -453,10 +458,7 @@ def _undecided_part(mdp: MDP, unknown: np.ndarray, one: np.ndarray) -> tuple[MDP
     k = inside.shape[0]
     column = np.where(one, k, k + 1)
     column[inside] = np.arange(k)
-    first = mdp.first_choice
-    stop = np.append(first[1:], mdp.choice_state.shape[0])
-    lengths = stop[inside] - first[inside]
-    rows = np.repeat(first[inside] - np.cumsum(lengths) + lengths, lengths) + np.arange(int(lengths.sum()))
+    rows, lengths = expand_ranges(np.append(mdp.first_choice, mdp.choice_state.shape[0]), inside)
     part = mdp.probabilities[rows]
     part = sp.csr_matrix((part.data, column[part.indices], part.indptr), shape=(rows.shape[0], k + 2))
     part.sum_duplicates()

@@ -322,9 +322,14 @@ class Case4(CaseKind):
         never[model.world.goal_cell] = keep_off_goal
         return ReachableOccupancy(EnvModel(comps, initial, model.grid.n_cells), never)
 
-    def _solution(self, model, method: str, steps: int, strategy, reason: str, t0: float) -> ProductSolution:
+    @staticmethod
+    def _nearest(model) -> int:
+        """The static world's shortest path from the start (a lower bound of every play; -1: walled off)."""
         world = model.world
-        nearest = int(grid_distances(world.grid, world.static_blocked, world.goal_cell)[world.start_cell])
+        return int(grid_distances(world.grid, world.static_blocked, world.goal_cell)[world.start_cell])
+
+    def _solution(self, model, method: str, steps: int, strategy, reason: str, t0: float) -> ProductSolution:
+        nearest = self._nearest(model)
         return ProductSolution(method=method, winnable=True, start_rank=-1, vertices=0, edges=None,
                                build_seconds=0.0, solve_seconds=time.perf_counter() - t0, steps=int(steps),
                                steps_exact=int(steps) == nearest, strategy=strategy, reason=reason)
@@ -347,12 +352,12 @@ class Case4(CaseKind):
         world, spec = model.world, model.spec
         reach = self._reach(model, keep_off_goal)
         times = change_times(spec.period, spec.schedule, 1)
-        horizon = [times]
 
         def changes_before(j: int) -> int:
-            while horizon[0][-1] < j:  # enough change times to cover move j
-                horizon[0] = change_times(spec.period, spec.schedule, 2 * len(horizon[0]))
-            return int(np.searchsorted(horizon[0], j - 1, side="right"))
+            nonlocal times
+            while times[-1] < j:  # enough change times to cover move j
+                times = change_times(spec.period, spec.schedule, 2 * len(times))
+            return int(np.searchsorted(times, j - 1, side="right"))
 
         route = outrun_route(world.grid, world.static_blocked, world.start_cell, world.goal_cell, reach,
                              changes_before)
@@ -360,9 +365,8 @@ class Case4(CaseKind):
             return None
         moves = len(route) - 1
         n = max(1, changes_before(moves + 1))
-        times = change_times(spec.period, spec.schedule, n)
         return self._solution(
-            model, "outrun", moves, TimedRoute(tuple(route), tuple(times)),
+            model, "outrun", moves, TimedRoute(tuple(route), tuple(times[:n])),
             f"a route of {moves} moves (waits included) that no mover can block: every move enters only cells "
             "no mover can reach by then", t0)
 
@@ -385,7 +389,7 @@ class Case4(CaseKind):
         world, spec = model.world, model.spec
         reach = self._reach(model, keep_off_goal)
         times = change_times(spec.period, spec.schedule, max_changes + 1)
-        nearest = int(grid_distances(world.grid, world.static_blocked, world.goal_cell)[world.start_cell])
+        nearest = self._nearest(model)
         if nearest < 0:
             return None
         for k in range(0, max_changes + 1):

@@ -200,3 +200,13 @@ def test_the_wavefront_gives_up_after_max_wait_as_the_loop_does(period, max_wait
     forever = case_probability(world, spec, planner="wavefront", max_wait=None).probability
     longer = case_probability(world, spec, planner="wavefront", max_wait=max_wait + 1).probability
     assert exact <= longer + 1e-12 <= forever + 2e-12
+
+
+def test_max_wait_is_refused_for_the_optimal_planner():
+    from abstraction import InputError
+
+    w = get_world("paper-2d")
+    with pytest.raises(InputError, match="the optimal planner has none"):
+        case_probability(w, paper_case("static"), max_wait=3)
+    with pytest.raises(InputError, match="whole number"):
+        case_probability(w, paper_case("static"), planner="wavefront", max_wait=-1)

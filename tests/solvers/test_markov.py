@@ -117,3 +117,9 @@ def test_prob1_started_from_the_complement_of_prob0_is_prob1(seed):
     mdp = random_mdp(rng, int(rng.integers(2, 12)))
     target = rng.random(mdp.n_states) < 0.3
     assert (prob1(mdp, target, positive=~prob0(mdp, target)) == prob1(mdp, target)).all()
+
+
+def test_prob1_refuses_a_prob0_answer_for_the_minimum():
+    mdp = random_mdp(np.random.default_rng(1), 4)
+    with pytest.raises(InvalidGameError, match="maximum only"):
+        prob1(mdp, [0], maximise=False, positive=np.ones(4, bool))
