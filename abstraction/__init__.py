@@ -15,6 +15,10 @@ Moves and search
   :func:`legal_moves`, :func:`legal_moves_batch`, :func:`neighbour_table`
   (:data:`NO_CELL` where a move is illegal), :func:`free_adjacency` — the
   agent's moves with or without corner cutting.
+* :class:`ManoeuvreTable`, :func:`build_manoeuvre_abstraction`
+  (:class:`ManoeuvreAbstraction`, :class:`ManoeuvreController`) — a body
+  whose motion does not depend on where it is, as cells × modes with
+  manoeuvres as cell offsets; reach controllers on it, one mask per occupancy.
 * :func:`drone_moves`, :func:`drone_legal_moves` — the moves the paper's
   drone can fly.
 * :func:`grid_distances` — breadth-first distances, ``method="auto" |
@@ -48,6 +52,9 @@ from abstraction.drone_moves import drone_legal_moves, drone_moves
 from abstraction.env_model import EnvComponent, EnvModel
 from abstraction.errors import GameTooLargeError, InputError, UnsupportedParameterError
 from abstraction.grid import MAX_CELLS, OBSTACLE_RULES, Grid, c_strides, corner_rule
+from abstraction.manoeuvres import (
+    ManoeuvreAbstraction, ManoeuvreController, ManoeuvreTable, build_manoeuvre_abstraction, estimate_manoeuvre_bytes,
+)
 from abstraction.moves import (
     NO_CELL, MoveSet, flat_offsets, free_adjacency, legal_moves, legal_moves_batch, move_set, neighbour_table,
 )
@@ -64,6 +71,11 @@ from abstraction.solve import SOLVE_METHODS, ProductSolution, bitset_applies, so
 from abstraction.validation import check_box, check_point, check_seed, check_whole_number
 
 __all__ = [
+    "ManoeuvreAbstraction",
+    "ManoeuvreController",
+    "ManoeuvreTable",
+    "build_manoeuvre_abstraction",
+    "estimate_manoeuvre_bytes",
     "OBSTACLE_RULES",
     "corner_rule",
     "SearchBudgetExceeded",

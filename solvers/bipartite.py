@@ -64,7 +64,8 @@ def predecessors(n_cells: int, succ_indptr: np.ndarray, succ_indices: np.ndarray
 
 
 def bipartite_reach(n_cells: int, pair_cell: np.ndarray, succ_indptr: np.ndarray, succ_indices: np.ndarray,
-                    target: np.ndarray, pred: tuple[np.ndarray, np.ndarray] | None = None) -> BipartiteReach:
+                    target: np.ndarray, pred: tuple[np.ndarray, np.ndarray] | None = None,
+                    usable: np.ndarray | None = None) -> BipartiteReach:
     """Cells that can force reaching ``target``, with their values.
 
     Parameters
@@ -78,6 +79,10 @@ def bipartite_reach(n_cells: int, pair_cell: np.ndarray, succ_indptr: np.ndarray
     target : bool[n_cells]
     pred : (pred_indptr, pred_pairs), optional
         :func:`predecessors` of the relation, when already built (else built here).
+    usable : bool[n_pairs], optional
+        The pairs the controller may pick (default: all).  An unusable pair
+        never wins, whatever its successors: one relation serves many
+        occupancies, each a mask (a pair whose sweep meets an obstacle).
 
     Returns
     -------
@@ -117,6 +122,10 @@ def bipartite_reach(n_cells: int, pair_cell: np.ndarray, succ_indptr: np.ndarray
         raise InvalidGameError("a successor id lies outside the cells")
     if m and (pair_cell.min() < 0 or pair_cell.max() >= n_cells):
         raise InvalidGameError("a pair's cell lies outside the cells")
+    if usable is not None:
+        usable = np.asarray(usable)
+        if usable.dtype != bool or usable.shape != (m,):
+            raise InvalidGameError(f"usable must be a bool array of shape ({m},), got {usable.dtype} {usable.shape}")
     rindptr, rpairs = predecessors(n_cells, succ_indptr, succ_indices) if pred is None else pred
     count = count.astype(np.int64)  # np.subtract.at's fast path
     value = np.full(n_cells, -1, dtype=np.int64)
@@ -129,6 +138,8 @@ def bipartite_reach(n_cells: int, pair_cell: np.ndarray, succ_indptr: np.ndarray
     # counters set out of reach of zero, so that they never come up as done again (no de-duplication of them)
     cell_ptr = np.searchsorted(pair_cell, np.arange(n_cells + 1)) if m and (np.diff(pair_cell) >= 0).all() else None
     closed = np.int64(1) << np.int64(40)  # above any pair's number of successors
+    if usable is not None:
+        count[~usable] = closed
     if cell_ptr is not None:
         count[expand_ranges(cell_ptr, frontier)[0]] = closed
     level = 0

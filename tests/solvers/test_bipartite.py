@@ -66,3 +66,28 @@ def test_pairs_in_any_order_give_the_same_values(seed):
                                np.concatenate(succ) if succ else np.zeros(0, np.int64), target)
     assert np.array_equal(grouped.value, shuffled.value)
     assert np.array_equal(grouped.pair_level[order], shuffled.pair_level)
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_a_usable_mask_is_the_relation_without_those_pairs(seed):
+    """Masking pairs out gives the values of the relation in which they were never built."""
+    rng = np.random.default_rng(900 + seed)
+    n = int(rng.integers(2, 60))
+    pair_cell, indptr, indices = random_abstraction(rng, n, int(rng.integers(1, 5)))
+    target = rng.random(n) < 0.1
+    usable = rng.random(pair_cell.shape[0]) < 0.7
+    masked = bipartite_reach(n, pair_cell, indptr, indices, target, usable=usable)
+    keep = np.flatnonzero(usable)
+    succ = [indices[indptr[p]:indptr[p + 1]] for p in keep]
+    kept_ptr = np.concatenate([[0], np.cumsum([s.shape[0] for s in succ])]).astype(np.int64)
+    without = bipartite_reach(n, pair_cell[keep], kept_ptr, np.concatenate(succ) if succ else np.zeros(0, np.int64),
+                              target)
+    assert np.array_equal(masked.value, without.value)
+    assert np.array_equal(masked.pair_level[keep], without.pair_level)
+    assert (masked.pair_level[~usable] == -1).all()
+
+
+def test_a_usable_mask_of_the_wrong_shape_is_refused():
+    with pytest.raises(InvalidGameError, match="usable"):
+        bipartite_reach(2, np.array([0]), np.array([0, 1]), np.array([1]), np.array([False, True]),
+                        usable=np.ones(3, bool))
