@@ -159,6 +159,16 @@ class ManoeuvreController:
     blocked: np.ndarray = field(repr=False)
 
     def wins(self, state: int) -> bool:
+        """Whether ``state`` is in the winning domain.
+
+        Parameters
+        ----------
+        state : int
+
+        Returns
+        -------
+        bool
+        """
         return bool(self.value[state] >= 0)
 
 
@@ -201,11 +211,25 @@ class ManoeuvreAbstraction:
         return int(self.succ_indices.shape[0])
 
     def state(self, cell: int, mode: int) -> int:
-        """The state id of (cell, mode)."""
+        """The state id of (cell, mode).
+
+        Parameters
+        ----------
+        cell, mode : int
+
+        Returns
+        -------
+        int
+        """
         return int(cell) * self.table.n_modes + int(mode)
 
     def pair_cells(self) -> np.ndarray:
-        """int64[P]: the cell of every pair."""
+        """The cell of every pair.
+
+        Returns
+        -------
+        int64[P]
+        """
         return self.pair_state.astype(np.int64) // self.table.n_modes
 
     def usable(self, blocked: np.ndarray) -> np.ndarray:
@@ -218,6 +242,11 @@ class ManoeuvreAbstraction:
         Returns
         -------
         bool[P]
+
+        Raises
+        ------
+        InputError
+            For a mask of the wrong shape.
         """
         blocked = np.asarray(blocked, dtype=bool)
         if blocked.shape != (self.grid.n_cells,):
@@ -250,6 +279,11 @@ class ManoeuvreAbstraction:
         Returns
         -------
         ManoeuvreController
+
+        Raises
+        ------
+        InputError
+            For masks of the wrong shape.
         """
         target_cells = np.asarray(target_cells, dtype=bool)
         if target_cells.shape != (self.grid.n_cells,):
@@ -270,7 +304,16 @@ class ManoeuvreAbstraction:
         return ManoeuvreController(value, choice, usable, np.asarray(blocked, bool).copy())
 
     def successors(self, pair: int) -> np.ndarray:
-        """The successor state ids of one pair."""
+        """The successor state ids of one pair.
+
+        Parameters
+        ----------
+        pair : int
+
+        Returns
+        -------
+        int32[k]
+        """
         return self.succ_indices[self.succ_indptr[pair]:self.succ_indptr[pair + 1]]
 
     def swept_cells(self, pairs: np.ndarray) -> np.ndarray:
