@@ -1,6 +1,6 @@
 """The drone's synthesized flight on the 3D paper worlds: abstraction, synthesis, the guarantee and the real flight.
 
-    python benchmarks/bench_drone_synthesis.py [--json]
+    python benchmarks/bench_drone_synthesis.py [--json] [--no-runs]
 
 Per world: the manoeuvre abstraction (otg_games.drone_lattice, the default
 lattice: 27 modes, manoeuvres of 1.8 s) over the world's cells, its size and
@@ -9,6 +9,11 @@ one cell of the goal), whether the start (at rest) is in the winning domain
 and with what bound, and the real drone flown by the controller (RK4 per
 control interval, the abstraction monitored as it goes).  One run each
 (the build dominates; it is cached per grid within a process, not across).
+
+Then the on-the-go loop with :class:`otg_games.SynthesizedDroneAgent` and with
+the tracker (:class:`otg_games.DroneAgent`), static and cases 1-4, seed 0: the
+outcome, control intervals, how the guarantee ended, and compute per run
+(the abstraction is built before the first run and not counted).
 """
 
 from __future__ import annotations
@@ -20,8 +25,11 @@ import time
 
 import numpy as np
 
-from cases import get_world
+from cases import get_world, paper_case
+from otg_games import DroneAgent, SynthesizedDroneAgent, run_on_the_go
 from otg_games.drone_lattice import GUARANTEED_LATTICE, drone_abstraction, fly_lattice_controller, synthesize_flight
+
+CASES = ("static", "1", "2a", "2b", "3", "4")
 
 
 def row(name: str) -> dict:
@@ -48,13 +56,32 @@ def row(name: str) -> dict:
     return out
 
 
+def loop_rows(name: str) -> list[dict]:
+    """The loop's runs on one world, synthesized controller and tracker."""
+    world = get_world(name)
+    drone_abstraction(world.grid, GUARANTEED_LATTICE)  # built once, outside the timings
+    out = []
+    for kind in CASES:
+        for agent in (SynthesizedDroneAgent(), DroneAgent()):
+            t0 = time.perf_counter()
+            trace = run_on_the_go(world, paper_case(kind, world), agent, seed=0)
+            f = trace.flight
+            out.append({"world": name, "case": kind, "agent": agent.name, "outcome": trace.outcome.value,
+                        "intervals": trace.steps, "flight_seconds": round(trace.steps * f.tau, 1),
+                        "guaranteed_intervals": f.guaranteed_intervals, "guarantee_bound": f.guarantee_bound,
+                        "guarantee": f.guarantee, "seconds": round(time.perf_counter() - t0, 2)})
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print the rows as JSON")
+    parser.add_argument("--no-runs", action="store_true", help="only the synthesis table, not the loop's runs")
     args = parser.parse_args()
     rows = [row(name) for name in ("paper-3d-b", "paper-3d-a")]
+    runs = [] if args.no_runs else [r for name in ("paper-3d-b", "paper-3d-a") for r in loop_rows(name)]
     if args.json:
-        print(json.dumps(rows))
+        print(json.dumps({"synthesis": rows, "runs": runs}))
         return
     print("| world | transitions | abstraction s | synthesis s | domain cells / free | start value (bound s) | "
           "flight | flight s | m from goal | monitor | peak MiB |")
@@ -64,6 +91,16 @@ def main() -> None:
         print(f"| {r['world']} | {r['transitions']:,} | {r['abstraction_seconds']} | {r['synthesis_seconds']} | "
               f"{r['domain_cells']:,} / {r['free_cells']:,} | {bound} | {r['message']} ({r['manoeuvres']} manoeuvres) | "
               f"{r['flight_seconds']} | {r['metres_from_goal']} | {r['monitor']} | {r['peak_mib']} |")
+    if runs:
+        print()
+        print("| world | case | agent | outcome | intervals | flight s | guaranteed intervals (bound) | guarantee | "
+              "compute s |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for r in runs:
+            bound = "" if r["agent"] != "synthesis+drone" else \
+                f"{r['guaranteed_intervals']} ({r['guarantee_bound'] if r['guarantee_bound'] is not None else '–'})"
+            print(f"| {r['world']} | {r['case']} | {r['agent']} | {r['outcome']} | {r['intervals']} | "
+                  f"{r['flight_seconds']} | {bound} | {r['guarantee'] or '–'} | {r['seconds']} |")
 
 
 if __name__ == "__main__":

@@ -3,7 +3,8 @@
 What users touch: the on-the-go loop (:func:`run_on_the_go`), which drives
 any agent (:class:`GridAgent` with a planner — :class:`WavefrontPlanner`,
 :class:`AStarPlanner`, :class:`GamePlanner` — or the drone,
-:class:`DroneAgent`), traces, verdicts (:func:`solve_case`) and
+:class:`DroneAgent`, and :class:`SynthesizedDroneAgent`, the drone with a
+controller synthesized on its abstraction), traces, verdicts (:func:`solve_case`) and
 counterexamples (:func:`find_counterexample`), and the ``otg`` command
 line.  Plotting lives in :mod:`otg_games.plotting`
 (imported on demand: ``import otg_games`` does not import matplotlib).
@@ -18,6 +19,7 @@ line.  Plotting lives in :mod:`otg_games.plotting`
 from abstraction import GameTooLargeError, Grid, InputError
 from cases import CaseSpec, World, build_world, get_world, list_worlds, load_scenario, paper_case
 from otg_games.agents import Agent, AgentStep, AgentView, DroneAgent, GridAgent, PlanResult, Stop
+from otg_games.synthesized_drone import SynthesizedDroneAgent
 from otg_games.loop import run_on_the_go, simulate
 from otg_games.planners import AStarPlanner, Planner, WavefrontPlanner, get_planner, wavefront_labels
 from otg_games.counterexample import Counterexample, find_counterexample
@@ -45,6 +47,7 @@ __all__ = [
     "Stop",
     "GridAgent",
     "DroneAgent",
+    "SynthesizedDroneAgent",
     "Planner",
     "WavefrontPlanner",
     "AStarPlanner",

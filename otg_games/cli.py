@@ -179,9 +179,14 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", type=Path, default=None, metavar="PNG", help="draw the final frame")
     p.add_argument("--gif", type=Path, default=None, metavar="GIF", help="animate the run")
     p.add_argument("--kinodynamic", action="store_true", help="fly the paper's drone model (3D worlds)")
+    p.add_argument("--drone-controller", choices=("tracking", "synthesized"), default=None,
+                   help="with --kinodynamic: the path tracker (default), or a controller synthesized on the drone's "
+                        "manoeuvre abstraction, guaranteed to the goal region where the start is in its winning "
+                        "domain (the tracker flies the rest)")
     p.add_argument("--max-gib", type=_gib, default=None,
-                   help="memory ceiling in GiB of one replan and, with --planner game, of the game; checked "
-                        "before the run (default: 4)")
+                   help="memory ceiling in GiB of one replan and, with --planner game, of the game (with "
+                        "--drone-controller synthesized, of the drone's abstraction); checked before the run "
+                        "(default: 4)")
 
     p = sub.add_parser("demo", help="static and cases 1-4 on paper-2d and paper-3d-a, as a table")
     p.add_argument("--seed", type=_seed, default=0, help="seed of every run (default: 0)")
@@ -317,6 +322,8 @@ def _cmd_worlds(args: argparse.Namespace) -> int:
 def _run_simulation(args: argparse.Namespace, world, spec):
     from otg_games.loop import run_on_the_go
 
+    if args.drone_controller is not None and not args.kinodynamic:
+        raise InputError("--drone-controller chooses how the drone flies; it needs --kinodynamic")
     if args.kinodynamic:
         from otg_games.agents import DroneAgent
 
@@ -328,8 +335,13 @@ def _run_simulation(args: argparse.Namespace, world, spec):
         from otg_games.drone import DroneParams
 
         params = DroneParams.from_table(_drone_table(args.world), source=args.world)
-        return run_on_the_go(world, spec, DroneAgent(params), seed=args.seed, max_steps=args.max_steps,
-                             max_gib=args.max_gib)
+        if args.drone_controller == "synthesized":
+            from otg_games.synthesized_drone import SynthesizedDroneAgent
+
+            agent = SynthesizedDroneAgent(params, max_gib=4.0 if args.max_gib is None else args.max_gib)
+        else:
+            agent = DroneAgent(params)
+        return run_on_the_go(world, spec, agent, seed=args.seed, max_steps=args.max_steps, max_gib=args.max_gib)
     planner = args.planner
     if planner == "game":
         from otg_games.game_planner import GamePlanner

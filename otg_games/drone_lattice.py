@@ -139,6 +139,28 @@ class DroneLattice:
         best = int(np.argmin(gap))
         return best if gap[best] <= LATTICE_TOLERANCE else -1
 
+    def input_towards(self, state: np.ndarray, mode: int) -> np.ndarray:
+        """The constant input that carries ψ, θ, v from ``state``'s values to ``mode``'s in one manoeuvre.
+
+        Computed from the actual values (not the lattice point they are
+        near), so rounding never accumulates from manoeuvre to manoeuvre.
+
+        Parameters
+        ----------
+        state : float[6]
+        mode : int
+
+        Returns
+        -------
+        float[3]
+
+        Examples
+        --------
+        >>> DroneLattice().input_towards(np.zeros(6), 14).round(4).tolist()   # from rest to 0.5 m/s in 0.9 s
+        [0.0, 0.0, 0.5556]
+        """
+        return (self.modes[mode] - np.asarray(state, dtype=float)[3:6]) / self.seconds
+
     def manoeuvres(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Every admissible manoeuvre, sorted by its first mode.
 
@@ -362,7 +384,6 @@ def fly_lattice_controller(abstraction: ManoeuvreAbstraction, controller, lattic
         When ``x0`` is off the lattice.
     """
     grid, table, p = abstraction.grid, abstraction.table, lattice.params
-    modes = lattice.modes
     x = np.asarray(x0, dtype=float).copy()
     mode = lattice.mode_of(x)
     if mode < 0:
@@ -390,8 +411,7 @@ def fly_lattice_controller(abstraction: ManoeuvreAbstraction, controller, lattic
         if pair < 0:
             message = "outside the controller's winning domain"
             break
-        target_mode = modes[table.mode_to[abstraction.pair_manoeuvre[pair]]]
-        u = (target_mode - x[3:6]) / (lattice.intervals * p.tau)
+        u = lattice.input_towards(x, int(table.mode_to[abstraction.pair_manoeuvre[pair]]))
         swept = set(abstraction.swept_cells(np.array([pair])).tolist())
         for _ in range(lattice.intervals):
             samples = integrate_rk4(x, u, fine_params)

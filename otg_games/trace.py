@@ -50,6 +50,16 @@ class FlightRecord:
         Waypoints given up (the move excluded and the plan repaired).
     excluded_moves : int
         Drone moves excluded by repairs at the end of the run.
+    controller : {"tracking", "synthesized"}
+        Who flew: the tracker, or a synthesized controller
+        (:class:`~otg_games.synthesized_drone.SynthesizedDroneAgent`) with the
+        tracker where it holds no guarantee.
+    guaranteed_intervals : int
+        Intervals flown by the synthesized controller inside its winning domain.
+    guarantee_bound : int or None
+        The intervals the first synthesis guaranteed to the goal region from the start (None: not winning).
+    guarantee : str
+        How the guarantee ended: held to the goal region, or lost (when and why).
     """
 
     tau: float
@@ -58,6 +68,10 @@ class FlightRecord:
     inputs: list[list[float]] = field(default_factory=list)
     repairs: int = 0
     excluded_moves: int = 0
+    controller: str = "tracking"
+    guaranteed_intervals: int = 0
+    guarantee_bound: int | None = None
+    guarantee: str = ""
 
 
 @dataclass
@@ -198,6 +212,10 @@ class Trace:
             out["fallbacks"] = self.planner_stats.fallbacks
         if self.flight is not None:
             out["repairs"] = self.flight.repairs
+            if self.flight.controller == "synthesized":
+                out["guaranteed_intervals"] = self.flight.guaranteed_intervals
+                out["guarantee_bound"] = self.flight.guarantee_bound
+                out["guarantee"] = self.flight.guarantee
         return out
 
     def to_dict(self) -> dict[str, Any]:
