@@ -334,22 +334,23 @@ class ManoeuvreAbstraction:
         positions, lengths = expand_ranges(t.sweep_ptr, man)
         return np.unique(np.repeat(self.pair_cells()[pairs], lengths) + flat_sweep[positions])
 
-    def closed_loop_pairs(self, controller: ManoeuvreController, state: int) -> np.ndarray:
-        """Every pair the controller may play from ``state`` on, whatever the successors (a forward closure).
+    def closed_loop_pairs(self, controller: ManoeuvreController, states) -> np.ndarray:
+        """Every pair the controller may play from ``states`` on, whatever the successors (a forward closure).
 
         Parameters
         ----------
         controller : ManoeuvreController
-        state : int
+        states : int or int array
+            Where the play may be now.
 
         Returns
         -------
         int64[k]
-            Empty when ``state`` is outside the domain or on the target.
+            Empty when every state is outside the domain or on the target.
         """
+        frontier = np.unique(np.atleast_1d(np.asarray(states, dtype=np.int64)))
         seen = np.zeros(self.n_states, dtype=bool)
-        seen[state] = True
-        frontier = np.array([state], dtype=np.int64)
+        seen[frontier] = True
         played = []
         while frontier.size:
             pairs = controller.choice[frontier]

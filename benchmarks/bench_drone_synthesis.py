@@ -3,9 +3,10 @@
     python benchmarks/bench_drone_synthesis.py [--json] [--no-runs]
 
 Per world: the manoeuvre abstraction (otg_games.drone_lattice, the default
-lattice: 27 modes, manoeuvres of 1.8 s) over the world's cells, its size and
-build time, the reach synthesis into the goal region (the free cells within
-one cell of the goal), whether the start (at rest) is in the winning domain
+lattice: 27 modes, manoeuvres of 0.9 s, cells of half a world cell, over a
+corridor of 3 world cells around the tracker's route), its size and build
+time, the reach synthesis into the goal region (the free cells within one
+cell of the goal), whether the start (at rest) is in the winning domain
 and with what bound, and the real drone flown by the controller (RK4 per
 control interval, the abstraction monitored as it goes).  One run each
 (the build dominates; it is cached per grid within a process, not across).
@@ -27,7 +28,7 @@ import numpy as np
 
 from cases import get_world, paper_case
 from otg_games import DroneAgent, SynthesizedDroneAgent, run_on_the_go
-from otg_games.drone_lattice import GUARANTEED_LATTICE, drone_abstraction, fly_lattice_controller, synthesize_flight
+from otg_games.drone_lattice import GUARANTEED_LATTICE, flight_abstraction, fly_lattice_controller, synthesize_flight
 
 CASES = ("static", "1", "2a", "2b", "3", "4")
 
@@ -35,22 +36,22 @@ CASES = ("static", "1", "2a", "2b", "3", "4")
 def row(name: str) -> dict:
     world = get_world(name)
     t0 = time.perf_counter()
-    abstraction = drone_abstraction(world.grid, GUARANTEED_LATTICE)
+    flight = flight_abstraction(world)
     t1 = time.perf_counter()
-    synthesis = synthesize_flight(world, GUARANTEED_LATTICE)
+    synthesis = synthesize_flight(world)  # the relation is cached: this is the synthesis
     t2 = time.perf_counter()
-    out = {"world": name, "states": abstraction.n_states, "pairs": abstraction.n_pairs,
-           "transitions": abstraction.n_transitions, "abstraction_seconds": round(t1 - t0, 2),
-           "synthesis_seconds": round(t2 - t1, 2), "domain_cells": synthesis.domain_cells,
-           "free_cells": int((~world.static_blocked).sum()), "start_value": synthesis.start_value,
+    a = flight.abstraction
+    out = {"world": name, "states": a.n_states, "pairs": a.n_pairs, "transitions": a.n_transitions,
+           "corridor_cells": int(flight.corridor.sum()), "free_cells": int((~world.static_blocked).sum()),
+           "abstraction_seconds": round(t1 - t0, 2), "synthesis_seconds": round(t2 - t1, 2),
+           "domain_cells": synthesis.domain_cells, "start_value": synthesis.start_value,
            "bound_seconds": round(synthesis.start_value * GUARANTEED_LATTICE.seconds, 1)
            if synthesis.start_value >= 0 else None}
-    flight = fly_lattice_controller(synthesis.abstraction, synthesis.controller, GUARANTEED_LATTICE,
-                                    np.array([*world.start, 0.0, 0.0, 0.0]))
-    out.update(reached=flight.reached, manoeuvres=flight.manoeuvres,
-               flight_seconds=round(len(flight.inputs) * GUARANTEED_LATTICE.params.tau, 1),
-               metres_from_goal=round(float(np.linalg.norm(flight.states[-1, :3] - np.asarray(world.goal))), 2),
-               monitor=flight.monitor or "clean", message=flight.message,
+    fly = fly_lattice_controller(a, synthesis.controller, GUARANTEED_LATTICE, np.array([*world.start, 0.0, 0.0, 0.0]))
+    out.update(reached=fly.reached, manoeuvres=fly.manoeuvres,
+               flight_seconds=round(len(fly.inputs) * GUARANTEED_LATTICE.params.tau, 1),
+               metres_from_goal=round(float(np.linalg.norm(fly.states[-1, :3] - np.asarray(world.goal))), 2),
+               monitor=fly.monitor or "clean", message=fly.message,
                fly_seconds=round(time.perf_counter() - t2, 2),
                peak_mib=round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024))
     return out
@@ -59,7 +60,7 @@ def row(name: str) -> dict:
 def loop_rows(name: str) -> list[dict]:
     """The loop's runs on one world, synthesized controller and tracker."""
     world = get_world(name)
-    drone_abstraction(world.grid, GUARANTEED_LATTICE)  # built once, outside the timings
+    flight_abstraction(world)  # the relation is built once, outside the timings
     out = []
     for kind in CASES:
         for agent in (SynthesizedDroneAgent(), DroneAgent()):
@@ -83,13 +84,14 @@ def main() -> None:
     if args.json:
         print(json.dumps({"synthesis": rows, "runs": runs}))
         return
-    print("| world | transitions | abstraction s | synthesis s | domain cells / free | start value (bound s) | "
-          "flight | flight s | m from goal | monitor | peak MiB |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| world | corridor cells / free | transitions | abstraction s | synthesis s | domain (fine cells) | "
+          "start value (bound s) | flight | flight s | m from goal | monitor | peak MiB |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         bound = f"{r['start_value']} ({r['bound_seconds']} s)" if r["start_value"] >= 0 else "not winning"
-        print(f"| {r['world']} | {r['transitions']:,} | {r['abstraction_seconds']} | {r['synthesis_seconds']} | "
-              f"{r['domain_cells']:,} / {r['free_cells']:,} | {bound} | {r['message']} ({r['manoeuvres']} manoeuvres) | "
+        print(f"| {r['world']} | {r['corridor_cells']:,} / {r['free_cells']:,} | {r['transitions']:,} | "
+              f"{r['abstraction_seconds']} | {r['synthesis_seconds']} | "
+              f"{r['domain_cells']:,} | {bound} | {r['message']} ({r['manoeuvres']} manoeuvres) | "
               f"{r['flight_seconds']} | {r['metres_from_goal']} | {r['monitor']} | {r['peak_mib']} |")
     if runs:
         print()

@@ -28,6 +28,15 @@ The drone's position does not enter its dynamics (DESIGN: ẋ = v cosψ cosθ,
     So the whole continuous path is covered, and a body that starts by a
     wall and moves away from it does not sweep the wall.
 
+The position cells are the world's cut :data:`REFINE` times finer per axis
+(the drone's sideways progress per manoeuvre exceeds such a cell, so the
+abstraction's environment cannot hold it in place), over a corridor of
+:data:`CORRIDOR_CELLS` world cells around the tracker's fastest route on the
+static world (:func:`route_corridor`; everything outside is treated as
+blocked, which is sound and keeps the relation near 6·10^7 transitions);
+the target is the goal region (:func:`goal_region`).  Built by
+:func:`flight_abstraction`.
+
 The abstraction is then a reach game over (cell, mode): its winning domain,
 value (manoeuvres to the goal) and controller come from
 :meth:`abstraction.ManoeuvreAbstraction.synthesize`.  A drone state is on
@@ -41,15 +50,19 @@ accumulates).  What this proves is said in
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+
 import numpy as np
 
 from abstraction import (
-    Grid, InputError, ManoeuvreAbstraction, ManoeuvreTable, build_manoeuvre_abstraction, check_whole_number,
+    Grid, InputError, ManoeuvreAbstraction, ManoeuvreController, ManoeuvreTable, build_manoeuvre_abstraction,
+    check_whole_number,
 )
 from otg_games.drone import RK4_TOLERANCE, DroneParams, integrate_rk4
 
-__all__ = ["DroneLattice", "drone_manoeuvre_table", "drone_abstraction", "goal_region", "synthesize_flight",
-           "DroneSynthesis", "LatticeFlight", "fly_lattice_controller", "LATTICE_TOLERANCE", "GUARANTEED_LATTICE"]
+__all__ = ["DroneLattice", "drone_manoeuvre_table", "drone_abstraction", "goal_region", "route_corridor",
+           "refined_grid", "refine_mask", "FlightAbstraction", "flight_abstraction", "synthesize_flight",
+           "DroneSynthesis", "LatticeFlight", "fly_lattice_controller", "LATTICE_TOLERANCE", "GUARANTEED_LATTICE",
+           "REFINE", "CORRIDOR_CELLS"]
 
 #: A drone state is on the lattice when ψ, θ and v are this close to a mode's.
 LATTICE_TOLERANCE = 1e-9
@@ -269,7 +282,7 @@ def drone_manoeuvre_table(grid: Grid, lattice: DroneLattice = DroneLattice()) ->
 
 #: The abstractions built lately, by (grid geometry, lattice): they hold no occupancy.
 _CACHE: dict[tuple, ManoeuvreAbstraction] = {}
-_CACHE_SIZE = 2
+_CACHE_SIZE = 1  # about 1.5 GB each on the paper worlds
 
 
 def drone_abstraction(grid: Grid, lattice: DroneLattice = DroneLattice(), max_gib: float | None = 4.0,
@@ -428,14 +441,64 @@ def fly_lattice_controller(abstraction: ManoeuvreAbstraction, controller, lattic
     return LatticeFlight(np.array(states), np.array(inputs).reshape(-1, 3), cells, False, bound, monitor, message)
 
 
-#: The lattice :func:`synthesize_flight` uses by default: 27 modes, manoeuvres of 6 intervals (1.8 s).  Shorter
-#: manoeuvres move the drone sideways (0.25 m/s at most) less than a 0.4 m cell, so the abstraction's
-#: environment could hold it in its cell forever; at 1.8 s every moving axis leaves its cell.
-GUARANTEED_LATTICE = DroneLattice(intervals=6)
+#: The lattice the synthesized flight uses by default: 27 modes, manoeuvres of 3 intervals (0.9 s).
+GUARANTEED_LATTICE = DroneLattice(intervals=3)
+#: Abstraction cells per world cell and axis.  A manoeuvre must move the drone out of its abstraction cell
+#: along every axis it moves along, or the abstraction's environment could hold it there forever: sideways
+#: the drone makes at most 0.225 m per 0.9 s manoeuvre, less than a 0.4 m world cell, more than 0.2 m.
+REFINE = 2
+#: World cells (per axis) around the tracker's fastest route that the abstraction covers.
+CORRIDOR_CELLS = 3
+
+
+def refined_grid(grid: Grid, factor: int = REFINE) -> Grid:
+    """The same box cut into cells ``factor`` times finer per axis.
+
+    Parameters
+    ----------
+    grid : Grid
+    factor : int
+
+    Returns
+    -------
+    Grid
+
+    Examples
+    --------
+    >>> refined_grid(Grid([[0, 4]] * 3, 0.2)).shape
+    (20, 20, 20)
+    """
+    factor = check_whole_number(factor, "factor")
+    return Grid(np.stack([grid.lo, grid.hi], axis=1).tolist(), grid.h / factor)
+
+
+def refine_mask(mask: np.ndarray, grid: Grid, factor: int = REFINE) -> np.ndarray:
+    """A mask over ``grid``'s cells carried to :func:`refined_grid` (every sub-cell takes its cell's value).
+
+    Parameters
+    ----------
+    mask : bool[n_cells]
+    grid : Grid
+    factor : int
+
+    Returns
+    -------
+    bool[n_cells * factor^ndim]
+
+    Examples
+    --------
+    >>> g = Grid([[0, 0.8], [0, 0.4]], 0.2)
+    >>> refine_mask(np.array([True, False]), g).reshape(4, 2).tolist()
+    [[True, True], [True, True], [False, False], [False, False]]
+    """
+    cube = np.asarray(mask, dtype=bool).reshape(grid.shape)
+    for axis in range(grid.ndim):
+        cube = np.repeat(cube, factor, axis=axis)
+    return cube.ravel()
 
 
 def goal_region(world, radius: int = 1) -> np.ndarray:
-    """bool[n_cells]: the free cells within ``radius`` cells (per axis) of the goal cell.
+    """bool[n_cells]: the free world cells within ``radius`` cells (per axis) of the goal cell.
 
     A body known only up to its cell cannot be forced into one given cell
     (a box of one cell moved by anything but a whole number of cells
@@ -458,14 +521,149 @@ def goal_region(world, radius: int = 1) -> np.ndarray:
     return near & ~world.static_blocked
 
 
+def route_corridor(world, radius: int = CORRIDOR_CELLS, params: DroneParams = DroneParams()) -> np.ndarray:
+    """bool[n_cells]: the free world cells within ``radius`` cells of the tracker's fastest route on the static world.
+
+    Where there is no route, every free cell (the abstraction then covers the whole world).
+
+    Parameters
+    ----------
+    world : World
+    radius : int
+    params : DroneParams
+
+    Returns
+    -------
+    bool[n_cells]
+    """
+    from scipy.ndimage import binary_dilation
+
+    from abstraction import drone_legal_moves
+    from otg_games.drone_route import fastest_route
+
+    radius = check_whole_number(radius, "corridor", minimum=0)
+    grid, free = world.grid, ~world.static_blocked
+    legal, offsets = drone_legal_moves(grid, world.static_blocked)
+    route = fastest_route(grid, legal, offsets, world.start_cell, 0, world.goal_cell, params)
+    if route is None:
+        return free
+    near = np.zeros(grid.n_cells, dtype=bool)
+    near[np.asarray(route)] = True
+    if radius:
+        near = binary_dilation(near.reshape(grid.shape), np.ones((3,) * grid.ndim, bool), iterations=radius).ravel()
+    return near & free
+
+
+@dataclass(frozen=True, eq=False)
+class FlightAbstraction:
+    """The drone's manoeuvre abstraction over a world: finer cells, a corridor, the goal region.
+
+    Attributes
+    ----------
+    world_grid : Grid
+    factor : int
+        Abstraction cells per world cell and axis.
+    abstraction : ManoeuvreAbstraction
+        Over :func:`refined_grid`; manoeuvres only from the corridor's cells.
+    lattice : DroneLattice
+    corridor, region : bool[n_world_cells]
+        The cells covered; the target.
+    """
+
+    world_grid: Grid
+    factor: int
+    abstraction: ManoeuvreAbstraction
+    lattice: DroneLattice
+    corridor: np.ndarray
+    region: np.ndarray
+
+    def occupancy(self, world_blocked: np.ndarray) -> np.ndarray:
+        """The abstraction's blocked cells: the world's, and everything outside the corridor.
+
+        Parameters
+        ----------
+        world_blocked : bool[n_world_cells]
+
+        Returns
+        -------
+        bool[n_cells]
+        """
+        return refine_mask(np.asarray(world_blocked, bool) | ~self.corridor, self.world_grid, self.factor)
+
+    def synthesize(self, world_blocked: np.ndarray) -> ManoeuvreController:
+        """The reach controller into the free part of the goal region on this occupancy.
+
+        Parameters
+        ----------
+        world_blocked : bool[n_world_cells]
+
+        Returns
+        -------
+        ManoeuvreController
+        """
+        target = refine_mask(self.region & ~np.asarray(world_blocked, bool), self.world_grid, self.factor)
+        return self.abstraction.synthesize(self.occupancy(world_blocked), target)
+
+    def state_of(self, x: np.ndarray) -> int:
+        """The abstraction state of a drone state (-1 off the lattice).
+
+        Parameters
+        ----------
+        x : float[6]
+
+        Returns
+        -------
+        int
+        """
+        from otg_games.drone_controller import cells_of  # the simulator's own point -> cell rule
+
+        mode = self.lattice.mode_of(x)
+        if mode < 0:
+            return -1
+        return self.abstraction.state(int(cells_of(self.abstraction.grid, np.asarray(x)[None, :3])[0][0]), mode)
+
+
+def flight_abstraction(world, lattice: DroneLattice = GUARANTEED_LATTICE, radius: int = 1, factor: int = REFINE,
+                       corridor: int = CORRIDOR_CELLS, max_gib: float | None = 4.0) -> FlightAbstraction:
+    """The drone's :class:`FlightAbstraction` of a 3D world (the relation cached per grid, lattice and corridor).
+
+    Parameters
+    ----------
+    world : World
+        3D.
+    lattice : DroneLattice
+    radius : int
+        The goal region (:func:`goal_region`).
+    factor : int
+        Abstraction cells per world cell and axis.
+    corridor : int
+        World cells around the tracker's route covered (:func:`route_corridor`).
+    max_gib : float or None
+        Memory ceiling of the relation, checked before it is built.
+
+    Returns
+    -------
+    FlightAbstraction
+
+    Raises
+    ------
+    InputError
+        For a world that is not 3D.
+    """
+    if world.ndim != 3:
+        raise InputError(f"the drone flies in 3D worlds; {world.name} is {world.ndim}D")
+    near = route_corridor(world, corridor, lattice.params)
+    fine = refined_grid(world.grid, factor)
+    abstraction = drone_abstraction(fine, lattice, max_gib, sources=refine_mask(near, world.grid, factor))
+    return FlightAbstraction(world.grid, factor, abstraction, lattice, near, goal_region(world, radius))
+
+
 @dataclass(frozen=True, eq=False)
 class DroneSynthesis:
-    """A synthesized drone controller for a world's static occupancy (:func:`synthesize_flight`)."""
+    """A synthesized drone controller for one occupancy (:func:`synthesize_flight`)."""
 
-    abstraction: ManoeuvreAbstraction
-    controller: object
-    lattice: DroneLattice
-    target: np.ndarray
+    flight: FlightAbstraction
+    controller: ManoeuvreController
     start_state: int
 
     @property
@@ -475,14 +673,15 @@ class DroneSynthesis:
 
     @property
     def domain_cells(self) -> int:
-        """Cells with at least one winning mode, the target excluded."""
-        win = (self.controller.value.reshape(-1, self.lattice.n_modes) >= 0).any(axis=1)
-        return int((win & ~self.target).sum())
+        """Abstraction cells with at least one winning mode, the target excluded."""
+        a = self.flight.abstraction
+        win = (self.controller.value.reshape(-1, a.table.n_modes) > 0).any(axis=1)
+        return int(win.sum())
 
 
 def synthesize_flight(world, lattice: DroneLattice = GUARANTEED_LATTICE, radius: int = 1,
                       blocked: np.ndarray | None = None, max_gib: float | None = 4.0) -> DroneSynthesis:
-    """A reach controller bringing the drone, at rest at the start, into the goal region on an occupancy.
+    """A reach controller bringing the drone, at rest at the start, into the goal region.
 
     Parameters
     ----------
@@ -505,14 +704,8 @@ def synthesize_flight(world, lattice: DroneLattice = GUARANTEED_LATTICE, radius:
     >>> from cases import get_world
     >>> s = synthesize_flight(get_world("paper-3d-b"))   # doctest: +SKIP
     >>> s.start_value                                     # doctest: +SKIP
-    28
+    49
     """
-    if world.ndim != 3:
-        raise InputError(f"the drone flies in 3D worlds; {world.name} is {world.ndim}D")
-    blocked = world.static_blocked if blocked is None else np.asarray(blocked, dtype=bool)
-    abstraction = drone_abstraction(world.grid, lattice, max_gib=max_gib)
-    target = goal_region(world, radius) & ~blocked
-    controller = abstraction.synthesize(blocked, target)
-    start_mode = lattice.mode_of(np.array([*world.start, 0.0, 0.0, 0.0]))
-    return DroneSynthesis(abstraction, controller, lattice, target,
-                          abstraction.state(world.start_cell, start_mode))
+    flight = flight_abstraction(world, lattice, radius, max_gib=max_gib)
+    controller = flight.synthesize(world.static_blocked if blocked is None else blocked)
+    return DroneSynthesis(flight, controller, flight.state_of(np.array([*world.start, 0.0, 0.0, 0.0])))

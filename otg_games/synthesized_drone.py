@@ -39,11 +39,12 @@ from dataclasses import replace
 
 import numpy as np
 
-from abstraction import InputError
+from abstraction import InputError, check_whole_number
 from otg_games.agents import AgentStep, AgentView, DroneAgent, PlanResult, Stop
 from otg_games.drone import DroneParams, integrate_rk4
 from otg_games.drone_controller import cells_of
-from otg_games.drone_lattice import GUARANTEED_LATTICE, DroneLattice, drone_abstraction, goal_region
+from otg_games.drone_lattice import GUARANTEED_LATTICE, DroneLattice, flight_abstraction
+from otg_games.trace import FlightRecord, PlannerStats
 
 __all__ = ["SynthesizedDroneAgent"]
 
@@ -64,7 +65,7 @@ class SynthesizedDroneAgent(DroneAgent):
     Raises
     ------
     InputError
-        For a lattice built for other drone parameters.
+        For a lattice built for other drone parameters, or a radius that is not a whole number of at least 1.
 
     Examples
     --------
@@ -80,7 +81,7 @@ class SynthesizedDroneAgent(DroneAgent):
         lattice = replace(GUARANTEED_LATTICE, params=params) if lattice is None else lattice
         if lattice.params != params:
             raise InputError("the lattice was built for other drone parameters than the agent flies with")
-        self.lattice, self.radius, self.max_gib = lattice, radius, max_gib
+        self.lattice, self.radius, self.max_gib = lattice, check_whole_number(radius, "radius"), max_gib
 
     def start(self, world, model) -> AgentStep:
         """At the start point, level and at rest, with the abstraction of the world's grid built (or cached).
@@ -97,8 +98,9 @@ class SynthesizedDroneAgent(DroneAgent):
         """
         step = super().start(world, model)
         self.flight.controller = "synthesized"
-        self.abstraction = drone_abstraction(world.grid, self.lattice, self.max_gib)
-        self.region = goal_region(world, self.radius)
+        self.flight_abstraction = flight_abstraction(world, self.lattice, self.radius, max_gib=self.max_gib)
+        self.abstraction = self.flight_abstraction.abstraction
+        self.region = self.flight_abstraction.region
         self.controller = None
         self.guaranteed = True
         self.pending = False      # the occupancy changed under the controller: synthesize at the next boundary
@@ -111,8 +113,7 @@ class SynthesizedDroneAgent(DroneAgent):
     # --- the guarantee's bookkeeping -------------------------------------------------------------------------
 
     def _state(self) -> int:
-        mode = self.lattice.mode_of(self.x)
-        return -1 if mode < 0 else self.abstraction.state(self._cell, mode)
+        return self.flight_abstraction.state_of(self.x)
 
     def _end(self, how: str) -> None:
         """The controller stops flying: the guarantee held (goal region) or was lost; the tracker takes over."""
@@ -124,7 +125,7 @@ class SynthesizedDroneAgent(DroneAgent):
     def _synthesize(self, blocked: np.ndarray) -> None:
         """A controller for the occupancy in force, from a manoeuvre boundary; its predicted flight."""
         first = self.controller is None
-        self.controller = self.abstraction.synthesize(blocked, self.region & ~blocked)
+        self.controller = self.flight_abstraction.synthesize(blocked)
         self.pending = False
         self.predicted, self.predicted_at = self._predict(), self.flight.guaranteed_intervals
         state = self._state()
@@ -133,14 +134,13 @@ class SynthesizedDroneAgent(DroneAgent):
 
     def _still_valid(self, blocked: np.ndarray) -> bool:
         """No new obstacle lies on a cell the closed loop may sweep from here on."""
-        new = blocked & ~self.controller.blocked
+        new = self.flight_abstraction.occupancy(blocked) & ~self.controller.blocked
         if not new.any():
             return True
         a = self.abstraction
         if self.held is not None:
             pair = self.held[1]
-            pairs = [np.array([pair])] + [a.closed_loop_pairs(self.controller, int(s)) for s in a.successors(pair)]
-            pairs = np.concatenate(pairs)
+            pairs = np.concatenate([[pair], a.closed_loop_pairs(self.controller, a.successors(pair))])
         else:
             pairs = a.closed_loop_pairs(self.controller, self._state())
         return not new[a.swept_cells(pairs)].any()
@@ -148,22 +148,22 @@ class SynthesizedDroneAgent(DroneAgent):
     def _predict(self) -> list[int]:
         """The cells the drone will be in after each interval if nothing changes (the dynamics are deterministic)."""
         a, lat, p = self.abstraction, self.lattice, self.params
+        world_grid = self.flight_abstraction.world_grid
         x, cells = self.x.copy(), [self._cell]
         held = self.held
         for _ in range(10_000):
             if held is None:
-                mode = lat.mode_of(x)
-                cell = int(cells_of(a.grid, x[None, :3])[0][0])
-                if mode < 0 or self.region[cell]:
+                state = self.flight_abstraction.state_of(x)
+                if state < 0 or self.region[cells[-1]]:
                     break
-                pair = int(self.controller.choice[a.state(cell, mode)])
+                pair = int(self.controller.choice[state])
                 if pair < 0:
                     break
                 held = (lat.input_towards(x, int(a.table.mode_to[a.pair_manoeuvre[pair]])), pair, lat.intervals)
             u, pair, left = held
             for _ in range(left):
                 x = integrate_rk4(x, u, p)[-1]
-                cells.append(int(cells_of(a.grid, x[None, :3])[0][0]))
+                cells.append(int(cells_of(world_grid, x[None, :3])[0][0]))
             held = None
         return cells
 
@@ -179,7 +179,8 @@ class SynthesizedDroneAgent(DroneAgent):
             self._synthesize(view.blocked)
             fresh = True
         elif not self._still_valid(view.blocked):
-            if self.held is not None and view.blocked[self.abstraction.swept_cells(np.array([self.held[1]]))].any():
+            occupancy = self.flight_abstraction.occupancy(view.blocked)
+            if self.held is not None and occupancy[self.abstraction.swept_cells(np.array([self.held[1]]))].any():
                 self._end("lost (a change took a cell of the manoeuvre under way)")
                 return super().plan(view)
             if self.held is not None:
@@ -244,3 +245,9 @@ class SynthesizedDroneAgent(DroneAgent):
         if self.guaranteed:
             self._end("lost (the loop waited)")
         return super().wait(view)
+
+    def stats(self) -> tuple[FlightRecord | None, PlannerStats | None]:
+        # The flight record, saying so when the run ended while the guarantee was still in force.
+        if self.guaranteed and not self.flight.guarantee:
+            self.flight.guarantee = f"in force when the run ended, after {self.flight.guaranteed_intervals} intervals"
+        return super().stats()

@@ -11,13 +11,13 @@ from otg_games.agents import AgentView
 from otg_games.cli import main
 from otg_games.drone import DroneParams
 from otg_games.drone_controller import cells_of
-from otg_games.drone_lattice import DroneLattice
+from otg_games.drone_lattice import GUARANTEED_LATTICE, DroneLattice
 from otg_games.loop import run_on_the_go
 from otg_games.synthesized_drone import SynthesizedDroneAgent
 from otg_games.trace import Trace
 
-ROOM = dict(bounds=[[0, 6]] * 3, h=0.2, start=[1.0, 1.0, 1.0], goal=[5.0, 5.0, 3.0], name="wall-room")
-WALL = [[2.4, 2.8], [0.0, 3.2], [0.0, 6.0]]
+ROOM = dict(bounds=[[0, 4], [0, 4], [0, 2.4]], h=0.2, start=[0.6, 0.6, 1.0], goal=[3.4, 3.4, 1.4], name="wall-room")
+WALL = [[1.6, 2.0], [0.0, 2.4], [0.0, 2.4]]  # a wall with a 1.6 m gap at high y
 
 
 def room(*extra):
@@ -43,7 +43,7 @@ def test_static_run_holds_the_guarantee_to_the_goal_region_within_its_bound():
     assert trace.outcome.value == "reached"
     assert f.controller == "synthesized" and f.guarantee.startswith("held")
     assert 0 < f.guaranteed_intervals <= f.guarantee_bound
-    assert f.guaranteed_intervals % DroneLattice(intervals=6).intervals == 0  # whole manoeuvres
+    assert f.guaranteed_intervals % GUARANTEED_LATTICE.intervals == 0  # whole manoeuvres
     check_flight(trace, world, lambda step: world.static_blocked)
     again = Trace.from_dict(json.loads(trace.to_json()))
     assert again.flight.guarantee == f.guarantee and trace.summary()["guarantee_bound"] == f.guarantee_bound
@@ -63,7 +63,7 @@ def test_a_change_off_the_closed_loop_keeps_the_controller():
     agent, view = agent_on(world)
     controller = agent.controller
     far = world.static_blocked.copy()
-    far[world.grid.point_to_flat(np.array([5.8, 0.2, 5.8]))] = True  # a corner the closed loop never sweeps
+    far[world.grid.point_to_flat(np.array([3.8, 0.2, 2.2]))] = True  # a corner the closed loop never sweeps
     plan = agent.plan(view(far))
     assert not plan.fresh and agent.controller is controller and agent.guaranteed
 
@@ -74,7 +74,7 @@ def test_a_change_on_the_predicted_flight_renews_the_controller_at_the_boundary(
     ahead = world.static_blocked.copy()
     ahead[agent.predicted[-8]] = True  # a cell the predicted flight passes, far ahead
     plan = agent.plan(view(ahead))
-    assert plan.fresh and np.array_equal(agent.controller.blocked, ahead)
+    assert plan.fresh and np.array_equal(agent.controller.blocked, agent.flight_abstraction.occupancy(ahead))
     assert agent.guaranteed or "outside the winning domain" in agent.flight.guarantee
 
 
@@ -90,18 +90,18 @@ def test_a_change_on_the_manoeuvre_under_way_ends_the_guarantee():
 
 
 def test_a_closed_door_loses_the_guarantee_at_once_and_the_tracker_reports_blocked():
-    world = build_world(**ROOM, obstacles=[[[2.4, 2.8], [0.0, 6.0], [0.0, 6.0]]])
+    world = build_world(**ROOM, obstacles=[[[1.6, 2.0], [0.0, 4.0], [0.0, 2.4]]])
     trace = run_on_the_go(world, build_case_spec(world, "static"), SynthesizedDroneAgent(), seed=0)
     assert trace.outcome.value == "blocked"
     assert trace.flight.guarantee_bound is None and "outside the winning domain" in trace.flight.guarantee
     assert trace.flight.guaranteed_intervals == 0
 
 
-@pytest.mark.parametrize("seed, held", [(0, True), (1, False)])
+@pytest.mark.parametrize("seed, held", [(0, True), (3, False)])
 def test_case_2a_runs_keep_every_sample_off_the_obstacles_in_force(seed, held):
     """Seed 0 keeps the guarantee through the changes; seed 1 loses it to a change and the tracker finishes."""
     world = room()
-    spec = build_case_spec(world, "2a", period=4, region=[[3.2, 4.8], [3.2, 4.8], [2.0, 4.0]], count=3)
+    spec = build_case_spec(world, "2a", period=4, region=[[2.4, 3.6], [2.4, 3.6], [0.4, 2.0]], count=3)
     trace = run_on_the_go(world, spec, SynthesizedDroneAgent(), seed=seed)
     assert trace.outcome.value == "reached"
     assert trace.flight.guarantee.startswith("held") == held
@@ -118,8 +118,8 @@ def test_bad_agent_arguments_and_flags_are_refused(capsys):
 
 def test_the_cli_flies_the_synthesized_controller(tmp_path, capsys):
     path = tmp_path / "room.toml"
-    path.write_text('[world]\nbounds = [[0, 6], [0, 6], [0, 6]]\nh = 0.2\nstart = [1.0, 1.0, 1.0]\n'
-                    'goal = [5.0, 5.0, 3.0]\nobstacles = [[[2.4, 2.8], [0.0, 3.2], [0.0, 6.0]]]\n')
+    path.write_text('[world]\nbounds = [[0, 4], [0, 4], [0, 2.4]]\nh = 0.2\nstart = [0.6, 0.6, 1.0]\n'
+                    'goal = [3.4, 3.4, 1.4]\nobstacles = [[[1.6, 2.0], [0.0, 2.4], [0.0, 2.4]]]\n')
     assert main(["simulate", str(path), "--kinodynamic", "--drone-controller", "synthesized", "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["outcome"] == "reached" and summary["guarantee"].startswith("held")
