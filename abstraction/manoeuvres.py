@@ -303,6 +303,19 @@ class ManoeuvreAbstraction:
             choice[self.pair_state[ranked[first]]] = ranked[first]
         return ManoeuvreController(value, choice, usable, np.asarray(blocked, bool).copy())
 
+    def mode_after(self, pair: int) -> int:
+        """The mode a pair's manoeuvre ends in.
+
+        Parameters
+        ----------
+        pair : int
+
+        Returns
+        -------
+        int
+        """
+        return int(self.table.mode_to[self.pair_manoeuvre[pair]])
+
     def successors(self, pair: int) -> np.ndarray:
         """The successor state ids of one pair.
 

@@ -52,12 +52,15 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.ndimage import binary_dilation
 
 from abstraction import (
     Grid, InputError, ManoeuvreAbstraction, ManoeuvreController, ManoeuvreTable, build_manoeuvre_abstraction,
-    check_whole_number,
+    check_whole_number, drone_legal_moves,
 )
 from otg_games.drone import RK4_TOLERANCE, DroneParams, integrate_rk4
+from otg_games.drone_controller import cells_of  # the simulator's own point -> cell rule
+from otg_games.drone_route import fastest_route
 
 __all__ = ["DroneLattice", "drone_manoeuvre_table", "drone_abstraction", "goal_region", "route_corridor",
            "refined_grid", "refine_mask", "FlightAbstraction", "flight_abstraction", "synthesize_flight",
@@ -363,8 +366,9 @@ class LatticeFlight:
         return len(self.cells) - 1
 
 
-def fly_lattice_controller(abstraction: ManoeuvreAbstraction, controller, lattice: DroneLattice,
-                           x0: np.ndarray, max_manoeuvres: int = 1000, fine: int = 10) -> LatticeFlight:
+def fly_lattice_controller(abstraction: ManoeuvreAbstraction, controller: ManoeuvreController,
+                           lattice: DroneLattice, x0: np.ndarray, max_manoeuvres: int = 1000,
+                           fine: int = 10) -> LatticeFlight:
     """Fly the real drone (the simulator's RK4 per control interval) with a lattice controller.
 
     At every manoeuvre boundary the drone's (cell, mode) is looked up, the
@@ -372,7 +376,8 @@ def fly_lattice_controller(abstraction: ManoeuvreAbstraction, controller, lattic
     their actual values to the target mode's, held for the manoeuvre.  The
     flight checks the abstraction as it goes (``monitor``): the cell reached
     must be one of the pair's successors, and every point sampled
-    ``fine`` times per interval must lie in the pair's swept cells.
+    ``fine`` times per interval must lie in the pair's swept cells
+    (``fine=0``: no sweep check, for a quick prediction).
 
     Parameters
     ----------
@@ -385,7 +390,7 @@ def fly_lattice_controller(abstraction: ManoeuvreAbstraction, controller, lattic
         On the lattice.
     max_manoeuvres : int
     fine : int
-        Samples per control interval for the sweep check.
+        Samples per control interval for the sweep check (0: none).
 
     Returns
     -------
@@ -396,16 +401,14 @@ def fly_lattice_controller(abstraction: ManoeuvreAbstraction, controller, lattic
     InputError
         When ``x0`` is off the lattice.
     """
-    grid, table, p = abstraction.grid, abstraction.table, lattice.params
+    grid, p = abstraction.grid, lattice.params
     x = np.asarray(x0, dtype=float).copy()
     mode = lattice.mode_of(x)
     if mode < 0:
         raise InputError(f"the drone's heading, pitch and speed {x[3:6].tolist()} are not a lattice mode")
-    from otg_games.drone_controller import cells_of  # the simulator's own point -> cell rule
-
     states, inputs, cells = [x.copy()], [], []
     monitor, message, previous = "", "", None
-    fine_params = replace(p, substeps=p.substeps * fine)
+    fine_params = replace(p, substeps=p.substeps * max(1, fine))
     for _ in range(max_manoeuvres + 1):
         cell = int(cells_of(grid, x[None, :3])[0][0])
         mode = lattice.mode_of(x)
@@ -424,13 +427,14 @@ def fly_lattice_controller(abstraction: ManoeuvreAbstraction, controller, lattic
         if pair < 0:
             message = "outside the controller's winning domain"
             break
-        u = lattice.input_towards(x, int(table.mode_to[abstraction.pair_manoeuvre[pair]]))
-        swept = set(abstraction.swept_cells(np.array([pair])).tolist())
+        u = lattice.input_towards(x, abstraction.mode_after(pair))
+        swept = set(abstraction.swept_cells(np.array([pair])).tolist()) if fine else set()
         for _ in range(lattice.intervals):
-            samples = integrate_rk4(x, u, fine_params)
-            sampled, inside = cells_of(grid, samples[:, :3])
-            if not inside.all() or not set(sampled.tolist()) <= swept:
-                monitor = monitor or f"manoeuvre {len(cells)}: a sampled point left the swept cells"
+            if fine:
+                samples = integrate_rk4(x, u, fine_params)
+                sampled, inside = cells_of(grid, samples[:, :3])
+                if not inside.all() or not set(sampled.tolist()) <= swept:
+                    monitor = monitor or f"manoeuvre {len(cells)}: a sampled point left the swept cells"
             x = integrate_rk4(x, u, p)[-1]
             states.append(x.copy())
             inputs.append(u.copy())
@@ -536,11 +540,6 @@ def route_corridor(world, radius: int = CORRIDOR_CELLS, params: DroneParams = Dr
     -------
     bool[n_cells]
     """
-    from scipy.ndimage import binary_dilation
-
-    from abstraction import drone_legal_moves
-    from otg_games.drone_route import fastest_route
-
     radius = check_whole_number(radius, "corridor", minimum=0)
     grid, free = world.grid, ~world.static_blocked
     legal, offsets = drone_legal_moves(grid, world.static_blocked)
@@ -615,8 +614,6 @@ class FlightAbstraction:
         -------
         int
         """
-        from otg_games.drone_controller import cells_of  # the simulator's own point -> cell rule
-
         mode = self.lattice.mode_of(x)
         if mode < 0:
             return -1

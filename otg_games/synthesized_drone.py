@@ -43,7 +43,7 @@ from abstraction import InputError, check_whole_number
 from otg_games.agents import AgentStep, AgentView, DroneAgent, PlanResult, Stop
 from otg_games.drone import DroneParams, integrate_rk4
 from otg_games.drone_controller import cells_of
-from otg_games.drone_lattice import GUARANTEED_LATTICE, DroneLattice, flight_abstraction
+from otg_games.drone_lattice import GUARANTEED_LATTICE, DroneLattice, flight_abstraction, fly_lattice_controller
 from otg_games.trace import FlightRecord, PlannerStats
 
 __all__ = ["SynthesizedDroneAgent"]
@@ -146,26 +146,18 @@ class SynthesizedDroneAgent(DroneAgent):
         return not new[a.swept_cells(pairs)].any()
 
     def _predict(self) -> list[int]:
-        """The cells the drone will be in after each interval if nothing changes (the dynamics are deterministic)."""
-        a, lat, p = self.abstraction, self.lattice, self.params
+        """The world cells after each interval if nothing changes (the dynamics are deterministic)."""
         world_grid = self.flight_abstraction.world_grid
         x, cells = self.x.copy(), [self._cell]
-        held = self.held
-        for _ in range(10_000):
-            if held is None:
-                state = self.flight_abstraction.state_of(x)
-                if state < 0 or self.region[cells[-1]]:
-                    break
-                pair = int(self.controller.choice[state])
-                if pair < 0:
-                    break
-                held = (lat.input_towards(x, int(a.table.mode_to[a.pair_manoeuvre[pair]])), pair, lat.intervals)
-            u, pair, left = held
+        if self.held is not None:  # the rest of the manoeuvre under way, then the controller from its end
+            u, _, left = self.held
             for _ in range(left):
-                x = integrate_rk4(x, u, p)[-1]
+                x = integrate_rk4(x, u, self.params)[-1]
                 cells.append(int(cells_of(world_grid, x[None, :3])[0][0]))
-            held = None
-        return cells
+        if self.lattice.mode_of(x) < 0:
+            return cells
+        flight = fly_lattice_controller(self.abstraction, self.controller, self.lattice, x, fine=0)
+        return cells + cells_of(world_grid, flight.states[1:, :3])[0].tolist()
 
     # --- the agent protocol ----------------------------------------------------------------------------------
 
@@ -237,8 +229,7 @@ class SynthesizedDroneAgent(DroneAgent):
         if pair < 0:
             self._end("lost (the drone is outside the winning domain of the occupancy in force)")
             return
-        mode = int(a.table.mode_to[a.pair_manoeuvre[pair]])
-        self.held = (self.lattice.input_towards(self.x, mode), pair, self.lattice.intervals)
+        self.held = (self.lattice.input_towards(self.x, a.mode_after(pair)), pair, self.lattice.intervals)
 
     def wait(self, view: AgentView) -> AgentStep | Stop:
         # The controller never waits (it has a manoeuvre wherever it wins); a wait is the tracker's braking.
