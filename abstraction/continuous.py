@@ -39,7 +39,7 @@ import numpy as np
 from abstraction._memory import release_freed_memory
 from abstraction.errors import InputError
 from abstraction.grid import CellIndexing, c_strides
-from solvers import GameGraph, predecessors
+from solvers import BipartiteRelation, GameGraph, predecessors
 
 __all__ = ["UniformGrid", "ContinuousAbstraction", "build_abstraction", "rk4"]
 
@@ -219,6 +219,9 @@ class ContinuousAbstraction:
     pred_pairs : int32[n_transitions]
         The pairs that may land in each cell (built with the abstraction,
         as SCOTS builds its ``pre`` arrays: synthesis starts from both).
+    relation : solvers.BipartiteRelation
+        The same relation, validated and prepared for the fixed point
+        (built with the abstraction, like ``pre``).
     """
 
     states: UniformGrid
@@ -230,6 +233,7 @@ class ContinuousAbstraction:
     succ_indices: np.ndarray = field(repr=False)
     pred_indptr: np.ndarray = field(repr=False, default=None)
     pred_pairs: np.ndarray = field(repr=False, default=None)
+    relation: BipartiteRelation = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.pred_indptr is None or self.pred_pairs is None:
@@ -237,6 +241,9 @@ class ContinuousAbstraction:
             indptr, pairs = predecessors(self.states.n_cells, self.succ_indptr, self.succ_indices)
             object.__setattr__(self, "pred_indptr", indptr)
             object.__setattr__(self, "pred_pairs", pairs)
+        relation = BipartiteRelation(self.states.n_cells, self.pair_cell, self.succ_indptr, self.succ_indices,
+                                     pred=(self.pred_indptr, self.pred_pairs))
+        object.__setattr__(self, "relation", relation)
 
     @property
     def n_pairs(self) -> int:

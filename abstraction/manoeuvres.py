@@ -34,7 +34,7 @@ import numpy as np
 
 from abstraction.errors import GameTooLargeError, InputError
 from abstraction.grid import Grid
-from solvers import bipartite_reach, expand_ranges, predecessors
+from solvers import BipartiteRelation, expand_ranges, predecessors
 
 __all__ = ["ManoeuvreTable", "ManoeuvreAbstraction", "ManoeuvreController", "build_manoeuvre_abstraction",
            "estimate_manoeuvre_bytes"]
@@ -186,8 +186,10 @@ class ManoeuvreAbstraction:
     succ_indptr : int64[P + 1]
     succ_indices : int32[T]
         Successor state ids.
-    pred : (int64[n_states + 1], int32[T])
-        The predecessor relation (:func:`solvers.predecessors`).
+    relation : solvers.BipartiteRelation
+        The relation validated once, with its predecessors
+        (:func:`solvers.predecessors`): every synthesis pays only for its
+        fixed point.
     """
 
     grid: Grid
@@ -196,7 +198,7 @@ class ManoeuvreAbstraction:
     pair_manoeuvre: np.ndarray = field(repr=False)
     succ_indptr: np.ndarray = field(repr=False)
     succ_indices: np.ndarray = field(repr=False)
-    pred: tuple[np.ndarray, np.ndarray] = field(repr=False)
+    relation: BipartiteRelation = field(repr=False)
 
     @property
     def n_states(self) -> int:
@@ -290,11 +292,11 @@ class ManoeuvreAbstraction:
             raise InputError(f"target_cells must have one entry per cell ({self.grid.n_cells})")
         usable = self.usable(blocked)
         target = np.repeat(target_cells & ~np.asarray(blocked, bool), self.table.n_modes)
-        result = bipartite_reach(self.n_states, self.pair_state, self.succ_indptr, self.succ_indices, target,
-                                 pred=self.pred, usable=usable)
+        result = self.relation.reach(target, usable=usable)
         value = result.value
-        achieving = np.flatnonzero((result.pair_level >= 0)
-                                   & (result.pair_level == value[self.pair_state] - 1) & ~target[self.pair_state])
+        done = np.flatnonzero(result.pair_level >= 0)  # few of the pairs: the rest never won
+        states = self.pair_state[done]
+        achieving = done[(result.pair_level[done] == value[states] - 1) & ~target[states]]
         choice = np.full(self.n_states, -1, dtype=np.int64)
         if achieving.size:
             order = np.lexsort((self.table.preference[self.pair_manoeuvre[achieving]], self.pair_state[achieving]))
@@ -456,5 +458,7 @@ def build_manoeuvre_abstraction(grid: Grid, table: ManoeuvreTable, max_bytes: in
     del positions
     succ_indices = (succ_cells * table.n_modes + np.repeat(table.mode_to[pair_man], counts)).astype(np.int32)
     del succ_cells
-    pred = predecessors(n_states, succ_indptr, succ_indices)
-    return ManoeuvreAbstraction(grid, table, pair_state, pair_man.astype(np.int32), succ_indptr, succ_indices, pred)
+    relation = BipartiteRelation(n_states, pair_state, succ_indptr, succ_indices,
+                                 pred=predecessors(n_states, succ_indptr, succ_indices))
+    return ManoeuvreAbstraction(grid, table, pair_state, pair_man.astype(np.int32), succ_indptr, succ_indices,
+                                relation)

@@ -28,7 +28,7 @@ import numpy as np
 
 from abstraction.continuous import ContinuousAbstraction
 from abstraction.errors import InputError
-from solvers import bipartite_reach, solve_reach_avoid, solve_safety
+from solvers import solve_reach_avoid, solve_safety
 
 __all__ = ["Controller", "synthesize"]
 
@@ -152,11 +152,11 @@ def synthesize(abstraction: ContinuousAbstraction, *, reach=None, avoid=None, sa
     allowed = np.zeros((n, abstraction.inputs.n_cells), dtype=bool)
     if reach is not None and avoid is None:
         target = _mask(abstraction, reach, "reach")
-        fixed = bipartite_reach(n, abstraction.pair_cell, abstraction.succ_indptr, abstraction.succ_indices, target,
-                                pred=(abstraction.pred_indptr, abstraction.pred_pairs))
-        cells = abstraction.pair_cell
-        best = (fixed.pair_level >= 0) & (fixed.pair_level == fixed.value[cells] - 1) & ~target[cells]
-        allowed[cells[best], pair_input[best]] = True
+        fixed = abstraction.relation.reach(target)
+        done = np.flatnonzero(fixed.pair_level >= 0)  # few of the pairs: the rest never won
+        cells = abstraction.pair_cell[done]
+        best = done[(fixed.pair_level[done] == fixed.value[cells] - 1) & ~target[cells]]
+        allowed[abstraction.pair_cell[best], pair_input[best]] = True
         return Controller(abstraction, "reach", fixed.value >= 0, target, fixed.value, allowed)
     game = abstraction.game()
     pad = np.zeros(m, dtype=bool)

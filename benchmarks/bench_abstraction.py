@@ -11,7 +11,7 @@ abstraction 3.06-3.27 s, synthesis 0.18-0.40 s, 266 MB (shared/BENCHMARKS.md).
 
 Synthesis is timed two ways: ``synthesis_seconds`` is everything after the
 transition relation exists (the fixed point and the controller),
-``attractor_seconds`` the fixed point alone (``solvers.bipartite_reach``).
+``attractor_seconds`` the fixed point alone (``BipartiteRelation.reach``).
 Like SCOTS, the abstraction step builds the predecessor relation (``pre``)
 beside the successors, so the split of the work is SCOTS's.  Peak memory
 is the process's high-water mark (VmHWM) after abstraction and synthesis.
@@ -29,7 +29,7 @@ import numpy as np
 
 from abstraction.synthesis import synthesize
 from otg_games.vehicle import simulate_closed_loop, vehicle_dynamics, vehicle_problem
-from solvers import bipartite_reach
+
 
 
 def peak_mib() -> float:
@@ -59,9 +59,7 @@ def main(argv=None) -> int:
         controller = synthesize(abstraction, reach=problem.target)
         t2 = time.perf_counter()
         peak = peak_mib()
-        bipartite_reach(problem.states.n_cells, abstraction.pair_cell, abstraction.succ_indptr,
-                        abstraction.succ_indices, np.asarray(problem.target, dtype=bool),
-                        pred=(abstraction.pred_indptr, abstraction.pred_pairs))
+        abstraction.relation.reach(np.asarray(problem.target, dtype=bool))
         t3 = time.perf_counter()
         build.append(t1 - t0)
         synth.append(t2 - t1)

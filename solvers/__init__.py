@@ -19,7 +19,7 @@ no move is owed), checkable by :func:`verify_solution`.
 
 from solvers._kernels import expand_ranges
 from solvers.attractor import Attractor, attractor, strategy_depth
-from solvers.bipartite import BipartiteReach, bipartite_reach, predecessors
+from solvers.bipartite import BipartiteReach, BipartiteRelation, bipartite_reach, predecessors
 from solvers.errors import InvalidGameError, PGSolverFormatError, SolverError, VerificationError
 from solvers.constants import NO_MOVE, PLAYER_ENVIRONMENT, PLAYER_PLANNER
 from solvers.graph import GameGraph
@@ -40,6 +40,7 @@ __all__ = [
     "attractor",
     "strategy_depth",
     "BipartiteReach",
+    "BipartiteRelation",
     "bipartite_reach",
     "predecessors",
     "expand_ranges",

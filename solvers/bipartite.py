@@ -22,7 +22,7 @@ import scipy.sparse as sp
 from solvers._kernels import expand_ranges, unique_ids
 from solvers.errors import InvalidGameError
 
-__all__ = ["BipartiteReach", "bipartite_reach", "predecessors"]
+__all__ = ["BipartiteReach", "BipartiteRelation", "bipartite_reach", "predecessors"]
 
 
 class BipartiteReach(NamedTuple):
@@ -63,10 +63,135 @@ def predecessors(n_cells: int, succ_indptr: np.ndarray, succ_indices: np.ndarray
     return backward.indptr.astype(np.int64, copy=False), backward.indices.astype(np.int32, copy=False)
 
 
+class BipartiteRelation:
+    """A validated "choose, then nature picks" relation, solved for many targets and masks.
+
+    Everything that does not depend on the target is checked and prepared
+    once: the shapes and id ranges, the predecessor relation, each pair's
+    successor count and, when the pairs come grouped by cell (an
+    abstraction's layout), each cell's range of pairs.  A controller that
+    is synthesized anew for every occupancy (the on-the-go drone) pays
+    only for the fixed point itself.
+
+    Parameters
+    ----------
+    n_cells : int
+    pair_cell : int array (n_pairs,)
+        The cell each pair belongs to (sorted or not).  Kept, not copied.
+    succ_indptr : int array (n_pairs + 1,)
+    succ_indices : int array (n_transitions,)
+        CSR of each pair's successor cells (every pair has at least one).
+    pred : (pred_indptr, pred_pairs), optional
+        :func:`predecessors` of the relation, when already built (else built here).
+
+    Raises
+    ------
+    InvalidGameError
+        For mismatched shapes, a pair without successors, or ids out of range.
+
+    Examples
+    --------
+    >>> rel = BipartiteRelation(3, np.array([0, 1]), np.array([0, 1, 2]), np.array([1, 2]))
+    >>> rel.reach(np.array([False, False, True])).value.tolist()
+    [2, 1, 0]
+    >>> rel.reach(np.array([False, False, True]), usable=np.array([True, False])).value.tolist()
+    [-1, -1, 0]
+    """
+
+    def __init__(self, n_cells: int, pair_cell: np.ndarray, succ_indptr: np.ndarray, succ_indices: np.ndarray,
+                 pred: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+        pair_cell = np.asarray(pair_cell)  # kept in its own integer type: no copy of the abstraction's arrays
+        succ_indptr = np.asarray(succ_indptr)
+        succ_indices = np.asarray(succ_indices)
+        if not (np.issubdtype(pair_cell.dtype, np.integer) and np.issubdtype(succ_indptr.dtype, np.integer)):
+            raise InvalidGameError("pair_cell and succ_indptr must hold integers")
+        n_cells = int(n_cells)
+        m = pair_cell.shape[0]
+        if succ_indptr.shape != (m + 1,):
+            raise InvalidGameError(f"expected succ_indptr of shape ({m + 1},), got {succ_indptr.shape}")
+        count = np.diff(succ_indptr)
+        if m and count.min() < 1:
+            raise InvalidGameError(f"pair {int(np.argmin(count))} has no successor")
+        if succ_indices.size and (succ_indices.min() < 0 or succ_indices.max() >= n_cells):
+            raise InvalidGameError("a successor id lies outside the cells")
+        if m and (pair_cell.min() < 0 or pair_cell.max() >= n_cells):
+            raise InvalidGameError("a pair's cell lies outside the cells")
+        self.n_cells, self.n_pairs = n_cells, m
+        self.pair_cell, self.succ_indptr, self.succ_indices = pair_cell, succ_indptr, succ_indices
+        self.pred = predecessors(n_cells, succ_indptr, succ_indices) if pred is None else pred
+        self._count = count.astype(np.int64)  # np.subtract.at's fast path
+        # pairs grouped by cell: the pairs of a decided cell are closed at once, their counters set out of
+        # reach of zero, so that they never come up as done again (no de-duplication of them)
+        grouped = m and bool((np.diff(pair_cell) >= 0).all())
+        self.cell_ptr = np.searchsorted(pair_cell, np.arange(n_cells + 1)) if grouped else None
+
+    def reach(self, target: np.ndarray, usable: np.ndarray | None = None) -> BipartiteReach:
+        """Cells that can force reaching ``target`` (see :func:`bipartite_reach`).
+
+        Parameters
+        ----------
+        target : bool[n_cells]
+        usable : bool[n_pairs], optional
+            The pairs the controller may pick (default: all).
+
+        Returns
+        -------
+        BipartiteReach
+
+        Raises
+        ------
+        InvalidGameError
+            For masks of the wrong shape or type.
+        """
+        n_cells, m, pair_cell, cell_ptr = self.n_cells, self.n_pairs, self.pair_cell, self.cell_ptr
+        target = np.asarray(target, dtype=bool)
+        if target.shape != (n_cells,):
+            raise InvalidGameError(f"expected target of shape ({n_cells},), got {target.shape}")
+        if usable is not None:
+            usable = np.asarray(usable)
+            if usable.dtype != bool or usable.shape != (m,):
+                raise InvalidGameError(f"usable must be a bool array of shape ({m},), "
+                                       f"got {usable.dtype} {usable.shape}")
+        rindptr, rpairs = self.pred
+        count = self._count.copy()
+        value = np.full(n_cells, -1, dtype=np.int64)
+        value[target] = 0
+        pair_level = np.full(m, -1, dtype=np.int32)
+        stamp_pairs = np.empty(m, dtype=np.int32)
+        stamp_cells = np.empty(n_cells, dtype=np.int32)
+        frontier = np.flatnonzero(target)
+        closed = np.int64(1) << np.int64(40)  # above any pair's number of successors
+        if usable is not None:
+            count[~usable] = closed
+        if cell_ptr is not None:
+            count[expand_ranges(cell_ptr, frontier)[0]] = closed
+        level = 0
+        while frontier.shape[0]:
+            positions, _ = expand_ranges(rindptr, frontier)
+            preds = rpairs[positions]
+            np.subtract.at(count, preds, 1)
+            done = unique_ids(preds[np.take(count, preds) == 0], stamp_pairs)
+            if cell_ptr is None:
+                done = done[value[pair_cell[done]] < 0]  # a decided cell's later pairs do not achieve its value
+            # (grouped: a decided cell's pairs are closed, so every pair done here belongs to a new cell)
+            pair_level[done] = level
+            cells = unique_ids(pair_cell[done], stamp_cells)
+            level += 1
+            value[cells] = level
+            if cell_ptr is not None:
+                count[expand_ranges(cell_ptr, cells)[0]] = closed
+            frontier = cells
+        return BipartiteReach(value, pair_level)
+
+
 def bipartite_reach(n_cells: int, pair_cell: np.ndarray, succ_indptr: np.ndarray, succ_indices: np.ndarray,
                     target: np.ndarray, pred: tuple[np.ndarray, np.ndarray] | None = None,
                     usable: np.ndarray | None = None) -> BipartiteReach:
     """Cells that can force reaching ``target``, with their values.
+
+    One call validates and prepares the relation, then solves it; to solve
+    one relation for many targets or masks, build a
+    :class:`BipartiteRelation` once and call its ``reach``.
 
     Parameters
     ----------
@@ -105,55 +230,7 @@ def bipartite_reach(n_cells: int, pair_cell: np.ndarray, succ_indptr: np.ndarray
     >>> r.value.tolist(), r.pair_level.tolist()
     ([2, 1, 0, -1], [1, 0, -1])
     """
-    pair_cell = np.asarray(pair_cell)  # kept in its own integer type: no copy of the abstraction's arrays
-    succ_indptr = np.asarray(succ_indptr)
-    succ_indices = np.asarray(succ_indices)
-    if not (np.issubdtype(pair_cell.dtype, np.integer) and np.issubdtype(succ_indptr.dtype, np.integer)):
-        raise InvalidGameError("pair_cell and succ_indptr must hold integers")
     target = np.asarray(target, dtype=bool)
-    m = pair_cell.shape[0]
-    if succ_indptr.shape != (m + 1,) or target.shape != (n_cells,):
-        raise InvalidGameError(f"expected succ_indptr of shape ({m + 1},) and target of shape ({n_cells},), "
-                               f"got {succ_indptr.shape} and {target.shape}")
-    count = np.diff(succ_indptr)
-    if m and count.min() < 1:
-        raise InvalidGameError(f"pair {int(np.argmin(count))} has no successor")
-    if succ_indices.size and (succ_indices.min() < 0 or succ_indices.max() >= n_cells):
-        raise InvalidGameError("a successor id lies outside the cells")
-    if m and (pair_cell.min() < 0 or pair_cell.max() >= n_cells):
-        raise InvalidGameError("a pair's cell lies outside the cells")
-    if usable is not None:
-        usable = np.asarray(usable)
-        if usable.dtype != bool or usable.shape != (m,):
-            raise InvalidGameError(f"usable must be a bool array of shape ({m},), got {usable.dtype} {usable.shape}")
-    rindptr, rpairs = predecessors(n_cells, succ_indptr, succ_indices) if pred is None else pred
-    count = count.astype(np.int64)  # np.subtract.at's fast path
-    value = np.full(n_cells, -1, dtype=np.int64)
-    value[target] = 0
-    pair_level = np.full(m, -1, dtype=np.int32)
-    stamp_pairs = np.empty(m, dtype=np.int32)
-    stamp_cells = np.empty(n_cells, dtype=np.int32)
-    frontier = np.flatnonzero(target)
-    # pairs grouped by cell (the abstraction's layout): the pairs of a decided cell are closed at once, their
-    # counters set out of reach of zero, so that they never come up as done again (no de-duplication of them)
-    cell_ptr = np.searchsorted(pair_cell, np.arange(n_cells + 1)) if m and (np.diff(pair_cell) >= 0).all() else None
-    closed = np.int64(1) << np.int64(40)  # above any pair's number of successors
-    if usable is not None:
-        count[~usable] = closed
-    if cell_ptr is not None:
-        count[expand_ranges(cell_ptr, frontier)[0]] = closed
-    level = 0
-    while frontier.shape[0]:
-        positions, _ = expand_ranges(rindptr, frontier)
-        preds = rpairs[positions]
-        np.subtract.at(count, preds, 1)
-        done = unique_ids(preds[count[preds] == 0], stamp_pairs)
-        done = done[value[pair_cell[done]] < 0]  # a decided cell's later pairs do not achieve its value
-        pair_level[done] = level
-        cells = unique_ids(pair_cell[done], stamp_cells)
-        level += 1
-        value[cells] = level
-        if cell_ptr is not None:
-            count[expand_ranges(cell_ptr, cells)[0]] = closed
-        frontier = cells
-    return BipartiteReach(value, pair_level)
+    if target.shape != (int(n_cells),):
+        raise InvalidGameError(f"expected target of shape ({n_cells},), got {target.shape}")
+    return BipartiteRelation(n_cells, pair_cell, succ_indptr, succ_indices, pred).reach(target, usable)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from solvers import GameGraph, InvalidGameError, attractor, bipartite_reach
+from solvers import BipartiteRelation, GameGraph, InvalidGameError, attractor, bipartite_reach
 
 
 def random_abstraction(rng, n_cells, n_inputs):
@@ -91,3 +91,29 @@ def test_a_usable_mask_of_the_wrong_shape_is_refused():
     with pytest.raises(InvalidGameError, match="usable"):
         bipartite_reach(2, np.array([0]), np.array([0, 1]), np.array([1]), np.array([False, True]),
                         usable=np.ones(3, bool))
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_one_relation_solved_many_times_answers_as_fresh_calls(seed):
+    """A BipartiteRelation reused across targets and masks keeps no state from one solve to the next."""
+    rng = np.random.default_rng(1300 + seed)
+    n = int(rng.integers(2, 60))
+    pair_cell, indptr, indices = random_abstraction(rng, n, int(rng.integers(1, 5)))
+    relation = BipartiteRelation(n, pair_cell, indptr, indices)
+    for _ in range(4):
+        target = rng.random(n) < 0.15
+        usable = rng.random(pair_cell.shape[0]) < 0.8 if rng.random() < 0.5 else None
+        reused = relation.reach(target, usable=usable)
+        fresh = bipartite_reach(n, pair_cell, indptr, indices, target, usable=usable)
+        assert np.array_equal(reused.value, fresh.value)
+        assert np.array_equal(reused.pair_level, fresh.pair_level)
+
+
+def test_a_relation_refuses_bad_arrays_once_and_bad_targets_per_solve():
+    with pytest.raises(InvalidGameError, match="outside the cells"):
+        BipartiteRelation(2, np.array([0]), np.array([0, 1]), np.array([2]))
+    relation = BipartiteRelation(2, np.array([0]), np.array([0, 1]), np.array([1]))
+    with pytest.raises(InvalidGameError, match="target"):
+        relation.reach(np.array([True, False, False]))
+    with pytest.raises(InvalidGameError, match="usable"):
+        relation.reach(np.array([False, True]), usable=np.array([1]))
