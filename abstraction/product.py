@@ -208,8 +208,10 @@ def _within_rows(x: np.ndarray, deg: np.ndarray, first: np.ndarray) -> np.ndarra
     starts at row ``first[r]``): the successor moves of one environment
     vertex per column.
     """
-    c = np.cumsum(x, axis=0, dtype=np.int64)
-    return c - np.repeat(c[first] - x[first], deg, axis=0)
+    # int32: a column's sum is at most the number of rows (environment moves of one stage), far below 2**31
+    c = np.cumsum(x, axis=0, dtype=np.int32)
+    c -= np.repeat(c[first] - x[first], deg, axis=0)
+    return c
 
 
 @dataclass(frozen=True, eq=False)
@@ -430,7 +432,7 @@ def build_product_game(
     np.cumsum(count, out=indptr[1:])
     owner = np.zeros(n_vertices, dtype=np.int8)
     owner[layout.n_planner : layout.n_planner + layout.n_stage_vertices] = 1
-    game = GameGraph(owner, indptr, np.concatenate(indices).astype(np.int32))
+    game = GameGraph(owner, indptr, np.concatenate(indices).astype(np.int32, copy=False))
     encoding = GameEncoding(
         env=env, grid=grid, free_cells=free_cells, free_index=free_index, period=int(period),
         planner_offset=layout.planner_offset, planner_slots=layout.slots, n_planner=layout.n_planner,
@@ -493,7 +495,8 @@ def _planner_edges(env: EnvModel, grid: Grid, static_blocked: np.ndarray, free: 
         base[wrap] = b
         row_legal = np.repeat(legal, slots[states], axis=0)  # (rows, n_free, m)
         counts.append(row_legal.sum(axis=2).reshape(-1))
-        dst = base[:, None, None] + dest_cell[None, :, :]
+        # int32 vertex ids: check_size keeps every id below 2**31 - 1
+        dst = base.astype(np.int32)[:, None, None] + dest_cell.astype(np.int32)[None, :, :]
         indices.append(dst[row_legal])
     return np.concatenate(counts), np.concatenate(indices)
 
@@ -533,7 +536,7 @@ def _environment_edges(env: EnvModel, j: int, comp, free: _FreeCells, layout: Pr
         dest_base[m_] = layout.stage_offset[nxt_stage[m_]] + layout.stage_index[nxt_stage[m_], s_next[m_]] * n_free
     # (pairs, cells): may the environment take this move with the agent at that cell?
     on_agent = comp.core[new_value][:, free.cells]
-    dst = dest_base[:, None] + np.arange(n_free)[None, :]
+    dst = dest_base.astype(np.int32)[:, None] + np.arange(n_free, dtype=np.int32)[None, :]  # ids below 2**31
     if collision == "lose":
         dst = np.where(on_agent, sink, dst)
         # one sink edge per vertex: keep the first move onto the agent of each vertex
@@ -549,7 +552,7 @@ def _environment_edges(env: EnvModel, j: int, comp, free: _FreeCells, layout: Pr
     vcount[nz] = within[(first + deg - 1)[nz]]
     vstart = np.concatenate([[0], np.cumsum(vcount.reshape(-1))[:-1]]).reshape(vcount.shape)
     pos = vstart[pair_state] + rank
-    block = np.empty(int(vcount.sum()), dtype=np.int64)
+    block = np.empty(int(vcount.sum()), dtype=np.int32)
     block[pos[allowed]] = dst[allowed]
     return vcount.reshape(-1), block
 

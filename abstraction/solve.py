@@ -83,6 +83,10 @@ class ProductSolution:
     env_script : object or None
         Structural methods, not winnable: the environment's counter-strategy
         (``placement(cell, changes) -> cells``) for the counterexample.
+    refinement : object or None
+        The case kind's refinement of its game face this game was built on
+        (None: its coarse face); counterexample-guided refinement goes on
+        from there.
     """
 
     method: str
@@ -103,6 +107,7 @@ class ProductSolution:
     reason: str = ""
     strategy: object = field(default=None, repr=False)
     env_script: object = field(default=None, repr=False)
+    refinement: object = None
 
     @property
     def start_moves(self) -> int | None:

@@ -241,7 +241,7 @@ def _solve_case(world, case, method, max_gib, refine, verify, stage) -> Verdict:
     product = rules.solve_game(model, method=method, max_bytes=max_bytes)
     stage("checking the verdict")
     verdict, spurious = _verdict_of(product, world, case, rules, verify)
-    refinement, rounds = None, 0
+    refinement, rounds = product.refinement, 0  # a kind may start on a finer face than its coarse one
     while spurious and refine and method != "bitset":
         # counterexample-guided refinement: a finer face where the play broke a rule
         nxt = rules.refine(model, refinement, spurious)

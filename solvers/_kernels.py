@@ -146,13 +146,44 @@ def attractor_kernel(
 def pick_successor(
     indptr: np.ndarray,
     indices: np.ndarray,
-    sources: np.ndarray,
     movers: np.ndarray,
     allowed: np.ndarray,
 ) -> np.ndarray:
-    """For every vertex in ``movers``, some successor in ``allowed`` (else NO_MOVE)."""
+    """For every vertex in ``movers``, some successor in ``allowed`` (else NO_MOVE): the last in its row.
+
+    No per-edge source array is built.  Few movers: only their rows are
+    read.  Many: one pass over the edges and a segmented maximum of the
+    allowed positions per row.
+
+    Examples
+    --------
+    >>> pick_successor(np.array([0, 2, 3]), np.array([0, 1, 1]), np.array([True, False]),
+    ...                np.array([True, True])).tolist()
+    [1, -1]
+    """
     n = movers.shape[0]
     strategy = np.full(n, NO_MOVE, dtype=np.int32)
-    ok = movers[sources] & allowed[indices]
-    strategy[sources[ok]] = indices[ok]
+    degree = np.diff(indptr)
+    rows = np.flatnonzero(movers & (degree > 0))
+    if rows.shape[0] == 0:
+        return strategy
+    if 4 * rows.shape[0] < n:
+        positions, lengths = expand_ranges(indptr, rows)
+        succ = indices[positions]
+        ok = allowed[succ]
+        strategy[np.repeat(rows, lengths)[ok]] = succ[ok]
+        return strategy
+    # only the edges from the first mover's row to the last one's (a product game's stages are contiguous)
+    lo, hi = int(rows[0]), int(rows[-1]) + 1
+    e_lo, e_hi = int(indptr[lo]), int(indptr[hi])
+    ok = allowed[indices[e_lo:e_hi]]
+    ok &= np.repeat(movers[lo:hi], degree[lo:hi])
+    # 1 + the edge's offset where allowed, 0 elsewhere: a segmented maximum finds each row's last allowed edge
+    position = np.arange(1, e_hi - e_lo + 1, dtype=np.int32 if e_hi - e_lo < 2**31 - 1 else np.int64)
+    position *= ok
+    nonempty = lo + np.flatnonzero(degree[lo:hi] > 0)
+    # segment i runs from row nonempty[i]'s start to the next non-empty row's: exactly row nonempty[i]
+    last = np.maximum.reduceat(position, indptr[nonempty] - e_lo)
+    found = last > 0
+    strategy[nonempty[found]] = indices[e_lo + last[found] - 1]
     return strategy

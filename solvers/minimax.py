@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from solvers._kernels import expand_ranges
+from solvers._kernels import expand_ranges, unique_ids
 from solvers.constants import NO_MOVE
 from solvers.graph import GameGraph, check_mask, check_player
 
@@ -105,10 +105,11 @@ def minimax_moves(game: GameGraph, target: Any, player: int = 0, *, counted: Any
     remaining = game.out_degree.astype(np.int64)
     start = target_mask | (~mine & (remaining == 0))
     value[start] = 0
+    stamp = np.empty(n, dtype=np.int64)  # scratch of unique_ids: distinct ids in O(k), no sort
     pending: dict[int, list[np.ndarray]] = {0: [np.flatnonzero(start)]}
     while pending:
         level = min(pending)
-        frontier = np.unique(np.concatenate(pending.pop(level)))
+        frontier = unique_ids(np.concatenate(pending.pop(level)), stamp)
         while frontier.shape[0]:
             positions, lengths = expand_ranges(rindptr, frontier)
             preds = rindices[positions].astype(np.int64)
@@ -116,14 +117,17 @@ def minimax_moves(game: GameGraph, target: Any, player: int = 0, *, counted: Any
             still_open = value[preds] < 0
             preds, succs = preds[still_open], succs[still_open]
             own = mine[preds]
-            # the player's vertices take their first (cheapest) settled successor
-            joined_p, first = np.unique(preds[own], return_index=True)
+            # the player's vertices take a settled successor: all of this wave's cost the same
+            own_preds, own_succs = preds[own], succs[own]
+            stamp[own_preds] = np.arange(own_preds.shape[0])
+            keep = np.flatnonzero(stamp[own_preds] == np.arange(own_preds.shape[0]))
+            joined_p = own_preds[keep]
             value[joined_p] = level + cost[joined_p]
-            strategy[joined_p] = succs[own][first]
+            strategy[joined_p] = own_succs[keep]
             # the opponent's join when their last successor settles (the worst one)
-            theirs, hits = np.unique(preds[~own], return_counts=True)
-            remaining[theirs] -= hits
-            joined_o = theirs[remaining[theirs] == 0]
+            theirs = preds[~own]
+            np.subtract.at(remaining, theirs, 1)
+            joined_o = unique_ids(theirs[remaining[theirs] == 0], stamp)
             value[joined_o] = level + cost[joined_o]
             joined = np.concatenate([joined_p, joined_o])
             later = joined[cost[joined] > 0]

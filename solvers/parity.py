@@ -52,7 +52,7 @@ class _Zielonka:
 
     def stay(self, region: np.ndarray, player: int, stay_in: np.ndarray) -> np.ndarray:
         movers = region & (self.game.owner == player)
-        return pick_successor(self.game.indptr, self.game.indices, self.game.sources, movers, stay_in)
+        return pick_successor(self.game.indptr, self.game.indices, movers, stay_in)
 
     def solve(self, alive: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Solve the subgame ``alive`` (no dead ends inside).

@@ -36,7 +36,7 @@ def _attr(game: GameGraph, target: np.ndarray, player: int, within: np.ndarray |
 def _stay_strategy(game: GameGraph, region: np.ndarray, player: int, stay_in: np.ndarray) -> np.ndarray:
     """A move for ``player``'s vertices in ``region`` to some successor in ``stay_in``."""
     movers = region & (game.owner == player)
-    return pick_successor(game.indptr, game.indices, game.sources, movers, stay_in)
+    return pick_successor(game.indptr, game.indices, movers, stay_in)
 
 
 def _winner_array(region_of_player: np.ndarray, player: int) -> np.ndarray:

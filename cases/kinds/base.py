@@ -24,7 +24,7 @@ solve`` pick it up by its name (``examples/custom_case_kind.py``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
 import numpy as np
@@ -362,9 +362,10 @@ class CaseKind:
         self.check_schedule(model)
         world = model.world
         face = self.game_face(model) if refinement is None else self.refined_face(model, refinement)
-        return solve_product_game(face, world.grid, world.static_blocked, world.start_cell,
-                                  world.goal_cell, model.spec.period, method=method, max_bytes=max_bytes,
-                                  size_hint=SIZE_HINT)
+        solved = solve_product_game(face, world.grid, world.static_blocked, world.start_cell,
+                                    world.goal_cell, model.spec.period, method=method, max_bytes=max_bytes,
+                                    size_hint=SIZE_HINT)
+        return solved if refinement is None else replace(solved, refinement=refinement)
 
     def check_schedule(self, model: "CaseModel") -> None:
         """Refuse the paper's schedule where it matters: the product game models a constant period.

@@ -37,12 +37,13 @@ import itertools
 import re
 import time
 import weakref
+from dataclasses import replace
 
 import numpy as np
 
 from abstraction import (
     DEFAULT_MAX_BYTES, EnvComponent, EnvModel, GameTooLargeError, InputError, ProductSolution,
-    UnsupportedParameterError, check_box, grid_distances,
+    UnsupportedParameterError, bitset_applies, check_box, estimate_product_size, grid_distances,
 )
 from abstraction.cell_strategies import TimedRoute, WaitThenDescend
 from abstraction.outrun import ReachableOccupancy, frozen_worst_distance, outrun_route
@@ -172,6 +173,15 @@ class Case4(CaseKind):
         return w
 
     @staticmethod
+    def _anchor_range(model, i: int, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The first and last anchor index per axis of mover i's lower corner, for anchor widths ``w``."""
+        grid, spec = model.grid, model.spec.movers[i]
+        size = spec.box[:, 1] - spec.box[:, 0]
+        first = np.floor((spec.region[:, 0] - grid.lo) / w + 1e-9).astype(np.int64)
+        last = np.floor((spec.region[:, 1] - size - grid.lo) / w + 1e-9).astype(np.int64)
+        return first, last
+
+    @staticmethod
     def _mover_component(model, i: int, w: np.ndarray | None = None) -> EnvComponent:
         grid = model.grid
         spec = model.spec.movers[i]
@@ -179,8 +189,7 @@ class Case4(CaseKind):
         size = spec.box[:, 1] - spec.box[:, 0]
         lo_min = spec.region[:, 0]
         lo_max = spec.region[:, 1] - size
-        first = np.floor((lo_min - grid.lo) / w + 1e-9).astype(np.int64)
-        last = np.floor((lo_max - grid.lo) / w + 1e-9).astype(np.int64)
+        first, last = Case4._anchor_range(model, i, w)
         ranges = [np.arange(a, b + 1) for a, b in zip(first, last)]
         anchors = np.array(list(itertools.product(*ranges)), dtype=np.int64).reshape(-1, grid.ndim)
         cell_lo = grid.lo + anchors * w
@@ -296,7 +305,7 @@ class Case4(CaseKind):
         if method != "auto":
             return self.solve_product(model, method=method, max_bytes=max_bytes)
         try:
-            return self.solve_product(model, method="auto", max_bytes=max_bytes)
+            return self._product_on_step_face(model, max_bytes)
         except (GameTooLargeError, UnsupportedParameterError) as exc:
             why = str(exc)
         t0 = time.perf_counter()
@@ -307,6 +316,72 @@ class Case4(CaseKind):
                                build_seconds=0.0, solve_seconds=time.perf_counter() - t0,
                                reason=f"no exact method of case 4 fits: the product game does not apply ({why}); "
                                       "no route outruns the movers' reach and no wait outlasts them")
+
+    def step_refinement(self, model) -> tuple[int, ...]:
+        """Per mover, the halvings after which its step is a whole number of anchors on every axis.
+
+        On that face no play needs a move the mover's step cannot make, the
+        spurious reason :meth:`refine` removes (capped at
+        :data:`MAX_REFINEMENTS`).
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Returns
+        -------
+        tuple of int
+
+        Examples
+        --------
+        >>> from cases import build_case, get_world, paper_case
+        >>> model = build_case(get_world("paper-2d"), paper_case("4"))
+        >>> model.rules.step_refinement(model)      # the paper's y step is half a cell
+        (1, 1)
+        """
+        levels = []
+        for i in range(len(model.spec.movers)):
+            level = 0
+            while level < MAX_REFINEMENTS and not np.allclose(self._widths(model, i, level + 1),
+                                                              self._widths(model, i, level)):
+                level += 1
+            levels.append(level)
+        return tuple(levels)
+
+    def _product_on_step_face(self, model, max_bytes: int) -> ProductSolution:
+        """The product game, on the :meth:`step_refinement` face when it is finer and fits, else on the coarse face.
+
+        Counterexample-guided refinement would reach that face anyway when
+        the coarse face's plays need moves the movers' steps cannot make
+        (paper-2d: two refinements, three solves); starting there solves
+        once.  Every face over-approximates the movers, so a finer face is
+        as sound and never less decisive.  The coarse face is kept where
+        the bitset method decides it (one one-cell mover: far cheaper), and
+        where the finer game's estimate (the coarse one's, times the growth
+        of the movers' anchors) is over the ceiling.
+        """
+        levels = self.step_refinement(model)
+        world = model.world
+        if any(levels):
+            coarse = self.game_face(model)
+            if bitset_applies(coarse, world.grid, world.static_blocked, model.spec.period):  # a reason: it does not
+                growth = 1.0  # of the environment states: each mover's anchors, before the static ones are left out
+                for i, level in enumerate(levels):
+                    counts = [np.prod(last - first + 1) for first, last in
+                              (self._anchor_range(model, i, self._widths(model, i, lv)) for lv in (0, level))]
+                    growth *= float(counts[1]) / float(counts[0])
+                size = estimate_product_size(coarse, world.grid, world.static_blocked, model.spec.period)
+                del coarse
+                if size.bytes * growth <= max_bytes:
+                    try:
+                        solved = self.solve_product(model, method="explicit", max_bytes=max_bytes, refinement=levels)
+                    except GameTooLargeError:
+                        pass  # the estimate was a guess from the coarse face; the real guard refused
+                    else:
+                        note = (f"solved on the face whose anchors divide every mover's step (refinement {levels}), "
+                                "where the coarse face's plays would need moves no step can make")
+                        return replace(solved, reason=(solved.reason + "; " if solved.reason else "") + note)
+        return self.solve_product(model, method="auto", max_bytes=max_bytes)
 
     def _reach(self, model, keep_off_goal: bool = True) -> ReachableOccupancy:
         """Where the movers may be after k changes (their one-cell anchor faces, each mover on its own).

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from abstraction import GameTooLargeError, neighbour_table
-from cases import build_case_spec, build_world, get_world, paper_case, resolve_scenario
+from cases import build_case, build_case_spec, build_world, get_world, paper_case, resolve_scenario
 from otg_games import Outcome, run_on_the_go
 from otg_games.counterexample import find_counterexample
 from otg_games.game_planner import GamePlanner
@@ -193,9 +193,19 @@ def test_paper_case_4_coarse_counterexample_is_spurious_and_refinement_makes_it_
     cx = counterexample_of(coarse, w, spec)
     assert cx.spurious and "mover 0" in cx.reason and "step" in cx.reason
     assert coarse.winnable is None and "over-approximates" in coarse.reason
-    # halving the anchors along y (mover 0, then mover 1) gives a play the simulator can make
+    # counterexample-guided refinement halves the anchors along y, mover 0 then mover 1, and stops there:
+    # the face on which every mover's step is a whole number of anchors, where the default solve starts
+    model = build_case(w, spec)
+    rules = model.rules
+    first = rules.refine(model, None, cx.reason)
+    assert first == (1, 0)
+    assert rules.refine(model, first, cx.reason.replace("mover 0", "mover 1")) == (1, 1)
+    assert rules.refine(model, (1, 1), cx.reason) is None
+    assert rules.step_refinement(model) == (1, 1)
+    # on that face the play is one the simulator can make
     refined = solve_case(w, spec)
-    assert refined.winnable is False and "2 refinements" in refined.reason
+    assert refined.winnable is False and "(1, 1)" in refined.reason
+    assert refined.product is None or refined.product.refinement == (1, 1)
     real = counterexample_of(refined, w, spec)
     assert not real.spurious and w.goal_cell not in real.trace.cells
 
