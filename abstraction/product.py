@@ -201,19 +201,6 @@ class GameEncoding:
         return {"kind": kind, "cell": cell, "state": state, "counter": counter, "stage": stage}
 
 
-def _within_rows(x: np.ndarray, deg: np.ndarray, first: np.ndarray) -> np.ndarray:
-    """Inclusive cumulative sum of ``x`` down its rows, restarting at each block.
-
-    The rows of ``x`` come in consecutive blocks of ``deg[r]`` rows (block r
-    starts at row ``first[r]``): the successor moves of one environment
-    vertex per column.
-    """
-    # int32: a column's sum is at most the number of rows (environment moves of one stage), far below 2**31
-    c = np.cumsum(x, axis=0, dtype=np.int32)
-    c -= np.repeat(c[first] - x[first], deg, axis=0)
-    return c
-
-
 @dataclass(frozen=True, eq=False)
 class ProductLayout:
     """Where every block of vertices lies: everything the sizes depend on.
@@ -520,7 +507,6 @@ def _environment_edges(env: EnvModel, j: int, comp, free: _FreeCells, layout: Pr
     deg = comp.succ_indptr[row + 1] - starts
     pair_state = np.repeat(np.arange(states_j.shape[0]), deg)   # which row of states_j
     first = np.cumsum(deg) - deg
-    safe_first = np.minimum(first, max(int(deg.sum()) - 1, 0))  # rows without moves repeat 0 times
     new_value = comp.succ_indices[np.arange(deg.sum()) - np.repeat(first - starts, deg)]
     if layout.shared:
         s_next = new_value * radix[j]  # the lone component: state = value
@@ -534,26 +520,29 @@ def _environment_edges(env: EnvModel, j: int, comp, free: _FreeCells, layout: Pr
     if (nxt_stage < k).any():
         m_ = nxt_stage < k
         dest_base[m_] = layout.stage_offset[nxt_stage[m_]] + layout.stage_index[nxt_stage[m_], s_next[m_]] * n_free
-    # (pairs, cells): may the environment take this move with the agent at that cell?
-    on_agent = comp.core[new_value][:, free.cells]
-    dst = dest_base.astype(np.int32)[:, None] + np.arange(n_free, dtype=np.int32)[None, :]  # ids below 2**31
+    # laid out (state, agent cell, successor), the order of the edges: vertex (state, cell), then its moves;
+    # successors padded to the largest degree (a pad slot is never an edge)
+    n_rows, width = states_j.shape[0], max(int(deg.max()), 1)
+    slot = np.arange(width)
+    valid = slot[None, :] < deg[:, None]                                   # (rows, width)
+    pair = np.minimum(first[:, None] + slot[None, :], max(int(deg.sum()) - 1, 0))
+    # may the environment take this move with the agent at that cell?  (the value's core holds the agent)
+    core_free = comp.core[:, free.cells]
+    on_agent = np.ascontiguousarray(core_free[new_value[pair]].transpose(0, 2, 1)) if deg.sum() else \
+        np.zeros((n_rows, n_free, width), dtype=bool)
+    on_agent &= valid[:, None, :]
+    allowed = ~on_agent
+    allowed &= valid[:, None, :]
     if collision == "lose":
-        dst = np.where(on_agent, sink, dst)
-        # one sink edge per vertex: keep the first move onto the agent of each vertex
-        allowed = ~on_agent | (_within_rows(on_agent, deg, safe_first) == 1)
-    else:
-        allowed = ~on_agent
-    allowed[:, free.goal] = False  # the target is absorbing
-    # edges of vertex (row r, cell a) in successor order: their rank within the vertex
-    within = _within_rows(allowed, deg, safe_first)
-    rank = within - 1
-    vcount = np.zeros((states_j.shape[0], n_free), dtype=np.int64)
-    nz = deg > 0
-    vcount[nz] = within[(first + deg - 1)[nz]]
-    vstart = np.concatenate([[0], np.cumsum(vcount.reshape(-1))[:-1]]).reshape(vcount.shape)
-    pos = vstart[pair_state] + rank
-    block = np.empty(int(vcount.sum()), dtype=np.int32)
-    block[pos[allowed]] = dst[allowed]
+        # one sink edge per vertex: its first move onto the agent
+        allowed |= on_agent & (np.cumsum(on_agent, axis=2, dtype=np.int8 if width < 127 else np.int32) == 1)
+    allowed[:, free.goal, :] = False  # the target is absorbing
+    # int32 vertex ids: check_size keeps every id below 2**31 - 1
+    dst = dest_base.astype(np.int32)[pair][:, None, :] + np.arange(n_free, dtype=np.int32)[None, :, None]
+    if collision == "lose":
+        dst[on_agent] = sink
+    block = dst[allowed]
+    vcount = allowed.sum(axis=2, dtype=np.int64)
     return vcount.reshape(-1), block
 
 
