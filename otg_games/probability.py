@@ -339,17 +339,26 @@ def _product_mdp(n: int, src: np.ndarray, dst: np.ndarray, prob: np.ndarray, is_
         src, dst, prob, is_env_edge = src[keep], dst[keep], prob[keep], is_env_edge[keep]
     degree = np.bincount(src, minlength=n)
     dead_ids = np.flatnonzero(degree == 0)
-    at = np.searchsorted(src, dead_ids)  # a dead end's self-loop goes before the edges of later vertices
-    entry_vertex = np.insert(src, at, dead_ids)
-    indices = np.insert(dst, at, dead_ids)
-    data = np.insert(prob, at, 1.0)
-    # a choice starts at every planner edge and at the first entry of every vertex
-    starts = ~np.insert(is_env_edge, at, False)
-    first_entry = np.cumsum(degree + (degree == 0)) - (degree + (degree == 0))
-    starts[first_entry] = True
-    indptr = np.append(np.flatnonzero(starts), entry_vertex.shape[0])
+    # every planner edge starts a choice, and so does the first edge of every vertex (an environment
+    # vertex's edges are one choice: its draw)
+    start = ~is_env_edge
+    start[(np.cumsum(degree) - degree)[degree > 0]] = True
+    start_edge = np.flatnonzero(start)
+    start_state = src[start_edge]
+    # a dead end's self-loop (one choice, one entry) goes before the edges of later vertices
+    at_edge = np.searchsorted(src, dead_ids)
+    at_choice = np.searchsorted(start_state, dead_ids)
+    indices = np.insert(dst, at_edge, dead_ids)
+    data = np.insert(prob, at_edge, 1.0)
+    choice_state = np.insert(start_state, at_choice, dead_ids)
+    # a choice's first entry moves by the self-loops inserted before it
+    before = np.zeros(start_edge.shape[0] + 1, dtype=np.int64)
+    np.add.at(before, at_choice, 1)
+    np.cumsum(before, out=before)
+    indptr = np.insert(start_edge + before[:-1], at_choice, at_edge + np.arange(dead_ids.shape[0]))
+    indptr = np.append(indptr, indices.shape[0])
     matrix = sp.csr_matrix((data, indices, indptr), shape=(indptr.shape[0] - 1, n))
-    return MDP(n_states=n, choice_state=entry_vertex[starts], probabilities=matrix)
+    return MDP(n_states=n, choice_state=choice_state, probabilities=matrix)
 
 def _within_moves(mdp: MDP, target: np.ndarray, owner: np.ndarray, horizon: int, enc) -> float:
     """Reach the target within ``horizon`` agent moves: a planner choice costs a move, a draw none."""

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
+from scipy.sparse.csgraph import breadth_first_order, connected_components
 
 from solvers._kernels import expand_ranges
 from solvers.errors import InvalidGameError
@@ -64,11 +64,14 @@ class MDP:
         p = sp.csr_matrix(self.probabilities, dtype=float)
         if p.shape != (cs.shape[0], self.n_states):
             raise InvalidGameError(f"probabilities must be {cs.shape[0]} x {self.n_states}, got {p.shape}")
-        if cs.shape[0] and (np.any(np.diff(cs) < 0) or cs[0] < 0 or cs[-1] >= self.n_states):
+        step = np.diff(cs)
+        if cs.shape[0] and (np.any(step < 0) or cs[0] < 0 or cs[-1] >= self.n_states):
             raise InvalidGameError("choice_state must be nondecreasing state ids")
-        if cs.shape[0] == 0 or np.bincount(cs, minlength=self.n_states).min() == 0:
+        # nondecreasing: every state has a choice exactly when the ids start at 0, end at n - 1 and never skip one
+        if cs.shape[0] == 0 or cs[0] != 0 or cs[-1] != self.n_states - 1 or np.any(step > 1):
             raise InvalidGameError("every state needs at least one choice")
-        if p.data.size and (p.data.min() < 0 or not np.allclose(np.asarray(p.sum(axis=1)).ravel(), 1.0)):
+        row_sums = p @ np.ones(self.n_states)
+        if (p.data.size and p.data.min() < 0) or not np.allclose(row_sums, 1.0):
             raise InvalidGameError("every choice's probabilities must be non-negative and sum to 1")
         object.__setattr__(self, "choice_state", cs)
         object.__setattr__(self, "probabilities", p)
@@ -222,33 +225,45 @@ def _support_by_successor(mdp: MDP) -> sp.csr_matrix:
     return cached
 
 
+def _pre_state_graph(mdp: MDP) -> tuple[np.ndarray, np.ndarray]:
+    """(indptr, states): for every state, the states of the choices that may lead to it (int32), built once."""
+    cached = mdp.__dict__.get("_pre_states")
+    if cached is None:
+        by_succ = _support_by_successor(mdp)
+        owner = mdp.choice_state.astype(np.int32 if mdp.n_states < 2**31 - 1 else np.int64)
+        cached = (by_succ.indptr, owner[by_succ.indices])
+        mdp.__dict__["_pre_states"] = cached
+    return cached
+
+
 def _exists_pre_closure(mdp: MDP, support: sp.csr_matrix, start: np.ndarray, allowed_choice: np.ndarray
                         ) -> np.ndarray:
     """States that reach ``start`` through allowed choices with positive probability (backward closure).
 
-    A breadth-first search backwards over the transposed support, a whole
-    frontier per round: the choices that may lead into the frontier, then
-    their states.  Each choice is expanded once, so the cost is one pass
-    over the entries plus a few array operations per round.
+    One breadth-first search (scipy's, compiled) over the state graph
+    "a choice of s may lead to t", reversed, from a virtual vertex joined to
+    every start state.  Forbidden choices are filtered out of the entries
+    first (one pass); with every choice allowed the reversed graph is
+    built once per MDP.
     """
-    by_succ = _support_by_successor(mdp)
+    n = mdp.n_states
+    indptr, pre_states = _pre_state_graph(mdp)
+    if not allowed_choice.all():
+        by_succ = _support_by_successor(mdp)
+        keep = allowed_choice[by_succ.indices]
+        kept = np.zeros(keep.shape[0] + 1, dtype=np.int64)
+        np.cumsum(keep, out=kept[1:])
+        indptr, pre_states = kept[indptr], pre_states[keep]
+    sources = np.flatnonzero(start)
     reached = start.copy()
-    spent = ~allowed_choice  # a choice is looked at once; a forbidden one never
-    stamp = np.empty(mdp.n_states, dtype=np.int64)  # de-duplicates a round's states without sorting
-    frontier = np.flatnonzero(start)
-    while frontier.size:
-        offsets, _ = expand_ranges(by_succ.indptr, frontier)
-        if not offsets.size:
-            break
-        choices = by_succ.indices[offsets]
-        choices = choices[~spent[choices]]
-        spent[choices] = True
-        states = mdp.choice_state[choices]
-        states = states[~reached[states]]
-        order = np.arange(states.shape[0])
-        stamp[states] = order
-        frontier = states[stamp[states] == order]  # one entry per state: the one whose stamp stayed
-        reached[frontier] = True
+    if sources.shape[0] == 0:
+        return reached
+    # the virtual vertex n: its row lists every start state
+    graph = sp.csr_matrix((np.ones(pre_states.shape[0] + sources.shape[0]),  # float64: what csgraph takes
+                           np.concatenate([pre_states, sources.astype(pre_states.dtype)]),
+                           np.append(indptr, indptr[-1] + sources.shape[0])), shape=(n + 1, n + 1))
+    order = breadth_first_order(graph, n, directed=True, return_predecessors=False)
+    reached[order[order < n]] = True
     return reached
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+import scipy.sparse as sp
 import pytest
 
 from solvers.errors import InvalidGameError
@@ -88,6 +89,12 @@ def test_bad_models_are_refused():
         MDP.from_chain([[0.5, 0.4], [0, 1]])
     with pytest.raises(InvalidGameError, match="at least one choice"):
         MDP(2, np.array([0]), [[1.0, 0.0]])
+    with pytest.raises(InvalidGameError, match="at least one choice"):  # state 1 skipped
+        MDP(3, np.array([0, 2]), [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    with pytest.raises(InvalidGameError, match="at least one choice"):  # the last state has none
+        MDP(2, np.array([0, 0]), [[1.0, 0.0], [0.0, 1.0]])
+    with pytest.raises(InvalidGameError, match="sum to 1"):  # a choice without any successor
+        MDP(1, np.array([0]), sp.csr_matrix((1, 1)))
 
 
 @pytest.mark.parametrize("seed", range(20))
