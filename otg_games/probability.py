@@ -39,9 +39,12 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
-from abstraction import DEFAULT_MAX_BYTES, InputError, UnsupportedParameterError, build_product_game
+from abstraction import (
+    DEFAULT_MAX_BYTES, InputError, UnsupportedParameterError, build_product_game, flat_offsets, legal_moves_batch,
+)
 from cases import CaseSpec, World, build_case
 from otg_games.loop import DEFAULT_MAX_WAIT
+from otg_games.planners import LABEL_GOAL, LABEL_OBSTACLE, LABEL_UNREACHABLE
 from solvers import MDP, expand_ranges, reach_probability
 
 __all__ = ["Probability", "case_probability", "PLANNERS"]
@@ -82,25 +85,59 @@ class Probability:
 
 
 def _wavefront_moves(world: World, enc, env) -> np.ndarray:
-    """int64[n_planner]: the destination cell the wavefront planner picks at every planner vertex (itself: wait)."""
-    from abstraction import flat_offsets, legal_moves
-    from otg_games.planners import descent_successors, wavefront_labels
+    """int64[n_planner]: the destination cell the wavefront planner picks at every planner vertex (itself: wait).
 
-    grid, goal = world.grid, world.goal_cell
-    offsets = flat_offsets(grid)
+    The planner's own rule (:func:`otg_games.planners.wavefront_labels`,
+    then :func:`otg_games.planners.descent_successors`: a neighbour one
+    label lower, ties to the centre nearest the goal's, then to the lowest
+    index), computed for many environment states at once: a breadth-first
+    search from the goal whose layers are boolean images over a chunk of
+    states, one shifted slice per move.
+    """
+    grid, goal, n = world.grid, world.goal_cell, world.grid.n_cells
+    offsets = flat_offsets(grid)[1:]
+    cells = enc.free_cells
+    dest = np.clip(cells[:, None] + offsets[None, :], 0, n - 1)          # (free cells, moves); legal keeps it inside
+    d2 = ((grid.unravel(dest.ravel()) - grid.unravel(goal)) ** 2).sum(axis=-1).reshape(dest.shape)
+    # per cell, the moves in tie-break order: the first good one is the descent's (argmin of d2 * n + dest)
+    order = np.argsort(d2 * n + dest, axis=1, kind="stable")
+    dest_sorted = np.take_along_axis(dest, order, axis=1)
     out = np.empty(enc.n_planner, dtype=np.int64)
-    occ_all = env.occupancy(np.arange(env.n_states))
-    for s in range(env.n_states):
-        blocked = world.static_blocked | occ_all[s]
-        legal = legal_moves(grid, blocked)
-        labels = wavefront_labels(grid, blocked, goal, legal=legal, offsets=offsets)
-        succ = descent_successors(grid, labels, legal, goal, offsets)
-        cells = enc.free_cells
-        nxt = np.where(succ[cells] >= 0, succ[cells], cells)
-        slots = int(enc.planner_slots[s])
-        base = int(enc.planner_offset[s])
-        for c in range(slots):
-            out[base + c * enc.n_free : base + (c + 1) * enc.n_free] = nxt
+    chunk = max(1, int(2e7 // (n * (offsets.shape[0] + 1))))
+    for lo in range(0, env.n_states, chunk):
+        states = np.arange(lo, min(env.n_states, lo + chunk))
+        blocked = env.occupancy(states) | world.static_blocked[None, :]
+        legal = np.ascontiguousarray(legal_moves_batch(grid, blocked)[:, :, 1:].transpose(2, 0, 1))  # (move, s, c)
+        dist = np.full(blocked.shape, -1, dtype=np.int32)
+        frontier = np.zeros(blocked.shape, dtype=bool)
+        frontier[:, goal] = ~blocked[:, goal]
+        dist[frontier] = 0
+        depth = 0
+        while frontier.any():
+            depth += 1
+            reached = np.zeros_like(frontier)
+            for m, off in enumerate(offsets.tolist()):
+                step = frontier & legal[m]  # the moves are symmetric: from the frontier outwards
+                if off > 0:
+                    reached[:, off:] |= step[:, :-off]
+                else:
+                    reached[:, :off] |= step[:, -off:]
+            reached &= dist < 0
+            dist[reached] = depth
+            frontier = reached
+        labels = np.where(dist >= 0, dist + LABEL_GOAL, LABEL_UNREACHABLE).astype(np.int32)
+        labels[blocked] = LABEL_OBSTACLE
+        here = labels[:, cells]
+        legal_sorted = legal[order.T[:, None, :], np.arange(states.shape[0])[None, :, None], cells[None, None, :]]
+        good = legal_sorted.transpose(1, 2, 0) & (labels[:, dest_sorted] == (here - 1)[:, :, None])
+        good &= (here > LABEL_GOAL)[:, :, None]
+        best = np.argmax(good, axis=2)  # the first good move in tie-break order
+        nxt = np.where(good.any(axis=2), dest_sorted[np.arange(cells.shape[0])[None, :], best], cells[None, :])
+        # every counter of the period plans the same: one copy per planner slot of the state
+        slots, base = enc.planner_slots[states], enc.planner_offset[states]
+        for c in range(int(slots.max())):
+            has = slots > c
+            out[(base[has] + c * enc.n_free)[:, None] + np.arange(enc.n_free)[None, :]] = nxt[has]
     return out
 
 

@@ -210,3 +210,39 @@ def test_max_wait_is_refused_for_the_optimal_planner():
         case_probability(w, paper_case("static"), max_wait=3)
     with pytest.raises(InputError, match="whole number"):
         case_probability(w, paper_case("static"), planner="wavefront", max_wait=-1)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_the_batched_wavefront_moves_are_the_planners_own(seed):
+    """The chain's wavefront moves, computed for all environment states at once, against the planner's own
+    labels and descent run state by state (2D random worlds and a small 3D room, with and without corners cut)."""
+    from abstraction import build_product_game, legal_moves
+    from cases import build_world
+    from otg_games.planners import descent_successors, wavefront_labels
+    from otg_games.probability import _wavefront_moves
+
+    rng = np.random.default_rng(4200 + seed)
+    if seed % 3 == 2:
+        world = build_world([[0, 1.6], [0, 1.2], [0, 1.2]], 0.2, [0.2, 0.2, 0.2], [1.4, 1.0, 1.0],
+                            [[[0.4, 0.8], [0.0, 0.8], [0.0, 1.2]]], name="room", corner_cutting=bool(seed % 2))
+    else:
+        world = random_world(rng)
+        if world is None:
+            pytest.skip("the draw left fewer than two free cells")
+    region = [[0.8, 1.6], [0.0, 1.2], [0.0, 1.2]] if world.ndim == 3 else random_region(rng, world)
+    spec = build_case_spec(world, "2a", region=region, count=int(rng.integers(1, 3)),
+                           period=int(rng.integers(1, 3)))
+    model = build_case(world, spec)
+    env = model.rules.game_face(model)
+    _, enc = build_product_game(env, world.grid, world.static_blocked, world.start_cell, world.goal_cell, spec.period)
+    got = _wavefront_moves(world, enc, env)
+    occupancy = env.occupancy(np.arange(env.n_states))
+    for s in range(env.n_states):
+        blocked = world.static_blocked | occupancy[s]
+        legal = legal_moves(world.grid, blocked)
+        succ = descent_successors(world.grid, wavefront_labels(world.grid, blocked, world.goal_cell), legal,
+                                  world.goal_cell)
+        want = np.where(succ[enc.free_cells] >= 0, succ[enc.free_cells], enc.free_cells)
+        for c in range(int(enc.planner_slots[s])):
+            first = int(enc.planner_offset[s]) + c * enc.n_free
+            assert np.array_equal(got[first:first + enc.n_free], want)
