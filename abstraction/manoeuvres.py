@@ -147,7 +147,9 @@ class ManoeuvreController:
         outside the winning domain).
     choice : int64[n_states]
         The pair it plays in each winning state outside the target (-1
-        elsewhere): one that achieves the value, the most preferred.
+        elsewhere): one that achieves the value; of those, the one whose
+        successors' mean value is least (the most expected progress), then
+        the most preferred.
     usable : bool[n_pairs]
     blocked : bool[n_cells]
         The occupancy it was synthesized for.
@@ -299,7 +301,12 @@ class ManoeuvreAbstraction:
         achieving = done[(result.pair_level[done] == value[states] - 1) & ~target[states]]
         choice = np.full(self.n_states, -1, dtype=np.int64)
         if achieving.size:
-            order = np.lexsort((self.table.preference[self.pair_manoeuvre[achieving]], self.pair_state[achieving]))
+            # every achieving pair keeps the guarantee; of them, the one whose successors are nearest the target
+            # on average (the most progress the real body can expect), then the most preferred
+            positions, lengths = expand_ranges(self.succ_indptr, achieving)
+            succ_sum = np.add.reduceat(value[self.succ_indices[positions]], np.cumsum(lengths) - lengths)
+            order = np.lexsort((self.table.preference[self.pair_manoeuvre[achieving]], succ_sum / lengths,
+                                self.pair_state[achieving]))
             ranked = achieving[order]
             first = np.concatenate([[True], np.diff(self.pair_state[ranked]) != 0])
             choice[self.pair_state[ranked[first]]] = ranked[first]

@@ -201,6 +201,23 @@ class GameEncoding:
         return {"kind": kind, "cell": cell, "state": state, "counter": counter, "stage": stage}
 
 
+#: An environment stage is laid out padded when padding adds at most this share of its edges (else ranked rows).
+_PAD_LIMIT = 1.25
+
+
+def _within_rows(x: np.ndarray, deg: np.ndarray, first: np.ndarray) -> np.ndarray:
+    """Inclusive cumulative sum of ``x`` down its rows, restarting at each block.
+
+    The rows of ``x`` come in consecutive blocks of ``deg[r]`` rows (block r
+    starts at row ``first[r]``): the successor moves of one environment
+    vertex per column.
+    """
+    # int32: a column's sum is at most the number of rows (environment moves of one stage), far below 2**31
+    c = np.cumsum(x, axis=0, dtype=np.int32)
+    c -= np.repeat(c[first] - x[first], deg, axis=0)
+    return c
+
+
 @dataclass(frozen=True, eq=False)
 class ProductLayout:
     """Where every block of vertices lies: everything the sizes depend on.
@@ -520,11 +537,23 @@ def _environment_edges(env: EnvModel, j: int, comp, free: _FreeCells, layout: Pr
     if (nxt_stage < k).any():
         m_ = nxt_stage < k
         dest_base[m_] = layout.stage_offset[nxt_stage[m_]] + layout.stage_index[nxt_stage[m_], s_next[m_]] * n_free
-    # laid out (state, agent cell, successor), the order of the edges: vertex (state, cell), then its moves;
-    # successors padded to the largest degree (a pad slot is never an edge)
-    n_rows, width = states_j.shape[0], max(int(deg.max()), 1)
+    width = max(int(deg.max()), 1)
+    if states_j.shape[0] * width <= _PAD_LIMIT * max(int(deg.sum()), 1):
+        return _padded_edges(comp, free, deg, first, new_value, dest_base, width, collision, sink)
+    return _ragged_edges(comp, free, deg, first, pair_state, new_value, dest_base, collision, sink)
+
+
+def _padded_edges(comp, free: _FreeCells, deg: np.ndarray, first: np.ndarray, new_value: np.ndarray,
+                  dest_base: np.ndarray, width: int, collision: Collision, sink: int) -> tuple[np.ndarray, np.ndarray]:
+    """A stage's edges for nearly equal degrees: every row padded to ``width`` successors.
+
+    Laid out (state, agent cell, successor), the order of the edges (vertex
+    (state, cell), then its moves), the mask is the edge order itself: no
+    running sums, no positions.
+    """
+    n_free, n_rows = free.cells.shape[0], deg.shape[0]
     slot = np.arange(width)
-    valid = slot[None, :] < deg[:, None]                                   # (rows, width)
+    valid = slot[None, :] < deg[:, None]                                   # (rows, width): a pad slot is no edge
     pair = np.minimum(first[:, None] + slot[None, :], max(int(deg.sum()) - 1, 0))
     # may the environment take this move with the agent at that cell?  (the value's core holds the agent)
     core_free = comp.core[:, free.cells]
@@ -543,6 +572,34 @@ def _environment_edges(env: EnvModel, j: int, comp, free: _FreeCells, layout: Pr
         dst[on_agent] = sink
     block = dst[allowed]
     vcount = allowed.sum(axis=2, dtype=np.int64)
+    return vcount.reshape(-1), block
+
+
+def _ragged_edges(comp, free: _FreeCells, deg: np.ndarray, first: np.ndarray, pair_state: np.ndarray,
+                  new_value: np.ndarray, dest_base: np.ndarray, collision: Collision,
+                  sink: int) -> tuple[np.ndarray, np.ndarray]:
+    """A stage's edges for unequal degrees (padding would waste): (move, cell) rows ranked within each vertex."""
+    n_free, n_rows = free.cells.shape[0], deg.shape[0]
+    safe_first = np.minimum(first, max(int(deg.sum()) - 1, 0))  # rows without moves repeat 0 times
+    on_agent = comp.core[new_value][:, free.cells]
+    dst = dest_base.astype(np.int32)[:, None] + np.arange(n_free, dtype=np.int32)[None, :]  # ids below 2**31
+    if collision == "lose":
+        dst = np.where(on_agent, sink, dst)
+        # one sink edge per vertex: keep the first move onto the agent of each vertex
+        allowed = ~on_agent | (_within_rows(on_agent, deg, safe_first) == 1)
+    else:
+        allowed = ~on_agent
+    allowed[:, free.goal] = False  # the target is absorbing
+    # edges of vertex (row r, cell a) in successor order: their rank within the vertex
+    within = _within_rows(allowed, deg, safe_first)
+    rank = within - 1
+    vcount = np.zeros((n_rows, n_free), dtype=np.int64)
+    nz = deg > 0
+    vcount[nz] = within[(first + deg - 1)[nz]]
+    vstart = np.concatenate([[0], np.cumsum(vcount.reshape(-1))[:-1]]).reshape(vcount.shape)
+    pos = vstart[pair_state] + rank
+    block = np.empty(int(vcount.sum()), dtype=np.int32)
+    block[pos[allowed]] = dst[allowed]
     return vcount.reshape(-1), block
 
 

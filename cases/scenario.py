@@ -165,7 +165,8 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
     return parse_scenario(data, source=str(path))
 
 
-def resolve_scenario(world_or_toml: str, kind: str | None = None, **options: Any) -> tuple[World, CaseSpec]:
+def resolve_scenario(world_or_toml: str | os.PathLike, kind: str | None = None, **options: Any
+                     ) -> tuple[World, CaseSpec]:
     """A built-in world name or a TOML path, plus the case to run on it.
 
     ``kind`` overrides the file's case kind (the case table's parameters are
@@ -174,7 +175,7 @@ def resolve_scenario(world_or_toml: str, kind: str | None = None, **options: Any
 
     Parameters
     ----------
-    world_or_toml : str
+    world_or_toml : str or os.PathLike
     kind : str, optional
     **options
         period, schedule, count, max_total: override what the file or the
@@ -196,6 +197,9 @@ def resolve_scenario(world_or_toml: str, kind: str | None = None, **options: Any
                        prefix="")
 
     rules = {"corner_cutting": options.pop("corner_cutting", None), "obstacle_rule": options.pop("obstacle_rule", None)}
+    if not isinstance(world_or_toml, (str, os.PathLike)):
+        raise InputError(f"expected a built-in world's name or a TOML file's path, got {world_or_toml!r}")
+    world_or_toml = os.fspath(world_or_toml)  # a pathlib.Path names a file as a string does
     if world_or_toml in WORLDS:
         world = get_world(world_or_toml).with_rules(**rules)
         refuse_inapplicable(kind or "static")

@@ -51,6 +51,14 @@ def test_resolve_overrides_the_case_kind(tmp_path):
     assert spec.kind == "3" and spec.count == 2 and spec.period == 2
 
 
+def test_resolve_takes_a_path_as_it_takes_its_string(tmp_path):
+    path = write(tmp_path, DOORWAY)
+    (w1, s1), (w2, s2) = resolve_scenario(path), resolve_scenario(str(path))
+    assert w1.name == w2.name and w1.start_cell == w2.start_cell and (s1.kind, s1.period) == (s2.kind, s2.period)
+    with pytest.raises(InputError, match="TOML file's path"):
+        resolve_scenario(42)
+
+
 @pytest.mark.parametrize(
     "old, new, words",
     [
