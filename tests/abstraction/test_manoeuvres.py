@@ -83,6 +83,12 @@ def test_relation_usable_mask_and_values_match_naive_loops(seed):
         if controller.value[state] > 0:
             assert p >= 0 and usable[p] and a.pair_state[p] == state
             assert max(controller.value[a.successors(p)]) == controller.value[state] - 1
+            # of the pairs that achieve the value, one whose successors are nearest the target on average
+            achieving = [q for q in range(a.n_pairs) if a.pair_state[q] == state and usable[q]
+                         and min(controller.value[a.successors(q)]) >= 0
+                         and max(controller.value[a.successors(q)]) == controller.value[state] - 1]
+            assert np.mean(controller.value[a.successors(p)]) == min(
+                np.mean(controller.value[a.successors(q)]) for q in achieving)
         else:
             assert p == -1
 

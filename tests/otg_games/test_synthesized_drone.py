@@ -97,14 +97,17 @@ def test_a_closed_door_loses_the_guarantee_at_once_and_the_tracker_reports_block
     assert trace.flight.guaranteed_intervals == 0
 
 
-@pytest.mark.parametrize("seed, held", [(0, True), (3, False)])
+@pytest.mark.parametrize("seed, held", [(0, True), (1, False)])
 def test_case_2a_runs_keep_every_sample_off_the_obstacles_in_force(seed, held):
-    """Seed 0 keeps the guarantee through the changes; seed 1 loses it to a change and the tracker finishes."""
+    """Seed 0 keeps the guarantee through the changes.  In seed 1 a placement leaves the drone outside the new
+    winning domain: the guarantee is lost, and the tracker, flying on, finds no input that keeps it safe."""
     world = room()
     spec = build_case_spec(world, "2a", period=4, region=[[2.4, 3.6], [2.4, 3.6], [0.4, 2.0]], count=3)
     trace = run_on_the_go(world, spec, SynthesizedDroneAgent(), seed=seed)
-    assert trace.outcome.value == "reached"
+    assert trace.outcome.value == ("reached" if held else "blocked")
     assert trace.flight.guarantee.startswith("held") == held
+    if not held:
+        assert "outside the winning domain" in trace.flight.guarantee
     dynamic = lambda step: world.static_blocked | np.isin(np.arange(world.grid.n_cells), trace.obstacles_at(step))
     check_flight(trace, world, dynamic)
 
