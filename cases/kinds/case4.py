@@ -312,10 +312,13 @@ class Case4(CaseKind):
         found = self.outrun(model) or self.wait_frozen(model)
         if found is not None:
             return found
+        nearest = self._nearest(model)
+        bound = (f"; what is known: a win, if there is one, takes at least {nearest} moves (the static shortest "
+                 "path)" if nearest >= 0 else "")
         return ProductSolution(method="none", winnable=None, start_rank=-1, vertices=0, edges=None,
                                build_seconds=0.0, solve_seconds=time.perf_counter() - t0,
                                reason=f"no exact method of case 4 fits: the product game does not apply ({why}); "
-                                      "no route outruns the movers' reach and no wait outlasts them")
+                                      f"no route outruns the movers' reach and no wait outlasts them{bound}")
 
     def step_refinement(self, model) -> tuple[int, ...]:
         """Per mover, the halvings after which its step is a whole number of anchors on every axis.

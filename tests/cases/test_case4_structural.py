@@ -113,3 +113,4 @@ def test_the_constant_3d_experiments_stay_unknown_with_the_reason():
     verdict = solve_case(world, paper_case("4", world))
     assert verdict.winnable is None
     assert "no route outruns" in verdict.reason
+    assert "at least 20 moves" in verdict.reason  # the bound that is known: the static shortest path
