@@ -201,8 +201,9 @@ class GameEncoding:
         return {"kind": kind, "cell": cell, "state": state, "counter": counter, "stage": stage}
 
 
-#: An environment stage is laid out padded when padding adds at most this share of its edges (else ranked rows).
-_PAD_LIMIT = 1.25
+#: An environment stage is laid out padded while padding at most multiplies its edges by this (else ranked rows):
+#: a padded slot costs about 10 bytes while building, a ranked edge over 30 (both within the size estimate).
+_PAD_LIMIT = 2.0
 
 
 def _within_rows(x: np.ndarray, deg: np.ndarray, first: np.ndarray) -> np.ndarray:
