@@ -225,20 +225,18 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
                                    case.period, max_bytes=max_bytes)
     n = game.n_vertices
     deg = game.out_degree
-    src = np.repeat(np.arange(n, dtype=np.int64), deg)
-    dst = game.indices.astype(np.int64)
-    is_env_edge = game.owner[src] == 1
-    prob = np.ones(src.shape[0])
-    if is_env_edge.any():
-        s_info = enc.decode(src[is_env_edge])
-        d_info = enc.decode(dst[is_env_edge])
-        old = np.where(s_info["state"] >= 0, s_info["state"], 0)  # a shared vertex: the draw ignores the old state
-        prob[is_env_edge] = rules.change_probabilities(model, env, s_info["cell"], old, d_info["state"])
-        total = np.bincount(src[is_env_edge], weights=prob[is_env_edge], minlength=n)
-        env_vertices = np.flatnonzero((game.owner == 1) & (deg > 0))
-        if not np.allclose(total[env_vertices], 1.0):
-            raise AssertionError("internal: the change probabilities of an environment vertex do not sum to 1")
-    if planner == "wavefront":
+    env_lo, env_hi, env_prob = _environment_draws(game, enc, model, env)
+    e_lo, e_hi = int(game.indptr[env_lo]), int(game.indptr[env_hi])
+    owner, target = game.owner, enc.target
+    if planner == "optimal":
+        mdp = _game_mdp(game, env_lo, env_hi, env_prob)
+    else:
+        src = np.repeat(np.arange(n, dtype=np.int64), deg)
+        dst = game.indices.astype(np.int64)
+        is_env_edge = np.zeros(src.shape[0], dtype=bool)
+        is_env_edge[e_lo:e_hi] = True
+        prob = np.ones(src.shape[0])
+        prob[e_lo:e_hi] = env_prob
         # keep one planner edge per vertex: the wavefront's move (waiting: the stay edge)
         want = _wavefront_moves(world, enc, env)
         planner_edge = ~is_env_edge & (src < enc.n_planner)
@@ -246,11 +244,10 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
         keep = np.ones(src.shape[0], dtype=bool)
         keep[planner_edge] = dst_cell == want[src[planner_edge]]
         src, dst, prob, is_env_edge = src[keep], dst[keep], prob[keep], is_env_edge[keep]
-    owner, target = game.owner, enc.target
-    if planner == "wavefront" and max_wait is not None:
-        n, owner, target, src, dst, prob, is_env_edge = _with_max_wait(n, owner, target, src, dst, prob,
-                                                                       is_env_edge, enc, max_wait)
-    mdp = _product_mdp(n, src, dst, prob, is_env_edge)
+        if max_wait is not None:
+            n, owner, target, src, dst, prob, is_env_edge = _with_max_wait(n, owner, target, src, dst, prob,
+                                                                           is_env_edge, enc, max_wait)
+        mdp = _product_mdp(n, src, dst, prob, is_env_edge)
     if horizon is None:
         bounds = reach_probability(mdp, target, maximise=True, eps=eps)
         lo, hi, iters = float(bounds.lower[enc.initial_vertex]), float(bounds.upper[enc.initial_vertex]), bounds.iterations
@@ -361,6 +358,71 @@ def _with_max_wait(n: int, owner: np.ndarray, target: np.ndarray, src: np.ndarra
             np.concatenate(new_src), np.concatenate(new_dst),
             np.concatenate([prob] + [prob[edges]] * (reps - 1)),
             np.concatenate([is_env_edge] + [is_env_edge[edges]] * (reps - 1)))
+
+
+def _environment_draws(game, enc, model, env) -> tuple[int, int, np.ndarray]:
+    """The environment's block of vertices ``[lo, hi)`` and the simulator's probability of each of its edges."""
+    n, deg = game.n_vertices, game.out_degree
+    env_ids = np.flatnonzero(game.owner == 1)
+    env_lo, env_hi = (int(env_ids[0]), int(env_ids[-1]) + 1) if env_ids.size else (n, n)
+    if env_hi - env_lo != env_ids.shape[0]:
+        raise AssertionError("internal: the environment's vertices are not one block of the game")
+    e_lo, e_hi = int(game.indptr[env_lo]), int(game.indptr[env_hi])
+    env_src = np.repeat(np.arange(env_lo, env_hi, dtype=np.int64), deg[env_lo:env_hi])
+    if not env_src.size:
+        return env_lo, env_hi, np.ones(0)
+    s_info = enc.decode(env_src)
+    d_info = enc.decode(game.indices[e_lo:e_hi].astype(np.int64))
+    old = np.where(s_info["state"] >= 0, s_info["state"], 0)  # a shared vertex: the draw ignores the old state
+    env_prob = model.rules.change_probabilities(model, env, s_info["cell"], old, d_info["state"])
+    total = np.bincount(env_src - env_lo, weights=env_prob, minlength=env_hi - env_lo)
+    if not np.allclose(total[deg[env_lo:env_hi] > 0], 1.0):
+        raise AssertionError("internal: the change probabilities of an environment vertex do not sum to 1")
+    return env_lo, env_hi, env_prob
+
+
+def _game_mdp(game, env_lo: int, env_hi: int, env_prob: np.ndarray) -> MDP:
+    """The MDP of the whole product game, read off its CSR block by block (no per-edge source array).
+
+    The planner's vertices (before ``env_lo`` and from ``env_hi`` on):
+    every edge is a choice of its own, of probability 1.  The environment's
+    block ``[env_lo, env_hi)``: each vertex's edges are one choice, its draw
+    (``env_prob``, the edges of probability 0 dropped).  A vertex left
+    without edges loops on itself.  The same MDP as :func:`_product_mdp`
+    on the game's edges (tested).
+    """
+    indptr, indices, n = game.indptr, game.indices, game.n_vertices
+    degree = np.diff(indptr)
+    entries, data, choice_state, lengths = [], [], [], []
+    for lo, hi in ((0, env_lo), (env_lo, env_hi), (env_hi, n)):
+        if hi <= lo:
+            continue
+        e_lo, e_hi = int(indptr[lo]), int(indptr[hi])
+        block = indices[e_lo:e_hi]
+        if lo == env_lo and hi == env_hi:
+            keep = env_prob > 0
+            kept = np.zeros(block.shape[0] + 1, dtype=np.int64)
+            np.cumsum(keep, out=kept[1:])
+            count = kept[indptr[lo + 1:hi + 1] - e_lo] - kept[indptr[lo:hi] - e_lo]
+            block, weight, starts = block[keep], env_prob[keep], kept[indptr[lo:hi] - e_lo]
+            states, per_choice = np.arange(lo, hi), np.maximum(count, 1)
+        else:
+            count, weight, starts = degree[lo:hi], None, indptr[lo:hi] - e_lo
+            states = np.repeat(np.arange(lo, hi), np.maximum(count, 1))
+            per_choice = np.ones(states.shape[0], dtype=np.int64)
+        dead = np.flatnonzero(count == 0)
+        # a dead end's self-loop goes where its edges would be
+        block = np.insert(block, starts[dead], lo + dead)
+        weight = np.ones(block.shape[0]) if weight is None else np.insert(weight, starts[dead], 1.0)
+        entries.append(block)
+        data.append(weight)
+        choice_state.append(states)
+        lengths.append(per_choice)
+    choice_indptr = np.zeros(sum(x.shape[0] for x in lengths) + 1, dtype=np.int64)
+    np.cumsum(np.concatenate(lengths), out=choice_indptr[1:])
+    matrix = sp.csr_matrix((np.concatenate(data), np.concatenate(entries), choice_indptr),
+                           shape=(choice_indptr.shape[0] - 1, n))
+    return MDP(n_states=n, choice_state=np.concatenate(choice_state), probabilities=matrix)
 
 
 def _product_mdp(n: int, src: np.ndarray, dst: np.ndarray, prob: np.ndarray, is_env_edge: np.ndarray) -> MDP:

@@ -246,3 +246,35 @@ def test_the_batched_wavefront_moves_are_the_planners_own(seed):
         for c in range(int(enc.planner_slots[s])):
             first = int(enc.planner_offset[s]) + c * enc.n_free
             assert np.array_equal(got[first:first + enc.n_free], want)
+
+
+@pytest.mark.parametrize("seed", range(16))
+def test_the_game_mdp_read_by_blocks_is_the_edge_list_mdp(seed):
+    """The optimal planner's MDP, read off the game's CSR block by block, against the edge-list assembly."""
+    from abstraction import build_product_game
+    from otg_games.probability import _environment_draws, _game_mdp, _product_mdp
+
+    rng = np.random.default_rng(5100 + seed)
+    world = random_world(rng)
+    if world is None:
+        pytest.skip("the draw left fewer than two free cells")
+    kind = ("1", "2a", "2b")[seed % 3]
+    options = dict(count=int(rng.integers(1, 3)), period=int(rng.integers(1, 3)))
+    if kind == "2b":
+        options["max_total"] = options["count"] + 1
+    spec = build_case_spec(world, kind, region=random_region(rng, world), **options)
+    model = build_case(world, spec)
+    env = model.rules.game_face(model)
+    game, enc = build_product_game(env, world.grid, world.static_blocked, world.start_cell, world.goal_cell,
+                                   spec.period)
+    lo, hi, env_prob = _environment_draws(game, enc, model, env)
+    by_blocks = _game_mdp(game, lo, hi, env_prob)
+    src = np.repeat(np.arange(game.n_vertices), game.out_degree)
+    is_env = (src >= lo) & (src < hi)
+    prob = np.ones(src.shape[0])
+    prob[is_env] = env_prob
+    by_edges = _product_mdp(game.n_vertices, src, game.indices.astype(np.int64), prob, is_env)
+    assert np.array_equal(by_blocks.choice_state, by_edges.choice_state)
+    a, b = by_blocks.probabilities, by_edges.probabilities
+    assert np.array_equal(a.indptr, b.indptr) and np.array_equal(a.indices, b.indices)
+    assert np.array_equal(a.data, b.data)
