@@ -393,33 +393,38 @@ def _game_mdp(game, env_lo: int, env_hi: int, env_prob: np.ndarray) -> MDP:
     """
     indptr, indices, n = game.indptr, game.indices, game.n_vertices
     degree = np.diff(indptr)
-    entries, data, choice_state, lengths = [], [], [], []
+    entries, data, choice_state, choice_start = [], [], [], []
+    offset = 0  # entries so far
     for lo, hi in ((0, env_lo), (env_lo, env_hi), (env_hi, n)):
         if hi <= lo:
             continue
         e_lo, e_hi = int(indptr[lo]), int(indptr[hi])
         block = indices[e_lo:e_hi]
-        if lo == env_lo and hi == env_hi:
+        environment = lo == env_lo and hi == env_hi
+        if environment:
             keep = env_prob > 0
             kept = np.zeros(block.shape[0] + 1, dtype=np.int64)
             np.cumsum(keep, out=kept[1:])
             count = kept[indptr[lo + 1:hi + 1] - e_lo] - kept[indptr[lo:hi] - e_lo]
             block, weight, starts = block[keep], env_prob[keep], kept[indptr[lo:hi] - e_lo]
-            states, per_choice = np.arange(lo, hi), np.maximum(count, 1)
         else:
             count, weight, starts = degree[lo:hi], None, indptr[lo:hi] - e_lo
-            states = np.repeat(np.arange(lo, hi), np.maximum(count, 1))
-            per_choice = np.ones(states.shape[0], dtype=np.int64)
         dead = np.flatnonzero(count == 0)
         # a dead end's self-loop goes where its edges would be
         block = np.insert(block, starts[dead], lo + dead)
         weight = np.ones(block.shape[0]) if weight is None else np.insert(weight, starts[dead], 1.0)
+        if environment:  # one choice per vertex: its edges, or its self-loop
+            states = np.arange(lo, hi)
+            first = np.cumsum(np.maximum(count, 1)) - np.maximum(count, 1)
+        else:  # one choice per entry
+            states = np.repeat(np.arange(lo, hi), np.maximum(count, 1))
+            first = np.arange(block.shape[0])
         entries.append(block)
         data.append(weight)
         choice_state.append(states)
-        lengths.append(per_choice)
-    choice_indptr = np.zeros(sum(x.shape[0] for x in lengths) + 1, dtype=np.int64)
-    np.cumsum(np.concatenate(lengths), out=choice_indptr[1:])
+        choice_start.append(first + offset)
+        offset += block.shape[0]
+    choice_indptr = np.concatenate(choice_start + [np.array([offset])])
     matrix = sp.csr_matrix((np.concatenate(data), np.concatenate(entries), choice_indptr),
                            shape=(choice_indptr.shape[0] - 1, n))
     return MDP(n_states=n, choice_state=np.concatenate(choice_state), probabilities=matrix)
