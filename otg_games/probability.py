@@ -224,26 +224,12 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
     game, enc = build_product_game(env, world.grid, world.static_blocked, world.start_cell, world.goal_cell,
                                    case.period, max_bytes=max_bytes)
     n = game.n_vertices
-    deg = game.out_degree
     env_lo, env_hi, env_prob = _environment_draws(game, enc, model, env)
-    e_lo, e_hi = int(game.indptr[env_lo]), int(game.indptr[env_hi])
     owner, target = game.owner, enc.target
     if planner == "optimal":
         mdp = _game_mdp(game, env_lo, env_hi, env_prob)
     else:
-        src = np.repeat(np.arange(n, dtype=np.int64), deg)
-        dst = game.indices.astype(np.int64)
-        is_env_edge = np.zeros(src.shape[0], dtype=bool)
-        is_env_edge[e_lo:e_hi] = True
-        prob = np.ones(src.shape[0])
-        prob[e_lo:e_hi] = env_prob
-        # keep one planner edge per vertex: the wavefront's move (waiting: the stay edge)
-        want = _wavefront_moves(world, enc, env)
-        planner_edge = ~is_env_edge & (src < enc.n_planner)
-        dst_cell = enc.decode(dst[planner_edge])["cell"]
-        keep = np.ones(src.shape[0], dtype=bool)
-        keep[planner_edge] = dst_cell == want[src[planner_edge]]
-        src, dst, prob, is_env_edge = src[keep], dst[keep], prob[keep], is_env_edge[keep]
+        src, dst, prob, is_env_edge = _wavefront_edges(world, game, enc, env, env_lo, env_hi, env_prob)
         if max_wait is not None:
             n, owner, target, src, dst, prob, is_env_edge = _with_max_wait(n, owner, target, src, dst, prob,
                                                                            is_env_edge, enc, max_wait)
@@ -358,6 +344,35 @@ def _with_max_wait(n: int, owner: np.ndarray, target: np.ndarray, src: np.ndarra
             np.concatenate(new_src), np.concatenate(new_dst),
             np.concatenate([prob] + [prob[edges]] * (reps - 1)),
             np.concatenate([is_env_edge] + [is_env_edge[edges]] * (reps - 1)))
+
+
+def _wavefront_edges(world: World, game, enc, env, env_lo: int, env_hi: int, env_prob: np.ndarray) -> tuple:
+    """The wavefront's chain as edges ``(src, dst, prob, is_env_edge)`` in CSR order: one move per planner vertex.
+
+    A planner vertex's edges all lead into one block (its next counter, or
+    the first stage), in move order, "stay" first: its wavefront move is
+    the stay edge's destination shifted by the cells between, with no
+    decoding of the other edges (the destinations are checked).
+    """
+    n_planner, indptr, indices = enc.n_planner, game.indptr, game.indices
+    want = _wavefront_moves(world, enc, env)
+    moving = np.flatnonzero(np.diff(indptr[:n_planner + 1]) > 0)  # the goal's vertices have no edges
+    here = enc.decode(moving)["cell"]
+    chosen = indices[indptr[moving]].astype(np.int64) + enc.free_index[want[moving]] - enc.free_index[here]
+    if not np.array_equal(enc.decode(chosen)["cell"], want[moving]):
+        raise AssertionError("internal: a planner vertex's edges are not its moves into one block, stay first")
+    # every other vertex keeps its edges: the environment's draws with their probabilities, the rest with 1
+    src, dst, prob, is_env_edge = [moving], [chosen], [np.ones(moving.shape[0])], [np.zeros(moving.shape[0], bool)]
+    for lo, hi in ((n_planner, env_lo), (env_lo, env_hi), (env_hi, game.n_vertices)):
+        if hi <= lo:
+            continue
+        e_lo, e_hi = int(indptr[lo]), int(indptr[hi])
+        environment = (lo, hi) == (env_lo, env_hi)
+        src.append(np.repeat(np.arange(lo, hi, dtype=np.int64), np.diff(indptr[lo:hi + 1])))
+        dst.append(indices[e_lo:e_hi].astype(np.int64))
+        prob.append(env_prob if environment else np.ones(e_hi - e_lo))
+        is_env_edge.append(np.full(e_hi - e_lo, environment))
+    return tuple(np.concatenate(x) for x in (src, dst, prob, is_env_edge))
 
 
 def _environment_draws(game, enc, model, env) -> tuple[int, int, np.ndarray]:
