@@ -9,7 +9,10 @@ guarantee.  :func:`bipartite_reach` computes it layer by layer like
 game graph is built (the pair layer's edges are implicit in ``pair_cell``),
 and the only extra storage is the predecessor relation (one counting sort)
 and a counter per pair.  The result equals :func:`solvers.attractor` on
-the equivalent game (tested).
+the equivalent game (tested).  :class:`BipartiteRelation` checks and
+prepares a relation once and solves it for many targets and usable-pair
+masks (a controller synthesized anew for every occupancy);
+:func:`bipartite_reach` is the one-call form.
 """
 
 from __future__ import annotations
