@@ -408,41 +408,51 @@ def _game_mdp(game, env_lo: int, env_hi: int, env_prob: np.ndarray) -> MDP:
     """
     indptr, indices, n = game.indptr, game.indices, game.n_vertices
     degree = np.diff(indptr)
-    entries, data, choice_state, choice_start = [], [], [], []
-    offset = 0  # entries so far
+    blocks = []  # per block: (lo, hi, its edges, their weights or None, edges per vertex, first edge per vertex)
     for lo, hi in ((0, env_lo), (env_lo, env_hi), (env_hi, n)):
         if hi <= lo:
             continue
         e_lo, e_hi = int(indptr[lo]), int(indptr[hi])
         block = indices[e_lo:e_hi]
-        environment = lo == env_lo and hi == env_hi
-        if environment:
+        if (lo, hi) == (env_lo, env_hi):
             keep = env_prob > 0
             kept = np.zeros(block.shape[0] + 1, dtype=np.int64)
             np.cumsum(keep, out=kept[1:])
-            count = kept[indptr[lo + 1:hi + 1] - e_lo] - kept[indptr[lo:hi] - e_lo]
-            block, weight, starts = block[keep], env_prob[keep], kept[indptr[lo:hi] - e_lo]
+            starts = kept[indptr[lo:hi] - e_lo]
+            blocks.append((lo, hi, block[keep], env_prob[keep], kept[indptr[lo + 1:hi + 1] - e_lo] - starts, starts))
         else:
-            count, weight, starts = degree[lo:hi], None, indptr[lo:hi] - e_lo
+            blocks.append((lo, hi, block, None, degree[lo:hi], indptr[lo:hi] - e_lo))
+    # the arrays are allocated once and filled block by block: no copies of whole-game temporaries
+    n_entries = sum(b[2].shape[0] + int((b[4] == 0).sum()) for b in blocks)
+    n_choices = sum((b[1] - b[0]) if b[3] is not None else b[2].shape[0] + int((b[4] == 0).sum()) for b in blocks)
+    entries = np.empty(n_entries, dtype=np.int32 if n < 2**31 - 1 else np.int64)
+    data = np.empty(n_entries)
+    choice_state = np.empty(n_choices, dtype=np.int64)
+    choice_indptr = np.empty(n_choices + 1, dtype=np.int64)
+    at_entry = at_choice = 0
+    for lo, hi, block, weight, count, starts in blocks:
         dead = np.flatnonzero(count == 0)
         # a dead end's self-loop goes where its edges would be
-        block = np.insert(block, starts[dead], lo + dead)
-        weight = np.ones(block.shape[0]) if weight is None else np.insert(weight, starts[dead], 1.0)
-        if environment:  # one choice per vertex: its edges, or its self-loop
-            states = np.arange(lo, hi)
-            first = np.cumsum(np.maximum(count, 1)) - np.maximum(count, 1)
-        else:  # one choice per entry
-            states = np.repeat(np.arange(lo, hi), np.maximum(count, 1))
-            first = np.arange(block.shape[0])
-        entries.append(block)
-        data.append(weight)
-        choice_state.append(states)
-        choice_start.append(first + offset)
-        offset += block.shape[0]
-    choice_indptr = np.concatenate(choice_start + [np.array([offset])])
-    matrix = sp.csr_matrix((np.concatenate(data), np.concatenate(entries), choice_indptr),
-                           shape=(choice_indptr.shape[0] - 1, n))
-    return MDP(n_states=n, choice_state=np.concatenate(choice_state), probabilities=matrix)
+        k = block.shape[0] + dead.shape[0]
+        entries[at_entry:at_entry + k] = np.insert(block, starts[dead], lo + dead)
+        if weight is None:  # the planner's: one choice per entry, each of probability 1
+            data[at_entry:at_entry + k] = 1.0
+            choice_state[at_choice:at_choice + k] = np.repeat(np.arange(lo, hi, dtype=np.int32), np.maximum(count, 1))
+            first = choice_indptr[at_choice:at_choice + k]
+            first[:] = 1
+            np.cumsum(first, out=first)
+            first += at_entry - 1
+            at_choice += k
+        else:  # the environment's: one choice per vertex, its draw (or its self-loop)
+            data[at_entry:at_entry + k] = np.insert(weight, starts[dead], 1.0)
+            choice_state[at_choice:at_choice + hi - lo] = np.arange(lo, hi)
+            per_vertex = np.maximum(count, 1)
+            choice_indptr[at_choice:at_choice + hi - lo] = at_entry + np.cumsum(per_vertex) - per_vertex
+            at_choice += hi - lo
+        at_entry += k
+    choice_indptr[-1] = at_entry
+    matrix = sp.csr_matrix((data, entries, choice_indptr), shape=(n_choices, n))
+    return MDP(n_states=n, choice_state=choice_state, probabilities=matrix)
 
 
 def _product_mdp(n: int, src: np.ndarray, dst: np.ndarray, prob: np.ndarray, is_env_edge: np.ndarray) -> MDP:

@@ -41,6 +41,9 @@ from solvers.errors import InvalidGameError
 
 __all__ = ["MDP", "Bounds", "prob0", "prob1", "reach_probability", "maximal_end_components"]
 
+#: Choices checked at a time when an MDP is validated (bounds the temporaries of the check).
+_CHECK_CHUNK = 1 << 22
+
 
 @dataclass(frozen=True, eq=False)
 class MDP:
@@ -64,15 +67,19 @@ class MDP:
         p = sp.csr_matrix(self.probabilities, dtype=float)
         if p.shape != (cs.shape[0], self.n_states):
             raise InvalidGameError(f"probabilities must be {cs.shape[0]} x {self.n_states}, got {p.shape}")
-        step = np.diff(cs)
-        if cs.shape[0] and (np.any(step < 0) or cs[0] < 0 or cs[-1] >= self.n_states):
+        # checked in pieces of _CHECK_CHUNK choices: no whole-model temporaries
+        steps = [np.diff(cs[i:i + _CHECK_CHUNK + 1]) for i in range(0, max(cs.shape[0] - 1, 0), _CHECK_CHUNK)]
+        if cs.shape[0] and (any(np.any(d < 0) for d in steps) or cs[0] < 0 or cs[-1] >= self.n_states):
             raise InvalidGameError("choice_state must be nondecreasing state ids")
         # nondecreasing: every state has a choice exactly when the ids start at 0, end at n - 1 and never skip one
-        if cs.shape[0] == 0 or cs[0] != 0 or cs[-1] != self.n_states - 1 or np.any(step > 1):
+        if cs.shape[0] == 0 or cs[0] != 0 or cs[-1] != self.n_states - 1 or any(np.any(d > 1) for d in steps):
             raise InvalidGameError("every state needs at least one choice")
-        row_sums = p @ np.ones(self.n_states)
-        if (p.data.size and p.data.min() < 0) or not np.allclose(row_sums, 1.0):
+        if p.data.size and p.data.min() < 0:
             raise InvalidGameError("every choice's probabilities must be non-negative and sum to 1")
+        ones = np.ones(self.n_states)
+        for i in range(0, cs.shape[0], _CHECK_CHUNK):
+            if not np.allclose(p[i:i + _CHECK_CHUNK] @ ones, 1.0):
+                raise InvalidGameError("every choice's probabilities must be non-negative and sum to 1")
         object.__setattr__(self, "choice_state", cs)
         object.__setattr__(self, "probabilities", p)
 
@@ -251,7 +258,7 @@ def _exists_pre_closure(mdp: MDP, support: sp.csr_matrix, start: np.ndarray, all
     if not allowed_choice.all():
         by_succ = _support_by_successor(mdp)
         keep = allowed_choice[by_succ.indices]
-        kept = np.zeros(keep.shape[0] + 1, dtype=np.int64)
+        kept = np.zeros(keep.shape[0] + 1, dtype=np.int32 if keep.shape[0] < 2**31 - 1 else np.int64)
         np.cumsum(keep, out=kept[1:])
         indptr, pre_states = kept[indptr], pre_states[keep]
     sources = np.flatnonzero(start)
