@@ -233,7 +233,4 @@ def bipartite_reach(n_cells: int, pair_cell: np.ndarray, succ_indptr: np.ndarray
     >>> r.value.tolist(), r.pair_level.tolist()
     ([2, 1, 0, -1], [1, 0, -1])
     """
-    target = np.asarray(target, dtype=bool)
-    if target.shape != (int(n_cells),):
-        raise InvalidGameError(f"expected target of shape ({n_cells},), got {target.shape}")
     return BipartiteRelation(n_cells, pair_cell, succ_indptr, succ_indices, pred).reach(target, usable)

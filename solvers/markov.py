@@ -243,8 +243,7 @@ def _pre_state_graph(mdp: MDP) -> tuple[np.ndarray, np.ndarray]:
     return cached
 
 
-def _exists_pre_closure(mdp: MDP, support: sp.csr_matrix, start: np.ndarray, allowed_choice: np.ndarray
-                        ) -> np.ndarray:
+def _exists_pre_closure(mdp: MDP, start: np.ndarray, allowed_choice: np.ndarray) -> np.ndarray:
     """States that reach ``start`` through allowed choices with positive probability (backward closure).
 
     One breadth-first search (scipy's, compiled) over the state graph
@@ -295,10 +294,9 @@ def prob0(mdp: MDP, target: Any, *, maximise: bool = True) -> np.ndarray:
     [True, False, False]
     """
     t = _mask(mdp, target)
-    support = _support(mdp)
-    every = np.ones(mdp.choice_state.shape[0], dtype=bool)
     if maximise:
-        return ~_exists_pre_closure(mdp, support, t, every)
+        return ~_exists_pre_closure(mdp, t, np.ones(mdp.choice_state.shape[0], dtype=bool))
+    support = _support(mdp)
     # greatest fixpoint: non-target states with a choice staying inside
     inside = ~t
     while True:
@@ -348,11 +346,11 @@ def prob1(mdp: MDP, target: Any, *, maximise: bool = True, positive: np.ndarray 
         # every policy reaches the target surely-eventually unless some policy can get into prob0(min) avoiding it
         avoid = prob0(mdp, t, maximise=False)
         allowed = ~t[mdp.choice_state]
-        return ~_exists_pre_closure(mdp, support, avoid & ~t, allowed) | t
+        return ~_exists_pre_closure(mdp, avoid & ~t, allowed) | t
     u = np.ones(mdp.n_states, dtype=bool) if positive is None else np.asarray(positive, dtype=bool).copy()
     while True:
         stays = (support @ (~u).astype(np.int8)) == 0  # choices whose successors all lie in u
-        r = _exists_pre_closure(mdp, support, t, stays & u[mdp.choice_state])
+        r = _exists_pre_closure(mdp, t, stays & u[mdp.choice_state])
         r &= u
         if np.array_equal(r, u):
             return u

@@ -345,8 +345,7 @@ class Case4(CaseKind):
         levels = []
         for i in range(len(model.spec.movers)):
             level = 0
-            while level < MAX_REFINEMENTS and not np.allclose(self._widths(model, i, level + 1),
-                                                              self._widths(model, i, level)):
+            while self._can_halve(model, i, level):
                 level += 1
             levels.append(level)
         return tuple(levels)
@@ -364,27 +363,36 @@ class Case4(CaseKind):
         of the movers' anchors) is over the ceiling.
         """
         levels = self.step_refinement(model)
-        world = model.world
-        if any(levels):
-            coarse = self.game_face(model)
-            if bitset_applies(coarse, world.grid, world.static_blocked, model.spec.period):  # a reason: it does not
-                growth = 1.0  # of the environment states: each mover's anchors, before the static ones are left out
-                for i, level in enumerate(levels):
-                    counts = [np.prod(last - first + 1) for first, last in
-                              (self._anchor_range(model, i, self._widths(model, i, lv)) for lv in (0, level))]
-                    growth *= float(counts[1]) / float(counts[0])
-                size = estimate_product_size(coarse, world.grid, world.static_blocked, model.spec.period)
-                del coarse
-                if size.bytes * growth <= max_bytes:
-                    try:
-                        solved = self.solve_product(model, method="explicit", max_bytes=max_bytes, refinement=levels)
-                    except GameTooLargeError:
-                        pass  # the estimate was a guess from the coarse face; the real guard refused
-                    else:
-                        note = (f"solved on the face whose anchors divide every mover's step (refinement {levels}), "
-                                "where the coarse face's plays would need moves no step can make")
-                        return replace(solved, reason=(solved.reason + "; " if solved.reason else "") + note)
+        if any(levels) and self._step_face_fits(model, levels, max_bytes):
+            try:
+                solved = self.solve_product(model, method="explicit", max_bytes=max_bytes, refinement=levels)
+            except GameTooLargeError:
+                pass  # the estimate was a guess from the coarse face; the real guard refused
+            else:
+                note = (f"solved on the face whose anchors divide every mover's step (refinement {levels}), "
+                        "where the coarse face's plays would need moves no step can make")
+                return replace(solved, reason=(solved.reason + "; " if solved.reason else "") + note)
         return self.solve_product(model, method="auto", max_bytes=max_bytes)
+
+    def _step_face_fits(self, model, levels: tuple[int, ...], max_bytes: int) -> bool:
+        """Whether to try the step face: the bitset method does not decide the coarse face, and the coarse
+        face's estimate, times the growth of the movers' anchors, fits (checked before the finer face is built)."""
+        world = model.world
+        coarse = self.game_face(model)
+        if not bitset_applies(coarse, world.grid, world.static_blocked, model.spec.period):
+            return False  # "": it applies, and it is far cheaper
+        growth = 1.0  # of the environment states: each mover's anchors, before the static ones are left out
+        for i, level in enumerate(levels):
+            counts = [np.prod(last - first + 1) for first, last in
+                      (self._anchor_range(model, i, self._widths(model, i, lv)) for lv in (0, level))]
+            growth *= float(counts[1]) / float(counts[0])
+        return estimate_product_size(coarse, world.grid, world.static_blocked, model.spec.period).bytes * growth \
+            <= max_bytes
+
+    def _can_halve(self, model, i: int, level: int) -> bool:
+        """Whether one more halving changes mover i's anchors (its step is not yet whole anchors; within the cap)."""
+        return level < MAX_REFINEMENTS and not np.allclose(self._widths(model, i, level + 1),
+                                                           self._widths(model, i, level))
 
     def _reach(self, model, keep_off_goal: bool = True) -> ReachableOccupancy:
         """Where the movers may be after k changes (their one-cell anchor faces, each mover on its own).
@@ -514,8 +522,7 @@ class Case4(CaseKind):
             return None
         i = int(found.group(1))
         levels = list(refinement or (0,) * len(model.spec.movers))
-        if levels[i] >= MAX_REFINEMENTS or np.allclose(self._widths(model, i, levels[i] + 1),
-                                                       self._widths(model, i, levels[i])):
+        if not self._can_halve(model, i, levels[i]):
             return None
         levels[i] += 1
         return tuple(levels)
