@@ -41,7 +41,9 @@ Structural solvers (no product game)
 * :class:`CellArena` — placements as interdiction on the grid
   (:meth:`CellArena.most_vital`); :func:`period_one_values` — the minimax
   moves when a fresh placement precedes every move; their strategies
-  :class:`ReachThenDescend` and :class:`GreedyOnValues` (:func:`descend`).
+  :class:`ReachThenDescend` and :class:`GreedyOnValues` (:func:`descend`);
+  :func:`weakest_cut` (:class:`WeakestCut`) — the fewest cells of a set
+  that cut any of many cells off the goal.
 
 >>> grid = Grid([[0, 10], [0, 8]], 0.2)
 >>> grid.shape
@@ -49,6 +51,7 @@ Structural solvers (no product game)
 """
 
 from abstraction.drone_moves import drone_legal_moves, drone_moves
+from abstraction.connectivity import WeakestCut, weakest_cut
 from abstraction.env_model import EnvComponent, EnvModel
 from abstraction.errors import GameTooLargeError, InputError, UnsupportedParameterError
 from abstraction.grid import MAX_CELLS, OBSTACLE_RULES, Grid, c_strides, corner_rule
@@ -82,6 +85,8 @@ __all__ = [
     "FollowRounds",
     "ScheduledPlacements",
     "separating_cut",
+    "WeakestCut",
+    "weakest_cut",
     "UnsupportedParameterError",
     "CellArena",
     "period_one_values",

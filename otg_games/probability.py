@@ -25,7 +25,12 @@ Each comes with sound lower and upper bounds (interval iteration) or, with
 ``horizon``, exactly.  For the optimal planner a case the game says the
 robot *always* wins is answered first, without any MDP: probability 1
 (``method="sure-win"``; the verdict's structural methods decide cases the
-MDP could not hold, 3D included).  Cases whose random process is not a finite Markov
+MDP could not hold, 3D included).  For both planners, a case where no
+placement can ever cut the robot off the goal is answered 1 next, again
+without an MDP (``method="never-blocked"``, the kind's
+:meth:`~cases.CaseKind.never_blocked`: a maximum flow per cell where the
+robot may stand, and for fresh placements two disjoint draws that lead it
+home).  Cases whose random process is not a finite Markov
 model over the game states (3: candidates depend on the covered path; 4:
 continuous steps) and the paper's schedule are refused.
 """
@@ -170,8 +175,12 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
         environment's moves, and within ``horizon`` moves when the
         verdict's ``worst_case_steps`` (exact or an upper bound) is at most
         ``horizon``; then no MDP is built (``method="sure-win"`` in the
-        result), whatever the size, schedule or kind.  Otherwise, and with
-        ``mdp``, the MDP.
+        result), whatever the size, schedule or kind.  Next, for both
+        planners and without ``horizon``, the kind's own argument
+        (:meth:`cases.CaseKind.never_blocked`): where no placement can ever
+        cut the robot off the goal, probability 1 (``"never-blocked"``),
+        again whatever the size or schedule.  Otherwise, and with ``mdp``,
+        the MDP.
 
     Returns
     -------
@@ -213,6 +222,12 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
         if sure is not None:
             return sure
     model = build_case(world, case)
+    if method == "auto" and horizon is None:
+        reason = model.rules.never_blocked(model)
+        if reason:
+            return Probability(world=world.name, case=case.kind, planner=planner, probability=1.0, lower=1.0,
+                               upper=1.0, horizon=None, states=0, choices=0, seconds=time.perf_counter() - t0,
+                               iterations=0, method="never-blocked", reason=reason)
     rules = model.rules
     rules.check_schedule(model)
     if rules.markov_reason(model):

@@ -385,6 +385,27 @@ class CaseKind:
                 f"34, ... for T = 1) cannot be represented by the product game, which models a constant period "
                 f"(use schedule = 'constant')")
 
+    def never_blocked(self, model: "CaseModel") -> str:
+        """Why a replanning robot never lacks a path and reaches the goal with probability 1 ("" when not shown).
+
+        The probability route (:func:`otg_games.probability.case_probability`)
+        answers 1 without a Markov model when a kind shows this: for the
+        paper's wavefront (it follows a shortest path of the occupancy it
+        sees and waits only when there is none) and so for the best planner
+        too, under any schedule, any period and any bound on waiting.  The
+        base class shows nothing.
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Returns
+        -------
+        str
+            The argument, "" when the kind cannot show it.
+        """
+        return ""
+
     def markov_reason(self, model: "CaseModel") -> str:
         """Why the kind's random process is not a finite Markov model over its game states ("" when it is).
 

@@ -27,12 +27,13 @@ import time
 import numpy as np
 
 from abstraction import (
-    DEFAULT_MAX_BYTES, EnvModel, ProductSolution, ReachThenDescend, SearchBudgetExceeded, descend,
+    DEFAULT_MAX_BYTES, EnvModel, grid_distances, ProductSolution, ReachThenDescend, SearchBudgetExceeded, descend,
 )
 from cases.env_state import EnvState
 from cases.kinds.base import ReplayStep
 from cases.kinds.placements import AppearingKind, PlacementScript, set_component
 from cases.kinds.registry import register_case_kind
+from cases.spec import change_times
 
 __all__ = ["Case1", "BEFORE_CHANGE"]
 
@@ -95,6 +96,12 @@ class Case1(AppearingKind):
         if state.changes > 0:
             return EnvState(state.cells, state.movers, state.changes + 1), ""
         return super().scripted_step(model, state, history, wanted)
+
+    def robot_cells_at_changes(self, model, reachable):
+        # The one change comes after the first T moves: the robot is within T moves of the start.
+        world = model.world
+        from_start = grid_distances(world.grid, world.static_blocked, world.start_cell)[reachable]
+        return reachable[(from_start >= 0) & (from_start <= change_times(model.spec.period, model.spec.schedule, 1)[0])]
 
     def schedule_matters(self, model) -> bool:
         # One change, after the first T moves under either schedule.

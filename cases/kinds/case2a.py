@@ -59,6 +59,7 @@ class Case2a(AppearingKind):
     name = "2a"
     title = "case 2a"
     waits_when_blocked = True
+    changes_for_ever = True
     face_exact = True
 
     def game_face(self, model) -> EnvModel:

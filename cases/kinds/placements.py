@@ -14,7 +14,8 @@ import math
 
 import numpy as np
 
-from abstraction import CellArena, EnvComponent, EnvModel, GameTooLargeError, InputError, check_box
+from abstraction import CellArena, EnvComponent, EnvModel, GameTooLargeError, InputError, check_box, grid_distances
+from abstraction.connectivity import weakest_cut
 from cases.env_state import EnvState
 from cases.kinds.base import CaseKind, ReplayStep, box_inside
 
@@ -176,11 +177,15 @@ class AppearingKind(CaseKind):
         New cells appear inside R (else anywhere in X off the covered path).
     accumulates : bool
         Old cells stay (2b, 3); else they vanish at each change (1, 2a).
+    changes_for_ever : bool
+        A fresh placement at every change, for ever (2a); else the changes
+        end (case 1 after one, 2b and 3 at the cap).
     """
 
     parameters = frozenset({"region", "count"})
     uses_region = True
     accumulates = False
+    changes_for_ever = False
 
     def check_parameters(self, world, *, region, movers, prefix):
         # Validate R (required when the kind uses it, inside X).
@@ -266,6 +271,74 @@ class AppearingKind(CaseKind):
             return ""
         return (f"{self.title}: its candidates depend on the whole covered path, which the game state does not "
                 "keep: no finite Markov model (estimate it with otg sweep)")
+
+    def robot_cells_at_changes(self, model, reachable: np.ndarray) -> np.ndarray:
+        """Cells the robot may stand on when the obstacles change (a superset; here every reachable cell).
+
+        Parameters
+        ----------
+        model : CaseModel
+        reachable : int64[k]
+            The free cells joined to the goal in the static world.
+
+        Returns
+        -------
+        int64[j]
+        """
+        return reachable
+
+    def never_blocked(self, model) -> str:
+        """Probability 1 when no placement can ever cut the robot off the goal (see :meth:`CaseKind.never_blocked`).
+
+        At most ``most`` cells are obstacles at once (``count`` for 1 and
+        2a; ``max_total`` for 2b and 3), all of them placement cells and
+        never the robot's.  When no ``most`` placement cells cut any cell
+        the robot may stand on off the goal
+        (:func:`abstraction.connectivity.weakest_cut`, exact), the robot
+        always has a path, so the wavefront never waits and never gives up.
+
+        * The changes end (1, 2b, 3): in the static world after the last one
+          it follows a shortest path to the goal, surely.
+        * Fresh placements for ever (2a): with at least ``2 count`` placement
+          cells (and ``count + 1``, so every draw has ``count`` cells), two
+          disjoint placements W1 and W2 can be drawn wherever the robot
+          stands outside them.  Under W1 again and again the wavefront
+          descends W1's labels to the goal without entering W1; from a cell
+          of W1, W2 until it leaves W1.  So from every state of the finite
+          chain the goal is reached with positive probability: probability 1.
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Returns
+        -------
+        str
+            The argument, or "" when a cut exists (or 2a has too few cells).
+        """
+        world, spec = model.world, model.spec
+        to_goal = grid_distances(world.grid, world.static_blocked, world.goal_cell)
+        if to_goal[world.start_cell] < 0:
+            return ""
+        cells = self.placement_cells(model)
+        eligible = np.zeros(world.grid.n_cells, dtype=bool)
+        eligible[cells] = True
+        most = min(spec.max_total if self.accumulates else spec.count, int(cells.shape[0]))
+        if self.changes_for_ever and most > 0 and cells.shape[0] < max(2 * spec.count, spec.count + 1):
+            return ""
+        sources = self.robot_cells_at_changes(model, np.flatnonzero(to_goal >= 0))
+        cut = weakest_cut(world.grid, world.static_blocked, sources, world.goal_cell, eligible, stop_at=most)
+        if cut.size is not None and cut.size <= most:
+            return ""
+        fewest = "none does" if cut.size is None else f"the fewest that do: {cut.size}"
+        reason = (f"no {most} cells where obstacles may appear cut any cell the robot can stand on at a change off "
+                  f"the goal ({fewest}), so the robot always has a path and never waits")
+        if self.changes_for_ever and most > 0:
+            return reason + (f"; every draw may be either of two disjoint placements (of {cells.shape[0]} cells), "
+                             "under each of which the robot's descent reaches the goal, so from every state the goal "
+                             "is reached with positive probability: with probability 1")
+        return reason + (f"; {self.title}'s changes end, and in the static world after them the robot's shortest path "
+                         "reaches the goal: surely, so with probability 1")
 
     def change_probabilities(self, model, env, agent, old, new):
         """Uniform draws without replacement, as :meth:`step` samples (see :meth:`CaseKind.change_probabilities`).

@@ -121,9 +121,62 @@ def test_the_sure_win_route_agrees_with_the_mdp(seed):
 
 
 def test_the_wavefront_never_takes_the_sure_win_route():
+    """paper-2d case 2a with one cell: no single cell cuts any cell off (the fewest: 3), so the wavefront's 1
+    comes from never-blocked, and the MDP agrees; with the paper's three cells a cut exists: the MDP."""
     w = get_world("paper-2d")
     r = case_probability(w, paper_case("2a", w, count=1), planner="wavefront")
-    assert r.method == "mdp" and r.states > 0
+    assert (r.method, r.probability, r.states) == ("never-blocked", 1.0, 0)
+    assert "the fewest that do: 3" in r.reason
+    m = case_probability(w, paper_case("2a", w, count=1), planner="wavefront", method="mdp")
+    assert m.method == "mdp" and m.states > 0 and m.lower >= 1.0 - 1e-9
+    model = build_case(w, paper_case("2a", w))
+    assert model.rules.never_blocked(model) == ""
+
+
+@pytest.mark.parametrize("kind", ["1", "2a", "2b"])
+def test_never_blocked_agrees_with_the_mdp_on_random_worlds(kind):
+    """Wherever the kind shows that no placement cuts the robot off, the MDP of both planners (and of the
+    wavefront that never gives up) says 1; where it does not, the MDP decides.  Both happen."""
+    shown = other = 0
+    for seed in range(60):
+        rng = np.random.default_rng(90_000 + 100 * int(kind[0]) + seed)
+        world = None
+        while world is None or world.start_cell == world.goal_cell:
+            world = random_world(rng, max_x=5, max_y=4)
+        spec = build_case_spec(world, kind, region=random_region(rng, world), count=int(rng.integers(1, 3)),
+                               max_total=int(rng.integers(1, 4)), period=int(rng.integers(1, 3)))
+        model = build_case(world, spec)
+        if grid_distances(world.grid, world.static_blocked, world.goal_cell)[world.start_cell] < 0:
+            assert model.rules.never_blocked(model) == ""
+            continue
+        for planner, wait in (("wavefront", "loop"), ("wavefront", None), ("optimal", "loop")):
+            auto = case_probability(world, spec, planner=planner, max_wait=wait)
+            if auto.method != "never-blocked":
+                continue
+            mdp = case_probability(world, spec, planner=planner, max_wait=wait, method="mdp")
+            assert auto.probability == auto.lower == 1.0
+            assert mdp.lower >= 1.0 - 1e-9, (seed, planner, wait, mdp)
+        if model.rules.never_blocked(model):
+            shown += 1
+        else:
+            other += 1
+    assert shown >= 5 and other >= 5, (shown, other)
+
+
+def test_never_blocked_answers_3d_and_the_paper_schedule():
+    """paper-3d-b case 2a: 3 * 10^7 environment states, no MDP; the fewest cells cutting any cell off is 5 > 3,
+    and the argument holds under the paper's schedule too (the MDP refuses it)."""
+    w = get_world("paper-3d-b")
+    for schedule in ("constant", "paper"):
+        r = case_probability(w, paper_case("2a", w, schedule=schedule), planner="wavefront")
+        assert (r.method, r.probability, r.lower, r.upper) == ("never-blocked", 1.0, 1.0, 1.0)
+        assert "the fewest that do: 5" in r.reason and "positive probability" in r.reason
+    one = case_probability(w, paper_case("1", w), planner="wavefront")
+    assert one.method == "never-blocked" and "changes end" in one.reason
+    from abstraction import GameTooLargeError
+
+    with pytest.raises(GameTooLargeError):  # within a horizon the argument says nothing: the MDP (too large)
+        case_probability(w, paper_case("2a", w), planner="wavefront", horizon=40)
 
 
 @pytest.mark.parametrize("seed", range(30))
