@@ -569,7 +569,7 @@ def _cmd_probability(args: argparse.Namespace) -> int:
         print(json.dumps(out))
     else:
         within = f"within {_count(args.horizon, 'move')}" if args.horizon else "eventually"
-        how = (f"{result.reason}; {out['seconds']:.2f} s" if result.method == "sure-win" else
+        how = (f"{result.method}: {result.reason}; {out['seconds']:.2f} s" if result.method != "mdp" else
                f"{out['states']:,} states, {out['choices']:,} choices, {out['seconds']:.2f} s")
         print(f"{world.name} case {spec.kind}, {args.planner} planner: reaches the goal {within} with probability "
               f"{result.probability:.9f} (in [{result.lower:.9f}, {result.upper:.9f}]; {how})")

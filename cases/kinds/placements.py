@@ -331,8 +331,9 @@ class AppearingKind(CaseKind):
         if cut.size is not None and cut.size <= most:
             return ""
         fewest = "none does" if cut.size is None else f"the fewest that do: {cut.size}"
-        reason = (f"no {most} cells where obstacles may appear cut any cell the robot can stand on at a change off "
-                  f"the goal ({fewest}), so the robot always has a path and never waits")
+        cells_where = f"{most} cell{'s' if most != 1 else ''} where obstacles may appear {'cut' if most != 1 else 'cuts'}"
+        reason = (f"no {cells_where} any cell the robot can stand on at a change off the goal ({fewest}), so the "
+                  "robot always has a path and never waits")
         if self.changes_for_ever and most > 0:
             return reason + (f"; every draw may be either of two disjoint placements (of {cells.shape[0]} cells), "
                              "under each of which the robot's descent reaches the goal, so from every state the goal "

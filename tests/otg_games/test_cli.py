@@ -163,3 +163,13 @@ def test_solve_json_says_unknown_with_the_reason_and_exits_1(capsys):
     assert main(["solve", "paper-2d", "--case", "1", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert (out["verdict"], out["exact"], out["steps_exact"], out["worst_case_steps"]) == ("winnable", True, True, 48)
+
+
+def test_probability_says_which_argument_answered(capsys):
+    """Text: the method and its reason where no MDP was built; --json: the same fields and the bounds."""
+    assert main(["probability", "paper-2d", "--case", "2a", "--count", "1", "--planner", "wavefront"]) == 0
+    text = capsys.readouterr().out
+    assert "probability 1.000000000" in text and "never-blocked: no 1 cell where obstacles may appear cuts any cell" in text
+    assert main(["probability", "paper-2d", "--case", "2a", "--count", "1", "--planner", "wavefront", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert (out["method"], out["lower"], out["upper"], out["states"]) == ("never-blocked", 1.0, 1.0, 0)
