@@ -262,17 +262,22 @@ def _build_parser() -> argparse.ArgumentParser:
                                    "Markov decision process: the maximal probability of reaching the goal "
                                    "(--planner optimal) or the wavefront's (a Markov chain, any constant T), eventually or "
                                    "within --horizon moves, with sound lower and upper bounds (interval iteration). "
-                                   "Cases 1, 2a, 2b with a constant period; 3 and 4 are refused.")
+                                   "The MDP: cases 1, 2a, 2b with a constant period; 3 and 4 are refused. Without "
+                                   "an MDP (--method auto, any schedule and size): probability 1 where the robot "
+                                   "always wins (sure-win, --planner optimal) or where no placement can ever cut it "
+                                   "off the goal (never-blocked, both planners, eventually).")
     _add_scenario_args(p)
     p.add_argument("--planner", choices=("optimal", "wavefront"), default="optimal",
                    help="the best planner, or the paper's wavefront (default: optimal)")
     p.add_argument("--horizon", type=_positive, default=None, metavar="N",
                    help="within N agent moves (exact); default: eventually")
     p.add_argument("--eps", type=float, default=1e-9, help="width of the bounds (default: 1e-9)")
-    p.add_argument("--max-gib", type=_gib, default=None, help="memory ceiling for the game in GiB (default: 4)")
+    p.add_argument("--max-gib", type=_gib, default=None,
+                   help="memory ceiling for the game and its MDP in GiB, checked before either is built (default: 4)")
     p.add_argument("--method", choices=("auto", "mdp"), default="auto",
-                   help="auto: for --planner optimal, probability 1 without an MDP when the game's verdict says "
-                        "the robot always wins (in time); mdp: always the MDP (default: auto)")
+                   help="auto: probability 1 without an MDP when the game's verdict says the robot always wins "
+                        "(in time; --planner optimal) or no placement can ever cut it off (eventually); mdp: "
+                        "always the MDP (default: auto)")
 
     p = sub.add_parser("verdicts", help="the verdict of every experiment of the paper, as a table",
                        description="Decide the paper's 18 experiments (3 worlds x static and cases 1-4, the "

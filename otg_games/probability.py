@@ -45,17 +45,66 @@ import numpy as np
 import scipy.sparse as sp
 
 from abstraction import (
-    DEFAULT_MAX_BYTES, InputError, UnsupportedParameterError, build_product_game, flat_offsets, legal_moves_batch,
+    DEFAULT_MAX_BYTES, GameSize, GameTooLargeError, InputError, UnsupportedParameterError, build_product_game,
+    estimate_product_size, flat_offsets, legal_moves_batch,
 )
 from cases import CaseSpec, World, build_case
 from otg_games.loop import DEFAULT_MAX_WAIT
 from otg_games.planners import LABEL_GOAL, LABEL_OBSTACLE, LABEL_UNREACHABLE
 from solvers import MDP, expand_ranges, reach_probability
 
-__all__ = ["Probability", "case_probability", "PLANNERS"]
+__all__ = ["Probability", "case_probability", "probability_bytes", "PLANNERS"]
 
 #: The policies :func:`case_probability` evaluates.
 PLANNERS: tuple[str, ...] = ("optimal", "wavefront")
+
+#: Peak bytes of the MDP route per planner edge, environment edge and vertex of the game's estimate
+#: (:class:`abstraction.GameSize`): the game, its weights, the MDP and the solver's vectors.  Fitted to
+#: measured peaks (paper-2d, a 100 x 2 corridor and an 8^3 cube; cases 1, 2a, 2b; the optimal planner's
+#: at most 0.82 of this bound, the wavefront's 0.74), tested in ``tests/otg_games/test_probability_memory.py``.
+_ROUTE_BYTES = {"optimal": (62, 120, 140), "wavefront": (6, 150, 180)}
+#: The wavefront's bound on waiting copies a waiting period once per count: bytes per copied edge and
+#: copied vertex of each copy (measured the same way).
+_WAIT_COPY_BYTES = (150, 75)
+
+
+def probability_bytes(size: GameSize, planner: str) -> int:
+    """An upper bound on the peak memory of :func:`case_probability`'s MDP route, before anything is built.
+
+    The larger of the game's own bound (building and solving it) and the
+    MDP route's: the game's arrays, the environment's weights, the MDP and
+    the solver's vectors, linear in the estimate's planner edges,
+    environment edges and vertices.  The wavefront's copies for its bound
+    on waiting are checked once their size is known (before they are
+    allocated).
+
+    Parameters
+    ----------
+    size : abstraction.GameSize
+    planner : {"optimal", "wavefront"}
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> from abstraction import GameSize
+    >>> size = GameSize(vertices=10**6, edges=10**7, env_states=100, env_edges=10**6)
+    >>> probability_bytes(size, "optimal") > size.bytes
+    True
+    """
+    per_planner_edge, per_env_edge, per_vertex = _ROUTE_BYTES[planner]
+    route = (per_planner_edge * (size.edges - size.env_edges) + per_env_edge * size.env_edges
+             + per_vertex * size.vertices)
+    return max(size.bytes, route)
+
+
+def _refuse_over(needed: int, max_bytes: int, what: str) -> None:
+    if needed > max_bytes:
+        raise GameTooLargeError(
+            f"{what} would need about {needed / 1024**3:.2f} GiB, over the ceiling of {max_bytes / 1024**3:.2f} GiB; "
+            "raise --max-gib, or reduce the model (a coarser h, a smaller region, a lower count)")
 
 
 @dataclass(frozen=True)
@@ -161,7 +210,10 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
         ``eps`` apart).
     eps : float
     max_gib : float, optional
-        Memory ceiling of the product game.
+        Memory ceiling of the whole route (default 4 GiB): the product game
+        and the MDP built on it are refused before they are allocated when
+        their estimate (:func:`probability_bytes`, and the wavefront's
+        copies for ``max_wait``) is over it.
     max_wait : int, None or "loop"
         The wavefront only: the loop's bound on waiting (periods in a row
         blocked before it gives up), modelled exactly: the count is part of
@@ -236,6 +288,9 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
     if len(env.components) > 1:
         raise UnsupportedParameterError(f"{rules.title}: several independent random components are not modelled")
     max_bytes = DEFAULT_MAX_BYTES if max_gib is None else int(max_gib * 1024**3)
+    size = estimate_product_size(env, world.grid, world.static_blocked, case.period)
+    route_bytes = probability_bytes(size, planner)
+    _refuse_over(route_bytes, max_bytes, f"the {planner} planner's MDP ({size.describe()} for the game alone)")
     game, enc = build_product_game(env, world.grid, world.static_blocked, world.start_cell, world.goal_cell,
                                    case.period, max_bytes=max_bytes)
     n = game.n_vertices
@@ -246,8 +301,12 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
     else:
         src, dst, prob, is_env_edge = _wavefront_edges(world, game, enc, env, env_lo, env_hi, env_prob)
         if max_wait is not None:
-            n, owner, target, src, dst, prob, is_env_edge = _with_max_wait(n, owner, target, src, dst, prob,
-                                                                           is_env_edge, enc, max_wait)
+            n, owner, target, src, dst, prob, is_env_edge = _with_max_wait(
+                n, owner, target, src, dst, prob, is_env_edge, enc, max_wait,
+                room=lambda copied_edges, copied: _refuse_over(
+                    route_bytes + max_wait * (_WAIT_COPY_BYTES[0] * copied_edges + _WAIT_COPY_BYTES[1] * copied),
+                    max_bytes, f"the wavefront's chain with max_wait = {max_wait} (a copy of its {copied:,} waiting "
+                               f"vertices per count of waits)"))
         mdp = _product_mdp(n, src, dst, prob, is_env_edge)
     if horizon is None:
         bounds = reach_probability(mdp, target, maximise=True, eps=eps)
@@ -294,7 +353,7 @@ def _sure_win(world: World, case: CaseSpec, horizon: int | None, max_gib: float 
 
 
 def _with_max_wait(n: int, owner: np.ndarray, target: np.ndarray, src: np.ndarray, dst: np.ndarray,
-                   prob: np.ndarray, is_env_edge: np.ndarray, enc, max_wait: int) -> tuple:
+                   prob: np.ndarray, is_env_edge: np.ndarray, enc, max_wait: int, room=None) -> tuple:
     """The wavefront's chain with the loop's bound on waiting: the waits so far become part of the state.
 
     The loop (:func:`otg_games.loop.run_on_the_go`) counts the periods the
@@ -311,7 +370,9 @@ def _with_max_wait(n: int, owner: np.ndarray, target: np.ndarray, src: np.ndarra
 
     Returns ``(n', owner', target', src', dst', prob', is_env_edge')``, the
     edges still in CSR order (``src'`` nondecreasing; the copies' ids come
-    after the originals and LOST).
+    after the originals and LOST).  ``room(copied_edges, copied_vertices)``,
+    when given, is called before the copies are allocated (the memory
+    guard; it raises to refuse).
     """
     info = enc.decode(np.arange(enc.n_planner))
     edge_ptr = np.searchsorted(src, np.arange(n + 1))
@@ -340,6 +401,8 @@ def _with_max_wait(n: int, owner: np.ndarray, target: np.ndarray, src: np.ndarra
         return n + 1 + (w - 1) * k + np.searchsorted(copied, vertices)
 
     edges, _ = expand_ranges(edge_ptr, copied)
+    if room is not None:
+        room(int(edges.shape[0]), k)
     head = src[edges]
     land = dst[edges]
     if not np.isin(land[in_period[land]], copied).all():
