@@ -46,11 +46,11 @@ import scipy.sparse as sp
 
 from abstraction import (
     DEFAULT_MAX_BYTES, GameSize, GameTooLargeError, InputError, UnsupportedParameterError, build_product_game,
-    estimate_product_size, flat_offsets, legal_moves_batch,
+    estimate_product_size,
 )
 from cases import CaseSpec, World, build_case
 from otg_games.loop import DEFAULT_MAX_WAIT
-from otg_games.planners import LABEL_GOAL, LABEL_OBSTACLE, LABEL_UNREACHABLE
+from otg_games.wavefront_tables import descent_tables
 from solvers import MDP, expand_ranges, reach_probability
 
 __all__ = ["Probability", "case_probability", "probability_bytes", "PLANNERS"]
@@ -141,53 +141,13 @@ class Probability:
 def _wavefront_moves(world: World, enc, env) -> np.ndarray:
     """int64[n_planner]: the destination cell the wavefront planner picks at every planner vertex (itself: wait).
 
-    The planner's own rule (:func:`otg_games.planners.wavefront_labels`,
-    then :func:`otg_games.planners.descent_successors`: a neighbour one
-    label lower, ties to the centre nearest the goal's, then to the lowest
-    index), computed for many environment states at once: a breadth-first
-    search from the goal whose layers are boolean images over a chunk of
-    states, one shifted slice per move.
+    The planner's own rule for many environment states at once
+    (:func:`otg_games.wavefront_tables.descent_tables`); every counter of
+    the period plans the same, so each state's moves are copied to its
+    planner slots.
     """
-    grid, goal, n = world.grid, world.goal_cell, world.grid.n_cells
-    offsets = flat_offsets(grid)[1:]
-    cells = enc.free_cells
-    dest = np.clip(cells[:, None] + offsets[None, :], 0, n - 1)          # (free cells, moves); legal keeps it inside
-    d2 = ((grid.unravel(dest.ravel()) - grid.unravel(goal)) ** 2).sum(axis=-1).reshape(dest.shape)
-    # per cell, the moves in tie-break order: the first good one is the descent's (argmin of d2 * n + dest)
-    order = np.argsort(d2 * n + dest, axis=1, kind="stable")
-    dest_sorted = np.take_along_axis(dest, order, axis=1)
     out = np.empty(enc.n_planner, dtype=np.int64)
-    chunk = max(1, int(2e7 // (n * (offsets.shape[0] + 1))))
-    for lo in range(0, env.n_states, chunk):
-        states = np.arange(lo, min(env.n_states, lo + chunk))
-        blocked = env.occupancy(states) | world.static_blocked[None, :]
-        legal = np.ascontiguousarray(legal_moves_batch(grid, blocked)[:, :, 1:].transpose(2, 0, 1))  # (move, s, c)
-        dist = np.full(blocked.shape, -1, dtype=np.int32)
-        frontier = np.zeros(blocked.shape, dtype=bool)
-        frontier[:, goal] = ~blocked[:, goal]
-        dist[frontier] = 0
-        depth = 0
-        while frontier.any():
-            depth += 1
-            reached = np.zeros_like(frontier)
-            for m, off in enumerate(offsets.tolist()):
-                step = frontier & legal[m]  # the moves are symmetric: from the frontier outwards
-                if off > 0:
-                    reached[:, off:] |= step[:, :-off]
-                else:
-                    reached[:, :off] |= step[:, -off:]
-            reached &= dist < 0
-            dist[reached] = depth
-            frontier = reached
-        labels = np.where(dist >= 0, dist + LABEL_GOAL, LABEL_UNREACHABLE).astype(np.int32)
-        labels[blocked] = LABEL_OBSTACLE
-        here = labels[:, cells]
-        legal_sorted = legal[order.T[:, None, :], np.arange(states.shape[0])[None, :, None], cells[None, None, :]]
-        good = legal_sorted.transpose(1, 2, 0) & (labels[:, dest_sorted] == (here - 1)[:, :, None])
-        good &= (here > LABEL_GOAL)[:, :, None]
-        best = np.argmax(good, axis=2)  # the first good move in tie-break order
-        nxt = np.where(good.any(axis=2), dest_sorted[np.arange(cells.shape[0])[None, :], best], cells[None, :])
-        # every counter of the period plans the same: one copy per planner slot of the state
+    for states, _, nxt, _ in descent_tables(world, env, enc.free_cells):
         slots, base = enc.planner_slots[states], enc.planner_offset[states]
         for c in range(int(slots.max())):
             has = slots > c
