@@ -262,7 +262,8 @@ def _build_parser() -> argparse.ArgumentParser:
                                    "Markov decision process: the maximal probability of reaching the goal "
                                    "(--planner optimal) or the wavefront's (a Markov chain, any constant T), eventually or "
                                    "within --horizon moves, with sound lower and upper bounds (interval iteration). "
-                                   "The MDP: cases 1, 2a, 2b with a constant period; 3 and 4 are refused. Without "
+                                   "The MDP: cases 1, 2a, 2b (under the paper's schedule by rounds, a period per step); 3 and 4 "
+                                   "are refused. Without "
                                    "an MDP (--method auto, any schedule and size): probability 1 where the robot "
                                    "always wins (sure-win, --planner optimal) or where no placement can ever cut it "
                                    "off the goal (never-blocked, both planners, eventually).")

@@ -30,9 +30,12 @@ placement can ever cut the robot off the goal is answered 1 next, again
 without an MDP (``method="never-blocked"``, the kind's
 :meth:`~cases.CaseKind.never_blocked`: a maximum flow per cell where the
 robot may stand, and for fresh placements two disjoint draws that lead it
-home).  Cases whose random process is not a finite Markov
+home).  Under a schedule whose periods grow (the paper's T <- T * i),
+where the schedule matters (2a, 2b), the model goes by rounds instead, a
+whole period per step (:mod:`otg_games.probability_rounds`,
+``method="rounds"``).  Cases whose random process is not a finite Markov
 model over the game states (3: candidates depend on the covered path; 4:
-continuous steps) and the paper's schedule are refused.
+continuous steps) are refused.
 """
 
 from __future__ import annotations
@@ -192,7 +195,8 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
         (:meth:`cases.CaseKind.never_blocked`): where no placement can ever
         cut the robot off the goal, probability 1 (``"never-blocked"``),
         again whatever the size or schedule.  Otherwise, and with ``mdp``,
-        the MDP.
+        the Markov model: the MDP of the product game under a constant
+        period, by rounds under a schedule whose periods grow.
 
     Returns
     -------
@@ -241,13 +245,20 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
                                upper=1.0, horizon=None, states=0, choices=0, seconds=time.perf_counter() - t0,
                                iterations=0, method="never-blocked", reason=reason)
     rules = model.rules
-    rules.check_schedule(model)
     if rules.markov_reason(model):
         raise UnsupportedParameterError(rules.markov_reason(model))
     env = rules.game_face(model)
     if len(env.components) > 1:
         raise UnsupportedParameterError(f"{rules.title}: several independent random components are not modelled")
     max_bytes = DEFAULT_MAX_BYTES if max_gib is None else int(max_gib * 1024**3)
+    if case.schedule != "constant" and rules.schedule_matters(model):
+        from otg_games.probability_rounds import rounds_probability
+
+        r = rounds_probability(world, model, env, planner=planner, horizon=horizon, max_wait=max_wait,
+                               max_bytes=max_bytes)
+        return Probability(world=world.name, case=case.kind, planner=planner, probability=r.value, lower=r.lower, upper=r.upper, horizon=horizon, states=r.states, choices=0,
+                           seconds=time.perf_counter() - t0, iterations=r.rounds, method="rounds",
+                           reason=f"schedule {case.schedule!r}: {r.rounds} periods as rounds, by backward induction")
     size = estimate_product_size(env, world.grid, world.static_blocked, case.period)
     route_bytes = probability_bytes(size, planner)
     _refuse_over(route_bytes, max_bytes, f"the {planner} planner's MDP ({size.describe()} for the game alone)")

@@ -83,6 +83,8 @@ def descent_tables(world: World, env: EnvModel, cells: np.ndarray,
             depth += 1
             reached = np.zeros_like(frontier)
             for m, off in enumerate(offsets.tolist()):
+                if off == 0:  # a move along an axis one cell long: never legal (and no slice to shift)
+                    continue
                 step = frontier & legal[m]  # the moves are symmetric: from the frontier outwards
                 if off > 0:
                     reached[:, off:] |= step[:, :-off]

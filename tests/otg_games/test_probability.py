@@ -75,10 +75,12 @@ def test_kinds_without_a_finite_markov_model_are_refused(kind, words):
             case_probability(w, paper_case(kind, w))
 
 
-def test_the_paper_schedule_is_refused_by_the_mdp():
+def test_the_paper_schedule_goes_by_rounds():
+    """The MDP models a constant period; the paper's growing periods are answered by rounds
+    (tests/otg_games/test_probability_rounds.py checks them)."""
     w = get_world("paper-2d")
-    with pytest.raises(UnsupportedParameterError, match="constant period"):
-        case_probability(w, paper_case("2a", w, count=1, schedule="paper"), method="mdp")
+    r = case_probability(w, paper_case("2a", w, count=1, schedule="paper"), method="mdp", planner="wavefront")
+    assert r.method == "rounds" and "periods as rounds" in r.reason and r.lower <= r.probability <= r.upper
 
 
 def test_a_surely_winnable_case_has_probability_one_without_an_mdp():
