@@ -69,6 +69,8 @@ class GamePlanner(Planner):
     env_state: int | None = None
     changes: int = 0
     counts: PlannerStats = field(default_factory=PlannerStats)
+    env_values: np.ndarray | None = None   # the face values a strategy that sees the movers plays on
+    memory: dict = field(default_factory=dict)  # that strategy's per-run state
 
     @property
     def strategy_periods(self) -> int:
@@ -122,6 +124,9 @@ class GamePlanner(Planner):
         self.changes = int(state.changes)
         if self.verdict.product.moves is not None:
             self.env_state = abstract_state(model, self.verdict.encoding.env, state)
+        strategy = self.verdict.product.strategy
+        if getattr(strategy, "observes", False):  # a structural strategy that chooses by what the movers do
+            self.env_values = strategy.env.decode(np.array([abstract_state(model, strategy.env, state)]))[0]
 
     def plan(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
         """The strategy's moves until the environment's next turn (the fallback's path outside the region).
@@ -141,7 +146,13 @@ class GamePlanner(Planner):
         """
         product = self.verdict.product
         if product.moves is None:
-            path = product.strategy.plan(grid, blocked, start, goal, self.changes) if self.verdict.winnable else None
+            if not self.verdict.winnable:
+                path = None
+            elif getattr(product.strategy, "observes", False):
+                path = product.strategy.plan(grid, blocked, start, goal, self.changes, values=self.env_values,
+                                             memory=self.memory)
+            else:
+                path = product.strategy.plan(grid, blocked, start, goal, self.changes)
             if path is None:
                 self.counts.fallbacks += 1
                 return self.fallback.plan(grid, blocked, start, goal)

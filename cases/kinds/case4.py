@@ -46,6 +46,7 @@ from abstraction import (
     UnsupportedParameterError, bitset_applies, check_box, estimate_product_size, grid_distances,
 )
 from abstraction.cell_strategies import TimedRoute, WaitThenDescend
+from abstraction.gap_routes import ObservedRoutes, gap_routes
 from abstraction.outrun import ReachableOccupancy, frozen_worst_distance, outrun_route
 from cases.env_state import EnvState
 from cases.kinds.base import CaseKind, ReplayStep, box_inside
@@ -309,7 +310,7 @@ class Case4(CaseKind):
         except (GameTooLargeError, UnsupportedParameterError) as exc:
             why = str(exc)
         t0 = time.perf_counter()
-        found = self.outrun(model) or self.wait_frozen(model)
+        found = self.outrun(model) or self.wait_frozen(model) or self.gap_routes(model)
         if found is not None:
             return found
         nearest = self._nearest(model)
@@ -318,7 +319,8 @@ class Case4(CaseKind):
         return ProductSolution(method="none", winnable=None, start_rank=-1, vertices=0, edges=None,
                                build_seconds=0.0, solve_seconds=time.perf_counter() - t0,
                                reason=f"no exact method of case 4 fits: the product game does not apply ({why}); "
-                                      f"no route outruns the movers' reach and no wait outlasts them{bound}")
+                                      f"no route outruns the movers' reach, no wait outlasts them, and no routes "
+                                      f"chosen at decision cells outrun them one at a time{bound}")
 
     def step_refinement(self, model) -> tuple[int, ...]:
         """Per mover, the halvings after which its step is a whole number of anchors on every axis.
@@ -455,6 +457,67 @@ class Case4(CaseKind):
             model, "outrun", moves, TimedRoute(tuple(route), tuple(times[:n])),
             f"a route of {moves} moves (waits included) that no mover can block: every move enters only cells "
             "no mover can reach by then", t0)
+
+    def gap_face(self, model) -> EnvModel:
+        """The face :meth:`gap_routes` plays on: each mover on its step face, its footprints off the start and goal.
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Returns
+        -------
+        EnvModel
+        """
+        world = model.world
+        comps = []
+        for i, level in enumerate(self.step_refinement(model)):
+            comp = self._mover_component(model, i, self._widths(model, i, level))
+            occ = comp.occupancy.copy()
+            occ[:, [world.start_cell, world.goal_cell]] = False
+            comps.append(replace(comp, occupancy=occ, core=comp.core & occ))
+            if comp in _ANCHOR_WIDTHS:
+                _ANCHOR_WIDTHS[comps[-1]] = _ANCHOR_WIDTHS[comp]
+        initial = tuple(self._anchor_value(model, c, m.box) for c, m in zip(comps, model.spec.movers))
+        return EnvModel(tuple(comps), initial, model.grid.n_cells)
+
+    def gap_routes(self, model) -> ProductSolution | None:
+        """Winnable by routes chosen at decision cells, outrunning one mover at a time, or None.
+
+        :func:`abstraction.gap_routes.gap_routes` on the movers' step faces
+        (anchors that divide every step, so a mover's face moves no faster
+        than the mover), each footprint without the start and the goal
+        (movers keep off the covered path and the goal).  The bound adds to
+        the routes the waits at decision cells until a period starts (there
+        the robot sees the movers): an upper bound.
+
+        Parameters
+        ----------
+        model : CaseModel
+
+        Returns
+        -------
+        ProductSolution or None
+        """
+        t0 = time.perf_counter()
+        world, spec = model.world, model.spec
+        env = self.gap_face(model)
+        found = gap_routes(world.grid, world.static_blocked, world.start_cell, world.goal_cell, env)
+        if found is None:
+            return None
+        # the waits: a decision is taken at a period's start, the first at or after the arrival
+        moves, n = len(found.prefix) - 1, 2
+        times = change_times(spec.period, spec.schedule, n)
+        for phase in found.phases:
+            while times[-1] < moves:
+                n *= 2
+                times = change_times(spec.period, spec.schedule, n)
+            moves = min([t for t in [0] + list(times) if t >= moves]) + phase.longest
+        return self._solution(
+            model, "gap-routes", moves, ObservedRoutes(found, env),
+            f"a prefix of {len(found.prefix) - 1} moves to a decision cell, then at each of {len(found.phases)} "
+            f"decision cells a route chosen for where its mover is, safe against every mover value: at most "
+            f"{moves} moves, an upper bound", t0)
 
     def wait_frozen(self, model, *, max_changes: int = 12, keep_off_goal: bool = True) -> ProductSolution | None:
         """Winnable by waiting for a long still period (see :meth:`solve_game`), or None.

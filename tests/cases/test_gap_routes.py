@@ -1,0 +1,75 @@
+"""Routes chosen at decision cells (case 4's gap-routes) against the explicit product game on the same face."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from abstraction import solve_product_game
+from cases import build_case, build_case_spec, build_world, get_world, paper_case
+from otg_games import run_on_the_go
+from otg_games.game_planner import GamePlanner
+from otg_games.verdict import solve_case
+
+CELL = 0.4
+
+
+def walled_world(rng, walls: int, widest: int = 10):
+    """A room 13 cells wide with ``walls`` thin walls across it, each with an opening of 3 to ``widest`` cells
+    that a one-cell mover roams at half the robot's speed."""
+    nx, ny = 13, int(rng.integers(9, 13) if widest <= 10 else rng.integers(12, 15))
+    obstacles, movers = [], []
+    for k in range(walls):
+        x = (4 + 5 * k) * CELL if walls == 2 else 6 * CELL
+        lo = int(rng.integers(0, max(1, ny - widest)))
+        hi = int(rng.integers(lo + 3, min(ny, lo + widest) + 1))
+        if lo > 0:
+            obstacles.append([[x, x + CELL], [0, lo * CELL]])
+        if hi < ny:
+            obstacles.append([[x, x + CELL], [hi * CELL, ny * CELL]])
+        y0 = float(rng.integers(lo, hi)) * CELL
+        movers.append({"box": [[x, x + CELL], [y0, y0 + CELL]], "region": [[x, x + CELL], [lo * CELL, hi * CELL]],
+                       "step": [0.2, 0.2]})
+    world = build_world([[0, nx * CELL], [0, ny * CELL]], 0.2, [0.2, 0.2], [nx * CELL - 0.2, ny * CELL - 0.2],
+                        obstacles, name="walled")
+    return world, build_case_spec(world, "4", movers=movers)
+
+
+@pytest.mark.parametrize("walls", [1, 2])
+def test_gap_routes_win_only_where_the_product_game_wins(walls):
+    """Wherever gap-routes says winnable, the explicit game on its face does too, in no more moves than its
+    bound; and the strategy, played in the loop against the simulator's movers, arrives within it."""
+    won = lost = 0
+    for seed in range(24 if walls == 1 else 12):
+        rng = np.random.default_rng(60_000 + 100 * walls + seed)
+        world, spec = walled_world(rng, walls, widest=10 if walls == 1 else 14)
+        model = build_case(world, spec)
+        found = model.rules.gap_routes(model)
+        if found is None:
+            lost += 1
+            continue
+        won += 1
+        face = model.rules.gap_face(model)
+        exact = solve_product_game(face, world.grid, world.static_blocked, world.start_cell, world.goal_cell,
+                                   spec.period, method="explicit")
+        assert exact.winnable and exact.start_moves <= found.steps, (seed, exact.start_moves, found.steps)
+        planner = GamePlanner(verdict=solve_case(world, spec))
+        assert planner.verdict.method == "gap-routes" or planner.verdict.product.moves is not None
+        for run in range(3):
+            trace = run_on_the_go(world, spec, GamePlanner(verdict=planner.verdict), seed=run)
+            assert trace.outcome.value == "reached" and trace.planner_stats.fallbacks == 0, (seed, run, trace.outcome)
+            if planner.verdict.method == "gap-routes":
+                assert trace.steps <= found.steps
+    assert won >= 2 and lost >= 1, (won, lost)
+
+
+def test_paper_3d_a_case_4_is_winnable_by_gap_routes():
+    """The two movers roam gaps 3.6 m wide at half the robot's speed: seen from in front of each gap, one of
+    16 (then 17) routes outruns every position; the strategy plays without a fallback."""
+    w = get_world("paper-3d-a")
+    verdict = solve_case(w, paper_case("4", w))
+    assert (verdict.winnable, verdict.method, verdict.steps_exact) == (True, "gap-routes", False)
+    assert 35 <= verdict.worst_case_steps <= 47
+    trace = run_on_the_go(w, paper_case("4", w), GamePlanner(verdict=verdict), seed=0)
+    assert trace.outcome.value == "reached" and trace.planner_stats.fallbacks == 0
+    assert trace.steps <= verdict.worst_case_steps
