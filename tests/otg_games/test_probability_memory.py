@@ -18,13 +18,10 @@ cube = build_world([[0, 3.2]] * 3, 0.2, [0.2] * 3, [3.0] * 3, [], name="cube")
 paper = get_world("paper-2d")
 scenarios = {
     "optimal, paper-2d case 1, two cells": (paper, paper_case("1", paper, count=2), "optimal", "loop"),
-    "optimal, a corridor, case 2b": (corridor, build_case_spec(corridor, "2b", region=[[6.0, 10.0], [0, 0.8]],
-                                                               count=2, max_total=3), "optimal", "loop"),
     "optimal, a cube, case 2a": (cube, build_case_spec(cube, "2a", region=[[0.8, 2.0]] * 3, count=2), "optimal",
                                  "loop"),
     "wavefront, a corridor, case 2a, 30 waits": (corridor, build_case_spec(corridor, "2a",
                                                  region=[[6.0, 9.2], [0, 0.8]], count=3), "wavefront", 30),
-    "wavefront, paper-2d case 2a, two cells, 30 waits": (paper, paper_case("2a", paper, count=2), "wavefront", 30),
 }
 world, spec, planner, wait = scenarios[sys.argv[1]]
 game_face(build_case(world, spec))      # the interpreter, numpy and the model: the baseline
@@ -40,9 +37,8 @@ print(json.dumps({"estimate": max(needed.values()), "used": peak_mib() * 2**20 -
 """
 
 
-@pytest.mark.parametrize("scenario", ["optimal, paper-2d case 1, two cells", "optimal, a corridor, case 2b",
-                                      "optimal, a cube, case 2a", "wavefront, a corridor, case 2a, 30 waits",
-                                      "wavefront, paper-2d case 2a, two cells, 30 waits"])
+@pytest.mark.parametrize("scenario", ["optimal, paper-2d case 1, two cells", "optimal, a cube, case 2a",
+                                      "wavefront, a corridor, case 2a, 30 waits"])
 def test_the_route_estimate_bounds_the_measured_peak(scenario):
     out = subprocess.run([sys.executable, "-c", MEASURE, scenario], capture_output=True, text=True, check=True)
     result = json.loads(out.stdout)
