@@ -14,7 +14,7 @@ from otg_games.verdict import solve_case
 CELL = 0.4
 
 
-def walled_world(rng, walls: int, widest: int = 10):
+def walled_world(rng, walls: int, widest: int = 10, period: int = 1):
     """A room 13 cells wide with ``walls`` thin walls across it, each with an opening of 3 to ``widest`` cells
     that a one-cell mover roams at half the robot's speed."""
     nx, ny = 13, int(rng.integers(9, 13) if widest <= 10 else rng.integers(12, 15))
@@ -32,17 +32,18 @@ def walled_world(rng, walls: int, widest: int = 10):
                        "step": [0.2, 0.2]})
     world = build_world([[0, nx * CELL], [0, ny * CELL]], 0.2, [0.2, 0.2], [nx * CELL - 0.2, ny * CELL - 0.2],
                         obstacles, name="walled")
-    return world, build_case_spec(world, "4", movers=movers)
+    return world, build_case_spec(world, "4", movers=movers, period=period)
 
 
 @pytest.mark.parametrize("walls", [1, 2])
 def test_gap_routes_win_only_where_the_product_game_wins(walls):
     """Wherever gap-routes says winnable, the explicit game on its face does too, in no more moves than its
-    bound; and the strategy, played in the loop against the simulator's movers, arrives within it."""
+    bound (T = 1 and 2: the bound counts the waits for a period's start at each decision cell); and the
+    strategy, played in the loop against the simulator's movers, arrives within it."""
     won = lost = 0
     for seed in range(24 if walls == 1 else 12):
         rng = np.random.default_rng(60_000 + 100 * walls + seed)
-        world, spec = walled_world(rng, walls, widest=10 if walls == 1 else 14)
+        world, spec = walled_world(rng, walls, widest=10 if walls == 1 else 14, period=1 + seed % 2)
         model = build_case(world, spec)
         found = model.rules.gap_routes(model)
         if found is None:
