@@ -41,7 +41,7 @@ from abstraction.grid import Grid
 from abstraction.moves import flat_offsets, legal_moves, move_set
 from abstraction.search import grid_distances
 
-__all__ = ["DecisionPhase", "GapRoutes", "ObservedRoutes", "gap_routes", "arrival_times"]
+__all__ = ["DecisionPhase", "GapRoutes", "ObservedRoutes", "gap_routes", "gap_routes_bytes", "arrival_times"]
 
 #: Decision cells tried per mover (the nearest to its region's centre first).
 _CANDIDATES = 6
@@ -126,8 +126,29 @@ def arrival_times(comp: EnvComponent, cells: np.ndarray) -> np.ndarray:
     return out
 
 
+def gap_routes_bytes(env: EnvModel) -> int:
+    """An upper bound on the peak memory of :func:`gap_routes` on ``env``: its largest arrival-time tables.
+
+    Parameters
+    ----------
+    env : EnvModel
+
+    Returns
+    -------
+    int
+        Per mover, the all-pairs hop counts (float64 and int32) and the
+        arrival times over its cells (int32), for the largest mover, with
+        the grid-sized work arrays.
+    """
+    worst = 0
+    for comp in env.components:
+        cells = int(comp.occupancy.any(axis=0).sum())
+        worst = max(worst, 12 * comp.n_values ** 2 + 4 * comp.n_values * cells + 8 * _BLOCK)
+    return int(1.25 * worst) + 64 * env.n_cells * 8
+
+
 def gap_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, env: EnvModel, *,
-               corner_cutting: bool | None = None) -> GapRoutes | None:
+               corner_cutting: bool | None = None, max_bytes: int | None = None) -> GapRoutes | None:
     """Routes chosen at decision cells, one mover after the other (the module docstring), or None.
 
     Parameters
@@ -138,13 +159,19 @@ def gap_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, en
     env : EnvModel
         One component per mover.
     corner_cutting : bool, optional
+    max_bytes : int, optional
+        Memory ceiling: over it (:func:`gap_routes_bytes`) the method does
+        not apply (None is returned before anything large is allocated).
 
     Returns
     -------
     GapRoutes or None
-        None when the movers' cells cannot be met one at a time or some
-        value of some mover leaves no safe route.
+        None when the movers' cells cannot be met one at a time, some
+        value of some mover leaves no safe route, or the tables would not
+        fit in ``max_bytes``.
     """
+    if max_bytes is not None and gap_routes_bytes(env) > max_bytes:
+        return None
     n = grid.n_cells
     comps = env.components
     coverable = [c.occupancy.any(axis=0) for c in comps]

@@ -310,7 +310,7 @@ class Case4(CaseKind):
         except (GameTooLargeError, UnsupportedParameterError) as exc:
             why = str(exc)
         t0 = time.perf_counter()
-        found = self.outrun(model) or self.wait_frozen(model) or self.gap_routes(model)
+        found = self.outrun(model) or self.wait_frozen(model) or self.gap_routes(model, max_bytes=max_bytes)
         if found is not None:
             return found
         nearest = self._nearest(model)
@@ -481,7 +481,7 @@ class Case4(CaseKind):
         initial = tuple(self._anchor_value(model, c, m.box) for c, m in zip(comps, model.spec.movers))
         return EnvModel(tuple(comps), initial, model.grid.n_cells)
 
-    def gap_routes(self, model) -> ProductSolution | None:
+    def gap_routes(self, model, *, max_bytes: int = DEFAULT_MAX_BYTES) -> ProductSolution | None:
         """Winnable by routes chosen at decision cells, outrunning one mover at a time, or None.
 
         :func:`abstraction.gap_routes.gap_routes` on the movers' step faces
@@ -494,6 +494,8 @@ class Case4(CaseKind):
         Parameters
         ----------
         model : CaseModel
+        max_bytes : int
+            Memory ceiling of its tables (over it: None).
 
         Returns
         -------
@@ -501,8 +503,14 @@ class Case4(CaseKind):
         """
         t0 = time.perf_counter()
         world, spec = model.world, model.spec
+        for i, level in enumerate(self.step_refinement(model)):  # the face's footprints and hop tables must fit
+            first, last = self._anchor_range(model, i, self._widths(model, i, level))
+            values = int(np.prod(np.maximum(last - first + 1, 0)))
+            if 2 * values * model.grid.n_cells + 12 * values ** 2 > max_bytes:
+                return None
         env = self.gap_face(model)
-        found = gap_routes(world.grid, world.static_blocked, world.start_cell, world.goal_cell, env)
+        found = gap_routes(world.grid, world.static_blocked, world.start_cell, world.goal_cell, env,
+                           max_bytes=max_bytes)
         if found is None:
             return None
         # the waits: a decision is taken at a period's start, the first at or after the arrival
