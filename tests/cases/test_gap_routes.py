@@ -74,3 +74,16 @@ def test_paper_3d_a_case_4_is_winnable_by_gap_routes():
     trace = run_on_the_go(w, paper_case("4", w), GamePlanner(verdict=verdict), seed=0)
     assert trace.outcome.value == "reached" and trace.planner_stats.fallbacks == 0
     assert trace.steps <= verdict.worst_case_steps
+
+
+def test_gap_routes_do_not_apply_over_the_memory_ceiling():
+    from abstraction.gap_routes import gap_routes_bytes
+
+    w = get_world("paper-3d-a")
+    model = build_case(w, paper_case("4", w))
+    assert model.rules.gap_routes(model, max_bytes=10 * 2**20) is None  # the face alone needs more
+    env = model.rules.gap_face(model)
+    assert 50 * 2**20 < gap_routes_bytes(env) < 2**30
+    from abstraction.gap_routes import gap_routes
+    assert gap_routes(w.grid, w.static_blocked, w.start_cell, w.goal_cell, env, max_bytes=gap_routes_bytes(env) - 1) \
+        is None
