@@ -116,6 +116,6 @@ def test_a_combination_without_a_strategy_gives_error_rows_with_the_reason(monke
     import otg_games.sweep as sweep_module
 
     monkeypatch.setattr(sweep_module, "_VERDICTS", {})
-    rows = run_chunk("paper-3d-a", "4", "game", 0, {}, [0, 1], 0, 5)  # the mover game would not fit
+    rows = run_chunk("paper-3d-b", "4", "game", 0, {}, [0, 1], 0, 5)  # unknown: the mover game would not fit
     assert [r["outcome"] for r in rows] == ["error", "error"]
     assert "GameTooLargeError" in rows[0]["message"] or "too large" in rows[0]["message"].lower()
