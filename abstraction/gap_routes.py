@@ -22,9 +22,10 @@ single route outruns them from their start (:func:`abstraction.outrun.outrun_rou
 Then no play of the face blocks the robot, whatever the movers do, and it
 reaches the goal within ``prefix + sum over i of the longest route`` moves
 (an upper bound: waits at a decision cell until the period's end add at
-most T - 1 each).  Arrival times come from all-pairs breadth-first search
-over each mover's successor relation (scipy's), and the candidate routes
-through mover i's cells from two breadth-first searches per decision cell.
+most T - 1 each).  Arrival times come from one breadth-first search over
+each mover's successor relation for all its cells at once (bit rows), and
+the candidate routes through mover i's cells from four breadth-first
+searches per decision cell.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components, shortest_path
+from scipy.sparse.csgraph import connected_components
 
 from abstraction.cell_strategies import descend
 from abstraction.env_model import EnvComponent, EnvModel
@@ -45,8 +46,6 @@ __all__ = ["DecisionPhase", "GapRoutes", "ObservedRoutes", "gap_routes", "gap_ro
 
 #: Decision cells tried per mover (the nearest to its region's centre first).
 _CANDIDATES = 6
-#: Values x cells of one block of the arrival-time table.
-_BLOCK = 2_000_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,6 +84,12 @@ class GapRoutes:
 def arrival_times(comp: EnvComponent, cells: np.ndarray) -> np.ndarray:
     """int32[n_values, len(cells)]: the fewest changes after which a value covering each cell is reachable.
 
+    A breadth-first search over the component's successor relation for
+    every cell at once: each value keeps a bit row over the cells ("a value
+    covering it is reachable within k changes"), and one step ORs the rows
+    of its successors (a gather and a segmented OR), so a step costs the
+    successor pairs times the row's words.
+
     Parameters
     ----------
     comp : EnvComponent
@@ -103,27 +108,26 @@ def arrival_times(comp: EnvComponent, cells: np.ndarray) -> np.ndarray:
     >>> arrival_times(comp, np.arange(3))[0].tolist()
     [0, 1, 2]
     """
-    n = comp.n_values
-    graph = sp.csr_matrix((np.ones(comp.succ_indices.shape[0]), comp.succ_indices, comp.succ_indptr), shape=(n, n))
-    hops = shortest_path(graph, unweighted=True, directed=True)
+    n, k = comp.n_values, cells.shape[0]
     far = np.iinfo(np.int32).max // 2
-    hops = np.where(np.isfinite(hops), hops, far).astype(np.int32)
-    # per cell the values covering it (column by column), then a segmented minimum over them
-    by_cell = sp.csc_matrix(comp.occupancy[:, cells])
-    out = np.full((n, cells.shape[0]), far, dtype=np.int32)
-    per_block = max(1, _BLOCK // max(1, n))                 # covering entries per block
-    lo = 0
-    while lo < cells.shape[0]:
-        hi = int(np.searchsorted(by_cell.indptr, by_cell.indptr[lo] + per_block, side="right")) - 1
-        hi = min(cells.shape[0], max(hi, lo + 1))
-        starts = by_cell.indptr[lo:hi]
-        values = by_cell.indices[starts[0]:by_cell.indptr[hi]]
-        covered = np.diff(by_cell.indptr[lo:hi + 1]) > 0
-        if covered.any():
-            mins = np.minimum.reduceat(hops[:, values], (starts - starts[0])[covered], axis=1)
-            out[:, lo:hi][:, covered] = mins
-        lo = hi
-    return out
+    cover = comp.occupancy[:, cells]
+    times = np.where(cover, 0, far).astype(np.int32)
+    words = max(1, (k + 63) // 64)
+    padded = np.zeros((n, words * 64), dtype=bool)
+    padded[:, :k] = cover
+    reached = np.packbits(padded, axis=1, bitorder="little").view(np.uint64)   # (values, words)
+    has = np.diff(comp.succ_indptr) > 0
+    starts = comp.succ_indptr[:-1][has]
+    for step in range(1, n + 1):
+        grown = reached.copy()
+        grown[has] |= np.bitwise_or.reduceat(reached[comp.succ_indices], starts, axis=0)
+        new = grown & ~reached
+        if not new.any():
+            break
+        bits = np.unpackbits(new.view(np.uint8), axis=1, bitorder="little")[:, :k].astype(bool)
+        times[bits] = step
+        reached = grown
+    return times
 
 
 def gap_routes_bytes(env: EnvModel) -> int:
@@ -136,14 +140,15 @@ def gap_routes_bytes(env: EnvModel) -> int:
     Returns
     -------
     int
-        Per mover, the all-pairs hop counts (float64 and int32) and the
-        arrival times over its cells (int32), for the largest mover, with
-        the grid-sized work arrays.
+        Per mover, the arrival times over its cells and the search's bit
+        rows, for the largest mover, with the grid-sized work arrays.
     """
     worst = 0
     for comp in env.components:
         cells = int(comp.occupancy.any(axis=0).sum())
-        worst = max(worst, 12 * comp.n_values ** 2 + 4 * comp.n_values * cells + 8 * _BLOCK)
+        # the arrival times (int32), a step's bit rows and their unpacked bits, the routes' safety rows
+        worst = max(worst, comp.n_values * cells * 4 + 3 * comp.n_values * cells + 2 * comp.succ_indices.shape[0]
+                    * ((cells + 63) // 64) * 8 + comp.n_values * 4096)
     return int(1.25 * worst) + 64 * env.n_cells * 8
 
 

@@ -393,6 +393,50 @@ class Grid(CellIndexing):
         stop = np.clip(stop, 0, np.asarray(self.shape))
         return first, np.maximum(stop, first)
 
+    def cells_of_each_box(self, lo: np.ndarray, hi: np.ndarray, rule: str | None = None) -> np.ndarray:
+        """One row per box: the cells it blocks, as :meth:`blocked_by_boxes` of that box alone (vectorised).
+
+        Parameters
+        ----------
+        lo, hi : float array (k, n)
+            The boxes' lower and upper corners (``lo <= hi``).
+        rule : {"overlap", "touch"}, optional
+            Default: the grid's ``obstacle_rule``.
+
+        Returns
+        -------
+        bool[k, n_cells]
+
+        Examples
+        --------
+        >>> grid = Grid([[0, 1.2], [0, 0.8]], 0.2)
+        >>> grid.cells_of_each_box(np.array([[0.4, 0.0], [0.8, 0.4]]), np.array([[0.8, 0.4], [1.0, 0.8]])).tolist()
+        [[False, False, True, False, False, False], [False, False, False, False, False, True]]
+        """
+        rule = self.obstacle_rule if rule is None else rule
+        if rule not in OBSTACLE_RULES:
+            raise InputError(f"rule must be one of {list(OBSTACLE_RULES)}, got {rule!r}")
+        lo = np.atleast_2d(np.asarray(lo, dtype=float))
+        hi = np.atleast_2d(np.asarray(hi, dtype=float))
+        w = self.cell_width
+        rel_lo, rel_hi = (lo - self.lo) / w, (hi - self.lo) / w
+        if rule == "overlap":  # the same index ranges as box_index_range
+            first = np.floor(rel_lo + 1e-9).astype(np.int64)
+            stop = np.ceil(rel_hi - 1e-9).astype(np.int64)
+        else:
+            first = np.ceil(rel_lo - 1 - 1e-9).astype(np.int64)
+            stop = np.floor(rel_hi + 1e-9).astype(np.int64) + 1
+        shape = np.asarray(self.shape)
+        first, stop = np.clip(first, 0, shape), np.clip(stop, 0, shape)
+        out = np.ones((lo.shape[0],) + self.shape, dtype=bool)
+        for axis, size in enumerate(self.shape):
+            index = np.arange(size)
+            inside = (index[None, :] >= first[:, axis:axis + 1]) & (index[None, :] < stop[:, axis:axis + 1])
+            view = [lo.shape[0]] + [1] * self.ndim
+            view[axis + 1] = size
+            out &= inside.reshape(view)
+        return out.reshape(lo.shape[0], -1)
+
     def blocked_by_boxes(self, boxes: Any, rule: str | None = None) -> np.ndarray:
         """Cells blocked by any of the closed boxes, under the grid's obstacle rule.
 

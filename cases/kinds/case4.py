@@ -196,12 +196,10 @@ class Case4(CaseKind):
         cell_lo = grid.lo + anchors * w
         l1 = np.maximum(cell_lo, lo_min)
         l2 = np.minimum(cell_lo + w, lo_max)
-        footprint = np.zeros((anchors.shape[0], grid.n_cells), dtype=bool)
+        footprint = grid.cells_of_each_box(l1, l2 + size)
+        has_core = np.all(l2 < l1 + size - 1e-12, axis=1)
         core = np.zeros_like(footprint)
-        for a in range(anchors.shape[0]):
-            footprint[a] = grid.blocked_by_boxes([np.stack([l1[a], l2[a] + size], axis=1)])
-            if np.all(l2[a] < l1[a] + size - 1e-12):
-                core[a] = grid.blocked_by_boxes([np.stack([l2[a], l1[a] + size], axis=1)])
+        core[has_core] = grid.cells_of_each_box(l2[has_core], (l1 + size)[has_core])
         initial = tuple(np.floor((spec.box[:, 0] - grid.lo) / w + 1e-9).astype(np.int64).tolist())
         is_initial = np.all(anchors == np.asarray(initial), axis=1)
         keep = ~(core & model.world.static_blocked[None, :]).any(axis=1) & ~core[:, model.world.goal_cell]
@@ -503,10 +501,10 @@ class Case4(CaseKind):
         """
         t0 = time.perf_counter()
         world, spec = model.world, model.spec
-        for i, level in enumerate(self.step_refinement(model)):  # the face's footprints and hop tables must fit
+        for i, level in enumerate(self.step_refinement(model)):  # the face's footprints must fit
             first, last = self._anchor_range(model, i, self._widths(model, i, level))
             values = int(np.prod(np.maximum(last - first + 1, 0)))
-            if 2 * values * model.grid.n_cells + 12 * values ** 2 > max_bytes:
+            if 2 * values * model.grid.n_cells > max_bytes:  # footprint and core
                 return None
         env = self.gap_face(model)
         found = gap_routes(world.grid, world.static_blocked, world.start_cell, world.goal_cell, env,

@@ -77,13 +77,16 @@ def test_paper_3d_a_case_4_is_winnable_by_gap_routes():
 
 
 def test_gap_routes_do_not_apply_over_the_memory_ceiling():
-    from abstraction.gap_routes import gap_routes_bytes
+    """Refused before the face is built (paper-3d-a: its footprints alone need more than 10 MiB), and before
+    the arrival times are computed (a room that gap-routes wins, one byte under its estimate)."""
+    from abstraction.gap_routes import gap_routes, gap_routes_bytes
 
     w = get_world("paper-3d-a")
     model = build_case(w, paper_case("4", w))
-    assert model.rules.gap_routes(model, max_bytes=10 * 2**20) is None  # the face alone needs more
+    assert model.rules.gap_routes(model, max_bytes=10 * 2**20) is None
+    world, spec = walled_world(np.random.default_rng(60_100), 1)  # seed 0 of the soundness test: won there
+    model = build_case(world, spec)
     env = model.rules.gap_face(model)
-    assert 50 * 2**20 < gap_routes_bytes(env) < 2**30
-    from abstraction.gap_routes import gap_routes
-    assert gap_routes(w.grid, w.static_blocked, w.start_cell, w.goal_cell, env, max_bytes=gap_routes_bytes(env) - 1) \
-        is None
+    need = gap_routes_bytes(env)
+    args = (world.grid, world.static_blocked, world.start_cell, world.goal_cell, env)
+    assert gap_routes(*args, max_bytes=need) is not None and gap_routes(*args, max_bytes=need - 1) is None
