@@ -407,6 +407,11 @@ class Grid(CellIndexing):
         -------
         bool[k, n_cells]
 
+        Raises
+        ------
+        InputError
+            For an unknown rule.
+
         Examples
         --------
         >>> grid = Grid([[0, 1.2], [0, 0.8]], 0.2)

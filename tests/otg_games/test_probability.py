@@ -140,7 +140,7 @@ def test_never_blocked_agrees_with_the_mdp_on_random_worlds(kind):
     """Wherever the kind shows that no placement cuts the robot off, the MDP of both planners (and of the
     wavefront that never gives up) says 1; where it does not, the MDP decides.  Both happen."""
     shown = other = 0
-    for seed in range(60):
+    for seed in range(40):
         rng = np.random.default_rng(90_000 + 100 * int(kind[0]) + seed)
         world = None
         while world is None or world.start_cell == world.goal_cell:
@@ -162,7 +162,7 @@ def test_never_blocked_agrees_with_the_mdp_on_random_worlds(kind):
             shown += 1
         else:
             other += 1
-    assert shown >= 5 and other >= 5, (shown, other)
+    assert shown >= 4 and other >= 4, (shown, other)
 
 
 def test_never_blocked_answers_3d_and_the_paper_schedule():

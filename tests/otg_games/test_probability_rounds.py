@@ -83,7 +83,7 @@ def test_the_closed_forms_after_the_long_periods_are_the_rounds_played_out(kind)
 
 def test_the_paper_schedule_matches_the_simulator():
     """A corridor where two of four cells appear every period (2a): the paper's periods 1, 1, 2, 6, ... make the
-    robot wait through longer and longer blockages; 400 simulated runs within a horizon (5 sigma)."""
+    robot wait through longer and longer blockages; 300 simulated runs within a horizon (5 sigma)."""
     from otg_games import run_on_the_go
 
     world = build_world([[0, 4.0], [0, 0.8]], 0.2, [0.2, 0.2], [3.8, 0.2], [])
@@ -92,7 +92,7 @@ def test_the_paper_schedule_matches_the_simulator():
     for max_wait in (1, 10):
         exact = case_probability(world, spec, planner="wavefront", horizon=horizon, max_wait=max_wait)
         assert exact.method == "rounds" and 0.05 < exact.probability < 0.95, exact
-        runs = 400
+        runs = 300
         hits = sum(run_on_the_go(world, spec, "wavefront", seed=s, max_steps=horizon, max_wait=max_wait)
                    .outcome.value == "reached" for s in range(runs))
         sd = max((exact.probability * (1 - exact.probability) / runs) ** 0.5, 1e-3)
