@@ -12,7 +12,9 @@ footprint of the state, which covers the real obstacles.
 A structural solver (case 1's cuts, case 2a's period-one fixpoint) proves
 its verdict without a product game; its strategy is a rule on the real
 occupancy (:mod:`abstraction.cell_strategies`), which the planner plays
-the same way, one period at a time.
+the same way, one period at a time.  A strategy that chooses by where the
+movers are (case 4's gap-routes, :class:`abstraction.gap_routes.ObservedRoutes`)
+also gets their values on its face and a per-run memory.
 
 Outside the winning region there is no winning strategy; the planner then
 falls back to the wavefront on the real occupancy (best effort) and says
@@ -51,6 +53,12 @@ class GamePlanner(Planner):
         every plan (the planner's whole state besides its counters).
     counts : PlannerStats
         Periods planned by the strategy and by the fallback.
+    env_values : int64[k] or None
+        For a structural strategy that sees the movers
+        (:class:`abstraction.gap_routes.ObservedRoutes`): each component's
+        value on its face, set by :meth:`observe`.
+    memory : dict
+        That strategy's per-run state (a fresh planner per run).
 
     Examples
     --------
@@ -69,8 +77,8 @@ class GamePlanner(Planner):
     env_state: int | None = None
     changes: int = 0
     counts: PlannerStats = field(default_factory=PlannerStats)
-    env_values: np.ndarray | None = None   # the face values a strategy that sees the movers plays on
-    memory: dict = field(default_factory=dict)  # that strategy's per-run state
+    env_values: np.ndarray | None = None
+    memory: dict = field(default_factory=dict)
 
     @property
     def strategy_periods(self) -> int:

@@ -29,6 +29,10 @@ is definite, the play is spurious for a reason refinement cannot remove,
 or the finer game would not fit.  Each anchor width is remembered beside
 its component (:data:`_ANCHOR_WIDTHS`), so that states and replays read
 the face they belong to.
+
+Where the product game does not fit: ``outrun``, ``wait-frozen`` and
+``gap-routes`` (:meth:`Case4.solve_game`), each a sufficient condition
+for a win with an upper bound on the moves.
 """
 
 from __future__ import annotations
@@ -278,7 +282,7 @@ class Case4(CaseKind):
 
     # -------------------------------------------------------------- solving
     def solve_game(self, model, *, method="auto", max_bytes=DEFAULT_MAX_BYTES):
-        """The product game where it fits (constant period); else ``outrun``, then ``wait-frozen``; else unknown.
+        """The product game where it fits (constant period); else outrun, wait-frozen, gap-routes; else unknown.
 
         ``outrun`` (any schedule): the earliest route that no mover position
         reachable by the time of each move can block
@@ -288,8 +292,11 @@ class Case4(CaseKind):
         walk the shortest path among them; the bound is that change's step
         plus the longest shortest path over every joint mover position
         reachable by then (:func:`abstraction.outrun.frozen_worst_distance`).
-        Both are winnable with an upper bound on the moves (exact when it
-        equals the static world's shortest path, a lower bound of every play).
+        ``gap-routes`` (the movers met one at a time): routes chosen at a
+        decision cell in front of each mover's region for where it is
+        (:meth:`gap_routes`).  All three are winnable with an upper bound on
+        the moves (exact when it equals the static world's shortest path, a
+        lower bound of every play).
 
         Parameters
         ----------
