@@ -172,6 +172,8 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
         Within this many agent moves (exact); default: eventually (bounds
         ``eps`` apart).
     eps : float
+        Width of the bounds: the interval iteration runs until they meet
+        within it; by rounds (exact up to rounding) wider bounds are refused.
     max_gib : float, optional
         Memory ceiling of the whole route (default 4 GiB): the product game
         and the MDP built on it are refused before they are allocated when
@@ -256,6 +258,11 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
 
         r = rounds_probability(world, model, env, planner=planner, horizon=horizon, max_wait=max_wait,
                                max_bytes=max_bytes)
+        if r.upper - r.lower > eps:
+            raise UnsupportedParameterError(
+                f"by rounds the probability lies in [{r.lower:.12g}, {r.upper:.12g}], wider than eps = {eps:g} "
+                "(the bounds are floating-point rounding, or where no cell of the robot's component can ever get a "
+                "path, the interval [0, 1]); use a larger eps")
         return Probability(world=world.name, case=case.kind, planner=planner, probability=r.value, lower=r.lower, upper=r.upper, horizon=horizon, states=r.states, choices=0,
                            seconds=time.perf_counter() - t0, iterations=r.rounds, method="rounds",
                            reason=f"schedule {case.schedule!r}: {r.rounds} periods as rounds, by backward induction")

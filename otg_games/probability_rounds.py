@@ -253,8 +253,19 @@ class _Draws:
         return out
 
 
-def _moves_before(lengths: list[int]) -> np.ndarray:
-    return np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
+def _backwards(lengths: list[int], horizon: int | None, tail: bool):
+    """The rounds to compute, last first (the tail's own round is closed already): (length, budget, last).
+
+    ``budget``: the moves of the round that may still reach the goal;
+    ``last``: no round after it counts (the horizon ends in it).
+    """
+    before = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
+    for k in range(len(lengths) - 1 - int(tail), -1, -1):
+        length = lengths[k]
+        if horizon is None:
+            yield length, length, False
+        else:
+            yield length, min(length, horizon - int(before[k])), bool(before[k] + length >= horizon)
 
 
 def _wavefront_rounds(lengths, dist, nxt, draw: _Draws, occupied, horizon, max_wait, tail: bool,
@@ -262,8 +273,6 @@ def _wavefront_rounds(lengths, dist, nxt, draw: _Draws, occupied, horizon, max_w
     """The wavefront's values at the first round's start, float[S, F] (waits 0)."""
     counts = 1 if max_wait is None else max_wait + 1   # waits so far: 0 .. max_wait
     has_path = dist >= 0
-    before = _moves_before(lengths)
-    k_last = len(lengths) - 1
     values = np.zeros((counts,) + dist.shape)
     if tail:  # the last round is long enough for every path: the module docstring's closed forms
         if accumulates:
@@ -274,14 +283,8 @@ def _wavefront_rounds(lengths, dist, nxt, draw: _Draws, occupied, horizon, max_w
                 tries = np.inf if max_wait is None else max_wait - w
                 blocked_value = (q > 0).astype(float) if max_wait is None else 1.0 - (1.0 - q) ** tries
                 values[w] = np.where(has_path, 1.0, np.broadcast_to(blocked_value, dist.shape))
-        first_exact = k_last - 1
-    else:
-        first_exact = k_last
     rows = np.arange(dist.shape[0])[:, None]
-    for k in range(first_exact, -1, -1):
-        length = lengths[k]
-        budget = length if horizon is None else min(length, horizon - int(before[k]))
-        last = horizon is not None and before[k] + length >= horizon   # no round after this one counts
+    for length, budget, last in _backwards(lengths, horizon, tail):
         reach = has_path & (dist <= budget)
         # after the change: [1, F] for fresh draws (the same for every old state), else [S, F]
         after = [np.zeros((1, dist.shape[1])) if last else draw.expect(v) for v in values]
@@ -303,8 +306,6 @@ def _optimal_rounds(lengths, dist, ball: "_Ball", draw: _Draws, occupied, horizo
                     accumulates: bool) -> tuple[np.ndarray, np.ndarray]:
     """The best planner's lower and upper values at the first round's start, float[S, F] each."""
     has_path = dist >= 0
-    before = _moves_before(lengths)
-    k_last = len(lengths) - 1
     if tail:
         if accumulates:
             lo = hi = has_path.astype(float)
@@ -314,14 +315,9 @@ def _optimal_rounds(lengths, dist, ball: "_Ball", draw: _Draws, occupied, horizo
             hi = np.ones(dist.shape)
             if (lo[~occupied] == 1.0).all():  # the usual case: exact, one array from here on
                 hi = lo
-        first_exact = k_last - 1
     else:
         lo = hi = np.zeros(dist.shape)
-        first_exact = k_last
-    for k in range(first_exact, -1, -1):
-        length = lengths[k]
-        budget = length if horizon is None else min(length, horizon - int(before[k]))
-        last = horizon is not None and before[k] + length >= horizon
+    for length, budget, last in _backwards(lengths, horizon, tail):
         reach = has_path & (dist <= budget)
         out = []
         for v in (lo, hi) if hi is not lo else (lo,):

@@ -158,13 +158,20 @@ class Case4(CaseKind):
     # ------------------------------------------------------------ game face
     def game_face(self, model, refinement: tuple[int, ...] | None = None) -> EnvModel:
         # One component per mover over its anchors (see the module docstring); refinement: halvings per mover.
-        levels = refinement or (0,) * len(model.spec.movers)
-        comps = tuple(self._mover_component(model, i, self._widths(model, i, levels[i]))
-                      for i in range(len(model.spec.movers)))
+        comps = self._components(model, refinement or (0,) * len(model.spec.movers))
         n_states = int(np.prod([c.n_values for c in comps]))
         too_many_states(n_states, f"{len(comps)} movers", "use fewer movers or smaller regions")
-        initial = tuple(self._anchor_value(model, comps[i], m.box) for i, m in enumerate(model.spec.movers))
-        return EnvModel(comps, initial, model.grid.n_cells)
+        return self._face(model, comps)
+
+    def _components(self, model, levels, off: tuple[int, ...] = ()) -> tuple[EnvComponent, ...]:
+        """Every mover's component with ``levels[i]`` halvings, its footprints off the cells ``off``."""
+        return tuple(self._mover_component(model, i, self._widths(model, i, levels[i]), off)
+                     for i in range(len(model.spec.movers)))
+
+    def _face(self, model, comps) -> EnvModel:
+        """The movers' components, started at the anchors of their boxes."""
+        initial = tuple(self._anchor_value(model, c, m.box) for c, m in zip(comps, model.spec.movers))
+        return EnvModel(tuple(comps), initial, model.grid.n_cells)
 
     @staticmethod
     def _widths(model, i: int, level: int) -> np.ndarray:
@@ -187,7 +194,7 @@ class Case4(CaseKind):
         return first, last
 
     @staticmethod
-    def _mover_component(model, i: int, w: np.ndarray | None = None) -> EnvComponent:
+    def _mover_component(model, i: int, w: np.ndarray | None = None, off: tuple[int, ...] = ()) -> EnvComponent:
         grid = model.grid
         spec = model.spec.movers[i]
         w = np.full(grid.ndim, grid.cell_width) if w is None else np.asarray(w, dtype=float)
@@ -209,6 +216,8 @@ class Case4(CaseKind):
         keep = ~(core & model.world.static_blocked[None, :]).any(axis=1) & ~core[:, model.world.goal_cell]
         keep |= is_initial
         anchors, footprint, core = anchors[keep], footprint[keep], core[keep]
+        footprint[:, list(off)] = False  # cells the simulator's mover never takes (the covered start, the goal)
+        core[:, list(off)] = False
         # transitions: anchor + offset, for offsets within ceil(step / w) per axis
         reach = np.ceil(spec.step / w - 1e-9).astype(np.int64)
         offs = np.array(list(itertools.product(*[np.arange(-r, r + 1) for r in reach])), dtype=np.int64)
@@ -409,11 +418,9 @@ class Case4(CaseKind):
         footprints as they are (what the explicit product game sees, which
         may cover the goal from an anchor beside it).
         """
-        comps = tuple(self._mover_component(model, i) for i in range(len(model.spec.movers)))
-        initial = tuple(self._anchor_value(model, c, m.box) for c, m in zip(comps, model.spec.movers))
         never = np.zeros(model.grid.n_cells, dtype=bool)
         never[model.world.goal_cell] = keep_off_goal
-        return ReachableOccupancy(EnvModel(comps, initial, model.grid.n_cells), never)
+        return ReachableOccupancy(self._face(model, self._components(model, (0,) * len(model.spec.movers))), never)
 
     @staticmethod
     def _nearest(model) -> int:
@@ -475,16 +482,8 @@ class Case4(CaseKind):
         EnvModel
         """
         world = model.world
-        comps = []
-        for i, level in enumerate(self.step_refinement(model)):
-            comp = self._mover_component(model, i, self._widths(model, i, level))
-            occ = comp.occupancy.copy()
-            occ[:, [world.start_cell, world.goal_cell]] = False
-            comps.append(replace(comp, occupancy=occ, core=comp.core & occ))
-            if comp in _ANCHOR_WIDTHS:
-                _ANCHOR_WIDTHS[comps[-1]] = _ANCHOR_WIDTHS[comp]
-        initial = tuple(self._anchor_value(model, c, m.box) for c, m in zip(comps, model.spec.movers))
-        return EnvModel(tuple(comps), initial, model.grid.n_cells)
+        return self._face(model, self._components(model, self.step_refinement(model),
+                                                  (world.start_cell, world.goal_cell)))
 
     def gap_routes(self, model, *, max_bytes: int = DEFAULT_MAX_BYTES) -> ProductSolution | None:
         """Winnable by routes chosen at decision cells, outrunning one mover at a time, or None.

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -54,13 +56,13 @@ def test_gap_routes_win_only_where_the_product_game_wins(walls):
         exact = solve_product_game(face, world.grid, world.static_blocked, world.start_cell, world.goal_cell,
                                    spec.period, method="explicit")
         assert exact.winnable and exact.start_moves <= found.steps, (seed, exact.start_moves, found.steps)
-        planner = GamePlanner(verdict=solve_case(world, spec))
-        assert planner.verdict.method == "gap-routes" or planner.verdict.product.moves is not None
+        # the explicit game fits these rooms (solve_case would play it): play gap-routes' own strategy instead
+        verdict = replace(solve_case(world, spec), winnable=True, worst_case_steps=found.steps, method="gap-routes",
+                          product=found)
         for run in range(3):
-            trace = run_on_the_go(world, spec, GamePlanner(verdict=planner.verdict), seed=run)
+            trace = run_on_the_go(world, spec, GamePlanner(verdict=verdict), seed=run)
             assert trace.outcome.value == "reached" and trace.planner_stats.fallbacks == 0, (seed, run, trace.outcome)
-            if planner.verdict.method == "gap-routes":
-                assert trace.steps <= found.steps
+            assert trace.steps <= found.steps
     assert won >= 2 and lost >= 1, (won, lost)
 
 

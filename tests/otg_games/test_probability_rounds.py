@@ -103,6 +103,15 @@ def test_the_paper_schedule_matches_the_simulator():
     assert eventually.lower <= best.upper + 1e-12 and best.lower >= 1.0 - 1e-9  # it waits for a gap: surely
 
 
+def test_an_eps_below_the_rounds_rounding_is_refused():
+    world = build_world([[0, 4.0], [0, 0.8]], 0.2, [0.2, 0.2], [3.8, 0.2], [])
+    spec = build_case_spec(world, "2a", region=[[1.6, 2.4], [0.0, 0.8]], count=2, schedule="paper")
+    r = case_probability(world, spec, planner="wavefront", horizon=30)
+    assert 0 < r.upper - r.lower <= 1e-9
+    with pytest.raises(UnsupportedParameterError, match="wider than eps"):
+        case_probability(world, spec, planner="wavefront", horizon=30, eps=(r.upper - r.lower) / 2)
+
+
 def test_round_lengths_and_refusals():
     assert round_lengths(1, "paper", 50, None) == [1, 1, 2, 6, 24, 120]
     assert round_lengths(3, "constant", 50, 7) == [3, 3, 3]
