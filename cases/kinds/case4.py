@@ -51,6 +51,7 @@ from abstraction import (
 )
 from abstraction.cell_strategies import TimedRoute, WaitThenDescend
 from abstraction.gap_routes import ObservedRoutes, gap_routes
+from abstraction.joint_routes import JointObservedRoutes, joint_routes
 from abstraction.outrun import ReachableOccupancy, frozen_worst_distance, outrun_route
 from cases.env_state import EnvState
 from cases.kinds.base import CaseKind, ReplayStep, box_inside
@@ -291,7 +292,7 @@ class Case4(CaseKind):
 
     # -------------------------------------------------------------- solving
     def solve_game(self, model, *, method="auto", max_bytes=DEFAULT_MAX_BYTES):
-        """The product game where it fits (constant period); else outrun, wait-frozen, gap-routes; else unknown.
+        """The product game where it fits (constant period); else outrun, wait-frozen, gap-routes, joint-routes; else unknown.
 
         ``outrun`` (any schedule): the earliest route that no mover position
         reachable by the time of each move can block
@@ -303,7 +304,10 @@ class Case4(CaseKind):
         reachable by then (:func:`abstraction.outrun.frozen_worst_distance`).
         ``gap-routes`` (the movers met one at a time): routes chosen at a
         decision cell in front of each mover's region for where it is
-        (:meth:`gap_routes`).  All three are winnable with an upper bound on
+        (:meth:`gap_routes`).  ``joint-routes`` (two movers whose cells
+        touch): seen both from one decision cell, a first leg for both
+        values through the first mover's cells, a second leg for the
+        second's value at its end (:meth:`joint_routes`).  All four are winnable with an upper bound on
         the moves (exact when it equals the static world's shortest path, a
         lower bound of every play).
 
@@ -324,7 +328,8 @@ class Case4(CaseKind):
         except (GameTooLargeError, UnsupportedParameterError) as exc:
             why = str(exc)
         t0 = time.perf_counter()
-        found = self.outrun(model) or self.wait_frozen(model) or self.gap_routes(model, max_bytes=max_bytes)
+        found = (self.outrun(model) or self.wait_frozen(model) or self.gap_routes(model, max_bytes=max_bytes)
+                 or self.joint_routes(model, max_bytes=max_bytes))
         if found is not None:
             return found
         nearest = self._nearest(model)
@@ -334,7 +339,7 @@ class Case4(CaseKind):
                                build_seconds=0.0, solve_seconds=time.perf_counter() - t0,
                                reason=f"no exact method of case 4 fits: the product game does not apply ({why}); "
                                       f"no route outruns the movers' reach, no wait outlasts them, and no routes "
-                                      f"chosen at decision cells outrun them one at a time{bound}")
+                                      f"chosen at decision cells outrun them, one at a time or two together{bound}")
 
     def step_refinement(self, model) -> tuple[int, ...]:
         """Per mover, the halvings after which its step is a whole number of anchors on every axis.
@@ -506,30 +511,84 @@ class Case4(CaseKind):
         ProductSolution or None
         """
         t0 = time.perf_counter()
-        world, spec = model.world, model.spec
-        for i, level in enumerate(self.step_refinement(model)):  # the face's footprints must fit
-            first, last = self._anchor_range(model, i, self._widths(model, i, level))
-            values = int(np.prod(np.maximum(last - first + 1, 0)))
-            if 2 * values * model.grid.n_cells > max_bytes:  # footprint and core
-                return None
+        world = model.world
+        if not self._step_face_fits_bytes(model, max_bytes):
+            return None
         env = self.gap_face(model)
         found = gap_routes(world.grid, world.static_blocked, world.start_cell, world.goal_cell, env,
                            max_bytes=max_bytes)
         if found is None:
             return None
         # the waits: a decision is taken at a period's start, the first at or after the arrival
-        moves, n = len(found.prefix) - 1, 2
-        times = change_times(spec.period, spec.schedule, n)
+        moves, next_start = len(found.prefix) - 1, self._next_start(model)
         for phase in found.phases:
-            while times[-1] < moves:
-                n *= 2
-                times = change_times(spec.period, spec.schedule, n)
-            moves = min([t for t in [0] + list(times) if t >= moves]) + phase.longest
+            moves = next_start(moves) + phase.longest
         return self._solution(
             model, "gap-routes", moves, ObservedRoutes(found, env),
             f"a prefix of {len(found.prefix) - 1} moves to a decision cell, then at each of {len(found.phases)} "
             f"decision cells a route chosen for where its mover is, safe against every mover value: at most "
             f"{moves} moves, an upper bound", t0)
+
+    def joint_routes(self, model, *, max_bytes: int = DEFAULT_MAX_BYTES) -> ProductSolution | None:
+        """Winnable by routes through two movers met together, or None.
+
+        :func:`abstraction.joint_routes.joint_routes` on the step face of
+        :meth:`gap_face`: for two movers whose cells touch (a window
+        roamed by one that opens into the other's room), seen both from a
+        decision cell, a first leg chosen for both values crosses the
+        first mover's cells, and a second leg chosen at its end for the
+        second mover's value then reaches the goal.  The bound adds the
+        waits for a period's start at both decision cells: an upper bound.
+
+        Parameters
+        ----------
+        model : CaseModel
+        max_bytes : int
+            Memory ceiling of its tables (over it: None).
+
+        Returns
+        -------
+        ProductSolution or None
+        """
+        t0 = time.perf_counter()
+        world = model.world
+        if len(model.spec.movers) != 2 or not self._step_face_fits_bytes(model, max_bytes):
+            return None
+        env = self.gap_face(model)
+        found = joint_routes(world.grid, world.static_blocked, world.start_cell, world.goal_cell, env,
+                             max_bytes=max_bytes, change_at=self._next_start(model),
+                             period=model.spec.period if model.spec.schedule == "constant" else 1)
+        if found is None:
+            return None
+        return self._solution(
+            model, "joint-routes", found.bound, JointObservedRoutes(found, env),
+            f"a prefix of {len(found.prefix) - 1} moves to a decision cell that sees both movers, a first leg "
+            f"of at most {found.first_leg} moves chosen for both through mover {found.first}'s cells, then a "
+            f"second leg chosen for mover {found.second} that reaches the goal within {found.deadline} moves: "
+            f"at most {found.bound} moves, an upper bound", t0)
+
+    def _step_face_fits_bytes(self, model, max_bytes: int) -> bool:
+        """Whether the step face's footprints and cores fit in ``max_bytes`` (checked before building them)."""
+        for i, level in enumerate(self.step_refinement(model)):
+            first, last = self._anchor_range(model, i, self._widths(model, i, level))
+            values = int(np.prod(np.maximum(last - first + 1, 0)))
+            if 2 * values * model.grid.n_cells > max_bytes:
+                return False
+        return True
+
+    @staticmethod
+    def _next_start(model):
+        """``f(t)``: the first period start at or after move t (the planner sees the movers there)."""
+        spec = model.spec
+
+        def at_or_after(t: int) -> int:
+            n = 2
+            times = change_times(spec.period, spec.schedule, n)
+            while times[-1] < t:
+                n *= 2
+                times = change_times(spec.period, spec.schedule, n)
+            return min(x for x in [0] + list(times) if x >= t)
+        return at_or_after
 
     def wait_frozen(self, model, *, max_changes: int = 12, keep_off_goal: bool = True) -> ProductSolution | None:
         """Winnable by waiting for a long still period (see :meth:`solve_game`), or None.

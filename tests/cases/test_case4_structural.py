@@ -106,13 +106,3 @@ def test_the_paper_experiments_under_the_paper_schedule_are_winnable():
         verdict = solve_case(world, paper_case("4", world, schedule="paper"))
         assert (verdict.winnable, verdict.method, verdict.worst_case_steps, verdict.steps_exact) == \
             (True, method, steps, exact)
-
-
-def test_paper_3d_b_under_the_constant_period_stays_unknown_with_the_reason():
-    """Its window's mover and the mover behind the wall cannot be met one at a time (the window opens into
-    the second mover's region), so gap-routes does not apply (paper-3d-a: tests/cases/test_gap_routes.py)."""
-    world = get_world("paper-3d-b")
-    verdict = solve_case(world, paper_case("4", world))
-    assert verdict.winnable is None
-    assert "no route outruns" in verdict.reason and "decision cells" in verdict.reason
-    assert "at least 20 moves" in verdict.reason  # the bound that is known: the static shortest path
