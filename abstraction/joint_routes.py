@@ -122,20 +122,22 @@ class _Mover:
     def slack(self, cells: np.ndarray, when: np.ndarray, values: np.ndarray | None = None) -> np.ndarray:
         """int16[rows, n_values]: the latest start for which every ``cells[r, s]`` (its move ``when[r, s]``) is safe.
 
-        ``cells`` is padded with -1 (no cell).  Each distinct (cell, move)
-        is looked up once; the rows then take a running minimum.
+        ``cells`` is padded with -1 (no cell).  A running minimum over the
+        slots, each a gather of the scaled arrival times (int16 throughout:
+        two rows-by-values arrays at most).
         """
         times = self.times if values is None else self.times[values]
         k = times.shape[1]
+        scaled = np.empty((k + 1, times.shape[0]), dtype=np.int16)      # (columns, values): rows gather whole
+        scaled[:k] = np.minimum(times.T.astype(np.int64) * self.period, _FAR)
+        scaled[k] = _FAR
         col = np.where(cells >= 0, self.column[np.maximum(cells, 0)], k)
-        keys, inverse = np.unique(col * (MAX_TAIL + 1) + when, return_inverse=True)
-        inverse = inverse.reshape(col.shape)
-        padded = np.concatenate([times, np.full((times.shape[0], 1), _FAR, dtype=times.dtype)], axis=1).astype(np.int64)
-        lat = padded[:, keys // (MAX_TAIL + 1)].T * self.period - (keys % (MAX_TAIL + 1))[:, None]
-        lat = np.clip(lat, -1, _FAR).astype(np.int16)
-        out = lat[inverse[:, 0]]
-        for s in range(1, col.shape[1]):
-            np.minimum(out, lat[inverse[:, s]], out=out)
+        out = np.full((cells.shape[0], times.shape[0]), _FAR, dtype=np.int16)
+        for s in range(col.shape[1]):
+            slot = scaled[col[:, s]]
+            slot -= when[:, s].astype(np.int16)[:, None]
+            np.minimum(out, slot, out=out)
+        np.maximum(out, -1, out=out)
         return out
 
 
@@ -330,34 +332,38 @@ class _Tables:
     offsets: np.ndarray
 
 
-def joint_routes_bytes(env: EnvModel, n_tails: int = 0) -> int:
-    """An upper bound on the peak memory of :func:`joint_routes` (``n_tails`` once the tails are known).
+def joint_routes_bytes(env: EnvModel, n_tails: int = 0, deadline: int = 0) -> int:
+    """An upper bound on the peak memory of :func:`joint_routes`, checked before each stage allocates.
 
     Parameters
     ----------
     env : EnvModel
     n_tails : int
-        0 before the tails are enumerated: the arrival times and the
-        second leg's sets; then the tail tables too.
+        The tails, once enumerated (0 before).
+    deadline : int
+        The second leg's deadline B, once known (0 before).
 
     Returns
     -------
     int
+        Per mover: its arrival times and their search (7 bytes per value
+        and cell), its per-move bit rows, a zone's bit rows and first
+        arrivals over the whole grid, and per tail the int16 work arrays
+        over its values (slack, a slot, the latest starts, the cover's
+        bools) with the cover's bit rows; raised by a quarter, plus the
+        grid-sized arrays.  Measured on paper-3d-b: 217 MiB of this bound's
+        672 MiB.
     """
     n = env.n_cells
-    worst = 0
     total = 0
     for comp in env.components:
         cells = int(comp.occupancy.any(axis=0).sum())
-        words = _words(comp.n_values)
-        times = comp.n_values * cells * 4 + 3 * comp.n_values * cells
-        rows = (_FIRST_LEG_MOVES + 1) * (cells + 1) * words * 8
-        search = 4 * n * words * 8 + comp.n_values * n * 2      # bit rows of a zone, the first arrivals
-        total += times + rows
-        worst = max(worst, search)
-        # per tail: the slack (int64 while computed, in chunks), g and its bit rows per start
-        total += n_tails * (comp.n_values * 2 * 3 + (_FIRST_LEG_MOVES + 1) * words * 8)
-    return int(1.25 * (total + worst)) + 64 * n * 8
+        nv, words = comp.n_values, _words(comp.n_values)
+        total += 7 * nv * cells
+        total += (max(_FIRST_LEG_MOVES, deadline) + 1) * (cells + 1) * words * 8
+        total += 2 * nv * n + 4 * n * words * 8
+        total += n_tails * (8 * nv + (_FIRST_LEG_MOVES + 1) * words * 8)
+    return int(1.25 * total) + 64 * n * 8
 
 
 def joint_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, env: EnvModel, *,
@@ -375,7 +381,8 @@ def joint_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, 
     corner_cutting : bool, optional
     max_bytes : int, optional
         Memory ceiling: over it (:func:`joint_routes_bytes`, checked before
-        the tables and again once the tails are known) None is returned.
+        anything large, once the tails are known and once the deadline
+        is) None is returned.
     period : int
         A constant period T: the movers change once every T moves, the
         first time T moves after the robot sees them (it sees them at
@@ -444,12 +451,17 @@ def joint_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, 
         base = int(through_b[ends].max())
         for slack in _SLACKS:
             deadline = base + slack
+            if max_bytes is not None and joint_routes_bytes(env, tails.shape[0], deadline) > max_bytes:
+                return None
             if deadline not in phase_two:
                 phase_two[deadline] = _second_leg_sets(zone_b, movers[1], comps[second], to_goal, deadline)
             won, done_by = phase_two[deadline]
             near_bad = _near_bad(comps[second], won, zone_b.row(n)[ends], ends, _FIRST_LEG_MOVES + MAX_TAIL + 1)
-            g1 = np.minimum(movers[1].slack(cells, when),
-                            _latest_start(near_bad[tail_end], length, period))               # (tails, values 1)
+            g1 = movers[1].slack(cells, when)                                   # (tails, values 1)
+            # the latest starts by (end, length): few distinct pairs, gathered onto the tails
+            pairs, which = np.unique(tail_end * (MAX_TAIL + 1) + length, return_inverse=True)
+            latest = _latest_start(near_bad[pairs // (MAX_TAIL + 1)], pairs % (MAX_TAIL + 1), period)
+            np.minimum(g1, latest[which], out=g1)
             longest = _cover(j0, g1, length)
             if longest is None:
                 continue
@@ -582,13 +594,14 @@ def _second_leg_sets(zone_b: _ZoneMoves, mover: _Mover, comp, to_goal, deadline)
 
 
 def _latest_start(near_bad: np.ndarray, length: np.ndarray, period: int) -> np.ndarray:
-    """int16[tails, values]: the latest move a tail may start at so that, seen again at its end (the next
-    period start), the second mover is still fewer changes from v1 than a value without a second leg.
+    """int16[len(length), values]: the latest move a tail of ``length`` moves, ending where ``near_bad``'s
+    rows say, may start at so that, seen again at its end (the next period start), the second mover is still
+    fewer changes from v1 than a value without a second leg.
 
     Seen at e after L moves, the mover has changed at most ceil(L / T) times; it must stay below
     ``near_bad``: L <= (near_bad - 1) * T.
     """
-    latest = (near_bad.astype(np.int64) - 1) * period - length[:, None]
+    latest = (near_bad.astype(np.int32) - 1) * period - length.astype(np.int32)[:, None]
     return np.clip(latest, -1, _FAR).astype(np.int16)
 
 

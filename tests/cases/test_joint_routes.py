@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
 from dataclasses import replace
 
 import numpy as np
@@ -169,3 +172,33 @@ def test_joint_routes_do_not_apply_over_the_memory_ceiling():
     assert joint_routes(*args, max_bytes=need) is not None
     assert joint_routes(*args, max_bytes=need - 1) is None
     assert joint_routes(*args, max_bytes=joint_routes_bytes(env) - 1) is None
+
+
+MEASURE = r"""
+import json
+from abstraction.joint_routes import joint_routes, joint_routes_bytes
+from cases import build_case, get_world, paper_case
+from otg_games.verdict import peak_mib  # VmHWM: getrusage's maximum is inherited from the parent process
+
+def resident():
+    with open("/proc/self/status") as status:
+        return next(int(line.split()[1]) * 1024 for line in status if line.startswith("VmRSS"))
+
+w = get_world("paper-3d-b")
+model = build_case(w, paper_case("4", w))
+env = model.rules.gap_face(model)       # the interpreter, numpy and the face: the baseline
+with open("/proc/self/clear_refs", "w") as refs:
+    refs.write("5")                     # the peak restarts from what is resident now (the face's build is over)
+base = resident()
+found = joint_routes(w.grid, w.static_blocked, w.start_cell, w.goal_cell, env)
+print(json.dumps({"used": peak_mib() * 2**20 - base, "bound": found.bound,
+                  "estimate": joint_routes_bytes(env, found.tables.tails.shape[0], found.deadline)}))
+"""
+
+
+def test_the_estimate_bounds_the_measured_peak_on_paper_3d_b():
+    """Measured in a fresh process (217 MiB of a 672 MiB estimate when written)."""
+    out = subprocess.run([sys.executable, "-c", MEASURE], capture_output=True, text=True, check=True)
+    result = json.loads(out.stdout)
+    assert result["used"] <= result["estimate"] <= 4 * result["used"], result
+    assert result["bound"] <= 24
