@@ -13,6 +13,7 @@ from otg_games.loop import run_on_the_go
 from otg_games.trace import Outcome
 from otg_games.verdict import solve_case
 from tests.cases.random_worlds import CELL, random_world
+from tests.reference_scale import scaled
 
 STEPS = ([0.4, 0.4], [0.4, 0.2], [0.2, 0.2], [0.0, 0.4], [0.8, 0.4])
 
@@ -58,7 +59,7 @@ def _play(world, spec, solution, runs=3):
         assert planner.fallbacks == 0
 
 
-@pytest.mark.parametrize("seed", range(8))
+@pytest.mark.parametrize("seed", range(scaled(8)))
 def test_outrun_and_wait_frozen_are_sound_against_the_explicit_game(seed):
     """Constant period: where a method says winnable within S moves, the explicit mover game (the same face,
     solved exactly) is winnable within at most S; and the strategy arrives within S in the simulator."""
@@ -83,7 +84,7 @@ def test_outrun_and_wait_frozen_are_sound_against_the_explicit_game(seed):
     assert found >= 3  # the draw is not vacuous
 
 
-@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("seed", range(scaled(6)))
 def test_the_paper_schedule_strategies_arrive_within_their_bounds(seed):
     kind = get_case_kind("4")
     found = 0

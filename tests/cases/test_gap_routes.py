@@ -12,6 +12,7 @@ from cases import build_case, build_case_spec, build_world, get_world, paper_cas
 from otg_games import run_on_the_go
 from otg_games.game_planner import GamePlanner
 from otg_games.verdict import solve_case
+from tests.reference_scale import scaled
 
 CELL = 0.4
 
@@ -43,7 +44,7 @@ def test_gap_routes_win_only_where_the_product_game_wins(walls):
     bound (T = 1 and 2: the bound counts the waits for a period's start at each decision cell); and the
     strategy, played in the loop against the simulator's movers, arrives within it."""
     won = lost = 0
-    for seed in range(24 if walls == 1 else 12):
+    for seed in range(scaled(24 if walls == 1 else 12)):
         rng = np.random.default_rng(60_000 + 100 * walls + seed)
         world, spec = walled_world(rng, walls, widest=10 if walls == 1 else 14, period=1 + seed % 2)
         model = build_case(world, spec)

@@ -17,6 +17,7 @@ from cases import build_case, build_case_spec, build_world, get_world, paper_cas
 from otg_games import run_on_the_go
 from otg_games.game_planner import GamePlanner
 from otg_games.verdict import solve_case
+from tests.reference_scale import scaled
 
 CELL = 0.4
 
@@ -123,7 +124,7 @@ def test_joint_routes_win_every_play_of_the_face(period):
     within its bound (T = 1 and 2), and the explicit product game agrees in no more moves; the loop plays it
     against the simulator's movers without a fallback."""
     won = lost = 0
-    for seed in range(12):
+    for seed in range(scaled(12)):
         world, spec = window_world(np.random.default_rng(61_000 + 100 * period + seed), period)
         model = build_case(world, spec)
         assert model.rules.gap_routes(model) is None  # the window opens into the second mover's region

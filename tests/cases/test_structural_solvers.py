@@ -17,6 +17,7 @@ from otg_games.counterexample import find_counterexample
 from otg_games.game_planner import GamePlanner
 from otg_games.verdict import solve_case
 from tests.cases.random_worlds import random_spec, random_world, with_start
+from tests.reference_scale import scaled
 
 WORLDS_PER_SEED = 10
 
@@ -88,7 +89,7 @@ def test_case_2a_period_one_handles_3d():
 
 
 @pytest.mark.parametrize("kind", ["2b", "3"])
-@pytest.mark.parametrize("seed", range(25))
+@pytest.mark.parametrize("seed", range(scaled(25)))
 def test_a_timed_cut_is_a_real_win_of_the_environment(kind, seed):
     """Where the timed cut applies the explicit game agrees (constant schedule) and the script replays as real."""
     rng = np.random.default_rng(20_000 + seed)
@@ -160,7 +161,7 @@ def unrolled_value(world, spec, horizon):
     return later[(world.start_cell, frozenset())]
 
 
-@pytest.mark.parametrize("seed", range(40))
+@pytest.mark.parametrize("seed", range(scaled(40)))
 def test_case_2a_rounds_match_the_unrolled_schedule(seed):
     rng = np.random.default_rng(30_000 + seed)
     world = None
@@ -188,7 +189,7 @@ def test_case_2a_rounds_match_the_unrolled_schedule(seed):
 
 
 @pytest.mark.parametrize("kind", ["2b", "3"])
-@pytest.mark.parametrize("seed", range(10))
+@pytest.mark.parametrize("seed", range(scaled(10)))
 def test_never_cut_is_a_real_win_within_its_bound(kind, seed):
     """Where no max_total cells can ever cut the start off: brute force over every placement confirms the
     bound, and the strategy (wait for the cap, then walk) reaches the goal within it in the simulator."""
