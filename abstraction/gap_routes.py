@@ -153,7 +153,8 @@ def gap_routes_bytes(env: EnvModel) -> int:
 
 
 def gap_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, env: EnvModel, *,
-               corner_cutting: bool | None = None, max_bytes: int | None = None) -> GapRoutes | None:
+               corner_cutting: bool | None = None, max_bytes: int | None = None,
+               refusals: list | None = None) -> GapRoutes | None:
     """Routes chosen at decision cells, one mover after the other (the module docstring), or None.
 
     Parameters
@@ -167,6 +168,8 @@ def gap_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, en
     max_bytes : int, optional
         Memory ceiling: over it (:func:`gap_routes_bytes`) the method does
         not apply (None is returned before anything large is allocated).
+    refusals : list, optional
+        Where the ceiling stops it, a line saying so is appended.
 
     Returns
     -------
@@ -176,6 +179,9 @@ def gap_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, en
         fit in ``max_bytes``.
     """
     if max_bytes is not None and gap_routes_bytes(env) > max_bytes:
+        if refusals is not None:
+            refusals.append(f"gap-routes needs about {gap_routes_bytes(env) / 2**30:.2f} GiB, over the ceiling of "
+                            f"{max_bytes / 2**30:.2f} GiB")
         return None
     n = grid.n_cells
     comps = env.components

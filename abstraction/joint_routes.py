@@ -368,7 +368,7 @@ def joint_routes_bytes(env: EnvModel, n_tails: int = 0, deadline: int = 0) -> in
 
 def joint_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, env: EnvModel, *,
                  corner_cutting: bool | None = None, max_bytes: int | None = None,
-                 period: int = 1, change_at=None) -> JointRoutes | None:
+                 period: int = 1, change_at=None, refusals: list | None = None) -> JointRoutes | None:
     """Routes through two movers met together (the module docstring), or None.
 
     Parameters
@@ -391,6 +391,8 @@ def joint_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, 
     change_at : callable, optional
         ``change_at(t)``: the first period start at or after move t (the
         robot sees the movers there); default ``T * ceil(t / T)``.
+    refusals : list, optional
+        Where the memory ceiling stops it, a line saying so is appended.
 
     Returns
     -------
@@ -401,7 +403,16 @@ def joint_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, 
     """
     if len(env.components) != 2:
         return None
-    if max_bytes is not None and joint_routes_bytes(env) > max_bytes:
+
+    def over(need: int) -> bool:
+        if max_bytes is None or need <= max_bytes:
+            return False
+        if refusals is not None:
+            refusals.append(f"joint-routes needs about {need / 2**30:.2f} GiB, over the ceiling of "
+                            f"{max_bytes / 2**30:.2f} GiB")
+        return True
+
+    if over(joint_routes_bytes(env)):
         return None
     change_at = change_at or (lambda t: -(-t // period) * period)
     n = grid.n_cells
@@ -438,7 +449,7 @@ def joint_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, 
         tails, length = _tails(grid, legal, offsets, zone_a_mask, zone_b_mask, cov_b, zone_a.cells)
         if not tails.shape[0]:
             continue
-        if max_bytes is not None and joint_routes_bytes(env, tails.shape[0]) > max_bytes:
+        if over(joint_routes_bytes(env, tails.shape[0])):
             return None
         cells, when = _touched(grid, legal, offsets, tails, length)
         row_a = zone_a.row(n)
@@ -451,7 +462,7 @@ def joint_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, 
         base = int(through_b[ends].max())
         for slack in _SLACKS:
             deadline = base + slack
-            if max_bytes is not None and joint_routes_bytes(env, tails.shape[0], deadline) > max_bytes:
+            if over(joint_routes_bytes(env, tails.shape[0], deadline)):
                 return None
             if deadline not in phase_two:
                 phase_two[deadline] = _second_leg_sets(zone_b, movers[1], comps[second], to_goal, deadline)

@@ -328,8 +328,10 @@ class Case4(CaseKind):
         except (GameTooLargeError, UnsupportedParameterError) as exc:
             why = str(exc)
         t0 = time.perf_counter()
-        found = (self.outrun(model) or self.wait_frozen(model) or self.gap_routes(model, max_bytes=max_bytes)
-                 or self.joint_routes(model, max_bytes=max_bytes))
+        refusals: list[str] = []
+        found = (self.outrun(model) or self.wait_frozen(model)
+                 or self.gap_routes(model, max_bytes=max_bytes, refusals=refusals)
+                 or self.joint_routes(model, max_bytes=max_bytes, refusals=refusals))
         if found is not None:
             return found
         nearest = self._nearest(model)
@@ -339,7 +341,8 @@ class Case4(CaseKind):
                                build_seconds=0.0, solve_seconds=time.perf_counter() - t0,
                                reason=f"no exact method of case 4 fits: the product game does not apply ({why}); "
                                       f"no route outruns the movers' reach, no wait outlasts them, and no routes "
-                                      f"chosen at decision cells outrun them, one at a time or two together{bound}")
+                                      f"chosen at decision cells outrun them, one at a time or two together"
+                                      f"{''.join('; ' + r for r in refusals)}{bound}")
 
     def step_refinement(self, model) -> tuple[int, ...]:
         """Per mover, the halvings after which its step is a whole number of anchors on every axis.
@@ -490,7 +493,8 @@ class Case4(CaseKind):
         return self._face(model, self._components(model, self.step_refinement(model),
                                                   (world.start_cell, world.goal_cell)))
 
-    def gap_routes(self, model, *, max_bytes: int = DEFAULT_MAX_BYTES) -> ProductSolution | None:
+    def gap_routes(self, model, *, max_bytes: int = DEFAULT_MAX_BYTES,
+                 refusals: list | None = None) -> ProductSolution | None:
         """Winnable by routes chosen at decision cells, outrunning one mover at a time, or None.
 
         :func:`abstraction.gap_routes.gap_routes` on the movers' step faces
@@ -505,6 +509,8 @@ class Case4(CaseKind):
         model : CaseModel
         max_bytes : int
             Memory ceiling of its tables (over it: None).
+        refusals : list, optional
+            Where the ceiling stops it, a line saying so is appended.
 
         Returns
         -------
@@ -512,11 +518,11 @@ class Case4(CaseKind):
         """
         t0 = time.perf_counter()
         world = model.world
-        if not self._step_face_fits_bytes(model, max_bytes):
+        if not self._step_face_fits_bytes(model, max_bytes, "gap-routes", refusals):
             return None
         env = self.gap_face(model)
         found = gap_routes(world.grid, world.static_blocked, world.start_cell, world.goal_cell, env,
-                           max_bytes=max_bytes)
+                           max_bytes=max_bytes, refusals=refusals)
         if found is None:
             return None
         # the waits: a decision is taken at a period's start, the first at or after the arrival
@@ -529,7 +535,8 @@ class Case4(CaseKind):
             f"decision cells a route chosen for where its mover is, safe against every mover value: at most "
             f"{moves} moves, an upper bound", t0)
 
-    def joint_routes(self, model, *, max_bytes: int = DEFAULT_MAX_BYTES) -> ProductSolution | None:
+    def joint_routes(self, model, *, max_bytes: int = DEFAULT_MAX_BYTES,
+                   refusals: list | None = None) -> ProductSolution | None:
         """Winnable by routes through two movers met together, or None.
 
         :func:`abstraction.joint_routes.joint_routes` on the step face of
@@ -545,6 +552,8 @@ class Case4(CaseKind):
         model : CaseModel
         max_bytes : int
             Memory ceiling of its tables (over it: None).
+        refusals : list, optional
+            Where the ceiling stops it, a line saying so is appended.
 
         Returns
         -------
@@ -552,11 +561,12 @@ class Case4(CaseKind):
         """
         t0 = time.perf_counter()
         world = model.world
-        if len(model.spec.movers) != 2 or not self._step_face_fits_bytes(model, max_bytes):
+        if len(model.spec.movers) != 2 or not self._step_face_fits_bytes(model, max_bytes, "joint-routes",
+                                                                         refusals):
             return None
         env = self.gap_face(model)
         found = joint_routes(world.grid, world.static_blocked, world.start_cell, world.goal_cell, env,
-                             max_bytes=max_bytes, change_at=self._next_start(model),
+                             max_bytes=max_bytes, change_at=self._next_start(model), refusals=refusals,
                              period=model.spec.period if model.spec.schedule == "constant" else 1)
         if found is None:
             return None
@@ -567,12 +577,18 @@ class Case4(CaseKind):
             f"second leg chosen for mover {found.second} that reaches the goal within {found.deadline} moves: "
             f"at most {found.bound} moves, an upper bound", t0)
 
-    def _step_face_fits_bytes(self, model, max_bytes: int) -> bool:
-        """Whether the step face's footprints and cores fit in ``max_bytes`` (checked before building them)."""
+    def _step_face_fits_bytes(self, model, max_bytes: int, method: str = "", refusals: list | None = None) -> bool:
+        """Whether the step face's footprints and cores fit in ``max_bytes`` (checked before building them).
+
+        When they do not and ``refusals`` is given, a line naming ``method`` is appended.
+        """
         for i, level in enumerate(self.step_refinement(model)):
             first, last = self._anchor_range(model, i, self._widths(model, i, level))
             values = int(np.prod(np.maximum(last - first + 1, 0)))
             if 2 * values * model.grid.n_cells > max_bytes:
+                if refusals is not None:
+                    refusals.append(f"{method} needs about {2 * values * model.grid.n_cells / 2**30:.2f} GiB for "
+                                    f"mover {i}'s footprints alone, over the ceiling of {max_bytes / 2**30:.2f} GiB")
                 return False
         return True
 

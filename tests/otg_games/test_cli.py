@@ -156,10 +156,12 @@ def test_verdicts_table_decides_the_paper_experiments(capsys):
 
 
 def test_solve_json_says_unknown_with_the_reason_and_exits_1(capsys):
-    assert main(["solve", "paper-3d-b", "--case", "4", "--json"]) == 1
+    """paper-3d-b case 4 under a ceiling of 0.2 GiB: joint-routes, which decides it, does not fit (said)."""
+    assert main(["solve", "paper-3d-b", "--case", "4", "--max-gib", "0.2", "--json"]) == 1
     out = json.loads(capsys.readouterr().out)
     assert out["winnable"] is None and out["verdict"] == "unknown" and out["exact"] is False
     assert "no route outruns" in out["reason"] and out["worst_case_steps"] is None
+    assert "joint-routes needs about 0.33 GiB, over the ceiling of 0.20 GiB" in out["reason"]
     assert main(["solve", "paper-2d", "--case", "1", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert (out["verdict"], out["exact"], out["steps_exact"], out["worst_case_steps"]) == ("winnable", True, True, 48)

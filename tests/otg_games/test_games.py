@@ -297,4 +297,5 @@ def test_the_game_planner_of_a_structurally_lost_case_is_the_wavefront_throughou
     assert planner.strategy_periods == 0 and planner.fallbacks == trace.summary()["replans"] > 0
     w3 = get_world("paper-3d-b")
     with pytest.raises(GameTooLargeError):
-        GamePlanner.for_case(w3, paper_case("4", w3))  # unknown: no region to play or fall back from
+        # unknown (joint-routes, which decides it, needs more than 0.2 GiB): no region to play or fall back from
+        GamePlanner.for_case(w3, paper_case("4", w3), max_gib=0.2)
