@@ -15,16 +15,18 @@ opens straight into the room roamed by mover 1.
   against it, off mover 0's cells, to a cell no mover covers from which
   the goal is reached without entering a mover's cells.
 
-"Safe against v" is gap-routes' rule: before its j-th move since the value
-was seen a mover has changed at most j - 1 times (at most one change per
-move, the fastest any period allows), so a move is safe when every cell it
-enters or sweeps has an *arrival time* (:func:`abstraction.gap_routes.arrival_times`)
-of at least j from v.  Waiting never helps against this rule (a move safe
-later is safe earlier), so every leg is its earliest route.  Mover 1's
-value at e is within ``j + len(tail)`` changes of v1 (at most one change
-per move, and the wait for e's period start adds none past that), so the
-first leg is good for v1 when every value that near v1 (and not covering
-e: the robot stands there) has a second leg from e.
+"Safe against v" is gap-routes' rule, paced by the period: the robot sees
+the movers at a period's start, and under a constant period T a mover has
+changed at most ceil(j / T) - 1 times before the j-th move since then (at
+most j - 1 under any schedule, which is what a varying one gets), so a
+move is safe when every cell it enters or sweeps has an *arrival time*
+a (:func:`abstraction.gap_routes.arrival_times`) with j <= a * T.  Waiting
+never helps against this rule (a move safe later is safe earlier), so every
+leg is its earliest route, without waits.  Seen again at e (the next period
+start after L moves), mover 1 has changed at most ceil(L / T) times since
+v1, so the first leg is good for v1 when every value that near v1 (and not
+covering e: the robot stands there) has a second leg from e.  A tail may be
+empty: the route itself reaches e without meeting mover 1.
 
 Every leg is found for all values at once, by time-expanded searches over
 bit rows (one bit per value): the first leg's route by a forward search of
@@ -35,7 +37,12 @@ every v1 (an OR of bit rows), the shortest first legs first, which gives
 the first leg's longest length.
 
 The bound: prefix, the wait for a period's start at d, the longest first
-leg, the wait at e, and B (an upper bound, not the minimax).
+leg, the wait at e, and B (an upper bound, not the minimax).  Choices (not
+fixed by the design): a tail has at most :data:`MAX_TAIL` moves, the first
+leg's route at most :data:`_FIRST_LEG_MOVES`; the decision cells tried are
+one to three moves in front of mover 0's cells, nearest its centre first;
+the deadline B is the longest second leg's static distance plus each of
+:data:`_SLACKS` in turn.
 """
 
 from __future__ import annotations
@@ -104,9 +111,11 @@ class _Mover:
         return cls(np.minimum(arrival_times(comp, cells), _FAR), column, comp.n_values, int(period))
 
     def safe_rows(self, moves: int, values: np.ndarray | None = None) -> np.ndarray:
-        """uint64[moves + 1, k + 1, words]: row [j, col] has the values whose arrival at col is >= j.
+        """uint64[moves + 1, k + 1, words]: row [j, col] has the values against which move j may touch col.
 
-        Column k (cells the mover never covers) is all ones.  ``values``
+        That is, whose arrival time a at col has j <= a * T.
+
+        Column k (cells the mover never covers) is all ones; ``values``
         keeps only those values (a search for one observed value).
         """
         times = self.times if values is None else self.times[values]
@@ -279,6 +288,21 @@ class JointRoutes:
 
         The shortest first leg of the module docstring for these values
         (the solver proved that one exists for every pair).
+
+        Parameters
+        ----------
+        v0, v1 : int
+            The values of components ``first`` and ``second`` on the face.
+
+        Returns
+        -------
+        tuple of int
+            From the decision cell to e, one legal move apart, no waits.
+
+        Raises
+        ------
+        AssertionError
+            If no first leg exists (the solver's cover would be wrong).
         """
         t = self.tables
         m0, m1 = t.movers
@@ -296,7 +320,27 @@ class JointRoutes:
         return tuple(head + [int(c) for c in t.tails[pick, 1:t.tail_length[pick] + 1]])
 
     def second_leg_route(self, e: int, v1: int) -> tuple:
-        """Cells from e to the goal for the second mover's value v1 seen at e (None-free: see the docstring)."""
+        """Cells from e to the goal for the second mover's value v1 seen at e.
+
+        Parameters
+        ----------
+        e : int
+            The cell the first leg ended at (the robot stands there).
+        v1 : int
+            The value of component ``second`` now.
+
+        Returns
+        -------
+        tuple of int
+            The earliest safe route to a cell no mover covers, then the
+            shortest path off the movers' cells to the goal: at most
+            ``deadline`` moves.
+
+        Raises
+        ------
+        AssertionError
+            If no second leg exists (the solver's sets would be wrong).
+        """
         t = self.tables
         zb = t.zone_b
         safe1 = t.movers[1].safe_rows(self.deadline, np.array([v1]))
@@ -400,6 +444,22 @@ def joint_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, 
         None when the movers' cells do not touch in this way, some pair of
         values or some value at some e leaves no leg, or the tables would
         not fit in ``max_bytes``.
+
+    Examples
+    --------
+    paper-3d-b: the window's mover and the one behind the wall, on the
+    movers' step face (what ``Case4.joint_routes`` does, with the bound's
+    waits for the period; T = 1 here):
+
+    >>> from cases import build_case, get_world, paper_case
+    >>> w = get_world("paper-3d-b")
+    >>> model = build_case(w, paper_case("4", w))
+    >>> env = model.rules.gap_face(model)
+    >>> found = joint_routes(w.grid, w.static_blocked, w.start_cell, w.goal_cell, env)
+    >>> len(found.prefix) - 1, found.first_leg, found.deadline, found.bound
+    (10, 6, 8, 24)
+    >>> joint_routes_bytes(env) < 2**30
+    True
     """
     if len(env.components) != 2:
         return None
@@ -681,14 +741,8 @@ class JointObservedRoutes:
     env : EnvModel
         The face whose values the choices are for.
 
-    Examples
-    --------
-    >>> from cases import build_case, get_world, paper_case
-    >>> w = get_world("paper-3d-b")
-    >>> model = build_case(w, paper_case("4", w))
-    >>> found = model.rules.joint_routes(model)
-    >>> found.method, found.steps
-    ('joint-routes', 24)
+    The game planner plays it (``Case4.joint_routes`` builds it; the
+    example of :func:`joint_routes`).
     """
 
     routes: JointRoutes
