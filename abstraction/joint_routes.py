@@ -561,7 +561,8 @@ def _touching(grid, static_blocked, cov_a, cov_b) -> bool:
 
 
 def _second_zone(grid, blocked_b, home, cov_b, corner_cutting) -> np.ndarray | None:
-    """The cells of the second leg: off the first mover's cells, joined to the second's, with the home cells next to them."""
+    """The cells of the second leg: off the first mover's cells, joined to the second's, with the home cells
+    (no mover covers them, the goal is reached from them off the movers' cells) next to them."""
     legal = legal_moves(grid, blocked_b, corner_cutting=corner_cutting)[:, 1:]
     inner = ~blocked_b & ~home
     src, move = np.nonzero(legal & inner[:, None])

@@ -292,7 +292,9 @@ class Case4(CaseKind):
 
     # -------------------------------------------------------------- solving
     def solve_game(self, model, *, method="auto", max_bytes=DEFAULT_MAX_BYTES):
-        """The product game where it fits (constant period); else outrun, wait-frozen, gap-routes, joint-routes; else unknown.
+        """The product game where it fits (constant period); else the structural methods; else unknown.
+
+        The structural methods, in order: outrun, wait-frozen, gap-routes, joint-routes.
 
         ``outrun`` (any schedule): the earliest route that no mover position
         reachable by the time of each move can block
@@ -307,9 +309,9 @@ class Case4(CaseKind):
         (:meth:`gap_routes`).  ``joint-routes`` (two movers whose cells
         touch): seen both from one decision cell, a first leg for both
         values through the first mover's cells, a second leg for the
-        second's value at its end (:meth:`joint_routes`).  All four are winnable with an upper bound on
-        the moves (exact when it equals the static world's shortest path, a
-        lower bound of every play).
+        second's value at its end (:meth:`joint_routes`).  All four are
+        winnable with an upper bound on the moves (exact when it equals the
+        static world's shortest path, a lower bound of every play).
 
         Parameters
         ----------
@@ -494,7 +496,7 @@ class Case4(CaseKind):
                                                   (world.start_cell, world.goal_cell)))
 
     def gap_routes(self, model, *, max_bytes: int = DEFAULT_MAX_BYTES,
-                 refusals: list | None = None) -> ProductSolution | None:
+                   refusals: list | None = None) -> ProductSolution | None:
         """Winnable by routes chosen at decision cells, outrunning one mover at a time, or None.
 
         :func:`abstraction.gap_routes.gap_routes` on the movers' step faces
@@ -536,7 +538,7 @@ class Case4(CaseKind):
             f"{moves} moves, an upper bound", t0)
 
     def joint_routes(self, model, *, max_bytes: int = DEFAULT_MAX_BYTES,
-                   refusals: list | None = None) -> ProductSolution | None:
+                     refusals: list | None = None) -> ProductSolution | None:
         """Winnable by routes through two movers met together, or None.
 
         :func:`abstraction.joint_routes.joint_routes` on the step face of
