@@ -42,7 +42,7 @@ from abstraction.grid import Grid
 from abstraction.moves import flat_offsets, legal_moves, move_set
 from abstraction.search import grid_distances
 
-__all__ = ["DecisionPhase", "GapRoutes", "ObservedRoutes", "gap_routes", "gap_routes_bytes", "arrival_times"]
+__all__ = ["DecisionPhase", "GapRoutes", "LegFollower", "ObservedRoutes", "gap_routes", "gap_routes_bytes", "arrival_times"]
 
 #: Decision cells tried per mover (the nearest to its region's centre first).
 _CANDIDATES = 6
@@ -357,27 +357,43 @@ def _safe(route: tuple, legal: np.ndarray, times: np.ndarray, column: np.ndarray
     return (times[:, col[mine]] >= when[mine][None, :]).all(axis=1)
 
 
-@dataclass(frozen=True, eq=False)
-class ObservedRoutes:
-    """Play :class:`GapRoutes`: the prefix, then at each decision cell the route for the mover's value.
+class LegFollower:
+    """A structural strategy that sees the movers: it follows a route, and at its end takes the next leg.
 
-    A structural strategy (:mod:`abstraction.cell_strategies`) that also
-    sees the movers: the game planner passes ``values`` (each component's
-    value of the face ``env``, from the simulator's state) and a per-run
-    ``memory`` dict.  Each plan is the rest of the current route; at its
-    end (a decision cell) the next route is chosen from what mover
-    ``phase.component`` does now.
-
-    Attributes
-    ----------
-    routes : GapRoutes
-    env : EnvModel
-        The face whose values the choices are for.
+    The game planner passes ``values`` (each component's value on the face
+    ``self.env``) and a per-run ``memory``.  Each plan is the rest of the
+    current route; at its end (a decision cell) :meth:`next_leg` chooses
+    the next route from what the movers do then.  Subclasses give
+    :meth:`first_route` and :meth:`next_leg`.
     """
 
-    routes: GapRoutes
-    env: EnvModel
     observes = True
+
+    def first_route(self) -> tuple:
+        """The route from the start (to the first decision cell).
+
+        Returns
+        -------
+        tuple of int
+        """
+        raise NotImplementedError
+
+    def next_leg(self, leg: int, cell: int, values: np.ndarray) -> tuple | None:
+        """The route of leg ``leg`` (0 after the first route) from ``cell``, for the movers' ``values``.
+
+        Parameters
+        ----------
+        leg : int
+        cell : int
+        values : int64[n_components]
+
+        Returns
+        -------
+        tuple of int or None
+            ``()`` when there is no further leg (the route ends at the
+            goal); None when ``cell`` is not where the leg starts.
+        """
+        raise NotImplementedError
 
     def plan(self, grid: Grid, blocked: np.ndarray, cell: int, goal: int, changes: int, *,
              values: np.ndarray | None = None, memory: dict | None = None) -> np.ndarray | None:
@@ -389,7 +405,7 @@ class ObservedRoutes:
         values : int64[n_components]
             The face values of the movers now.
         memory : dict
-            Per run: the current route, where on it, and the next phase.
+            Per run: the current route, where on it, and the next leg.
 
         Returns
         -------
@@ -399,18 +415,64 @@ class ObservedRoutes:
             return None
         cell = int(cell)
         if "route" not in memory:
-            if cell != self.routes.prefix[0]:
+            first = self.first_route()
+            if cell != first[0]:
                 return None
-            memory.update(route=self.routes.prefix, at=0, phase=0)
+            memory.update(route=first, at=0, leg=0)
         route, at = memory["route"], memory["at"]
         if cell not in route[at:]:
             return None
         at = route.index(cell, at)
-        if at == len(route) - 1 and memory["phase"] < len(self.routes.phases):
-            phase = self.routes.phases[memory["phase"]]
-            if cell != phase.cell:
+        if at == len(route) - 1:
+            nxt = self.next_leg(memory["leg"], cell, values)
+            if nxt is None:
                 return None
-            route, at = phase.routes[int(phase.choice[int(values[phase.component])])], 0
-            memory["phase"] += 1
+            if nxt:
+                route, at = nxt, 0
+                memory["leg"] += 1
         memory.update(route=route, at=at)
         return np.asarray(route[at:], dtype=np.int64)
+
+
+@dataclass(frozen=True, eq=False)
+class ObservedRoutes(LegFollower):
+    """Play :class:`GapRoutes`: the prefix, then at each decision cell the route for the mover's value.
+
+    Attributes
+    ----------
+    routes : GapRoutes
+    env : EnvModel
+        The face whose values the choices are for.
+    """
+
+    routes: GapRoutes
+    env: EnvModel
+
+    def first_route(self) -> tuple:
+        """The prefix.
+
+        Returns
+        -------
+        tuple of int
+        """
+        return self.routes.prefix
+
+    def next_leg(self, leg: int, cell: int, values: np.ndarray) -> tuple | None:
+        """At decision cell ``leg``, the route chosen for its mover's value.
+
+        Parameters
+        ----------
+        leg : int
+        cell : int
+        values : int64[n_components]
+
+        Returns
+        -------
+        tuple of int or None
+        """
+        if leg >= len(self.routes.phases):
+            return ()
+        phase = self.routes.phases[leg]
+        if cell != phase.cell:
+            return None
+        return phase.routes[int(phase.choice[int(values[phase.component])])]

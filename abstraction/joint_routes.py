@@ -55,7 +55,7 @@ from scipy.sparse.csgraph import connected_components
 
 from abstraction.cell_strategies import descend
 from abstraction.env_model import EnvModel
-from abstraction.gap_routes import arrival_times
+from abstraction.gap_routes import LegFollower, arrival_times
 from abstraction.grid import Grid
 from abstraction.moves import flat_offsets, legal_moves, move_set
 from abstraction.search import grid_distances
@@ -728,60 +728,47 @@ def _cover(j0: np.ndarray, g1: np.ndarray, length: np.ndarray) -> int | None:
 
 
 @dataclass(frozen=True, eq=False)
-class JointObservedRoutes:
+class JointObservedRoutes(LegFollower):
     """Play :class:`JointRoutes`: the prefix, the first leg chosen at the decision cell, the second at e.
 
-    A structural strategy that sees the movers (``observes``): the game
-    planner passes ``values`` (each component's value on the face ``env``)
-    and a per-run ``memory``.  Each plan is the rest of the current route;
-    at its end the next leg is chosen from the movers' values then.
+    A structural strategy that sees the movers (:class:`abstraction.gap_routes.LegFollower`).
+    The game planner plays it (``Case4.joint_routes`` builds it; the
+    example of :func:`joint_routes`).
 
     Attributes
     ----------
     routes : JointRoutes
     env : EnvModel
         The face whose values the choices are for.
-
-    The game planner plays it (``Case4.joint_routes`` builds it; the
-    example of :func:`joint_routes`).
     """
 
     routes: JointRoutes
     env: EnvModel
-    observes = True
 
-    def plan(self, grid: Grid, blocked: np.ndarray, cell: int, goal: int, changes: int, *,
-             values: np.ndarray | None = None, memory: dict | None = None) -> np.ndarray | None:
-        """The moves of the current route from ``cell`` on, or None when the robot is not on it.
-
-        Parameters
-        ----------
-        grid, blocked, cell, goal, changes : as for :meth:`abstraction.ReachThenDescend.plan`
-        values : int64[n_components]
-            The face values of the movers now.
-        memory : dict
-            Per run: the current route, where on it, and which leg.
+    def first_route(self) -> tuple:
+        """The prefix.
 
         Returns
         -------
-        int64[k] or None
+        tuple of int
         """
-        if memory is None or values is None:
-            return None
-        cell = int(cell)
+        return self.routes.prefix
+
+    def next_leg(self, leg: int, cell: int, values: np.ndarray) -> tuple | None:
+        """Leg 0: the first leg for both movers' values; leg 1: the second leg for the second mover's.
+
+        Parameters
+        ----------
+        leg : int
+        cell : int
+        values : int64[n_components]
+
+        Returns
+        -------
+        tuple of int or None
+        """
         found = self.routes
-        if "route" not in memory:
-            if cell != found.prefix[0]:
-                return None
-            memory.update(route=found.prefix, at=0, leg=0)
-        route, at = memory["route"], memory["at"]
-        if cell not in route[at:]:
-            return None
-        at = route.index(cell, at)
-        if at == len(route) - 1 and memory["leg"] < 2:
-            v0, v1 = int(values[found.first]), int(values[found.second])
-            route = found.first_leg_route(v0, v1) if memory["leg"] == 0 else found.second_leg_route(cell, v1)
-            at = 0
-            memory["leg"] += 1
-        memory.update(route=route, at=at)
-        return np.asarray(route[at:], dtype=np.int64)
+        v0, v1 = int(values[found.first]), int(values[found.second])
+        if leg == 0:
+            return found.first_leg_route(v0, v1) if cell == found.prefix[-1] else None
+        return found.second_leg_route(cell, v1) if leg == 1 else ()
