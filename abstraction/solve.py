@@ -67,7 +67,10 @@ class ProductSolution:
     moves : MinimaxMoves or None
         ``explicit`` only: the minimax number of agent moves from every
         vertex (planner moves cost 1, environment moves 0) and a strategy
-        that achieves it.
+        that achieves it.  Computed on first use (a property over
+        ``game`` and ``encoding``; ``solve_seconds`` does not include it),
+        since a verdict that is not winnable needs it only for the game
+        planner; ``given_moves`` holds one computed elsewhere.
     steps : int or None
         Structural methods: the minimax number of agent moves from the
         start (None when not winnable or unknown).
@@ -101,13 +104,28 @@ class ProductSolution:
     solution: Solution | None = field(default=None, repr=False)
     attractor: Attractor | None = field(default=None, repr=False)
     bitset: MoverGameAttractor | None = field(default=None, repr=False)
-    moves: MinimaxMoves | None = field(default=None, repr=False)
+    given_moves: MinimaxMoves | None = field(default=None, repr=False)
     steps: int | None = None
     steps_exact: bool = True
     reason: str = ""
     strategy: object = field(default=None, repr=False)
     env_script: object = field(default=None, repr=False)
     refinement: object = None
+
+    @property
+    def moves(self) -> MinimaxMoves | None:
+        """The minimax moves of an explicit game, computed once on first use (None for other methods)."""
+        if self.given_moves is not None:
+            return self.given_moves
+        if self.method != "explicit" or self.game is None or self.encoding is None:
+            return None
+        cached = self.__dict__.get("_minimax")
+        if cached is None:
+            agent_moves = np.zeros(self.game.n_vertices, dtype=bool)
+            agent_moves[: self.encoding.n_planner] = True
+            cached = minimax_moves(self.game, self.encoding.target, 0, counted=agent_moves)
+            object.__setattr__(self, "_minimax", cached)  # a cache beside the frozen fields
+        return cached
 
     @property
     def start_moves(self) -> int | None:
@@ -286,22 +304,17 @@ def solve_product_game(
                                    size_hint=size_hint)
     t1 = time.perf_counter()
     start = enc.initial_vertex
-    agent_moves = np.zeros(game.n_vertices, dtype=bool)
-    agent_moves[: enc.n_planner] = True
     if witness == "planner":
         attr = attractor(game, enc.target, 0)
-        moves = minimax_moves(game, enc.target, 0, counted=agent_moves)
         t2 = time.perf_counter()
         return ProductSolution(method="explicit", winnable=bool(attr.region[start]), start_rank=int(attr.rank[start]),
                                vertices=game.n_vertices, edges=game.n_edges, build_seconds=t1 - t0,
-                               solve_seconds=t2 - t1, game=game, encoding=enc, attractor=attr, moves=moves)
+                               solve_seconds=t2 - t1, game=game, encoding=enc, attractor=attr)
     solution = solve_reachability(game, enc.target, player=0)
-    moves = minimax_moves(game, enc.target, 0, counted=agent_moves)
     t2 = time.perf_counter()
     return ProductSolution(method="explicit", winnable=bool(solution.winner[start] == 0),
                            start_rank=int(solution.rank[start]), vertices=game.n_vertices, edges=game.n_edges,
-                           build_seconds=t1 - t0, solve_seconds=t2 - t1, game=game, encoding=enc, solution=solution,
-                           moves=moves)
+                           build_seconds=t1 - t0, solve_seconds=t2 - t1, game=game, encoding=enc, solution=solution)
 
 
 def _solve_bitset(env, grid, static_blocked, zone, start_cell, goal_cell, collision, connectivity) -> ProductSolution:

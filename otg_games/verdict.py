@@ -62,7 +62,8 @@ class Verdict:
         players' strategies (``explicit``), or the bitset ranks.
     depth : int64[n_vertices] or None
         The minimax number of agent moves from every vertex, -1 where the
-        planner loses (explicit).
+        planner loses (explicit): a property, ``given_depth`` or the
+        explicit game's minimax, computed on first use.
     steps_exact : bool
         ``worst_case_steps`` is the real case's exact minimax (False: an
         upper bound from an over-approximating face).
@@ -82,10 +83,18 @@ class Verdict:
     case: str
     method: str = "explicit"
     product: ProductSolution | None = field(default=None, repr=False)
-    depth: np.ndarray | None = field(default=None, repr=False)
+    given_depth: np.ndarray | None = field(default=None, repr=False)
     steps_exact: bool = True
     reason: str = ""
     peak_mib: float = 0.0
+
+    @property
+    def depth(self) -> np.ndarray | None:
+        """The minimax number of agent moves from every vertex (explicit games; None otherwise)."""
+        if self.given_depth is not None:
+            return self.given_depth
+        moves = None if self.product is None or self.product.method != "explicit" else self.product.moves
+        return None if moves is None else moves.value
 
     @property
     def status(self) -> str:
@@ -249,7 +258,7 @@ def _solve_case(world, case, method, max_gib, refine, verify, stage) -> Verdict:
             break
         kept = verdict
         del product, verdict  # the coarser game is released before the finer one is built
-        kept = replace(kept, product=None, depth=None)
+        kept = replace(kept, product=None, given_depth=None)
         stage(f"refinement {rounds + 1}: {nxt}")
         try:
             product = rules.solve_product(model, method="explicit", max_bytes=max_bytes, refinement=nxt)
@@ -270,12 +279,9 @@ def _verdict_of(product: ProductSolution, world: World, case: CaseSpec, rules, v
                   solve_seconds=product.solve_seconds, world=world.name, case=case.kind, method=product.method,
                   product=product, reason=product.reason)
     steps_exact = product.steps_exact and (product.method not in ("explicit", "bitset") or rules.face_exact)
-    depth = None
-    if product.method == "explicit":
-        if verify:
-            verify_solution(product.game, Reachability(product.encoding.target, 0), product.solution)
-        depth = product.moves.value
-    verdict = Verdict(winnable=product.winnable, worst_case_steps=product.start_moves, depth=depth,
+    if product.method == "explicit" and verify:
+        verify_solution(product.game, Reachability(product.encoding.target, 0), product.solution)
+    verdict = Verdict(winnable=product.winnable, worst_case_steps=product.start_moves,
                       steps_exact=steps_exact, peak_mib=peak_mib(), **common)
     if verdict.winnable is False and (product.env_script is not None or
                                       (product.method == "explicit" and product.solution is not None)):
