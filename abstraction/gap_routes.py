@@ -364,19 +364,19 @@ class LegFollower:
     ``self.env``) and a per-run ``memory``.  Each plan is the rest of the
     current route; at its end (a decision cell) :meth:`next_leg` chooses
     the next route from what the movers do then.  Subclasses give
-    :meth:`first_route` and :meth:`next_leg`.
+    :meth:`next_leg` (and a ``routes`` with its ``prefix``).
     """
 
     observes = True
 
     def first_route(self) -> tuple:
-        """The route from the start (to the first decision cell).
+        """The route from the start to the first decision cell: ``self.routes.prefix``.
 
         Returns
         -------
         tuple of int
         """
-        raise NotImplementedError
+        return self.routes.prefix
 
     def next_leg(self, leg: int, cell: int, values: np.ndarray) -> tuple | None:
         """The route of leg ``leg`` (0 after the first route) from ``cell``, for the movers' ``values``.
@@ -447,15 +447,6 @@ class ObservedRoutes(LegFollower):
 
     routes: GapRoutes
     env: EnvModel
-
-    def first_route(self) -> tuple:
-        """The prefix.
-
-        Returns
-        -------
-        tuple of int
-        """
-        return self.routes.prefix
 
     def next_leg(self, leg: int, cell: int, values: np.ndarray) -> tuple | None:
         """At decision cell ``leg``, the route chosen for its mover's value.

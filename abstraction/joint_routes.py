@@ -58,7 +58,7 @@ from abstraction.env_model import EnvModel
 from abstraction.gap_routes import LegFollower, arrival_times
 from abstraction.grid import Grid
 from abstraction.moves import flat_offsets, legal_moves, move_set
-from abstraction.search import grid_distances
+from abstraction.search import bfs_distances, grid_distances
 
 __all__ = ["JointRoutes", "JointObservedRoutes", "joint_routes", "joint_routes_bytes"]
 
@@ -598,7 +598,6 @@ def _decision_cells(grid, static_blocked, anywhere, cov_a, to_d, corner_cutting)
 
 def _distance_to_set(grid, static_blocked, mask, corner_cutting) -> np.ndarray:
     """Moves from every cell to the nearest cell of ``mask`` (-1: none)."""
-    from abstraction.search import bfs_distances
     legal = legal_moves(grid, static_blocked, corner_cutting=corner_cutting)
     return bfs_distances(legal, flat_offsets(grid), np.flatnonzero(mask))
 
@@ -744,15 +743,6 @@ class JointObservedRoutes(LegFollower):
 
     routes: JointRoutes
     env: EnvModel
-
-    def first_route(self) -> tuple:
-        """The prefix.
-
-        Returns
-        -------
-        tuple of int
-        """
-        return self.routes.prefix
 
     def next_leg(self, leg: int, cell: int, values: np.ndarray) -> tuple | None:
         """Leg 0: the first leg for both movers' values; leg 1: the second leg for the second mover's.

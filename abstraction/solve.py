@@ -70,7 +70,7 @@ class ProductSolution:
         that achieves it.  Computed on first use (a property over
         ``game`` and ``encoding``; ``solve_seconds`` does not include it),
         since a verdict that is not winnable needs it only for the game
-        planner; ``given_moves`` holds one computed elsewhere.
+        planner.
     steps : int or None
         Structural methods: the minimax number of agent moves from the
         start (None when not winnable or unknown).
@@ -104,7 +104,6 @@ class ProductSolution:
     solution: Solution | None = field(default=None, repr=False)
     attractor: Attractor | None = field(default=None, repr=False)
     bitset: MoverGameAttractor | None = field(default=None, repr=False)
-    given_moves: MinimaxMoves | None = field(default=None, repr=False)
     steps: int | None = None
     steps_exact: bool = True
     reason: str = ""
@@ -115,8 +114,6 @@ class ProductSolution:
     @property
     def moves(self) -> MinimaxMoves | None:
         """The minimax moves of an explicit game, computed once on first use (None for other methods)."""
-        if self.given_moves is not None:
-            return self.given_moves
         if self.method != "explicit" or self.game is None or self.encoding is None:
             return None
         cached = self.__dict__.get("_minimax")

@@ -62,8 +62,8 @@ class Verdict:
         players' strategies (``explicit``), or the bitset ranks.
     depth : int64[n_vertices] or None
         The minimax number of agent moves from every vertex, -1 where the
-        planner loses (explicit): a property, ``given_depth`` or the
-        explicit game's minimax, computed on first use.
+        planner loses (explicit): a property over ``product``, whose
+        minimax is computed on first use.
     steps_exact : bool
         ``worst_case_steps`` is the real case's exact minimax (False: an
         upper bound from an over-approximating face).
@@ -83,7 +83,6 @@ class Verdict:
     case: str
     method: str = "explicit"
     product: ProductSolution | None = field(default=None, repr=False)
-    given_depth: np.ndarray | None = field(default=None, repr=False)
     steps_exact: bool = True
     reason: str = ""
     peak_mib: float = 0.0
@@ -91,9 +90,7 @@ class Verdict:
     @property
     def depth(self) -> np.ndarray | None:
         """The minimax number of agent moves from every vertex (explicit games; None otherwise)."""
-        if self.given_depth is not None:
-            return self.given_depth
-        moves = None if self.product is None or self.product.method != "explicit" else self.product.moves
+        moves = None if self.product is None else self.product.moves  # None but for explicit games
         return None if moves is None else moves.value
 
     @property
@@ -258,7 +255,7 @@ def _solve_case(world, case, method, max_gib, refine, verify, stage) -> Verdict:
             break
         kept = verdict
         del product, verdict  # the coarser game is released before the finer one is built
-        kept = replace(kept, product=None, given_depth=None)
+        kept = replace(kept, product=None)
         stage(f"refinement {rounds + 1}: {nxt}")
         try:
             product = rules.solve_product(model, method="explicit", max_bytes=max_bytes, refinement=nxt)
