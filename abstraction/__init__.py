@@ -41,7 +41,7 @@ Structural solvers (no product game)
 * :class:`CellArena` — placements as interdiction on the grid
   (:meth:`CellArena.most_vital`); :func:`period_one_values` — the minimax
   moves when a fresh placement precedes every move; their strategies
-  :class:`ReachThenDescend` and :class:`GreedyOnValues` (:func:`descend`);
+  :class:`ReachThenDescend` and :class:`GreedyOnValues` (:func:`descend_first`);
   :func:`weakest_cut` (:class:`WeakestCut`) — the fewest cells of a set
   that cut any of many cells off the goal.
 
@@ -53,7 +53,7 @@ Structural solvers (no product game)
 from abstraction.drone_moves import drone_legal_moves, drone_moves
 from abstraction.connectivity import WeakestCut, weakest_cut
 from abstraction.env_model import EnvComponent, EnvModel
-from abstraction.errors import GameTooLargeError, InputError, UnsupportedParameterError
+from abstraction.errors import GameTooLargeError, InputError, MemoryCeilingExceeded, UnsupportedParameterError
 from abstraction.grid import MAX_CELLS, OBSTACLE_RULES, Grid, c_strides, corner_rule
 from abstraction.manoeuvres import (
     ManoeuvreAbstraction, ManoeuvreController, ManoeuvreTable, build_manoeuvre_abstraction, estimate_manoeuvre_bytes,
@@ -65,7 +65,7 @@ from abstraction.product import (
     DEFAULT_MAX_BYTES, KIND_ENVIRONMENT, KIND_PLANNER, KIND_SINK, GameEncoding, GameSize, build_product_game,
     estimate_product_size,
 )
-from abstraction.cell_strategies import FollowRounds, GreedyOnValues, ReachThenDescend, descend
+from abstraction.cell_strategies import FollowRounds, GreedyOnValues, ReachThenDescend, descend_first
 from abstraction.interdiction import (
     CellArena, ScheduledPlacements, SearchBudgetExceeded, period_one_values, separating_cut,
 )
@@ -88,11 +88,12 @@ __all__ = [
     "WeakestCut",
     "weakest_cut",
     "UnsupportedParameterError",
+    "MemoryCeilingExceeded",
     "CellArena",
     "period_one_values",
     "GreedyOnValues",
     "ReachThenDescend",
-    "descend",
+    "descend_first",
     "Grid",
     "c_strides",
     "MAX_CELLS",

@@ -2,9 +2,10 @@
 
 A structural solver (:mod:`abstraction.interdiction`) proves a bound on the
 grid itself rather than on a product game; its strategy is then a rule the
-on-the-go loop can follow directly: ``plan(grid, blocked, cell, goal,
-changes)`` returns the moves until the environment's next change (a path
-shorter than the period means "then wait in place"), or None.
+on-the-go loop can follow directly, on the real occupancy
+(:class:`abstraction.strategy.StatelessStrategy`: ``plan(view)`` returns
+the moves until the environment's next change, a path shorter than the
+period meaning "then wait in place", or None).
 """
 
 from __future__ import annotations
@@ -16,12 +17,19 @@ import numpy as np
 from abstraction.grid import Grid
 from abstraction.moves import Connectivity, flat_offsets, legal_moves
 from abstraction.search import bfs_distances
+from abstraction.strategy import StatelessStrategy, StrategyView
 
-__all__ = ["ReachThenDescend", "GreedyOnValues", "FollowRounds", "WaitThenDescend", "TimedRoute", "descend"]
+__all__ = ["ReachThenDescend", "GreedyOnValues", "FollowRounds", "WaitThenDescend", "TimedRoute", "descend_first"]
 
 
-def descend(legal: np.ndarray, offsets: np.ndarray, dist: np.ndarray, cell: int) -> list[int]:
-    """Cells from ``cell`` down the distance labels ``dist`` to their source (0).
+def descend_first(legal: np.ndarray, offsets: np.ndarray, dist: np.ndarray, cell: int) -> list[int]:
+    """Cells from ``cell`` down the distance labels ``dist`` to their source (0), first move first.
+
+    Ties go to the first legal move in move-set order.  This is the walk
+    the structural solvers' routes are built and proved with (their bounds
+    are for these routes); the loop's wavefront planner descends with its
+    own tie-break (nearest the goal, then lowest cell:
+    :func:`abstraction.wavefront.descend`).
 
     Parameters
     ----------
@@ -50,7 +58,7 @@ def descend(legal: np.ndarray, offsets: np.ndarray, dist: np.ndarray, cell: int)
 
 
 @dataclass(frozen=True, eq=False)
-class ReachThenDescend:
+class ReachThenDescend(StatelessStrategy):
     """Case 1: walk to a chosen cell before the one change, then the shortest path.
 
     Attributes
@@ -67,22 +75,19 @@ class ReachThenDescend:
     corner_cutting: bool | None = None
     connectivity: Connectivity = "full"
 
-    def plan(self, grid: Grid, blocked: np.ndarray, cell: int, goal: int, changes: int) -> np.ndarray | None:
+    def plan(self, view: StrategyView) -> np.ndarray | None:
         """The moves until the next change (see the module docstring).
 
         Parameters
         ----------
-        grid : Grid
-        blocked : bool[n_cells]
-            Static and real obstacles now.
-        cell, goal : int
-        changes : int
-            Environment changes so far.
+        view : StrategyView
+            The grid, the occupancy now, the robot's cell, the goal and the changes so far.
 
         Returns
         -------
         int64[k] or None
         """
+        grid, blocked, cell, goal, changes = view.grid, view.blocked, view.cell, view.goal, view.changes
         if changes == 0 and self.first_path and int(cell) == self.first_path[0]:
             return np.asarray(self.first_path, dtype=np.int64)
         legal = legal_moves(grid, blocked, corner_cutting=self.corner_cutting, connectivity=self.connectivity)
@@ -90,11 +95,11 @@ class ReachThenDescend:
         dist = bfs_distances(legal, offsets, goal)
         if dist[cell] < 0:
             return None
-        return np.asarray(descend(legal, offsets, dist, cell), dtype=np.int64)
+        return np.asarray(descend_first(legal, offsets, dist, cell), dtype=np.int64)
 
 
 @dataclass(frozen=True, eq=False)
-class GreedyOnValues:
+class GreedyOnValues(StatelessStrategy):
     """Period one: move to the neighbour of least value (the minimax moves left).
 
     Attributes
@@ -110,17 +115,19 @@ class GreedyOnValues:
     corner_cutting: bool | None = None
     connectivity: Connectivity = "full"
 
-    def plan(self, grid: Grid, blocked: np.ndarray, cell: int, goal: int, changes: int) -> np.ndarray | None:
+    def plan(self, view: StrategyView) -> np.ndarray | None:
         """One move (the period is one move), or None when every move leads to a lost cell.
 
         Parameters
         ----------
-        grid, blocked, cell, goal, changes : as for :meth:`ReachThenDescend.plan`
+        view : StrategyView
+            The grid, the occupancy now, the robot's cell, the goal and the changes so far.
 
         Returns
         -------
         int64[2] or None
         """
+        grid, blocked, cell, goal, changes = view.grid, view.blocked, view.cell, view.goal, view.changes
         legal = legal_moves(grid, blocked, corner_cutting=self.corner_cutting, connectivity=self.connectivity)
         dest = int(cell) + flat_offsets(grid, self.connectivity)
         ok = legal[cell]
@@ -133,7 +140,7 @@ class GreedyOnValues:
 
 
 @dataclass(frozen=True, eq=False)
-class FollowRounds:
+class FollowRounds(StatelessStrategy):
     """A fresh placement at every change of a schedule: the best option of the period, as the solver proved it.
 
     Attributes
@@ -144,17 +151,19 @@ class FollowRounds:
 
     solver: object
 
-    def plan(self, grid: Grid, blocked: np.ndarray, cell: int, goal: int, changes: int) -> np.ndarray | None:
+    def plan(self, view: StrategyView) -> np.ndarray | None:
         """The moves of period ``changes + 1`` (then wait), or None when the period is lost.
 
         Parameters
         ----------
-        grid, blocked, cell, goal, changes : as for :meth:`ReachThenDescend.plan`
+        view : StrategyView
+            The grid, the occupancy now, the robot's cell, the goal and the changes so far.
 
         Returns
         -------
         int64[k] or None
         """
+        grid, blocked, cell, goal, changes = view.grid, view.blocked, view.cell, view.goal, view.changes
         arena = self.solver.arena
         placement = frozenset(np.flatnonzero(blocked & ~arena.static_blocked).tolist())
         value, path = self.solver.period(changes + 1, int(cell), placement)
@@ -164,7 +173,7 @@ class FollowRounds:
 
 
 @dataclass(frozen=True, eq=False)
-class WaitThenDescend:
+class WaitThenDescend(StatelessStrategy):
     """Accumulating obstacles that can never cut the robot off: wait until the last change, then the shortest path.
 
     Attributes
@@ -180,24 +189,26 @@ class WaitThenDescend:
     corner_cutting: bool | None = None
     connectivity: Connectivity = "full"
 
-    def plan(self, grid: Grid, blocked: np.ndarray, cell: int, goal: int, changes: int) -> np.ndarray | None:
+    def plan(self, view: StrategyView) -> np.ndarray | None:
         """Wait in place until ``changes`` changes have happened; then the shortest path (None if none).
 
         Parameters
         ----------
-        grid, blocked, cell, goal, changes : as for :meth:`ReachThenDescend.plan`
+        view : StrategyView
+            The grid, the occupancy now, the robot's cell, the goal and the changes so far.
 
         Returns
         -------
         int64[k] or None
         """
+        grid, blocked, cell, goal, changes = view.grid, view.blocked, view.cell, view.goal, view.changes
         if changes < self.changes:
             return np.asarray([int(cell)], dtype=np.int64)
-        return ReachThenDescend([], self.corner_cutting, self.connectivity).plan(grid, blocked, cell, goal, changes)
+        return ReachThenDescend([], self.corner_cutting, self.connectivity).plan(view)
 
 
 @dataclass(frozen=True, eq=False)
-class TimedRoute:
+class TimedRoute(StatelessStrategy):
     """A route fixed in time (waits included) that no obstacle can block: play it, whatever happens.
 
     Attributes
@@ -213,17 +224,19 @@ class TimedRoute:
     route: tuple
     change_times: tuple
 
-    def plan(self, grid: Grid, blocked: np.ndarray, cell: int, goal: int, changes: int) -> np.ndarray | None:
+    def plan(self, view: StrategyView) -> np.ndarray | None:
         """The route's moves until the next change, or None when the robot is not where the route has it.
 
         Parameters
         ----------
-        grid, blocked, cell, goal, changes : as for :meth:`ReachThenDescend.plan`
+        view : StrategyView
+            The grid, the occupancy now, the robot's cell, the goal and the changes so far.
 
         Returns
         -------
         int64[k] or None
         """
+        grid, blocked, cell, goal, changes = view.grid, view.blocked, view.cell, view.goal, view.changes
         end = len(self.route) - 1
         now = 0 if changes == 0 else (self.change_times[changes - 1] if changes <= len(self.change_times) else end)
         now = min(now, end)

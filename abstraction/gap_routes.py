@@ -36,13 +36,15 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from abstraction.cell_strategies import descend
+from abstraction.cell_strategies import descend_first
+from abstraction.errors import MemoryCeilingExceeded
+from abstraction.strategy import StrategyView
 from abstraction.env_model import EnvComponent, EnvModel
 from abstraction.grid import Grid
 from abstraction.moves import flat_offsets, legal_moves, move_set
 from abstraction.search import grid_distances
 
-__all__ = ["DecisionPhase", "GapRoutes", "LegFollower", "ObservedRoutes", "gap_routes", "gap_routes_bytes", "arrival_times"]
+__all__ = ["DecisionPhase", "GapRoutes", "LegFollower", "LegRun", "ObservedRoutes", "gap_routes", "gap_routes_bytes", "arrival_times"]
 
 #: Decision cells tried per mover (the nearest to its region's centre first).
 _CANDIDATES = 6
@@ -153,8 +155,7 @@ def gap_routes_bytes(env: EnvModel) -> int:
 
 
 def gap_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, env: EnvModel, *,
-               corner_cutting: bool | None = None, max_bytes: int | None = None,
-               refusals: list | None = None) -> GapRoutes | None:
+               corner_cutting: bool | None = None, max_bytes: int | None = None) -> GapRoutes | None:
     """Routes chosen at decision cells, one mover after the other (the module docstring), or None.
 
     Parameters
@@ -166,23 +167,22 @@ def gap_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, en
         One component per mover.
     corner_cutting : bool, optional
     max_bytes : int, optional
-        Memory ceiling: over it (:func:`gap_routes_bytes`) the method does
-        not apply (None is returned before anything large is allocated).
-    refusals : list, optional
-        Where the ceiling stops it, a line saying so is appended.
+        Memory ceiling of its tables (:func:`gap_routes_bytes`), checked
+        before anything large is allocated.
 
     Returns
     -------
     GapRoutes or None
-        None when the movers' cells cannot be met one at a time, some
-        value of some mover leaves no safe route, or the tables would not
-        fit in ``max_bytes``.
+        None when the movers' cells cannot be met one at a time, or some
+        value of some mover leaves no safe route.
+
+    Raises
+    ------
+    MemoryCeilingExceeded
+        Before its tables are allocated, when they would not fit in ``max_bytes``.
     """
     if max_bytes is not None and gap_routes_bytes(env) > max_bytes:
-        if refusals is not None:
-            refusals.append(f"gap-routes needs about {gap_routes_bytes(env) / 2**30:.2f} GiB, over the ceiling of "
-                            f"{max_bytes / 2**30:.2f} GiB")
-        return None
+        raise MemoryCeilingExceeded("gap-routes", gap_routes_bytes(env), max_bytes)
     n = grid.n_cells
     comps = env.components
     coverable = [c.occupancy.any(axis=0) for c in comps]
@@ -231,7 +231,7 @@ def gap_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, en
     to_first = grid_distances(grid, static_blocked | anywhere, target, corner_cutting=corner_cutting)
     if to_first[start] < 0:
         return None
-    prefix = tuple(descend(legal, offsets, to_first, start))
+    prefix = tuple(descend_first(legal, offsets, to_first, start))
     phases.reverse()
     return GapRoutes(prefix=prefix, phases=tuple(phases),
                      bound=len(prefix) - 1 + sum(p.longest for p in phases))
@@ -319,7 +319,7 @@ def _candidate_routes(through: np.ndarray, legal: np.ndarray, outside: np.ndarra
     """
     n = from_d.shape[0]
     for g in through.tolist():
-        yield tuple(descend(legal, offsets, from_d, g)[::-1] + descend(legal, offsets, to_target, g)[1:])
+        yield tuple(descend_first(legal, offsets, from_d, g)[::-1] + descend_first(legal, offsets, to_target, g)[1:])
         nbrs = g + offsets[1:]
         ok = legal[g, 1:] & (nbrs >= 0) & (nbrs < n)
         nbrs = nbrs[ok]
@@ -327,12 +327,12 @@ def _candidate_routes(through: np.ndarray, legal: np.ndarray, outside: np.ndarra
         if not before.size:
             continue
         n_in = int(before[np.argmin(from_d_out[before])])
-        come = descend(outside, offsets, from_d_out, n_in)[::-1] + [g]
-        yield tuple(come + descend(legal, offsets, to_target, g)[1:])
+        come = descend_first(outside, offsets, from_d_out, n_in)[::-1] + [g]
+        yield tuple(come + descend_first(legal, offsets, to_target, g)[1:])
         after = nbrs[to_target_out[nbrs] >= 0]
         if after.size:
             n_out = int(after[np.argmin(to_target_out[after])])
-            yield tuple(come + descend(outside, offsets, to_target_out, n_out))
+            yield tuple(come + descend_first(outside, offsets, to_target_out, n_out))
 
 
 def _safe(route: tuple, legal: np.ndarray, times: np.ndarray, column: np.ndarray, offsets: np.ndarray,
@@ -360,14 +360,22 @@ def _safe(route: tuple, legal: np.ndarray, times: np.ndarray, column: np.ndarray
 class LegFollower:
     """A structural strategy that sees the movers: it follows a route, and at its end takes the next leg.
 
-    The game planner passes ``values`` (each component's value on the face
-    ``self.env``) and a per-run ``memory``.  Each plan is the rest of the
-    current route; at its end (a decision cell) :meth:`next_leg` chooses
-    the next route from what the movers do then.  Subclasses give
-    :meth:`next_leg` (and a ``routes`` with its ``prefix``).
+    Its view's observation is each component's value on the face
+    ``self.env`` (:class:`abstraction.strategy.StrategyView`); a run
+    (:meth:`new_run`) remembers the current route and leg.  Each plan is
+    the rest of the current route; at its end (a decision cell)
+    :meth:`next_leg` chooses the next route from what the movers do then.
+    Subclasses give :meth:`next_leg` (and a ``routes`` with its ``prefix``).
     """
 
-    observes = True
+    def new_run(self) -> "LegRun":
+        """A fresh run: no route taken yet.
+
+        Returns
+        -------
+        LegRun
+        """
+        return LegRun(self)
 
     def first_route(self) -> tuple:
         """The route from the start to the first decision cell: ``self.routes.prefix``.
@@ -384,53 +392,74 @@ class LegFollower:
         Parameters
         ----------
         leg : int
+            Legs taken so far after the first route.
         cell : int
+            The decision cell the robot is on.
         values : int64[n_components]
+            The movers' values on the face now.
 
         Returns
         -------
         tuple of int or None
             ``()`` when there is no further leg (the route ends at the
             goal); None when ``cell`` is not where the leg starts.
+
+        Raises
+        ------
+        NotImplementedError
+            In the base class.
         """
         raise NotImplementedError
 
-    def plan(self, grid: Grid, blocked: np.ndarray, cell: int, goal: int, changes: int, *,
-             values: np.ndarray | None = None, memory: dict | None = None) -> np.ndarray | None:
-        """The moves of the current route from ``cell`` on, or None when the robot is not on it.
+
+class LegRun:
+    """One run of a :class:`LegFollower`: the current route, where on it, and the leg.
+
+    Parameters
+    ----------
+    follower : LegFollower
+        The strategy.
+    """
+
+    def __init__(self, follower: LegFollower) -> None:
+        self.follower = follower
+        self.route: tuple | None = None
+        self.at = 0
+        self.leg = 0
+
+    def plan(self, view: StrategyView) -> np.ndarray | None:
+        """The moves of the current route from the robot's cell on, or None when the robot is not on it.
 
         Parameters
         ----------
-        grid, blocked, cell, goal, changes : as for :meth:`abstraction.ReachThenDescend.plan`
-        values : int64[n_components]
-            The face values of the movers now.
-        memory : dict
-            Per run: the current route, where on it, and the next leg.
+        view : StrategyView
+            Its observation: the movers' values on the follower's face.
 
         Returns
         -------
         int64[k] or None
         """
-        if memory is None or values is None:
+        values = view.observation
+        if values is None:
             return None
-        cell = int(cell)
-        if "route" not in memory:
-            first = self.first_route()
+        cell = int(view.cell)
+        if self.route is None:
+            first = self.follower.first_route()
             if cell != first[0]:
                 return None
-            memory.update(route=first, at=0, leg=0)
-        route, at = memory["route"], memory["at"]
+            self.route, self.at, self.leg = first, 0, 0
+        route, at = self.route, self.at
         if cell not in route[at:]:
             return None
         at = route.index(cell, at)
         if at == len(route) - 1:
-            nxt = self.next_leg(memory["leg"], cell, values)
+            nxt = self.follower.next_leg(self.leg, cell, values)
             if nxt is None:
                 return None
             if nxt:
                 route, at = nxt, 0
-                memory["leg"] += 1
-        memory.update(route=route, at=at)
+                self.leg += 1
+        self.route, self.at = route, at
         return np.asarray(route[at:], dtype=np.int64)
 
 

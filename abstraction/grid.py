@@ -440,7 +440,7 @@ class Grid(CellIndexing):
             view = [lo.shape[0]] + [1] * self.ndim
             view[axis + 1] = size
             out &= inside.reshape(view)
-        return out.reshape(lo.shape[0], -1)
+        return out.reshape(lo.shape[0], self.n_cells)  # explicit: no boxes gives (0, n_cells)
 
     def blocked_by_boxes(self, boxes: Any, rule: str | None = None) -> np.ndarray:
         """Cells blocked by any of the closed boxes, under the grid's obstacle rule.

@@ -54,16 +54,14 @@ UNREACHABLE = -1
 INFINITE = math.inf
 #: Placements a search may evaluate before it gives up (each is one BFS).
 DEFAULT_SEARCH_BUDGET = 200_000
-#: Wall seconds the searches on one arena may take before they give up.
-DEFAULT_SEARCH_SECONDS = 60.0
 
 
 class SearchBudgetExceeded(RuntimeError):
     """A structural search evaluated more placements than its budget allows (the answer is then unknown)."""
 
 
-def _spend(counter: list, budget: int, seconds: float) -> None:
-    """Count one evaluation; stop the search past ``budget`` of them or ``seconds`` since the first."""
+def _spend(counter: list, budget: int, seconds: float | None) -> None:
+    """Count one evaluation; stop the search past ``budget`` of them (or ``seconds``, only when asked for)."""
     import time
 
     if counter[0] == 0:
@@ -71,9 +69,9 @@ def _spend(counter: list, budget: int, seconds: float) -> None:
     counter[0] += 1
     if counter[0] > budget:
         raise SearchBudgetExceeded(f"the placement search passed its budget of {budget:,} evaluations")
-    if counter[0] % 64 == 0 and time.perf_counter() - counter[1] > seconds:
-        raise SearchBudgetExceeded(f"the placement search passed its budget of {seconds:g} s "
-                                   f"({counter[0]:,} evaluations)")
+    if seconds is not None and counter[0] % 64 == 0 and time.perf_counter() - counter[1] > seconds:
+        raise SearchBudgetExceeded(f"the placement search passed the time limit of {seconds:g} s that was asked "
+                                   f"for ({counter[0]:,} evaluations)")
 
 
 @dataclass(eq=False)
@@ -95,9 +93,11 @@ class CellArena:
 
     budget : int
         Placements all searches on this arena may evaluate together
-        (:class:`SearchBudgetExceeded` past it).
-    seconds : float
-        Wall seconds they may take together.
+        (:class:`SearchBudgetExceeded` past it): counted, so the same on
+        every machine.
+    seconds : float or None
+        Wall seconds they may take together, only when asked for (None:
+        no clock).
 
     Examples
     --------
@@ -117,12 +117,17 @@ class CellArena:
     corner_cutting: bool | None = None
     connectivity: Connectivity = "full"
     budget: int = DEFAULT_SEARCH_BUDGET
-    seconds: float = DEFAULT_SEARCH_SECONDS
+    seconds: float | None = None
     _cache: dict = field(default_factory=dict, repr=False)
     _spent: list = field(default_factory=lambda: [0], repr=False)
 
     def __post_init__(self) -> None:
         self.corner_cutting = corner_rule(self.grid, self.corner_cutting)
+
+    @property
+    def spent(self) -> int:
+        """Placements evaluated so far by every search on this arena."""
+        return int(self._spent[0])
 
     @cached_property
     def offsets(self) -> np.ndarray:

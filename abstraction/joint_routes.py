@@ -53,8 +53,9 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from abstraction.cell_strategies import descend
+from abstraction.cell_strategies import descend_first
 from abstraction.env_model import EnvModel
+from abstraction.errors import MemoryCeilingExceeded
 from abstraction.gap_routes import LegFollower, arrival_times
 from abstraction.grid import Grid
 from abstraction.moves import flat_offsets, legal_moves, move_set
@@ -352,7 +353,7 @@ class JointRoutes:
             raise AssertionError(f"no second leg from {e} for value {v1}: the solver's sets are wrong")
         rows = _route_back(zb, safe1, first, end)
         route = [int(c) for c in zb.cells[rows]]
-        return tuple(route[:-1] + descend(t.home_legal, t.offsets, t.to_goal, route[-1]))
+        return tuple(route[:-1] + descend_first(t.home_legal, t.offsets, t.to_goal, route[-1]))
 
 
 @dataclass(frozen=True, eq=False)
@@ -412,7 +413,7 @@ def joint_routes_bytes(env: EnvModel, n_tails: int = 0, deadline: int = 0) -> in
 
 def joint_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, env: EnvModel, *,
                  corner_cutting: bool | None = None, max_bytes: int | None = None,
-                 period: int = 1, change_at=None, refusals: list | None = None) -> JointRoutes | None:
+                 period: int = 1, change_at=None) -> JointRoutes | None:
     """Routes through two movers met together (the module docstring), or None.
 
     Parameters
@@ -424,9 +425,9 @@ def joint_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, 
         Exactly two components, each a mover.
     corner_cutting : bool, optional
     max_bytes : int, optional
-        Memory ceiling: over it (:func:`joint_routes_bytes`, checked before
-        anything large, once the tails are known and once the deadline
-        is) None is returned.
+        Memory ceiling of its tables (:func:`joint_routes_bytes`), checked
+        before anything large, once the tails are known and once the
+        deadline is.
     period : int
         A constant period T: the movers change once every T moves, the
         first time T moves after the robot sees them (it sees them at
@@ -435,26 +436,29 @@ def joint_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, 
     change_at : callable, optional
         ``change_at(t)``: the first period start at or after move t (the
         robot sees the movers there); default ``T * ceil(t / T)``.
-    refusals : list, optional
-        Where the memory ceiling stops it, a line saying so is appended.
 
     Returns
     -------
     JointRoutes or None
-        None when the movers' cells do not touch in this way, some pair of
-        values or some value at some e leaves no leg, or the tables would
-        not fit in ``max_bytes``.
+        None when the movers' cells do not touch in this way, or some pair
+        of values or some value at some e leaves no leg.
+
+    Raises
+    ------
+    MemoryCeilingExceeded
+        Before a table is allocated, when it would not fit in ``max_bytes``.
 
     Examples
     --------
     paper-3d-b: the window's mover and the one behind the wall, on the
-    movers' step face (what ``Case4.joint_routes`` does, with the bound's
+    movers' step face (what the ``joint-routes`` method does, with the bound's
     waits for the period; T = 1 here):
 
     >>> from cases import build_case, get_world, paper_case
     >>> w = get_world("paper-3d-b")
     >>> model = build_case(w, paper_case("4", w))
-    >>> env = model.rules.gap_face(model)
+    >>> from cases.kinds.case4.faces import gap_face
+    >>> env = gap_face(model)
     >>> found = joint_routes(w.grid, w.static_blocked, w.start_cell, w.goal_cell, env)
     >>> len(found.prefix) - 1, found.first_leg, found.deadline, found.bound
     (10, 6, 8, 24)
@@ -465,12 +469,9 @@ def joint_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, 
         return None
 
     def over(need: int) -> bool:
-        if max_bytes is None or need <= max_bytes:
-            return False
-        if refusals is not None:
-            refusals.append(f"joint-routes needs about {need / 2**30:.2f} GiB, over the ceiling of "
-                            f"{max_bytes / 2**30:.2f} GiB")
-        return True
+        if max_bytes is not None and need > max_bytes:
+            raise MemoryCeilingExceeded("joint-routes", need, max_bytes)
+        return False
 
     if over(joint_routes_bytes(env)):
         return None
@@ -536,7 +537,7 @@ def joint_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, 
             longest = _cover(j0, g1, length)
             if longest is None:
                 continue
-            prefix = tuple(descend(home_legal, offsets, to_d, d)[::-1])
+            prefix = tuple(descend_first(home_legal, offsets, to_d, d)[::-1])
             seen = change_at(len(prefix) - 1)
             bound = change_at(seen + longest) + deadline
             tables = _Tables(movers, zone_a, first0, zone_b, tails, length, tail_start, tail_end, cells, when,
@@ -731,7 +732,7 @@ class JointObservedRoutes(LegFollower):
     """Play :class:`JointRoutes`: the prefix, the first leg chosen at the decision cell, the second at e.
 
     A structural strategy that sees the movers (:class:`abstraction.gap_routes.LegFollower`).
-    The game planner plays it (``Case4.joint_routes`` builds it; the
+    The game planner plays it (the ``joint-routes`` method builds it; the
     example of :func:`joint_routes`).
 
     Attributes

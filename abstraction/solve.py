@@ -27,10 +27,11 @@ from abstraction.errors import InputError
 from abstraction.grid import Grid, corner_rule
 from abstraction.moves import Connectivity, flat_offsets, legal_moves
 from abstraction.product import DEFAULT_MAX_BYTES, Collision, GameEncoding, build_product_game
+from abstraction.strategy import StatelessStrategy, StrategyView
 from abstraction.validation import check_whole_number
 from solvers import Attractor, GameGraph, MinimaxMoves, Solution, attractor, minimax_moves, solve_reachability
 
-__all__ = ["ProductSolution", "solve_product_game", "bitset_applies", "SOLVE_METHODS"]
+__all__ = ["ProductSolution", "ProductStrategy", "solve_product_game", "bitset_applies", "SOLVE_METHODS"]
 
 SolveMethod = Literal["auto", "explicit", "bitset"]
 #: The methods of :func:`solve_product_game`.
@@ -123,6 +124,34 @@ class ProductSolution:
             cached = minimax_moves(self.game, self.encoding.target, 0, counted=agent_moves)
             object.__setattr__(self, "_minimax", cached)  # a cache beside the frozen fields
         return cached
+
+    def strategy_object(self) -> "ProductStrategy | None":
+        """The planner's minimax strategy as a :class:`abstraction.strategy.Strategy` (explicit games; else None).
+
+        Returns
+        -------
+        ProductStrategy or None
+        """
+        if self.moves is None:
+            return None
+        return ProductStrategy(self.encoding, self.moves)
+
+    def observer(self, kind):
+        """``observe(model, state, history) -> game state`` for :meth:`strategy_object`.
+
+        Parameters
+        ----------
+        kind : CaseKind
+            The kind whose abstraction maps a simulator state to a face state.
+
+        Returns
+        -------
+        callable or None
+        """
+        if self.encoding is None:
+            return None
+        env = self.encoding.env
+        return lambda model, state, history: int(kind.abstract_state(model, env, state))
 
     @property
     def start_moves(self) -> int | None:
@@ -324,3 +353,49 @@ def _solve_bitset(env, grid, static_blocked, zone, start_cell, goal_cell, collis
     n_pairs = int(zone.sum()) * int((~static_blocked).sum())
     return ProductSolution(method="bitset", winnable=rank >= 0, start_rank=rank, vertices=2 * n_pairs, edges=None,
                            build_seconds=0.0, solve_seconds=t1 - t0, bitset=sol)
+
+
+@dataclass(frozen=True, eq=False)
+class ProductStrategy(StatelessStrategy):
+    """The planner's minimax strategy of a product game on a face, played period by period.
+
+    Its view's observation is the face state of the simulator's state (the
+    kind's :meth:`cases.CaseKind.abstract_state`).  From the planner vertex
+    (cell, state, 0) it follows the value-decreasing moves until the
+    environment's turn, waiting in place where that is what wins.
+
+    Attributes
+    ----------
+    encoding : GameEncoding
+        What the vertices mean.
+    moves : MinimaxMoves
+        The minimax moves and their strategy.
+    """
+
+    encoding: GameEncoding
+    moves: MinimaxMoves
+
+    def plan(self, view: StrategyView) -> np.ndarray | None:
+        """The moves until the environment's next turn, or None outside the winning region.
+
+        Parameters
+        ----------
+        view : StrategyView
+            Its observation: the face state.
+
+        Returns
+        -------
+        int64[k] or None
+        """
+        enc = self.encoding
+        if view.observation is None:
+            return None
+        v = int(enc.planner_vertex(int(view.cell), int(view.observation), 0))
+        if self.moves.value[v] < 0:
+            return None
+        path = [int(view.cell)]
+        strategy = self.moves.strategy
+        while v < enc.n_planner and not enc.target[v]:
+            v = int(strategy[v])
+            path.append(int(enc.decode([v])["cell"][0]))
+        return np.asarray(path, dtype=np.int64)

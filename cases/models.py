@@ -53,6 +53,25 @@ class CaseModel:
         """The case kind's name."""
         return self.spec.kind
 
+    def cached(self, key: str, build):
+        """A value computed once per model (a method's rule or face), kept beside the model.
+
+        Parameters
+        ----------
+        key : str
+            What it is.
+        build : callable
+            ``build()`` computes it the first time.
+
+        Returns
+        -------
+        object
+        """
+        store = self.__dict__.setdefault("_cache", {})
+        if key not in store:
+            store[key] = build()
+        return store[key]
+
     @cached_property
     def rules(self) -> CaseKind:
         """The case kind that owns every rule of this case (:mod:`cases.kinds`)."""

@@ -22,6 +22,7 @@ import numpy as np
 
 from abstraction import EnvComponent, EnvModel, InputError, check_box
 from cases import CaseKind, EnvState, ReplayStep, build_case, check_case, register_case_kind, resolve_scenario
+from cases.violations import RuleBroken
 from otg_games.cli import main as otg
 
 SCENARIO = """\
@@ -79,7 +80,8 @@ class DoorKind(CaseKind):
         in_door = covered[-1] in set(self.door(model).tolist())
         expected = 1 if old == 0 and not in_door else 0
         ok = new == expected
-        return ReplayStep(ok, "" if ok else f"the door goes {['open', 'closed'][expected]} here", context)
+        why = RuleBroken(n_change, f"the door goes {['open', 'closed'][expected]} here")
+        return ReplayStep(ok, None if ok else why, context)
 
 
 def run(out: Path) -> int:

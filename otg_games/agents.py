@@ -228,7 +228,7 @@ class GridAgent(Agent):
 
     def __init__(self, planner: Planner) -> None:
         if not isinstance(planner, Planner):
-            raise InputError(f"a planner needs name, observe(), plan() and stats(); got {type(planner).__name__}")
+            raise InputError(f"a planner needs name, start(), observe(), plan() and stats(); got {type(planner).__name__}")
         self.planner = planner
         self.name = planner.name
         self._cell = -1
@@ -245,8 +245,9 @@ class GridAgent(Agent):
         return AgentStep(self._cell, grid.flat_centre(self._cell).round(9).tolist(), [self._cell])
 
     def start(self, world, model) -> AgentStep:
-        # At the start cell.
+        # At the start cell; the planner starts a new run.
         self._path, self._next = None, 1
+        self.planner.start()
         return self._at(world.grid, world.start_cell)
 
     def plan(self, view: AgentView) -> PlanResult:

@@ -91,6 +91,17 @@ def _image_suffixes() -> tuple[str, ...]:
     return tuple("." + k for k in FigureCanvasAgg.get_supported_filetypes())
 
 
+def _seconds(text: str) -> float:
+    """A positive, finite number of seconds."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not (0 < value < float("inf")):
+        raise argparse.ArgumentTypeError(f"expected a positive, finite number of seconds, got {text!r}")
+    return value
+
+
 def _whole(minimum: int, what: str):
     """An argparse type: a whole number of at least ``minimum``."""
 
@@ -198,21 +209,33 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON list")
 
     p = sub.add_parser("solve", help="can the robot always reach the goal? (the case's game, decided)",
-                       description="Decide the case's game with the case kind's own method. --json prints "
-                                   "winnable (true, false, or null for unknown), verdict ('winnable', 'not "
-                                   "winnable', 'unknown'), exact (proven either way), worst_case_steps (the minimax "
-                                   "number of agent moves: the least bound any planner strategy guarantees; the "
-                                   "game planner achieves it), steps_exact (false: only an upper bound), method, "
-                                   "reason (why unknown), the game's size, times, peak_mib, and "
-                                   "winning_start_cells (explicit games: free cells the robot would win from).")
+                       description="Decide the case with the case kind's solving methods, tried in order (otg "
+                                   "methods lists them). --json prints winnable (true, false, or null for "
+                                   "unknown), verdict ('winnable', 'not winnable', 'unknown'), exact (proven either "
+                                   "way), steps_lower and steps_upper (bounds of the minimax number of agent moves "
+                                   "under the simulator's rule), worst_case_steps (steps_upper: what the game "
+                                   "planner's strategy guarantees), steps_exact (the bounds meet), method, reason, "
+                                   "tried (what the methods before it said), the game's size, times, peak_mib, and "
+                                   "winning_start_cells (face products: free cells the robot would win from).")
     _add_scenario_args(p)
     p.add_argument("--max-gib", type=_gib, default=None, help="memory ceiling for the game in GiB (default: 4)")
-    p.add_argument("--method", choices=("auto", "explicit", "bitset"), default="auto",
-                   help="how to solve the game: auto (the case kind's choice), explicit (CSR product game + "
-                        "attractor), bitset (one-cell mover games, no edges stored) (default: auto)")
+    p.add_argument("--method", default="auto", metavar="NAME",
+                   help="auto (the case kind's methods in order), or one method the kind lists (otg methods); "
+                        "a method that cannot decide this case is refused (default: auto)")
+    p.add_argument("--max-work", type=_whole(1, "--max-work"), default=None, metavar="N",
+                   help="work budget of each method: vertices, placements, ... (counted, so the same verdict on "
+                        "every machine; default: 20,000,000)")
+    p.add_argument("--time-limit", type=_seconds, default=None, metavar="S",
+                   help="seconds each method may take, only if asked (the verdict may then depend on the machine's "
+                        "load, and says so; default: none)")
     p.add_argument("--export", type=Path, default=None, metavar="PG",
                    help="write the product game as a PGSolver parity game (reachability: target priority 2, "
-                        "the rest 1) and both strategies to PG.sol; needs --method explicit")
+                        "the rest 1) and both strategies to PG.sol; needs --method face-product")
+
+    p = sub.add_parser("methods", help="the solving methods of every case kind, in the order each kind tries them",
+                       description="Every registered solving method: its name, what it proves (verdicts; steps "
+                                   "exact, or bounds), a line on how, and the case kinds that list it, in order.")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
 
     p = sub.add_parser("counterexample", help="when not winnable: the environment's blocking strategy, played")
     _add_scenario_args(p)
@@ -291,8 +314,9 @@ def _build_parser() -> argparse.ArgumentParser:
                    help="only this built-in world (repeatable; default: all three)")
     p.add_argument("--case", action="append", default=None, metavar="KIND",
                    help="only this case (repeatable; default: static, 1, 2a, 2b, 3, 4)")
-    p.add_argument("--method", choices=("auto", "explicit"), default="auto",
-                   help="the case kinds' own methods, or the product game everywhere (default: auto)")
+    p.add_argument("--method", default="auto", metavar="NAME",
+                   help="auto (the case kinds' own methods), or one method everywhere, e.g. face-product (a kind that "
+                        "does not list it is 'refused') (default: auto)")
     p.add_argument("--json", action="store_true", help="print the rows as one JSON list")
 
     p = sub.add_parser("paper", help="regenerate every figure of the paper's experiments")
@@ -428,11 +452,12 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     from otg_games.verdict import solve_case
 
     if args.export is not None:
-        if args.method != "explicit":
-            raise InputError("--export writes the product game: add --method explicit")
+        if args.method != "face-product":
+            raise InputError("--export writes the product game on the face: add --method face-product")
         _check_output(args.export, "--export", (".pg",))
     world, spec = _scenario(args)
-    verdict = solve_case(world, spec, method=args.method, max_gib=args.max_gib)
+    verdict = solve_case(world, spec, method=args.method, max_gib=args.max_gib, max_work=args.max_work,
+                         time_limit=args.time_limit)
     out = verdict.summary()
     out["seed"] = args.seed
     if args.export is not None:
@@ -450,8 +475,11 @@ def describe_verdict(verdict, world_name: str, kind: str) -> str:
     """One human line: the verdict, its steps, its method and cost."""
     out = verdict.summary()
     if out["winnable"]:
-        bound = "" if out["steps_exact"] else " (an upper bound, not the exact optimum)"
-        head = f"winnable, at most {_count(out['worst_case_steps'], 'move')}{bound}"
+        bound = "" if out["steps_exact"] else (
+            f" (an upper bound; the optimum is at least {out['steps_lower']})" if out["steps_lower"] is not None
+            else " (an upper bound, not the exact optimum)")
+        head = (f"winnable, exactly {_count(out['worst_case_steps'], 'move')} at worst" if out["steps_exact"] else
+                f"winnable, at most {_count(out['worst_case_steps'], 'move')}{bound}")
     elif out["winnable"] is None:
         head = f"UNKNOWN ({out['reason']})"
     else:
@@ -460,6 +488,31 @@ def describe_verdict(verdict, world_name: str, kind: str) -> str:
         f"{out['vertices']:,} vertices, " + ("no edges stored" if out["edges"] is None else f"{out['edges']:,} edges"))
     return (f"{world_name} case {kind}: {head} ({size}; {out['method']}, build {out['build_seconds']:.3f} s, "
             f"solve {out['solve_seconds']:.3f} s)")
+
+
+def _cmd_methods(args: argparse.Namespace) -> int:
+    from cases import case_kind_names, get_case_kind
+    from cases.methods import get_method, method_names
+
+    kinds = {k: list(get_case_kind(k).methods) for k in case_kind_names()}
+    rows = []
+    for name in method_names():
+        method = get_method(name)
+        rows.append({"name": name, "description": method.description, "proves": sorted(method.proves.verdicts),
+                     "steps": method.proves.steps, "work_unit": method.work_unit,
+                     "kinds": [k for k, listed in kinds.items() if name in listed]})
+    if args.json:
+        print(json.dumps({"methods": rows, "kinds": kinds}))
+        return EXIT_OK
+    width = max(len(r["name"]) for r in rows)
+    for r in rows:
+        proves = " or ".join(v for v in ("winnable", "not winnable") if v in r["proves"])
+        print(f"{r['name']:<{width}}  {proves} (steps: {r['steps']}); kinds: {', '.join(r['kinds']) or 'none'}")
+        print(f"{'':<{width}}  {r['description']}")
+    print()
+    for kind, listed in kinds.items():
+        print(f"case {kind}: {' -> '.join(listed)}")
+    return EXIT_OK
 
 
 def _cmd_counterexample(args: argparse.Namespace) -> int:
@@ -633,6 +686,7 @@ COMMANDS = {
     "simulate": _cmd_simulate,
     "demo": _cmd_demo,
     "solve": _cmd_solve,
+    "methods": _cmd_methods,
     "counterexample": _cmd_counterexample,
     "plot": _cmd_plot,
     "paper": _cmd_paper,

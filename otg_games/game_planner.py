@@ -1,20 +1,17 @@
-"""Planner "game": the on-the-go loop plays the attractor strategy.
+"""Planner "game": the on-the-go loop plays the strategy of the method that proved the case winnable.
 
-At each replan the planner reads the simulator's environment state,
-abstracts it to its game state, and from the planner vertex
-(agent cell, state, 0) follows the strategy for one period: the moves
-until the environment's next turn (waiting in place when that is what
-wins).  The strategy decreases the minimax move count, so from a winnable
-start it reaches the goal within the verdict's ``worst_case_steps`` moves
-whatever the environment does, never colliding: its moves avoid the
-footprint of the state, which covers the real obstacles.
-
-A structural solver (case 1's cuts, case 2a's period-one fixpoint) proves
-its verdict without a product game; its strategy is a rule on the real
-occupancy (:mod:`abstraction.cell_strategies`), which the planner plays
-the same way, one period at a time.  A strategy that chooses by where the
-movers are (case 4's gap-routes, :class:`abstraction.gap_routes.ObservedRoutes`)
-also gets their values on its face and a per-run memory.
+Every solving method that proves a win hands over a strategy of one
+protocol (:class:`abstraction.strategy.Strategy`) and, when the strategy
+reads the simulator's state, an ``observe`` hook
+(:attr:`cases.methods.MethodResult.observe`): the face state of a product
+game, the movers' values on a face, the exact words and covered path of
+an explored game.  The planner starts one run of the strategy per
+simulation (:meth:`GamePlanner.start`), tells it what the hook reads
+before every plan, and follows its moves for one period: the moves until
+the environment's next turn (waiting in place when that is what wins).
+From a winnable start it reaches the goal within the verdict's
+``worst_case_steps`` moves whatever the environment does, never
+colliding.
 
 Outside the winning region there is no winning strategy; the planner then
 falls back to the wavefront on the real occupancy (best effort) and says
@@ -24,12 +21,14 @@ so in ``fallbacks``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
-from abstraction import GameTooLargeError, Grid, InputError, UnsupportedParameterError
-from cases import CaseModel, CaseSpec, EnvState, World, abstract_state
+from abstraction import GameTooLargeError, Grid, InputError
+from abstraction.strategy import Strategy, StrategyRun, StrategyView
+from cases import CaseModel, CaseSpec, EnvState, World
+from cases.methods import MemoryRefused
 from otg_games.planners import Planner, WavefrontPlanner
 from otg_games.trace import PlannerStats
 from otg_games.verdict import Verdict, solve_case
@@ -44,21 +43,19 @@ class GamePlanner(Planner):
     Attributes
     ----------
     verdict : Verdict
-        The solved explicit game whose strategy is played.
+        The solved case whose strategy is played.
     name : str
+        The planner's name in traces.
     fallback : WavefrontPlanner
         Plans outside the winning region.
-    env_state : int or None
-        The game state of the environment, set by :meth:`observe` before
-        every plan (the planner's whole state besides its counters).
     counts : PlannerStats
         Periods planned by the strategy and by the fallback.
-    env_values : int64[k] or None
-        For a structural strategy that sees the movers
-        (:class:`abstraction.gap_routes.ObservedRoutes`): each component's
-        value on its face, set by :meth:`observe`.
-    memory : dict
-        That strategy's per-run state (a fresh planner per run).
+    run : StrategyRun or None
+        This simulation's run of the strategy (:meth:`start` makes a fresh one).
+    observation : object
+        What the strategy's hook read off the simulator before this plan.
+    changes : int
+        Environment changes so far.
 
     Examples
     --------
@@ -74,11 +71,10 @@ class GamePlanner(Planner):
     verdict: Verdict
     name: str = "game"
     fallback: WavefrontPlanner = field(default_factory=WavefrontPlanner)
-    env_state: int | None = None
-    changes: int = 0
     counts: PlannerStats = field(default_factory=PlannerStats)
-    env_values: np.ndarray | None = None
-    memory: dict = field(default_factory=dict)
+    run: StrategyRun | None = None
+    observation: Any = None
+    changes: int = 0
 
     @property
     def strategy_periods(self) -> int:
@@ -90,6 +86,12 @@ class GamePlanner(Planner):
         """Periods planned by the wavefront fallback."""
         return self.counts.fallbacks
 
+    @property
+    def strategy(self) -> Strategy | None:
+        """The winning strategy (None when the case is not winnable)."""
+        result = self.verdict.result
+        return None if result is None or not self.verdict.winnable else result.strategy
+
     @classmethod
     def for_case(cls, world: World, case: CaseSpec, *, max_gib: float | None = None) -> "GamePlanner":
         """Solve ``case``; the planner plays the winning strategy of the method that decided it.
@@ -97,90 +99,72 @@ class GamePlanner(Planner):
         Parameters
         ----------
         world : World
+            The static world.
         case : CaseSpec
+            The case.
         max_gib : float, optional
             Memory ceiling for the game.
 
         Returns
         -------
         GamePlanner
+            When the case is not winnable, the planner is the wavefront
+            fallback throughout (its fallback count says so).
 
         Raises
         ------
-        InputError
-            When no method with a playable strategy applies (for example
-            the paper's schedule in a case that has no exact method for it).
         GameTooLargeError
-            When the game would not fit, unless a structural method proved
-            the case not winnable: then the planner is the wavefront
-            fallback throughout (its fallback count says so).
+            When the verdict is unknown because a method's game would not fit.
+        InputError
+            When the verdict is unknown otherwise (no strategy to play).
         """
         verdict = solve_case(world, case, max_gib=max_gib)
-        product = verdict.product
-        if product is None or (product.strategy is None and product.moves is None):
-            try:
-                verdict = solve_case(world, case, method="explicit", max_gib=max_gib)
-            except (GameTooLargeError, UnsupportedParameterError):
-                if verdict.winnable is not False or product is None:
-                    raise
-                # not winnable by a structural method and no explicit game: the start lies outside the
-                # winning region, and no region is known to re-enter, so every period is the fallback's
+        if verdict.winnable is None:
+            memory = any(isinstance(n, MemoryRefused) for n in verdict.result.notes)
+            error = GameTooLargeError if memory else InputError
+            raise error(f"the game planner has no strategy to play: {verdict.reason}")
+        if verdict.winnable and verdict.result.strategy is None:
+            # a method that proves the win without a playable strategy (the bitset ranks): the face's product plays
+            verdict = solve_case(world, case, method="face-product", max_gib=max_gib)
         return cls(verdict=verdict)
 
+    def start(self) -> None:
+        # A new simulation: a fresh run of the strategy (its own memory), counters kept.
+        strategy = self.strategy
+        self.run = None if strategy is None else strategy.new_run()
+        self.observation, self.changes = None, 0
+
     def observe(self, model: CaseModel, state: EnvState, history: Sequence[int]) -> None:
-        # Record the game state of the simulator's environment state (and how many changes it has seen).
+        # What the strategy's hook reads off the simulator's state, and the changes so far.
         self.changes = int(state.changes)
-        if self.verdict.product.moves is not None:
-            self.env_state = abstract_state(model, self.verdict.encoding.env, state)
-        strategy = self.verdict.product.strategy
-        if getattr(strategy, "observes", False):  # a structural strategy that chooses by what the movers do
-            self.env_values = strategy.env.decode(np.array([abstract_state(model, strategy.env, state)]))[0]
+        hook = None if self.verdict.result is None else self.verdict.result.observe
+        self.observation = None if hook is None or self.strategy is None else hook(model, state, history)
 
     def plan(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
         """The strategy's moves until the environment's next turn (the fallback's path outside the region).
 
         Parameters
         ----------
-        grid, blocked, start, goal : as for :meth:`Planner.plan`
+        grid : Grid
+            The grid.
+        blocked : bool[n_cells]
+            Static and real obstacles now.
+        start, goal : int
+            The robot's cell and the goal.
 
         Returns
         -------
         int64[k] or None
-
-        Raises
-        ------
-        InputError
-            When called before :meth:`observe`.
         """
-        product = self.verdict.product
-        if product.moves is None:
-            if not self.verdict.winnable:
-                path = None
-            elif getattr(product.strategy, "observes", False):
-                path = product.strategy.plan(grid, blocked, start, goal, self.changes, values=self.env_values,
-                                             memory=self.memory)
-            else:
-                path = product.strategy.plan(grid, blocked, start, goal, self.changes)
-            if path is None:
-                self.counts.fallbacks += 1
-                return self.fallback.plan(grid, blocked, start, goal)
-            self.counts.strategy_periods += 1
-            return path
-        enc = self.verdict.encoding
-        moves = product.moves
-        if self.env_state is None:
-            raise InputError("the game planner must observe the environment before planning")
-        v = int(enc.planner_vertex(start, self.env_state, 0))
-        if moves.value[v] < 0:
+        if self.strategy is not None and self.run is None:
+            self.start()
+        path = None
+        if self.run is not None:
+            path = self.run.plan(StrategyView(grid, blocked, int(start), int(goal), self.changes, self.observation))
+        if path is None:
             self.counts.fallbacks += 1
             return self.fallback.plan(grid, blocked, start, goal)
         self.counts.strategy_periods += 1
-        path = [int(start)]
-        strategy = moves.strategy  # value-decreasing: the minimax number of moves is kept
-        while v < enc.n_planner and not enc.target[v]:
-            v = int(strategy[v])
-            cell = int(enc.decode([v])["cell"][0])
-            path.append(cell)
         return np.asarray(path, dtype=np.int64)
 
     def stats(self) -> PlannerStats:

@@ -195,7 +195,7 @@ def make_paper_figures(out: str | Path, *, seed: int | None = None, progress: Ca
     from otg_games.counterexample import find_counterexample
     from otg_games.verdict import solve_case
 
-    verdict = solve_case(w2, paper_case("1", w2, count=2), method="explicit")  # the heat map needs every cell
+    verdict = solve_case(w2, paper_case("1", w2, count=2), method="face-product")  # the heat map needs every cell
 
     def heat(p: Path) -> None:
         fig = plotting.new_figure(7, 4.8)

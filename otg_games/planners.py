@@ -18,7 +18,12 @@ from typing import Any, Protocol, Sequence, runtime_checkable
 
 import numpy as np
 
-from abstraction import Grid, InputError, flat_offsets, grid_distances, legal_moves, move_set, neighbour_table
+from abstraction import Grid, InputError, legal_moves, move_set, neighbour_table
+from abstraction.wavefront import check_plan_cells
+from abstraction.wavefront import (
+    LABEL_GOAL, LABEL_OBSTACLE, LABEL_UNREACHABLE, descend, descent_successors, follow_successors, wavefront_labels,
+    wavefront_path,
+)
 
 __all__ = [
     "Planner",
@@ -34,16 +39,15 @@ __all__ = [
     "PLANNERS",
 ]
 
-LABEL_UNREACHABLE = 0
-LABEL_OBSTACLE = 1
-LABEL_GOAL = 2
-
-
 @runtime_checkable
 class Planner(Protocol):
     """The planner plug point of the on-the-go loop: every method the loop calls."""
 
     name: str
+
+    def start(self) -> None:
+        """Told that a new simulation starts (a planner with per-run memory resets it)."""
+        ...
 
     def observe(self, model: Any, state: Any, history: Sequence[int]) -> None:
         """Told the simulator's environment state before each plan.
@@ -85,6 +89,10 @@ class Planner(Protocol):
 class _Oblivious(Planner):
     """Mixin of planners that plan on the occupancy alone."""
 
+    def start(self) -> None:
+        # Nothing to reset: this planner keeps nothing between plans.
+        pass
+
     def observe(self, model: Any, state: Any, history: Sequence[int]) -> None:
         # Ignored: this planner sees only the occupancy it is given.
         pass
@@ -92,130 +100,6 @@ class _Oblivious(Planner):
     def stats(self) -> None:
         # Nothing to add to the trace.
         return None
-
-
-def _check_cells(grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray:
-    blocked = np.asarray(blocked, dtype=bool)
-    if blocked.shape != (grid.n_cells,):
-        raise InputError(f"blocked must be a bool mask of shape ({grid.n_cells},), got {blocked.shape}")
-    for name, cell in (("start", start), ("goal", goal)):
-        if not 0 <= int(cell) < grid.n_cells:
-            raise InputError(f"{name} cell {cell} is outside the grid's {grid.n_cells} cells")
-    return blocked
-
-
-def wavefront_labels(grid: Grid, blocked: np.ndarray, goal: int, *, corner_cutting: bool | None = None,
-                     legal: np.ndarray | None = None, offsets: np.ndarray | None = None,
-                     method: str = "auto") -> np.ndarray:
-    """The paper's wavefront labels L (Algorithm 2).
-
-    Goal = 2, a free cell n moves from the goal = n + 2, obstacles = 1,
-    free cells that cannot reach the goal = 0.  Breadth-first from the goal
-    over the legal moves, vectorised by layers.
-
-    Parameters
-    ----------
-    grid : Grid
-    blocked : bool[n_cells]
-    goal : int
-    corner_cutting : bool, optional
-        Default: the grid's rule (:class:`abstraction.Grid`).
-        Diagonals without the corner rule (the paper-literal moves).
-    legal, offsets : bool[n_cells, n_moves], int64[n_moves], optional
-        Another (symmetric) move set, such as the drone's
-        (:func:`abstraction.drone_legal_moves`); by default the grid's.
-    method : {"auto", "bitset", "frontier"}
-        The BFS of :func:`abstraction.grid_distances`: "bitset" (fastest on
-        small grids), "frontier" (fastest on large grids) or "auto".
-
-    Returns
-    -------
-    int32[n_cells]
-
-    Examples
-    --------
-    >>> grid = Grid([[0, 1.2], [0, 0.8]], 0.2)     # 3 x 2
-    >>> blocked = np.array([False, False, True, False, False, False])
-    >>> wavefront_labels(grid, blocked, goal=4).reshape(3, 2).T.tolist()  # rows: y = 0, y = 1
-    [[6, 1, 2], [5, 4, 3]]
-
-    No corner cutting: the diagonals past the blocked cell are not moves.
-    """
-    blocked = np.asarray(blocked, dtype=bool)
-    if blocked[goal]:
-        return np.where(blocked, LABEL_OBSTACLE, LABEL_UNREACHABLE).astype(np.int32)
-    dist = grid_distances(grid, blocked, goal, corner_cutting=corner_cutting, legal=legal, offsets=offsets,
-                          method=method)
-    labels = np.where(dist >= 0, dist + LABEL_GOAL, LABEL_UNREACHABLE).astype(np.int32)
-    labels[blocked] = LABEL_OBSTACLE
-    return labels
-
-
-def descent_successors(grid: Grid, labels: np.ndarray, legal: np.ndarray, goal: int,
-                       offsets: np.ndarray | None = None, cells: np.ndarray | None = None) -> np.ndarray:
-    """For every cell (or every one of ``cells``), the neighbour the descent moves to (-1 where none).
-
-    From a cell labelled L > 2 go to a neighbour labelled L - 1; ties go to
-    the neighbour whose centre is nearest the goal's, then to the lowest
-    cell index.  Vectorised over the cells: squared distances in cell units
-    are integers, so ``d2 * n + index`` orders the candidates exactly.
-    """
-    n = grid.n_cells
-    offsets = (flat_offsets(grid) if offsets is None else np.asarray(offsets))[1:]
-    cells = np.arange(n, dtype=np.int64) if cells is None else np.asarray(cells, dtype=np.int64)
-    ok = legal[cells, 1:]
-    dest = cells[:, None] + offsets[None, :]
-    dest = np.where(ok, dest, 0)
-    good = ok & (labels[dest] == (labels[cells] - 1)[:, None]) & (labels[cells] > LABEL_GOAL)[:, None]
-    d2 = ((grid.unravel(dest.ravel()) - grid.unravel(goal)) ** 2).sum(axis=-1).reshape(dest.shape)
-    key = np.where(good, d2 * n + dest, np.iinfo(np.int64).max)
-    best = np.argmin(key, axis=1)
-    successor = dest[np.arange(cells.shape[0]), best]
-    return np.where(good.any(axis=1), successor, -1)
-
-
-def descend(grid: Grid, labels: np.ndarray, legal: np.ndarray, start: int, goal: int) -> np.ndarray | None:
-    """The descent path from ``start`` (the cells :func:`descent_successors` chains), or None if it breaks off.
-
-    Only the cells on the path are looked at, with the same rule and ties as
-    :func:`descent_successors`: a path of k cells costs k steps over the
-    3^n - 1 neighbours, not a pass over the whole grid (on a 25^3 grid, a
-    replan's descent goes from 9 ms to well under one).
-    """
-    moves = move_set(grid.ndim).offsets[1:]
-    offsets = moves @ grid.strides
-    n = grid.n_cells
-    goal_index = np.asarray(np.unravel_index(goal, grid.shape))
-    here = np.asarray(np.unravel_index(int(start), grid.shape))
-    never = np.iinfo(np.int64).max
-    path = [int(start)]
-    cell = int(start)
-    while cell != goal:
-        label = labels[cell]
-        ok = legal[cell, 1:]
-        dest = cell + offsets
-        good = ok & (labels[np.where(ok, dest, 0)] == label - 1) & (label > LABEL_GOAL)
-        if not good.any() or len(path) > n:
-            return None
-        d2 = ((here + moves - goal_index) ** 2).sum(axis=1)
-        best = int(np.argmin(np.where(good, d2 * n + dest, never)))
-        cell = int(dest[best])
-        here = here + moves[best]
-        path.append(cell)
-    return np.asarray(path, dtype=np.int64)
-
-
-def follow_successors(successor: np.ndarray, start: int, goal: int) -> np.ndarray | None:
-    """The path ``start -> successor[start] -> ... -> goal``, or None if it breaks off."""
-    path = [int(start)]
-    cell = int(start)
-    limit = successor.shape[0]
-    while cell != goal:
-        cell = int(successor[cell])
-        if cell < 0 or len(path) > limit:
-            return None
-        path.append(cell)
-    return np.asarray(path, dtype=np.int64)
 
 
 @dataclass(frozen=True)
@@ -250,18 +134,7 @@ class WavefrontPlanner(_Oblivious):
 
     def plan(self, grid: Grid, blocked: np.ndarray, start: int, goal: int) -> np.ndarray | None:
         # Descend the labels from ``start`` (None when the goal is unreachable).
-        blocked = _check_cells(grid, blocked, start, goal)
-        if blocked[start] or blocked[goal]:
-            return None
-        legal = legal_moves(grid, blocked, corner_cutting=self.corner_cutting)
-        labels = wavefront_labels(grid, blocked, goal, corner_cutting=self.corner_cutting, legal=legal)
-        if labels[start] < LABEL_GOAL:
-            return None
-        # The whole-grid descent is one vectorised pass (~85 ns per cell and move), the path descent ~40 us
-        # per step: the cheaper of the two for this grid and this path's length (the start's label).
-        if grid.n_cells * legal.shape[1] <= 400 * int(labels[start] - LABEL_GOAL):
-            return follow_successors(descent_successors(grid, labels, legal, goal), start, goal)
-        return descend(grid, labels, legal, start, goal)
+        return wavefront_path(grid, blocked, start, goal, corner_cutting=self.corner_cutting)
 
 
 def octile_distance(delta: np.ndarray) -> np.ndarray:
@@ -316,7 +189,7 @@ class AStarPlanner(_Oblivious):
         cost : float
             Metres; inf when the goal is unreachable.
         """
-        blocked = _check_cells(grid, blocked, start, goal)
+        blocked = check_plan_cells(grid, blocked, start, goal)
         if blocked[start] or blocked[goal]:
             return None, float("inf")
         table = neighbour_table(grid, blocked, corner_cutting=self.corner_cutting)

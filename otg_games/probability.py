@@ -318,7 +318,7 @@ def _sure_win(world: World, case: CaseSpec, horizon: int | None, max_gib: float 
                                iterations=0, method="sure-win",
                                reason=f"the goal is {'unreachable' if nearest < 0 else f'{nearest} moves away'} "
                                       "even with no obstacle appearing, beyond the horizon")
-    verdict = solve_case(world, case, max_gib=max_gib, refine=False)
+    verdict = solve_case(world, case, max_gib=max_gib)
     steps = verdict.worst_case_steps
     if not verdict.winnable or (horizon is not None and (steps is None or steps > horizon)):
         return None

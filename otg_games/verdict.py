@@ -4,37 +4,37 @@ A verdict is one of three answers, always for the scenario exactly as the
 simulator runs it (DESIGN.md, "Verdicts"):
 
 * **winnable** -- a planner strategy reaches the goal against every
-  environment play; ``worst_case_steps`` is the *minimax number of agent
-  moves*: the least bound on the moves to the goal that any planner
-  strategy guarantees against every environment play (environment moves
-  cost nothing; "stay" is a move), and the strategy
-  :class:`~otg_games.game_planner.GamePlanner` plays achieves it.  When
-  the case's game face over-approximates the real case (2b, 3, 4) the
-  number is the minimax of the game, an upper bound on the real one
-  (``steps_exact`` is False);
+  environment play; ``steps_lower <= minimax <= steps_upper`` bound the
+  *minimax number of agent moves* under the simulator's rule (the least
+  bound any planner strategy guarantees; environment moves cost nothing,
+  "stay" is a move), ``worst_case_steps`` is ``steps_upper`` (what the
+  strategy :class:`~otg_games.game_planner.GamePlanner` plays guarantees)
+  and ``steps_exact`` says the bounds meet;
 * **not winnable** -- an environment strategy keeps the robot away, and
   its counterexample play has been replayed under the simulator's own
   rule, with the scenario's own parameters (*real*);
-* **unknown** -- no exact method fits (``reason`` says why): for example an
-  over-approximating face whose counterexample is spurious.
+* **unknown** -- no method decides it (``reason`` says why, and the bounds
+  known).
 
-The case kind picks its method (:meth:`cases.CaseKind.solve_game`): a
-structural solver where it has one, else the explicit product game.
+The case kind's methods decide it (:meth:`cases.CaseKind.solve_game`, the
+driver of :mod:`cases.methods`): the first definite answer, tightened by
+an exact method where one fits.
 """
 
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from abstraction import DEFAULT_MAX_BYTES, GameEncoding, GameTooLargeError, InputError, ProductSolution
+from abstraction import DEFAULT_MAX_BYTES, GameEncoding, InputError, ProductSolution
 from cases import CaseSpec, World, build_case
+from cases.methods import DEFAULT_MAX_WORK, Budget, MethodResult
 from solvers import GameGraph, Reachability, Solution, verify_solution
 
-__all__ = ["Verdict", "solve_case", "export_pgsolver"]
+__all__ = ["Verdict", "solve_case", "verdict_of", "export_pgsolver"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,27 +46,23 @@ class Verdict:
     winnable : bool or None
         The planner wins from the start; None when unknown.
     worst_case_steps : int or None
-        The minimax number of agent moves to the goal: the least bound that
-        any planner strategy guarantees against every environment play (the
-        strategy :class:`~otg_games.game_planner.GamePlanner` plays achieves
-        it); None when not winnable.
+        The bound the winning strategy guarantees (``steps_upper``); None
+        when not winnable or unknown.
+    steps_lower, steps_upper : int or None
+        Bounds of the minimax number of agent moves under the real rule
+        (``steps_lower`` is at least the static shortest path).
     vertices : int
+        Vertices of the game the method built (0 when it built none).
     edges : int or None
-        None when the method stores no edge (``bitset``).
+        None when the method stores no edge.
     build_seconds, solve_seconds : float
+        Wall time of the method's build and solve.
     world, case : str
-    method : {"explicit", "bitset"}
-        The method that decided it.
-    product : ProductSolution
-        The method's witness: the explicit game, its encoding and both
-        players' strategies (``explicit``), or the bitset ranks.
-    depth : int64[n_vertices] or None
-        The minimax number of agent moves from every vertex, -1 where the
-        planner loses (explicit): a property over ``product``, whose
-        minimax is computed on first use.
-    steps_exact : bool
-        ``worst_case_steps`` is the real case's exact minimax (False: an
-        upper bound from an over-approximating face).
+        The world's name and the case kind.
+    method : str
+        The method that decided it (``none`` when unknown).
+    result : MethodResult
+        The method's answer and witness (:mod:`cases.methods`).
     reason : str
         Why the answer is unknown, or how it was reached.
     peak_mib : float
@@ -76,21 +72,37 @@ class Verdict:
     winnable: bool | None
     worst_case_steps: int | None
     vertices: int
-    edges: int
+    edges: int | None
     build_seconds: float
     solve_seconds: float
     world: str
     case: str
     method: str = "explicit"
-    product: ProductSolution | None = field(default=None, repr=False)
-    steps_exact: bool = True
+    result: MethodResult | None = field(default=None, repr=False)
+    steps_lower: int | None = None
+    steps_upper: int | None = None
     reason: str = ""
     peak_mib: float = 0.0
 
     @property
+    def steps_exact(self) -> bool:
+        """The bounds meet: ``worst_case_steps`` is the real minimax (False when not winnable)."""
+        return bool(self.winnable) and self.steps_lower is not None and self.steps_lower == self.steps_upper
+
+    @property
+    def product(self) -> ProductSolution | None:
+        """The product game of a face method (``face-product``, ``bitset``), None otherwise."""
+        return None if self.result is None else self.result.product
+
+    @property
+    def explored(self):
+        """The explicit method's explored game (:class:`abstraction.ExploredGame`), None otherwise."""
+        return None if self.result is None else self.result.game
+
+    @property
     def depth(self) -> np.ndarray | None:
-        """The minimax number of agent moves from every vertex (explicit games; None otherwise)."""
-        moves = None if self.product is None else self.product.moves  # None but for explicit games
+        """The minimax number of agent moves from every vertex (face product games; None otherwise)."""
+        moves = None if self.product is None else self.product.moves
         return None if moves is None else moves.value
 
     @property
@@ -104,23 +116,23 @@ class Verdict:
         return self.winnable is not None
 
     def _explicit(self, what: str) -> ProductSolution:
-        if self.product is None or self.product.method != "explicit":
-            raise InputError(f"{what} needs the explicit game; solve with method='explicit'")
+        if self.product is None or self.product.encoding is None:
+            raise InputError(f"{what} needs the product game on the face; solve with method='face-product'")
         return self.product
 
     @property
     def game(self) -> GameGraph:
-        """The explicit product game."""
+        """The face's product game."""
         return self._explicit("the game graph").game
 
     @property
     def encoding(self) -> GameEncoding:
-        """What every vertex of the explicit game means."""
+        """What every vertex of the face's product game means."""
         return self._explicit("the game encoding").encoding
 
     @property
     def solution(self) -> Solution:
-        """Both players' regions, ranks and strategies on the explicit game."""
+        """Both players' regions, ranks and strategies on the face's product game."""
         return self._explicit("the strategies").solution
 
     def summary(self) -> dict[str, Any]:
@@ -129,30 +141,33 @@ class Verdict:
         ``winning_start_cells`` counts the free cells from which the robot
         would win if it started there, the environment in its initial state
         (the size of the winning region at the start; the world's start is
-        one of them exactly when ``winnable``).
+        one of them exactly when ``winnable``), where the method solved
+        every cell (a product on the face).
 
         Returns
         -------
         dict
         """
-        explicit = self.method == "explicit"
+        has_cells = self.product is not None and self.product.encoding is not None and self.product.solution is not None
+        notes = [] if self.result is None else [n.message for n in self.result.notes]
         return {
             "world": self.world, "case": self.case, "winnable": self.winnable, "verdict": self.status,
             "exact": self.exact, "worst_case_steps": self.worst_case_steps,
+            "steps_lower": self.steps_lower, "steps_upper": self.steps_upper,
             "steps_exact": bool(self.steps_exact) if self.winnable else None, "method": self.method,
-            "reason": self.reason, "vertices": self.vertices, "edges": self.edges,
+            "reason": self.reason, "tried": notes, "vertices": self.vertices, "edges": self.edges,
             "build_seconds": round(self.build_seconds, 6), "solve_seconds": round(self.solve_seconds, 6),
             "peak_mib": round(self.peak_mib, 1),
-            "winning_start_cells": int(self.winning_cells().sum()) if explicit else None,
+            "winning_start_cells": int(self.winning_cells().sum()) if has_cells else None,
         }
 
     def winning_cells(self, state: int | None = None, counter: int = 0) -> np.ndarray:
-        """bool[n_cells]: cells from which the planner wins in env ``state`` (initial by default).
+        """bool[n_cells]: cells from which the planner wins in face state ``state`` (initial by default).
 
         Parameters
         ----------
         state : int, optional
-            A game state (default: the initial one).
+            A game state of the face (default: the initial one).
         counter : int
             Steps since the last change.
 
@@ -171,7 +186,7 @@ class Verdict:
         Parameters
         ----------
         state : int, optional
-            A game state (default: the initial one).
+            A game state of the face (default: the initial one).
         counter : int
             Steps since the last change.
 
@@ -193,27 +208,30 @@ class Verdict:
 
 
 def solve_case(world: World, case: CaseSpec, *, method: str = "auto", max_gib: float | None = None,
-               verify: bool = False, refine: bool = True) -> Verdict:
-    """Decide whether the robot can always reach the goal: the case kind's game, solved.
+               max_work: int | None = None, time_limit: float | None = None, verify: bool = False) -> Verdict:
+    """Decide whether the robot can always reach the goal: the case kind's methods, tried in order.
 
     Parameters
     ----------
     world : World
         The static world (grid, obstacles, start, goal).
     case : CaseSpec
-        The case and its parameters; its kind's solver decides it
+        The case and its parameters; its kind's methods decide it
         (:meth:`cases.CaseKind.solve_game`).
-    method : {"auto", "explicit", "bitset"}
-        See :func:`abstraction.solve_product_game`.
+    method : str
+        ``auto`` (the kind's methods in order), or one of them
+        (``otg methods`` lists them).
     max_gib : float, optional
-        Memory ceiling for the game (default 4 GiB): an oversized game is
-        refused before it is allocated.
+        Memory ceiling (default 4 GiB): an oversized game is refused before
+        it is allocated.
+    max_work : int, optional
+        Work budget of each method (states, placements, ...; counted, so the
+        same answer on every machine; default :data:`cases.methods.DEFAULT_MAX_WORK`).
+    time_limit : float, optional
+        Seconds each method may take, only when asked for (the answer may
+        then depend on the machine's load, and says so).
     verify : bool
-        Also check both strategies with :func:`solvers.verify_solution`.
-    refine : bool
-        When a counterexample is spurious, solve again on finer faces while
-        the kind can refine and the game fits (:meth:`cases.CaseKind.refine`;
-        each game is guarded on its own, the previous one released first).
+        Also check the face product's strategies with :func:`solvers.verify_solution`.
 
     Returns
     -------
@@ -222,68 +240,67 @@ def solve_case(world: World, case: CaseSpec, *, method: str = "auto", max_gib: f
     Raises
     ------
     GameTooLargeError
-        Before allocating, when the game would not fit.
+        When a forced method's estimate is over the memory ceiling.
+    MethodRefusedError
+        When a forced method is not the kind's or refuses the case.
     InputError
-        For a method that does not apply.
+        For a bad budget.
 
     Examples
     --------
     >>> from cases import get_world, paper_case
     >>> v = solve_case(get_world("paper-2d"), paper_case("static"))
-    >>> v.winnable, v.worst_case_steps
-    (True, 43)
+    >>> v.winnable, v.worst_case_steps, v.steps_exact
+    (True, 43, True)
     """
     from otg_games.progress import stage_progress
 
+    budget = _budget(max_gib, max_work, time_limit)
     with stage_progress(f"solving {world.name} case {case.kind}") as stage:
-        return _solve_case(world, case, method, max_gib, refine, verify, stage)
+        model = build_case(world, case)
+        stage(f"solving the game ({method})")
+        result = model.rules.solve_game(model, method=method, budget=budget)
+        stage("checking the verdict")
+        if verify and result.product is not None and result.product.solution is not None:
+            product = result.product
+            verify_solution(product.game, Reachability(product.encoding.target, 0), product.solution)
+        return verdict_of(result, world, case)
 
 
-def _solve_case(world, case, method, max_gib, refine, verify, stage) -> Verdict:
-    model = build_case(world, case)
+def _budget(max_gib: float | None, max_work: int | None, time_limit: float | None) -> Budget:
+    """The methods' budget from the API's arguments (validated)."""
+    if max_gib is not None and not (isinstance(max_gib, (int, float)) and 0 < max_gib < 1e6):
+        raise InputError(f"max_gib must be a positive number of GiB below 1e6, got {max_gib!r}")
     max_bytes = DEFAULT_MAX_BYTES if max_gib is None else int(max_gib * 1024**3)
-    rules = model.rules
-    stage(f"solving the game ({method})")
-    product = rules.solve_game(model, method=method, max_bytes=max_bytes)
-    stage("checking the verdict")
-    verdict, spurious = _verdict_of(product, world, case, rules, verify)
-    refinement, rounds = product.refinement, 0  # a kind may start on a finer face than its coarse one
-    while spurious and refine and method != "bitset":
-        # counterexample-guided refinement: a finer face where the play broke a rule
-        nxt = rules.refine(model, refinement, spurious)
-        if nxt is None:
-            break
-        kept = verdict
-        del product, verdict  # the coarser game is released before the finer one is built
-        kept = replace(kept, product=None)
-        stage(f"refinement {rounds + 1}: {nxt}")
-        try:
-            product = rules.solve_product(model, method="explicit", max_bytes=max_bytes, refinement=nxt)
-        except GameTooLargeError as exc:
-            verdict = replace(kept, reason=f"{kept.reason}; the refined face would not fit: {exc}")
-            break
-        refinement, rounds = nxt, rounds + 1
-        verdict, spurious = _verdict_of(product, world, case, rules, verify)
-        verdict = replace(verdict, reason=(verdict.reason + "; " if verdict.reason else "")
-                          + f"after {rounds} refinement{'s' if rounds != 1 else ''} of the face ({nxt})")
-    return verdict
+    if max_bytes < 1:
+        raise InputError(f"max_gib = {max_gib!r} is below one byte")
+    return Budget(max_bytes=max_bytes, max_work=DEFAULT_MAX_WORK if max_work is None else max_work,
+                  time_limit=time_limit)
 
 
-def _verdict_of(product: ProductSolution, world: World, case: CaseSpec, rules, verify: bool
-                ) -> tuple[Verdict, str]:
-    """The verdict of one solved game, its counterexample replayed; and the spurious reason ("" if none)."""
-    common = dict(vertices=product.vertices, edges=product.edges, build_seconds=product.build_seconds,
-                  solve_seconds=product.solve_seconds, world=world.name, case=case.kind, method=product.method,
-                  product=product, reason=product.reason)
-    steps_exact = product.steps_exact and (product.method not in ("explicit", "bitset") or rules.face_exact)
-    if product.method == "explicit" and verify:
-        verify_solution(product.game, Reachability(product.encoding.target, 0), product.solution)
-    verdict = Verdict(winnable=product.winnable, worst_case_steps=product.start_moves,
-                      steps_exact=steps_exact, peak_mib=peak_mib(), **common)
-    if verdict.winnable is False and (product.env_script is not None or
-                                      (product.method == "explicit" and product.solution is not None)):
-        return _check_counterexample(verdict, world, case)
-    return verdict, ""
+def verdict_of(result: MethodResult, world: World, case: CaseSpec) -> Verdict:
+    """The verdict of one method's result (what :func:`solve_case` returns for it).
+
+    Parameters
+    ----------
+    result : MethodResult
+        A solving method's answer.
+    world : World
+        The world it is for.
+    case : CaseSpec
+        The case it is for.
+
+    Returns
+    -------
+    Verdict
+    """
+    winnable = result.winnable
+    return Verdict(winnable=winnable, worst_case_steps=result.steps_upper if winnable else None,
+                   steps_lower=result.steps_lower if winnable is not False else None,
+                   steps_upper=result.steps_upper if winnable is not False else None,
+                   vertices=result.vertices, edges=result.edges, build_seconds=result.build_seconds,
+                   solve_seconds=result.solve_seconds, world=world.name, case=case.kind, method=result.method,
+                   result=result, reason=result.reason, peak_mib=peak_mib())
 
 
 def export_pgsolver(verdict: Verdict, path) -> tuple[str, str]:
@@ -367,20 +384,3 @@ def peak_mib() -> float:
         return 0.0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return peak / 1024 if sys.platform != "darwin" else peak / 1024**2
-
-
-def _check_counterexample(verdict: Verdict, world: World, case: CaseSpec) -> tuple[Verdict, str]:
-    """A not-winnable game verdict stands only when its counterexample replays as real; else unknown."""
-    from otg_games.counterexample import counterexample_of, replay_script
-
-    script = verdict.product.env_script
-    cx = (replay_script(world, case, verdict, script) if script is not None else
-          counterexample_of(verdict, world, case))
-    if not cx.spurious:
-        return verdict, ""
-    if script is not None:
-        return replace(verdict, winnable=None, reason=f"the {verdict.method} counter-strategy does not replay "
-                                                      f"in the simulator ({cx.reason})"), ""
-    return replace(verdict, winnable=None, reason=(
-        f"the game face over-approximates {verdict.case if verdict.case == 'static' else 'case ' + verdict.case}: "
-        f"its environment wins, but with a play the real case cannot make ({cx.reason})")), cx.reason

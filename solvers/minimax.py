@@ -60,7 +60,8 @@ class MinimaxMoves:
         return self.value >= 0
 
 
-def minimax_moves(game: GameGraph, target: Any, player: int = 0, *, counted: Any = None) -> MinimaxMoves:
+def minimax_moves(game: GameGraph, target: Any, player: int = 0, *, counted: Any = None,
+                  cost: Any = None) -> MinimaxMoves:
     """The minimax number of counted moves to ``target``, and a strategy achieving it.
 
     Parameters
@@ -72,10 +73,18 @@ def minimax_moves(game: GameGraph, target: Any, player: int = 0, *, counted: Any
     counted : bool[n] mask, optional
         Vertices whose move costs 1 (default: the player's); every other
         move costs 0.
+    cost : int64[n], optional
+        The cost of leaving each vertex, any non-negative whole number (for
+        example a long wait charged at once); overrides ``counted``.
 
     Returns
     -------
     MinimaxMoves
+
+    Raises
+    ------
+    ValueError
+        When ``cost`` has the wrong shape or a negative entry.
 
     Notes
     -----
@@ -96,8 +105,12 @@ def minimax_moves(game: GameGraph, target: Any, player: int = 0, *, counted: Any
     player = check_player(player)
     target_mask = check_mask(game, target, "target")
     mine = game.owner == player
-    cost_mask = mine if counted is None else check_mask(game, counted, "counted")
-    cost = cost_mask.astype(np.int64)
+    if cost is not None:
+        cost = np.asarray(cost, dtype=np.int64)
+        if cost.shape != (game.n_vertices,) or (cost < 0).any():
+            raise ValueError(f"cost must be {game.n_vertices} non-negative whole numbers")
+    else:
+        cost = (mine if counted is None else check_mask(game, counted, "counted")).astype(np.int64)
     n = game.n_vertices
     rindptr, rindices = game.reverse
     value = np.full(n, -1, dtype=np.int64)
@@ -130,8 +143,10 @@ def minimax_moves(game: GameGraph, target: Any, player: int = 0, *, counted: Any
             joined_o = unique_ids(theirs[remaining[theirs] == 0], stamp)
             value[joined_o] = level + cost[joined_o]
             joined = np.concatenate([joined_p, joined_o])
-            later = joined[cost[joined] > 0]
+            paid = cost[joined]
+            later = joined[paid > 0]
             if later.shape[0]:
-                pending.setdefault(level + 1, []).append(later)
-            frontier = joined[cost[joined] == 0]
+                for c in np.unique(paid[paid > 0]).tolist():  # a few distinct costs: 1, and long waits
+                    pending.setdefault(level + c, []).append(later[paid[paid > 0] == c])
+            frontier = joined[paid == 0]
     return MinimaxMoves(value=value, strategy=strategy, player=player)

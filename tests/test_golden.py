@@ -36,12 +36,16 @@ def test_drone_runs_with_the_constant_schedule_are_unchanged(world, kind, seed):
 def test_verdicts_and_counterexamples_are_unchanged(scenario, count):
     world, spec = resolve_scenario(str(_data(scenario)), None, count=count)
     want = VERDICTS[golden_name(scenario, count)]
-    summary = solve_case(world, spec).summary()
-    cx = find_counterexample(world, spec)
+    # recorded with the product game on the face, the method these scenarios had then (now "face-product")
+    summary = solve_case(world, spec, method="face-product").summary()
+    cx = find_counterexample(world, spec, method="face-product")
     summary["counterexample"] = None if cx is None else cx.summary()
     summary["counterexample_trace"] = None if cx is None else canonical(cx.trace)
     # the keys of the recording (issue 10 added verdict, exact, steps_exact, reason and peak_mib)
     assert {key: summary[key] for key in want} == want
+    # the kinds' own methods (issue 24: the explicit game under the real rule first) give the same verdict
+    auto = solve_case(world, spec)
+    assert (auto.winnable, auto.worst_case_steps) == (want["winnable"], want["worst_case_steps"])
 
 
 def _data(name):

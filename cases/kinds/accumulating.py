@@ -32,9 +32,11 @@ from abstraction import (
 from abstraction.cell_strategies import WaitThenDescend
 from abstraction.interdiction import disjoint_walks, separating_cut
 from cases.kinds.placements import MAX_ENV_MOVES, AppearingKind, PlacementScript, count_growth_moves, set_component
+from cases.methods.protocol import Budget, MethodResult, NoCertificate, Proves, ShapeRefused, SolvingMethod, Status
+from cases.methods.registry import get_method, register_method
 from cases.spec import change_times
 
-__all__ = ["AccumulatingKind"]
+__all__ = ["AccumulatingKind", "TimedCut", "NeverCut"]
 
 
 def growth_successors(sets: list[tuple[int, ...]], cells: np.ndarray, per_change: int, cap: int) -> list[list[int]]:
@@ -64,6 +66,7 @@ class AccumulatingKind(AppearingKind):
     parameters = frozenset({"region", "count", "max_total"})
     accumulates = True
     obstacles_persist = True
+    methods = ("timed-cut", "explicit", "face-product", "never-cut")
 
     def game_face(self, model) -> EnvModel:
         # Monotone growth of the obstacle set (see the module docstring).
@@ -115,7 +118,7 @@ class AccumulatingKind(AppearingKind):
             return [cut[i : i + spec.count] for i in range(0, len(cut), spec.count)]
         return None
 
-    def never_cut(self, model) -> ProductSolution | None:
+    def never_cut(self, model) -> MethodResult | None:
         """Winnable when no ``max_total`` placeable cells can ever cut the start off the goal; else None.
 
         Then the robot waits at the start until the change that reaches the
@@ -125,15 +128,16 @@ class AccumulatingKind(AppearingKind):
         placeable cell (:func:`abstraction.interdiction.disjoint_walks`);
         one of any ``max_total + 1`` of them survives every placement, so
         the wait plus the (max_total + 1)-th shortest walk bounds the moves
-        from above (``steps_exact`` False: the optimum may be lower).
+        from above (the optimum may be lower).
 
         Parameters
         ----------
         model : CaseModel
+            The world and case.
 
         Returns
         -------
-        ProductSolution or None
+        MethodResult or None
         """
         t0 = time.perf_counter()
         world, spec = model.world, model.spec
@@ -156,48 +160,67 @@ class AccumulatingKind(AppearingKind):
         final = min(spec.max_total, cells.shape[0])
         changes = max(1, math.ceil(final / max(1, spec.count)))
         wait = change_times(spec.period, spec.schedule, changes)[changes - 1]
-        return ProductSolution(
-            method="never-cut", winnable=True, start_rank=-1, vertices=0, edges=None, build_seconds=0.0,
-            solve_seconds=time.perf_counter() - t0, steps=int(wait + walk), steps_exact=False,
+        return get_method(NeverCut.name).result(
+            Status.WINNABLE, steps_upper=int(wait + walk), solve_seconds=time.perf_counter() - t0,
             strategy=WaitThenDescend(changes),
             reason=f"no {spec.max_total} cells where obstacles may appear cut the start off the goal"
                    + (f" (the smallest such cut has {smallest_cut})" if walks is not None else "")
                    + f": the robot waits until change {changes} (after step {wait}), when no obstacle appears any "
                      f"more, then walks; at most {wait + walk} moves, an upper bound ({family})")
 
-    def solve_game(self, model, *, method="auto", max_bytes=DEFAULT_MAX_BYTES):
-        """A timed cut (``auto``), else the product game where it fits, else unknown.
 
-        Parameters
-        ----------
-        model : CaseModel
-        method : {"auto", "explicit", "bitset"}
-        max_bytes : int
-            Memory ceiling of the product game.
+class TimedCut(SolvingMethod):
+    """Cases 2b and 3: a cut placed before the robot can reach it (the module docstring): not winnable."""
 
-        Returns
-        -------
-        ProductSolution
-        """
-        if method != "auto":
-            return self.solve_product(model, method=method, max_bytes=max_bytes)
+    name = "timed-cut"
+    description = "cases 2b, 3: a cut of the start from the goal placed in time, whatever the robot does"
+    proves = Proves(frozenset({"not winnable"}), "exact")
+    work_unit = "cuts"
+
+    def applies(self, model):
+        # Accumulating obstacles.
+        if not isinstance(model.rules, AccumulatingKind):
+            return ShapeRefused(self.name, needs="obstacles that accumulate (cases 2b, 3)")
+        return None
+
+    def solve(self, model, budget: Budget) -> MethodResult:
+        # One minimum cut per change.
         t0 = time.perf_counter()
-        chunks = self.timed_cut(model)
-        common = dict(start_rank=-1, vertices=0, edges=None, build_seconds=0.0)
-        if chunks is not None:
-            n_cut = sum(len(c) for c in chunks)
-            return ProductSolution(
-                method="timed-cut", winnable=False, solve_seconds=time.perf_counter() - t0,
-                env_script=PlacementScript(lambda cell, changes: chunks[changes] if changes < len(chunks) else ()),
-                reason=f"{n_cut} cells placed within {len(chunks)} change{'s' if len(chunks) != 1 else ''} cut the "
-                       "start off the goal before the robot can reach them", **common)
-        try:
-            return self.solve_product(model, method="auto", max_bytes=max_bytes)
-        except (GameTooLargeError, UnsupportedParameterError) as exc:
-            never = self.never_cut(model)
-            if never is not None:
-                return never
-            return ProductSolution(
-                method="timed-cut", winnable=None, solve_seconds=time.perf_counter() - t0,
-                reason=f"no cut of at most max_total = {model.spec.max_total} cells can be placed before the robot "
-                       f"passes, and the product game does not apply: {exc}", **common)
+        chunks = model.rules.timed_cut(model)
+        if chunks is None:
+            return self.unknown(NoCertificate(self.name, f"no cut of at most max_total = {model.spec.max_total} "
+                                                         "cells can be placed before the robot passes"),
+                                solve_seconds=time.perf_counter() - t0)
+        n_cut = sum(len(c) for c in chunks)
+        return self.result(
+            Status.NOT_WINNABLE, solve_seconds=time.perf_counter() - t0,
+            env_script=PlacementScript(lambda cell, changes: chunks[changes] if changes < len(chunks) else ()),
+            reason=f"{n_cut} cells placed within {len(chunks)} change{'s' if len(chunks) != 1 else ''} cut the "
+                   "start off the goal before the robot can reach them")
+
+
+class NeverCut(SolvingMethod):
+    """Cases 2b and 3: no ``max_total`` cells cut the start off; wait for the cap, then walk (an upper bound)."""
+
+    name = "never-cut"
+    description = "cases 2b, 3: no max_total cells can cut the start off: wait for the last change, then walk"
+    proves = Proves(frozenset({"winnable"}), "upper bound")
+    work_unit = "walks"
+
+    def applies(self, model):
+        # Accumulating obstacles.
+        if not isinstance(model.rules, AccumulatingKind):
+            return ShapeRefused(self.name, needs="obstacles that accumulate (cases 2b, 3)")
+        return None
+
+    def solve(self, model, budget: Budget) -> MethodResult:
+        # Menger: max_total + 1 walks that share no placeable cell.
+        found = model.rules.never_cut(model)
+        if found is None:
+            return self.unknown(NoCertificate(self.name, f"some max_total = {model.spec.max_total} cells where "
+                                                         "obstacles may appear cut the start off the goal"))
+        return found
+
+
+register_method(TimedCut)
+register_method(NeverCut)

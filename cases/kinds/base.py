@@ -25,7 +25,7 @@ solve`` pick it up by its name (``examples/custom_case_kind.py``).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any, ClassVar, Literal
+from typing import TYPE_CHECKING, Any, ClassVar, Literal, Sequence
 
 import numpy as np
 
@@ -34,8 +34,10 @@ from abstraction import (
     solve_product_game,
 )
 from cases.env_state import EnvState
+from cases.violations import NeverChanges, Violation
 
 if TYPE_CHECKING:  # pragma: no cover
+    from cases.methods.protocol import Budget, MethodResult
     from cases.models import CaseModel
     from cases.world import World
 
@@ -66,21 +68,24 @@ def box_inside(box: np.ndarray, outer: np.ndarray) -> bool:
 
 @dataclass(frozen=True)
 class ReplayStep:
-    """The answer of :meth:`CaseKind.replay_change` for one environment change.
+    """The answer of :meth:`CaseKind.replay_change` for one environment change of a face play.
 
     Attributes
     ----------
     legal : bool
         The simulator could make this change.
-    reason : str
-        Which rule it breaks (empty when legal).
+    violation : Violation or None
+        Which rule it breaks (None when legal).
     context : object
         What the next change needs to know (case 4: the concrete boxes).
+    state : EnvState or None
+        The simulator state that realises the change (None: the kind does not say).
     """
 
     legal: bool
-    reason: str = ""
+    violation: Violation | None = None
     context: Any = None
+    state: EnvState | None = None
 
 
 class CaseKind:
@@ -100,6 +105,11 @@ class CaseKind:
     obstacles_persist : bool
         No obstacle ever vanishes (static, 1, 2b, 3): a robot cut off from
         the goal stays cut off.
+    accumulates : bool
+        Old obstacles stay and new ones join them (2b, 3).
+    methods : tuple of str
+        The solving methods the kind tries, in order (:mod:`cases.methods`);
+        :meth:`add_method` extends an instance's list.
     face_exact : bool
         The game face's values are the real case's (static, 1, 2a: a face
         placement of fewer cells is dominated by one of exactly ``count``);
@@ -114,6 +124,8 @@ class CaseKind:
     waits_when_blocked: ClassVar[bool] = False
     face_exact: ClassVar[bool] = False
     obstacles_persist: ClassVar[bool] = False
+    accumulates: ClassVar[bool] = False
+    methods: tuple[str, ...] = ("explicit", "face-product")
 
     # ------------------------------------------------------------ parameters
     def check_parameters(self, world: "World", *, region: Any, movers: Any, prefix: str
@@ -276,18 +288,179 @@ class CaseKind:
         -------
         ReplayStep
         """
-        return ReplayStep(old == new, "" if old == new else f"{self.title or self.name} never changes", context)
+        if old == new:
+            return ReplayStep(True, None, context)
+        return ReplayStep(False, NeverChanges(n_change, self.title or self.name), context)
 
-    # ---------------------------------------------------------------- solving
-    def schedule_matters(self, model: "CaseModel") -> bool:
-        """Does ``schedule = "paper"`` give another game than the constant period?
+    # ------------------------------------------------------------- the rule
+    def check_change(self, model: "CaseModel", old: EnvState, new: EnvState, history: Sequence[int],
+                     n_change: int) -> Violation | None:
+        """Could the simulator's rule change ``old`` into ``new``?  The one legality test of a kind.
 
-        The product game models a constant period only; where the schedule
-        matters it refuses the paper's (a structural solver may handle it).
+        The simulator samples from this rule and every replay judges by it
+        (:mod:`cases.replay`).  The base kind never changes.
 
         Parameters
         ----------
         model : CaseModel
+            The world and case.
+        old, new : EnvState
+            The states before and after the change.
+        history : sequence of int
+            Cells the robot has covered, the last its cell at the change.
+        n_change : int
+            1 for the first change.
+
+        Returns
+        -------
+        Violation or None
+            None when the change is one the simulator can make.
+        """
+        same = np.array_equal(model.occupancy(old), model.occupancy(new))
+        return None if same else NeverChanges(n_change, self.title or self.name)
+
+    def scripted_step(self, model: "CaseModel", state: EnvState, history: Sequence[int], wanted: Sequence[int]
+                      ) -> tuple[EnvState | None, Violation | None]:
+        """The change the simulator's rule makes when a script wants ``wanted`` (a scripted environment).
+
+        Kinds whose obstacles appear (:class:`cases.AppearingKind`) draw the
+        wanted cells, padded to the exact number the rule draws; the base
+        kind changes nothing.
+
+        Parameters
+        ----------
+        model : CaseModel
+            The world and case.
+        state : EnvState
+            The state before the change.
+        history : sequence of int
+            Cells covered so far, the last the robot's.
+        wanted : sequence of int
+            The cells the script wants.
+
+        Returns
+        -------
+        state : EnvState or None
+            None when the rule cannot make the change.
+        violation : Violation or None
+            Why not.
+        """
+        if list(wanted):
+            return None, NeverChanges(state.changes + 1, self.title or self.name)
+        return EnvState(state.cells, state.movers, state.changes + 1), None
+
+    def explicit_rule(self, model: "CaseModel"):
+        """The kind's real rule for the explicit game (:class:`abstraction.exploration.ExplicitRule`).
+
+        The base kind offers its game face as the rule
+        (:class:`cases.kinds.face_rule.FaceRule`): exact when
+        :attr:`face_exact`, an over-approximation otherwise.
+
+        Parameters
+        ----------
+        model : CaseModel
+            The world and case.
+
+        Returns
+        -------
+        ExplicitRule
+            With ``exact``, ``encode(state)`` and ``judge(...)`` for replays.
+
+        Raises
+        ------
+        InputError
+            When the rule cannot be built (too large, or no face).
+        """
+        from cases.kinds.face_rule import FaceRule
+
+        try:
+            face = self.game_face(model)
+        except NotImplementedError as exc:
+            raise InputError(str(exc)) from None
+        return FaceRule(self, model, face)
+
+    # ---------------------------------------------------------------- solving
+    def solve_game(self, model: "CaseModel", *, method: str = "auto", budget: "Budget | None" = None
+                   ) -> "MethodResult":
+        """Decide the kind's game: try its methods in order (:attr:`methods`), or the one asked for.
+
+        The one driver of every kind (:func:`cases.methods.solve_with_methods`):
+        each method's refusal is collected, the first definite answer is
+        returned (its counterexample replayed under the simulator's rule),
+        and an answer whose steps are only bounds is tightened by a later
+        exact method where one fits.
+
+        Parameters
+        ----------
+        model : CaseModel
+            The world and case.
+        method : str
+            ``auto`` (the kind's methods in order) or one method's name.
+        budget : Budget, optional
+            Memory, work and (only when asked) time; default :class:`cases.methods.Budget`.
+
+        Returns
+        -------
+        MethodResult
+        """
+        from cases.methods.driver import solve_with_methods
+
+        return solve_with_methods(self, model, method, budget)
+
+    def add_method(self, name: str, *, before: str | None = None) -> None:
+        """Put a registered solving method in this kind's list (at the end, or before ``before``).
+
+        Parameters
+        ----------
+        name : str
+            A method of :func:`cases.methods.method_names`.
+        before : str, optional
+            A method already listed.
+
+        Raises
+        ------
+        InputError
+            For an unknown method, or a ``before`` not listed.
+        """
+        from cases.methods.registry import get_method
+
+        get_method(name)
+        listed = [m for m in self.methods if m != name]
+        if before is None:
+            listed.append(name)
+        elif before not in listed:
+            raise InputError(f"{before!r} is not a method of case kind {self.name!r}")
+        else:
+            listed.insert(listed.index(before), name)
+        self.methods = tuple(listed)
+
+    def initial_refinement(self, model: "CaseModel", max_bytes: int) -> Any:
+        """The refinement of its face the product game starts on (None: the coarse face).
+
+        Parameters
+        ----------
+        model : CaseModel
+            The world and case.
+        max_bytes : int
+            The memory ceiling.
+
+        Returns
+        -------
+        object or None
+        """
+        return None
+
+    def schedule_matters(self, model: "CaseModel") -> bool:
+        """Does ``schedule = "paper"`` give another game than the constant period?
+
+        The product game on the face models a constant period only; where
+        the schedule matters it refuses the paper's (the explicit game keeps
+        the schedule in its state).
+
+        Parameters
+        ----------
+        model : CaseModel
+            The world and case.
 
         Returns
         -------
@@ -295,52 +468,14 @@ class CaseKind:
         """
         return True
 
-    def solve_game(self, model: "CaseModel", *, method: Literal["auto", "explicit", "bitset"] = "auto",
-                   max_bytes: int = DEFAULT_MAX_BYTES) -> ProductSolution:
-        """Decide the kind's game: by default the product game and its attractor.
-
-        A kind with a structural solver overrides this; it must agree with
-        the explicit product game wherever that fits.  With ``auto``, a game
-        no method can decide (too large, or a schedule the product cannot
-        represent) is answered *unknown* with the reason; an explicit
-        ``method`` refuses it instead.
-
-        Parameters
-        ----------
-        model : CaseModel
-        method : {"auto", "explicit", "bitset"}
-            See :func:`abstraction.solve_product_game`.
-        max_bytes : int
-            Memory ceiling.
-
-        Returns
-        -------
-        ProductSolution
-
-        Raises
-        ------
-        GameTooLargeError
-            Before allocating, when the game would not fit (explicit methods).
-        UnsupportedParameterError
-            For the paper's schedule where it matters (explicit methods: the
-            product game models a constant period).
-        """
-        if method != "auto":
-            return self.solve_product(model, method=method, max_bytes=max_bytes)
-        try:
-            return self.solve_product(model, method="auto", max_bytes=max_bytes)
-        except (GameTooLargeError, UnsupportedParameterError) as exc:
-            return ProductSolution(method="none", winnable=None, start_rank=-1, vertices=0, edges=None,
-                                   build_seconds=0.0, solve_seconds=0.0,
-                                   reason=f"no exact method of {self.title or self.name} fits: {exc}")
-
     def solve_product(self, model: "CaseModel", *, method: Literal["auto", "explicit", "bitset"] = "auto",
                       max_bytes: int = DEFAULT_MAX_BYTES, refinement: Any = None) -> ProductSolution:
-        """The product game and its attractor (the reference every structural solver must match).
+        """The product game of the kind's face and its attractor (the face-product and bitset methods).
 
         Parameters
         ----------
         model : CaseModel
+            The world and case.
         method : {"auto", "explicit", "bitset"}
             See :func:`abstraction.solve_product_game`.
         max_bytes : int
@@ -368,11 +503,12 @@ class CaseKind:
         return solved if refinement is None else replace(solved, refinement=refinement)
 
     def check_schedule(self, model: "CaseModel") -> None:
-        """Refuse the paper's schedule where it matters: the product game models a constant period.
+        """Refuse the paper's schedule where it matters: the product game on the face models a constant period.
 
         Parameters
         ----------
         model : CaseModel
+            The world and case.
 
         Raises
         ------
@@ -382,8 +518,8 @@ class CaseKind:
         if model.spec.schedule != "constant" and self.schedule_matters(model):
             raise UnsupportedParameterError(
                 f"{self.title or self.name}: schedule = {model.spec.schedule!r} (changes after steps 1, 2, 4, 10, "
-                f"34, ... for T = 1) cannot be represented by the product game, which models a constant period "
-                f"(use schedule = 'constant')")
+                f"34, ... for T = 1) cannot be represented by the product game on the face, which models a "
+                f"constant period (the explicit game keeps the schedule in its state)")
 
     def never_blocked(self, model: "CaseModel") -> str:
         """Why a replanning robot never lacks a path and reaches the goal with probability 1 ("" when not shown).
@@ -465,16 +601,17 @@ class CaseKind:
         """
         raise NotImplementedError(f"case kind {self.name!r} does not refine its game face")
 
-    def refine(self, model: "CaseModel", refinement, reason: str):
+    def refine(self, model: "CaseModel", refinement: Any, violation: Violation) -> Any:
         """A finer game face after a spurious counterexample (None: this kind does not refine).
 
         Parameters
         ----------
         model : CaseModel
+            The world and case.
         refinement : object or None
             The refinement the spurious play came from.
-        reason : str
-            Why the play was spurious.
+        violation : Violation
+            Why the play was spurious (the kind matches on its type).
 
         Returns
         -------

@@ -27,15 +27,18 @@ import time
 import numpy as np
 
 from abstraction import (
-    DEFAULT_MAX_BYTES, EnvModel, grid_distances, ProductSolution, ReachThenDescend, SearchBudgetExceeded, descend,
+    DEFAULT_MAX_BYTES, EnvModel, grid_distances, ProductSolution, ReachThenDescend, SearchBudgetExceeded, descend_first,
 )
 from cases.env_state import EnvState
 from cases.kinds.base import ReplayStep
+from cases.methods.protocol import Budget, MethodResult, Proves, ShapeRefused, SolvingMethod, Status, WorkRefused
+from cases.methods.registry import get_method, register_method
+from cases.violations import OneChangeOnly
 from cases.kinds.placements import AppearingKind, PlacementScript, set_component
 from cases.kinds.registry import register_case_kind
 from cases.spec import change_times
 
-__all__ = ["Case1", "BEFORE_CHANGE"]
+__all__ = ["Case1", "MostVital", "BEFORE_CHANGE"]
 
 #: The label of case 1's value 0, the environment before its one change.
 BEFORE_CHANGE = "before the change"
@@ -55,6 +58,7 @@ class Case1(AppearingKind):
 
     name = "1"
     title = "case 1"
+    methods = ("most-vital", "explicit", "face-product")
     waits_when_blocked = True
     face_exact = True
     obstacles_persist = True
@@ -83,8 +87,15 @@ class Case1(AppearingKind):
         # The first change as for every appearing case; later ones keep the cells.
         if n_change > 1:
             same = env.occupancy([old])[0].tolist() == env.occupancy([new])[0].tolist()
-            return ReplayStep(same, "" if same else "case 1 changes only once", context)
+            return ReplayStep(same, None if same else OneChangeOnly(n_change), context)
         return super().replay_change(model, env, old, new, covered, context, n_change)
+
+    def check_change(self, model, old, new, history, n_change):
+        # The one change draws as every appearing case; after it nothing changes.
+        if old.changes > 0:
+            same = np.array_equal(np.sort(old.cells), np.sort(new.cells))
+            return None if same else OneChangeOnly(n_change)
+        return super().check_change(model, old, new, history, n_change)
 
 
     def settled(self, model, state):
@@ -94,7 +105,7 @@ class Case1(AppearingKind):
     def scripted_step(self, model, state, history, wanted):
         # The one change draws the wanted cells; later changes keep them.
         if state.changes > 0:
-            return EnvState(state.cells, state.movers, state.changes + 1), ""
+            return EnvState(state.cells, state.movers, state.changes + 1), None
         return super().scripted_step(model, state, history, wanted)
 
     def robot_cells_at_changes(self, model, reachable):
@@ -107,35 +118,33 @@ class Case1(AppearingKind):
         # One change, after the first T moves under either schedule.
         return False
 
-    def solve_game(self, model, *, method="auto", max_bytes=DEFAULT_MAX_BYTES):
-        """The exact minimax by most-vital-nodes search (``auto``), or the product game.
+    def most_vital_search(self, model, budget: Budget) -> MethodResult:
+        """The exact minimax by most-vital-nodes search (the module docstring), as :class:`MostVital` runs it.
 
         Parameters
         ----------
         model : CaseModel
-        method : {"auto", "explicit", "bitset"}
-            ``auto`` runs the structural solver of the module docstring.
-        max_bytes : int, optional
-            Memory ceiling of the product game.
+            The world and case.
+        budget : Budget
+            ``max_work``: placements the search may evaluate.
 
         Returns
         -------
-        ProductSolution
+        MethodResult
         """
-        if method != "auto":
-            return self.solve_product(model, method=method, max_bytes=max_bytes)
         t0 = time.perf_counter()
+        method = get_method(MostVital.name)
         world = model.world
-        arena = self.cell_arena(model)
+        arena = self.cell_arena(model, budget)
         period, count = model.spec.period, model.spec.count
         start = world.start_cell
         to_goal = arena.distances(frozenset())
-        common = dict(start_rank=-1, vertices=0, edges=None, build_seconds=0.0)
         if 0 <= to_goal[start] <= period:
-            path = descend(arena.legal(frozenset()), arena.offsets, to_goal, start)
-            return ProductSolution(method="most-vital", winnable=True, steps=int(to_goal[start]),
-                                   solve_seconds=time.perf_counter() - t0, strategy=ReachThenDescend(path),
-                                   reason="the goal is reached before the change", **common)
+            path = descend_first(arena.legal(frozenset()), arena.offsets, to_goal, start)
+            steps = int(to_goal[start])
+            return method.result(Status.WINNABLE, steps_lower=steps, steps_upper=steps,
+                                 strategy=ReachThenDescend(path), solve_seconds=time.perf_counter() - t0,
+                                 reason="the goal is reached before the change")
         from_start = arena.distances(frozenset(), source=start)
         ball = np.flatnonzero((from_start >= 0) & (from_start <= period))
         lower = np.where(to_goal[ball] >= 0, to_goal[ball], np.iinfo(np.int32).max)
@@ -149,23 +158,45 @@ class Case1(AppearingKind):
             try:
                 value, placement = arena.most_vital(x, count, exclude=(x,), cutoff=best - period)
             except SearchBudgetExceeded as exc:
-                bound = f"; a strategy with at most {int(best)} moves is known" if best < math.inf else ""
-                return ProductSolution(method="most-vital", winnable=None, solve_seconds=time.perf_counter() - t0,
-                                       reason=f"{exc} (count = {count}){bound}", **common)
+                return method.unknown(WorkRefused(method.name, arena.spent, arena.budget, "placements"),
+                                      steps_upper=int(best) if best < math.inf else None,
+                                      reason=f"{exc} (count = {count})" + (
+                                          f"; a strategy with at most {int(best)} moves is known"
+                                          if best < math.inf else ""),
+                                      solve_seconds=time.perf_counter() - t0, work=arena.spent)
             cuts[x] = placement
             if period + value < best:
                 best, best_cell = period + value, x
         searched = f"{len(cuts)} of {ball.shape[0]} cells within T = {period} moves searched"
         if best == math.inf:
             script = PlacementScript(lambda cell, changes: sorted(cuts.get(int(cell), ())))
-            return ProductSolution(method="most-vital", winnable=False, solve_seconds=time.perf_counter() - t0,
-                                   env_script=script, reason=f"every cell within T moves can be cut off; {searched}",
-                                   **common)
+            return method.result(Status.NOT_WINNABLE, env_script=script, solve_seconds=time.perf_counter() - t0,
+                                 reason=f"every cell within T moves can be cut off; {searched}", work=arena.spent)
         legal0 = arena.legal(frozenset())
-        first = descend(legal0, arena.offsets, from_start, best_cell)[::-1]
-        return ProductSolution(method="most-vital", winnable=True, steps=int(best),
-                               solve_seconds=time.perf_counter() - t0, strategy=ReachThenDescend(first),
-                               reason=searched, **common)
+        first = descend_first(legal0, arena.offsets, from_start, best_cell)[::-1]
+        return method.result(Status.WINNABLE, steps_lower=int(best), steps_upper=int(best),
+                             strategy=ReachThenDescend(first), solve_seconds=time.perf_counter() - t0,
+                             reason=searched, work=arena.spent)
 
 
+class MostVital(SolvingMethod):
+    """Case 1's exact minimax without a product game (the module docstring)."""
+
+    name = "most-vital"
+    description = "case 1: the best cell to stand on at the one change, by most-vital-nodes search (exact)"
+    proves = Proves(frozenset({"winnable", "not winnable"}), "exact")
+    work_unit = "placements"
+
+    def applies(self, model):
+        # Case 1's shape: one change after the first T moves (any schedule).
+        if not isinstance(model.rules, Case1):
+            return ShapeRefused(self.name, needs="case 1's one change")
+        return None
+
+    def solve(self, model, budget: Budget) -> MethodResult:
+        # The kind's search.
+        return model.rules.most_vital_search(model, budget)
+
+
+register_method(MostVital)
 register_case_kind(Case1)

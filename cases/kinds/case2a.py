@@ -38,10 +38,14 @@ from abstraction import (
 )
 from abstraction.moves import legal_moves
 from cases.kinds.placements import AppearingKind, PlacementScript, set_component
+from cases.methods.protocol import (
+    Budget, MethodResult, ParameterRefused, Proves, ScheduleRefused, ShapeRefused, SolvingMethod, Status, WorkRefused,
+)
+from cases.methods.registry import get_method, register_method
 from cases.kinds.registry import register_case_kind
 from cases.spec import next_period
 
-__all__ = ["Case2a"]
+__all__ = ["Case2a", "PeriodOne", "Rounds"]
 
 
 class Case2a(AppearingKind):
@@ -58,6 +62,7 @@ class Case2a(AppearingKind):
 
     name = "2a"
     title = "case 2a"
+    methods = ("period-one", "rounds", "explicit", "face-product")
     waits_when_blocked = True
     changes_for_ever = True
     face_exact = True
@@ -69,48 +74,41 @@ class Case2a(AppearingKind):
         return EnvModel((comp,), (0,), model.grid.n_cells)
 
 
-    def solve_game(self, model, *, method="auto", max_bytes=DEFAULT_MAX_BYTES):
-        """The period-one fixpoint (``auto``, T = 1, constant schedule), else the product game.
+    def period_one(self, model, budget: Budget) -> MethodResult:
+        """The period-one fixpoint (T = 1, constant schedule), as :class:`PeriodOne` runs it.
 
         Parameters
         ----------
         model : CaseModel
-        method : {"auto", "explicit", "bitset"}
-        max_bytes : int
-            Memory ceiling of the product game.
+            The world and case.
+        budget : Budget
+            Unused beyond its memory (the fixpoint is one pass per value).
 
         Returns
         -------
-        ProductSolution
+        MethodResult
         """
-        spec = model.spec
-        if method != "auto":
-            return self.solve_product(model, method=method, max_bytes=max_bytes)
         t0 = time.perf_counter()
-        world = model.world
-        arena = self.cell_arena(model)
-        if spec.schedule == "paper":
-            return self._solve_rounds(model, arena, t0)
-        if spec.period != 1:
-            return super().solve_game(model, method="auto", max_bytes=max_bytes)
+        method = get_method(PeriodOne.name)
+        world, spec = model.world, model.spec
+        arena = self.cell_arena(model, budget)
         values = period_one_values(arena, spec.count)
         start = world.start_cell
-        common = dict(method="period-one", start_rank=-1, vertices=0, edges=None, build_seconds=0.0)
         if start == world.goal_cell:
-            return ProductSolution(winnable=True, steps=0, solve_seconds=time.perf_counter() - t0,
-                                   strategy=GreedyOnValues(values), **common)
+            return method.result(Status.WINNABLE, steps_lower=0, steps_upper=0, strategy=GreedyOnValues(values),
+                                 solve_seconds=time.perf_counter() - t0)
         legal = legal_moves(world.grid, world.static_blocked)[start]
         dest = start + arena.offsets
         first = values[np.where(legal, dest, start)]
         first = first[legal & (first >= 0)]
         seconds = time.perf_counter() - t0
         if first.shape[0]:
-            return ProductSolution(winnable=True, steps=1 + int(first.min()), solve_seconds=seconds,
-                                   strategy=GreedyOnValues(values), **common)
-        return ProductSolution(winnable=False, solve_seconds=seconds, env_script=_trap_script(arena, values, spec.count),
-                               reason="every first move leads to a cell the fresh placements keep from the goal",
-                               **common)
-
+            steps = 1 + int(first.min())
+            return method.result(Status.WINNABLE, steps_lower=steps, steps_upper=steps,
+                                 strategy=GreedyOnValues(values), solve_seconds=seconds)
+        return method.result(Status.NOT_WINNABLE, env_script=_trap_script(arena, values, spec.count),
+                             reason="every first move leads to a cell the fresh placements keep from the goal",
+                             solve_seconds=seconds)
 
     @staticmethod
     def round_lengths(model) -> list[int]:
@@ -132,28 +130,93 @@ class Case2a(AppearingKind):
             i += 1
         return lengths
 
-    def _solve_rounds(self, model, arena: CellArena, t0: float) -> ProductSolution:
+    def rounds(self, model, budget: Budget) -> MethodResult:
+        """The paper's schedule as finitely many rounds, solved exactly, as :class:`Rounds` runs it.
+
+        Parameters
+        ----------
+        model : CaseModel
+            The world and case.
+        budget : Budget
+            ``max_work``: placements the round searches may evaluate.
+
+        Returns
+        -------
+        MethodResult
+        """
+        t0 = time.perf_counter()
+        method = get_method(Rounds.name)
+        arena = self.cell_arena(model, budget)
         lengths = self.round_lengths(model)
         solver = ScheduledPlacements(arena, model.spec.count, lengths)
-        common = dict(method="rounds", start_rank=-1, vertices=0, edges=None, build_seconds=0.0,
-                      reason=f"{len(lengths) - 1} changes, then a period of {lengths[-1]} moves")
+        note = f"{len(lengths) - 1} changes, then a period of {lengths[-1]} moves"
         try:
             value, _ = solver.value(model.world.start_cell)
         except SearchBudgetExceeded as exc:
-            return ProductSolution(winnable=None, solve_seconds=time.perf_counter() - t0,
-                                   **dict(common, reason=f"{exc} (count = {model.spec.count})"))
+            return method.unknown(WorkRefused(method.name, arena.spent, arena.budget, "placements"),
+                                  reason=f"{exc} (count = {model.spec.count})", solve_seconds=time.perf_counter() - t0,
+                                  work=arena.spent)
         if value < float("inf"):
-            return ProductSolution(winnable=True, steps=int(value), solve_seconds=time.perf_counter() - t0,
-                                   strategy=FollowRounds(solver), **common)
+            return method.result(Status.WINNABLE, steps_lower=int(value), steps_upper=int(value),
+                                 strategy=FollowRounds(solver), solve_seconds=time.perf_counter() - t0, reason=note,
+                                 work=arena.spent)
         held: dict[str, list[int]] = {"last": []}
 
         def choose(cell: int, changes: int) -> list[int]:
             if changes < solver.changes:
                 held["last"] = sorted(solver.env_turn(changes + 1, cell)[1])
             return held["last"]  # after the last round: the same cells again
+        return method.result(Status.NOT_WINNABLE, env_script=PlacementScript(choose, holds_after=solver.changes),
+                             solve_seconds=time.perf_counter() - t0, reason=note, work=arena.spent)
 
-        return ProductSolution(winnable=False, solve_seconds=time.perf_counter() - t0,
-                               env_script=PlacementScript(choose, holds_after=solver.changes), **common)
+
+class PeriodOne(SolvingMethod):
+    """Case 2a under T = 1 and the constant schedule: a fresh placement before every move (module docstring)."""
+
+    name = "period-one"
+    description = "case 2a, T = 1: the minimax of every cell against a fresh placement before each move (exact)"
+    proves = Proves(frozenset({"winnable", "not winnable"}), "exact")
+    work_unit = "placements"
+
+    def applies(self, model):
+        # Case 2a, T = 1, the constant schedule.
+        spec = model.spec
+        if not isinstance(model.rules, Case2a):
+            return ShapeRefused(self.name, needs="case 2a's fresh placements")
+        if spec.schedule != "constant":
+            return ScheduleRefused(self.name, spec.schedule, "the constant schedule")
+        if spec.period != 1:
+            return ParameterRefused(self.name, "period", spec.period, "T = 1")
+        return None
+
+    def solve(self, model, budget: Budget) -> MethodResult:
+        # The kind's fixpoint.
+        return model.rules.period_one(model, budget)
+
+
+class Rounds(SolvingMethod):
+    """Case 2a under the paper's schedule: finitely many rounds, then a period longer than any walk."""
+
+    name = "rounds"
+    description = "case 2a, the paper's schedule: the rounds until a period outlasts every walk, solved exactly"
+    proves = Proves(frozenset({"winnable", "not winnable"}), "exact")
+    work_unit = "placements"
+
+    def applies(self, model):
+        # Case 2a under the paper's schedule.
+        if not isinstance(model.rules, Case2a):
+            return ShapeRefused(self.name, needs="case 2a's fresh placements")
+        if model.spec.schedule != "paper":
+            return ScheduleRefused(self.name, model.spec.schedule, "the paper's schedule")
+        return None
+
+    def solve(self, model, budget: Budget) -> MethodResult:
+        # The kind's rounds.
+        return model.rules.rounds(model, budget)
+
+
+register_method(PeriodOne)
+register_method(Rounds)
 
 
 def _trap_script(arena: CellArena, values: np.ndarray, count: int) -> PlacementScript:

@@ -18,9 +18,13 @@ from abstraction import CellArena, EnvComponent, EnvModel, GameTooLargeError, In
 from abstraction.connectivity import weakest_cut
 from cases.env_state import EnvState
 from cases.kinds.base import CaseKind, ReplayStep, box_inside
+from cases.violations import IllegalPlacement, ObstaclesVanished, Violation, WrongCount
 
 __all__ = ["AppearingKind", "PlacementScript", "count_subsets", "count_growth_moves", "MAX_ENV_STATES",
-           "MAX_ENV_MOVES"]
+           "MAX_ENV_MOVES", "PLACEMENT_WORK"]
+
+#: Work units one placement evaluation (a breadth-first search of the grid) costs of a budget.
+PLACEMENT_WORK = 100
 
 #: Refuse environment models with more states than this (before enumerating).
 MAX_ENV_STATES = 2_000_000
@@ -138,6 +142,24 @@ class PlacementScript:
         self._choose = choose
         self.holds_after = holds_after
 
+    def choose(self, cell: int, state: EnvState, covered) -> list[int]:
+        """What the script wants at the next change (:func:`cases.replay.replay_script` asks this).
+
+        Parameters
+        ----------
+        cell : int
+            The robot's cell.
+        state : EnvState
+            The state before the change.
+        covered : sequence of int
+            The covered path.
+
+        Returns
+        -------
+        list of int
+        """
+        return self.placement(cell, state.changes)
+
     def placement(self, cell: int, changes: int) -> list[int]:
         """The cells wanted at the next change (sorted).
 
@@ -221,7 +243,7 @@ class AppearingKind(CaseKind):
         kept = state.cells if self.accumulates else state.cells[:0]
         return EnvState(np.sort(np.concatenate([kept, new])), state.movers, state.changes + 1)
 
-    def scripted_step(self, model, state: EnvState, history, wanted) -> tuple[EnvState | None, str]:
+    def scripted_step(self, model, state: EnvState, history, wanted) -> tuple[EnvState | None, Violation | None]:
         """The change the simulator's rule makes when the draw is ``wanted`` (a scripted environment).
 
         The cells must be candidates of :meth:`appearing` (the rule
@@ -231,30 +253,63 @@ class AppearingKind(CaseKind):
         Parameters
         ----------
         model : CaseModel
+            The world and case.
         state : EnvState
+            The state before the change.
         history : sequence of int
             Cells covered so far, the last the agent's.
         wanted : iterable of int
+            The cells the script wants.
 
         Returns
         -------
         state : EnvState or None
             None when the rule cannot draw ``wanted``.
-        reason : str
-            Why not ("" when it can).
+        violation : Violation or None
+            Why not.
         """
         candidates, size = self.appearing(model, state, np.asarray(history, dtype=np.int64))
         wanted = sorted(set(int(c) for c in wanted))
         pool = set(candidates.tolist())
         outside = [c for c in wanted if c not in pool]
         if outside:
-            return None, f"case {self.name} cannot put an obstacle on {outside}"
+            return None, IllegalPlacement(state.changes + 1, tuple(outside), self._where())
         if len(wanted) > size:
-            return None, f"case {self.name} adds {size} cells at this change, the script wants {len(wanted)}"
+            return None, WrongCount(state.changes + 1, size, len(wanted))
         extra = [c for c in candidates.tolist() if c not in set(wanted)][: size - len(wanted)]
         new = np.asarray(wanted + extra, dtype=np.int64)
         kept = state.cells if self.accumulates else state.cells[:0]
-        return EnvState(np.sort(np.concatenate([kept, new])), state.movers, state.changes + 1), ""
+        return EnvState(np.sort(np.concatenate([kept, new])), state.movers, state.changes + 1), None
+
+    def _where(self) -> str:
+        """Where the rule puts new obstacles (for messages)."""
+        return ("in the region" if self.uses_region else "off the covered path") + ", never on the agent, start or goal"
+
+    def check_change(self, model, old, new, history, n_change):
+        # The simulator's draw: old cells kept (or gone), exactly `size` new candidates of :meth:`appearing`.
+        old_c = set(np.asarray(old.cells, dtype=np.int64).tolist())
+        new_c = set(np.asarray(new.cells, dtype=np.int64).tolist())
+        kept = old_c if self.accumulates else set()
+        if not kept <= new_c:
+            return ObstaclesVanished(n_change)
+        added = new_c - kept
+        candidates, size = self.appearing(model, old, np.asarray(list(history), dtype=np.int64))
+        outside = added - set(candidates.tolist())
+        if outside:
+            return IllegalPlacement(n_change, tuple(sorted(outside)), self._where())
+        if len(added) != size:
+            return WrongCount(n_change, size, len(added))
+        return None
+
+    def explicit_rule(self, model):
+        # The simulator's own draw on bit sets of placement cells (cases.kinds.placement_rule).
+        from cases.kinds.placement_rule import PlacementRule
+
+        spec = model.spec
+        return PlacementRule(model.grid.n_cells, self.placement_cells(model), spec.count,
+                             accumulates=self.accumulates, max_total=spec.max_total if self.accumulates else None,
+                             once=not self.accumulates and not self.changes_for_ever,
+                             off_covered=not self.uses_region).bind(self, model)
 
     def markov_reason(self, model) -> str:
         """"" where obstacles appear in R; case 3's candidates depend on the covered path.
@@ -424,12 +479,17 @@ class AppearingKind(CaseKind):
             check(cells, hint)
         return cells, subsets(cells, max_size)
 
-    def cell_arena(self, model):
+    def cell_arena(self, model, budget=None):
         """The grid, its static obstacles, the goal and the placement cells, for the structural solvers.
 
         Parameters
         ----------
         model : CaseModel
+            The world and case.
+        budget : Budget, optional
+            Work budget of the placement searches: one placement (a
+            breadth-first search of the grid) counts :data:`PLACEMENT_WORK`
+            units of ``budget.max_work``; ``budget.time_limit`` only when asked.
 
         Returns
         -------
@@ -438,7 +498,10 @@ class AppearingKind(CaseKind):
         world = model.world
         cuttable = np.zeros(world.grid.n_cells, dtype=bool)
         cuttable[self.placement_cells(model)] = True
-        return CellArena(world.grid, world.static_blocked, world.goal_cell, cuttable)
+        if budget is None:
+            return CellArena(world.grid, world.static_blocked, world.goal_cell, cuttable)
+        return CellArena(world.grid, world.static_blocked, world.goal_cell, cuttable,
+                         budget=max(1, budget.max_work // PLACEMENT_WORK), seconds=budget.time_limit)
 
     def placement_cells(self, model) -> np.ndarray:
         """Cells where an obstacle may ever appear in the game face (start, goal, static excluded)."""
@@ -451,22 +514,9 @@ class AppearingKind(CaseKind):
         return env.components[0].value_of(tuple(sorted(int(c) for c in state.cells)))
 
     def replay_change(self, model, env, old, new, covered, context, n_change):
-        # Check the kept cells, the new cells' places and their exact number.
-        old_c, new_c = cells_of_state(env, old), cells_of_state(env, new)
-        kept = old_c if self.accumulates else set()
-        if not kept <= new_c:
-            return ReplayStep(False, "accumulated obstacles vanished", context)
-        added = new_c - kept
-        state = EnvState(cells=np.asarray(sorted(old_c), dtype=np.int64),
-                         movers=np.zeros((0, model.world.ndim, 2)), changes=n_change - 1)
-        candidates, size = self.appearing(model, state, covered)
-        outside = added - set(candidates.tolist())
-        if outside:
-            rule = ("in the region" if self.uses_region else "off the covered path") + \
-                ", never on the agent, start or goal"
-            return ReplayStep(False, f"case {self.name} puts new obstacles only {rule}; the play puts one on "
-                                     f"{sorted(outside)}", context)
-        if len(added) != size:
-            return ReplayStep(False, f"case {self.name} adds exactly {size} cells, the play adds {len(added)}",
-                              context)
-        return ReplayStep(True, "", context)
+        # The face states' cells as simulator states, judged by the simulator's rule (check_change).
+        movers = np.zeros((0, model.world.ndim, 2))
+        before = EnvState(np.asarray(sorted(cells_of_state(env, old)), dtype=np.int64), movers, n_change - 1)
+        after = EnvState(np.asarray(sorted(cells_of_state(env, new)), dtype=np.int64), movers, n_change)
+        violation = self.check_change(model, before, after, covered, n_change)
+        return ReplayStep(violation is None, violation, context, after if violation is None else None)

@@ -25,6 +25,7 @@ class StaticKind(CaseKind):
 
     name = "static"
     title = "the static world"
+    methods = ("explicit", "face-product")
     face_exact = True
     obstacles_persist = True
 
@@ -51,6 +52,12 @@ class StaticKind(CaseKind):
     def abstract_state(self, model, env: EnvModel, state: EnvState) -> int:
         # Always state 0.
         return 0
+
+    def explicit_rule(self, model):
+        # Nothing ever changes: no placement cell, settled from the start.
+        from cases.kinds.placement_rule import PlacementRule
+
+        return PlacementRule(model.grid.n_cells, np.zeros(0, dtype=np.int64), 0, static=True).bind(self, model)
 
 
 register_case_kind(StaticKind)

@@ -10,7 +10,6 @@ MEASURE = r"""
 import json, sys
 from cases import build_case, build_case_spec, estimate_game_size, get_world, paper_case
 from cases.game_face import game_face
-from otg_games import solve_case
 from otg_games.verdict import peak_mib  # VmHWM: getrusage's maximum is inherited from the parent process
 
 w = get_world("paper-2d")
@@ -24,10 +23,11 @@ specs = {
     "4, the paper's two movers": lambda: paper_case("4", w),
 }
 spec = specs[sys.argv[1]]()
-game_face(build_case(w, spec))          # the interpreter, numpy and the model: the baseline
+model = build_case(w, spec)
+game_face(model)                        # the interpreter, numpy and the model: the baseline
 base = peak_mib() * 2**20
 estimate = estimate_game_size(w, spec).bytes
-solve_case(w, spec, method="explicit", max_gib=8, refine=False)
+model.rules.solve_product(model, method="explicit", max_bytes=8 * 2**30)   # the product on the coarse face
 peak = peak_mib() * 2**20
 print(json.dumps({"estimate": estimate, "used": peak - base}))
 """

@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
 
-from cases import build_case, build_case_spec, get_case_kind, get_world, paper_case
+from cases import build_case, build_case_spec, get_world, paper_case
+from cases.methods import Budget, get_method
 from otg_games.game_planner import GamePlanner
 from otg_games.loop import run_on_the_go
 from otg_games.trace import Outcome
-from otg_games.verdict import solve_case
+from otg_games.verdict import solve_case, verdict_of
 from tests.cases.random_worlds import CELL, random_world
 from tests.reference_scale import scaled
 
@@ -48,51 +47,50 @@ def _cases(seed, schedule, n=40):
 
 def _play(world, spec, solution, runs=3):
     """The method's strategy in the simulator (random movers): it arrives within its bound, never falling back."""
-    verdict = solve_case(world, spec, method="explicit") if spec.schedule == "constant" else None
-    base = verdict if verdict is not None else solve_case(world, spec)
-    planner_verdict = replace(base, product=solution, winnable=True, method=solution.method,
-                              worst_case_steps=solution.steps)
     for run in range(runs):
-        planner = GamePlanner(verdict=planner_verdict)
+        planner = GamePlanner(verdict=verdict_of(solution, world, spec))
         trace = run_on_the_go(world, spec, planner, seed=run)
-        assert trace.outcome is Outcome.REACHED and trace.steps <= solution.steps, (trace.outcome, trace.steps)
+        assert trace.outcome is Outcome.REACHED and trace.steps <= solution.steps_upper, (trace.outcome, trace.steps)
         assert planner.fallbacks == 0
+
+
+def _solve(name, model):
+    """One registered method on the model (None when it finds no win)."""
+    result = get_method(name).solve(model, Budget())
+    return result if result.winnable else None
 
 
 @pytest.mark.parametrize("seed", range(scaled(8)))
 def test_outrun_and_wait_frozen_are_sound_against_the_explicit_game(seed):
-    """Constant period: where a method says winnable within S moves, the explicit mover game (the same face,
+    """Constant period: where a method says winnable within S moves, the explicit game (the simulator's rule,
     solved exactly) is winnable within at most S; and the strategy arrives within S in the simulator."""
-    kind = get_case_kind("4")
     found = 0
     for world, spec in _cases(seed, "constant"):
         model = build_case(world, spec)
-        for method in (kind.outrun, kind.wait_frozen):
-            face = method(model, keep_off_goal=False)  # the footprints exactly as the explicit game has them
-            if face is not None:
+        for name in ("outrun", "wait-frozen"):
+            solution = _solve(name, model)
+            if solution is not None:
                 found += 1
                 exact = solve_case(world, spec, method="explicit")
-                assert exact.winnable, (face.method, face.reason)
-                assert exact.worst_case_steps <= face.steps
-                if face.steps_exact:
-                    assert exact.worst_case_steps == face.steps
-            solution = method(model)  # movers keep off the goal, as in the simulator: at least as strong
-            if face is not None:
-                assert solution is not None and solution.steps <= face.steps
-            if solution is not None:
+                assert exact.winnable, (solution.method, solution.reason)
+                assert exact.steps_exact and exact.worst_case_steps <= solution.steps_upper
+                if solution.steps_exact:
+                    assert exact.worst_case_steps == solution.steps_upper
                 _play(world, spec, solution)
     assert found >= 3  # the draw is not vacuous
 
 
 @pytest.mark.parametrize("seed", range(scaled(6)))
 def test_the_paper_schedule_strategies_arrive_within_their_bounds(seed):
-    kind = get_case_kind("4")
     found = 0
     for world, spec in _cases(seed, "paper", n=25):
         model = build_case(world, spec)
-        for solution in (kind.outrun(model), kind.wait_frozen(model)):
+        for name in ("outrun", "wait-frozen"):
+            solution = _solve(name, model)
             if solution is not None:
                 found += 1
+                exact = solve_case(world, spec, method="explicit")
+                assert exact.winnable and exact.worst_case_steps <= solution.steps_upper
                 _play(world, spec, solution, runs=2)
     assert found >= 2
 

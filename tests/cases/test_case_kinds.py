@@ -122,8 +122,8 @@ def test_a_registered_kind_works_in_simulate_and_solve(door, capsys):
 
 
 def test_a_registered_kind_runs_and_replays_by_its_own_rules(door):
+    from cases.replay import judge_face_play
     from otg_games import find_counterexample, run_on_the_go, solve_case
-    from otg_games.counterexample import replay_under_case_rules
 
     world, spec = resolve_scenario(str(door))
     model = build_case(world, spec)
@@ -137,12 +137,13 @@ def test_a_registered_kind_runs_and_replays_by_its_own_rules(door):
     # winnable, so no counterexample; the kind's replay accepts its own moves and refuses a wrong one
     verdict = solve_case(world, spec)
     assert verdict.winnable and find_counterexample(world, spec) is None
-    env = verdict.encoding.env
+    face = solve_case(world, spec, method="face-product")
+    env = face.encoding.env
     outside = next(c for c in range(world.grid.n_cells) if c not in door_cells and not world.static_blocked[c])
     assert model.rules.replay_change(model, env, 0, 1, [outside], None, 1).legal        # open -> closed
     assert not model.rules.replay_change(model, env, 0, 0, [outside], None, 1).legal    # must close
-    assert replay_under_case_rules(world, spec, verdict, [verdict.encoding.initial_vertex]) == (
-        False, "every environment change is one the real case can make")
+    play = judge_face_play(model, face.encoding, [face.encoding.initial_vertex])   # judged by the kind's replay
+    assert not play.spurious and play.reason == "every environment change is one the real case can make"
 
 
 def test_a_kind_name_unknown_to_the_registry_is_refused_in_toml(tmp_path):

@@ -2,20 +2,28 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
 
-from abstraction import solve_product_game
+from abstraction import MemoryCeilingExceeded, solve_product_game
+from cases.kinds.case4 import gap_face
 from cases import build_case, build_case_spec, build_world, get_world, paper_case
 from otg_games import run_on_the_go
 from otg_games.game_planner import GamePlanner
-from otg_games.verdict import solve_case
+from otg_games.verdict import solve_case, verdict_of
 from tests.reference_scale import scaled
 
 CELL = 0.4
 
+
+
+def _method(name, model, max_bytes=None):
+    """A registered method's win on the model, or None (it found none, or its tables would not fit)."""
+    from cases.methods import Budget, get_method
+
+    budget = Budget() if max_bytes is None else Budget(max_bytes=int(max_bytes))
+    result = get_method(name).solve(model, budget)
+    return result if result.winnable else None
 
 def walled_world(rng, walls: int, widest: int = 10, period: int = 1):
     """A room 13 cells wide with ``walls`` thin walls across it, each with an opening of 3 to ``widest`` cells
@@ -48,22 +56,21 @@ def test_gap_routes_win_only_where_the_product_game_wins(walls):
         rng = np.random.default_rng(60_000 + 100 * walls + seed)
         world, spec = walled_world(rng, walls, widest=10 if walls == 1 else 14, period=1 + seed % 2)
         model = build_case(world, spec)
-        found = model.rules.gap_routes(model)
+        found = _method("gap-routes", model)
         if found is None:
             lost += 1
             continue
         won += 1
-        face = model.rules.gap_face(model)
+        face = gap_face(model)
         exact = solve_product_game(face, world.grid, world.static_blocked, world.start_cell, world.goal_cell,
                                    spec.period, method="explicit")
-        assert exact.winnable and exact.start_moves <= found.steps, (seed, exact.start_moves, found.steps)
+        assert exact.winnable and exact.start_moves <= found.steps_upper, (seed, exact.start_moves, found.steps_upper)
         # the explicit game fits these rooms (solve_case would play it): play gap-routes' own strategy instead
-        verdict = replace(solve_case(world, spec), winnable=True, worst_case_steps=found.steps, method="gap-routes",
-                          product=found)
+        verdict = verdict_of(found, world, spec)
         for run in range(3):
             trace = run_on_the_go(world, spec, GamePlanner(verdict=verdict), seed=run)
             assert trace.outcome.value == "reached" and trace.planner_stats.fallbacks == 0, (seed, run, trace.outcome)
-            assert trace.steps <= found.steps
+            assert trace.steps <= found.steps_upper
     assert won >= 2 and lost >= 1, (won, lost)
 
 
@@ -86,10 +93,12 @@ def test_gap_routes_do_not_apply_over_the_memory_ceiling():
 
     w = get_world("paper-3d-a")
     model = build_case(w, paper_case("4", w))
-    assert model.rules.gap_routes(model, max_bytes=10 * 2**20) is None
+    assert _method("gap-routes", model, max_bytes=10 * 2**20) is None
     world, spec = walled_world(np.random.default_rng(60_100), 1)  # seed 0 of the soundness test: won there
     model = build_case(world, spec)
-    env = model.rules.gap_face(model)
+    env = gap_face(model)
     need = gap_routes_bytes(env)
     args = (world.grid, world.static_blocked, world.start_cell, world.goal_cell, env)
-    assert gap_routes(*args, max_bytes=need) is not None and gap_routes(*args, max_bytes=need - 1) is None
+    assert gap_routes(*args, max_bytes=need) is not None
+    with pytest.raises(MemoryCeilingExceeded):
+        gap_routes(*args, max_bytes=need - 1)

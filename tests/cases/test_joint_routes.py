@@ -2,25 +2,35 @@
 
 from __future__ import annotations
 
+import copy
 import json
 import subprocess
 import sys
-from dataclasses import replace
-
 import numpy as np
 import pytest
 
-from abstraction import solve_product_game
+from abstraction import MemoryCeilingExceeded, solve_product_game
 from abstraction.joint_routes import JointObservedRoutes, joint_routes, joint_routes_bytes
 from abstraction.moves import flat_offsets, legal_moves
+from abstraction.strategy import StrategyView
+from cases.kinds.case4 import gap_face
 from cases import build_case, build_case_spec, build_world, get_world, paper_case
 from otg_games import run_on_the_go
 from otg_games.game_planner import GamePlanner
-from otg_games.verdict import solve_case
+from otg_games.verdict import solve_case, verdict_of
 from tests.reference_scale import scaled
 
 CELL = 0.4
 
+
+
+def _method(name, model, max_bytes=None):
+    """A registered method's win on the model, or None (it found none, or its tables would not fit)."""
+    from cases.methods import Budget, get_method
+
+    budget = Budget() if max_bytes is None else Budget(max_bytes=int(max_bytes))
+    result = get_method(name).solve(model, budget)
+    return result if result.winnable else None
 
 def window_world(rng, period: int = 1):
     """A room with a wall one or two cells thick, whose window a one-cell mover roams; the window opens
@@ -85,14 +95,14 @@ def every_play_arrives(world, env, strategy, period: int, bound: int) -> int:
     strategy = JointObservedRoutes(_Remembered(strategy.routes), env)
     legal_of: dict = {}
     occ = [c.occupancy for c in comps]
-    frontier = {(world.start_cell, (), tuple(env.initial)): {}}
+    frontier = {(world.start_cell, (), tuple(env.initial)): strategy.new_run()}
     longest, t = 0, 0
     while frontier:
         assert t <= bound, f"a play is still on its way after {t} moves (bound {bound})"
         nxt = {}
-        for (cell, _, values), memory in frontier.items():
-            memory = dict(memory)
-            path = strategy.plan(grid, None, cell, goal, 0, values=np.array(values), memory=memory)
+        for (cell, _, values), run in frontier.items():
+            run = copy.copy(run)  # each play keeps its own run (route, place on it, leg)
+            path = run.plan(StrategyView(grid, None, cell, goal, 0, np.array(values)))
             assert path is not None and int(path[0]) == cell, (cell, values)
             if values not in legal_of:
                 legal_of[values] = legal_moves(grid, world.static_blocked | occ[0][values[0]] | occ[1][values[1]])
@@ -107,13 +117,13 @@ def every_play_arrives(world, env, strategy, period: int, bound: int) -> int:
             if here == goal:
                 longest = max(longest, t + moved)
                 continue
-            key_memory = tuple(sorted((k, v) for k, v in memory.items()))
+            key_memory = (run.route, run.at, run.leg)
             for a in comps[0].successors(values[0]):
                 if occ[0][a, here]:
                     continue
                 for b in comps[1].successors(values[1]):
                     if not occ[1][b, here]:
-                        nxt[(here, key_memory, (int(a), int(b)))] = memory
+                        nxt[(here, key_memory, (int(a), int(b)))] = run
         frontier, t = nxt, t + period
     return longest
 
@@ -127,23 +137,22 @@ def test_joint_routes_win_every_play_of_the_face(period):
     for seed in range(scaled(12)):
         world, spec = window_world(np.random.default_rng(61_000 + 100 * period + seed), period)
         model = build_case(world, spec)
-        assert model.rules.gap_routes(model) is None  # the window opens into the second mover's region
-        found = model.rules.joint_routes(model)
+        assert _method("gap-routes", model) is None  # the window opens into the second mover's region
+        found = _method("joint-routes", model)
         if found is None:
             lost += 1
             continue
         won += 1
-        face = model.rules.gap_face(model)
-        longest = every_play_arrives(world, face, found.strategy, period, found.steps)
+        face = gap_face(model)
+        longest = every_play_arrives(world, face, found.strategy, period, found.steps_upper)
         exact = solve_product_game(face, world.grid, world.static_blocked, world.start_cell, world.goal_cell,
                                    period, method="explicit")
-        assert exact.winnable and exact.start_moves <= longest <= found.steps, (seed, exact.start_moves, found.steps)
-        verdict = replace(solve_case(world, spec), winnable=True, worst_case_steps=found.steps,
-                          method="joint-routes", product=found)
+        assert exact.winnable and exact.start_moves <= longest <= found.steps_upper, (seed, exact.start_moves, found.steps_upper)
+        verdict = verdict_of(found, world, spec)
         for run in range(2):
             trace = run_on_the_go(world, spec, GamePlanner(verdict=verdict), seed=run)
             assert trace.outcome.value == "reached" and trace.planner_stats.fallbacks == 0, (seed, run, trace.outcome)
-            assert trace.steps <= found.steps
+            assert trace.steps <= found.steps_upper
     assert won >= 2 and lost >= 1, (won, lost)
 
 
@@ -165,20 +174,23 @@ def test_joint_routes_do_not_apply_over_the_memory_ceiling():
     """None at one byte under its estimate, before the tails' tables (and, far under, before anything)."""
     world, spec = window_world(np.random.default_rng(61_104), 1)  # seed 4 of the T = 1 soundness test: won
     model = build_case(world, spec)
-    env = model.rules.gap_face(model)
+    env = gap_face(model)
     args = (world.grid, world.static_blocked, world.start_cell, world.goal_cell, env)
     found = joint_routes(*args)
     assert found is not None
     need = joint_routes_bytes(env, found.tables.tails.shape[0])
     assert joint_routes(*args, max_bytes=need) is not None
-    assert joint_routes(*args, max_bytes=need - 1) is None
-    assert joint_routes(*args, max_bytes=joint_routes_bytes(env) - 1) is None
+    with pytest.raises(MemoryCeilingExceeded):
+        joint_routes(*args, max_bytes=need - 1)
+    with pytest.raises(MemoryCeilingExceeded):
+        joint_routes(*args, max_bytes=joint_routes_bytes(env) - 1)
 
 
 MEASURE = r"""
 import json
 from abstraction.joint_routes import joint_routes, joint_routes_bytes
 from cases import build_case, get_world, paper_case
+from cases.kinds.case4 import gap_face
 from otg_games.verdict import peak_mib  # VmHWM: getrusage's maximum is inherited from the parent process
 
 def resident():
@@ -187,7 +199,7 @@ def resident():
 
 w = get_world("paper-3d-b")
 model = build_case(w, paper_case("4", w))
-env = model.rules.gap_face(model)       # the interpreter, numpy and the face: the baseline
+env = gap_face(model)       # the interpreter, numpy and the face: the baseline
 with open("/proc/self/clear_refs", "w") as refs:
     refs.write("5")                     # the peak restarts from what is resident now (the face's build is over)
 base = resident()

@@ -33,7 +33,7 @@ def _compare(world, spec_of, all_starts: bool):
         assert structural.method != "explicit"
         # the game's own answer (before its counterexample is replayed: a face placement may be smaller
         # than the real rule's, which dominance makes harmless but the replay refuses)
-        game_answer = (explicit.product.winnable, explicit.worst_case_steps)
+        game_answer = (explicit.winnable, explicit.worst_case_steps)
         assert (structural.winnable, structural.worst_case_steps) == game_answer, (
             w.grid.flat_centre(int(cell)).tolist(), spec.period, spec.count)
         if explicit.winnable is False:
@@ -84,7 +84,7 @@ def test_case_2a_period_one_handles_3d():
         explicit = solve_case(world, spec, method="explicit")
         structural = solve_case(world, spec)
         assert structural.method == "period-one"
-        assert (structural.winnable, structural.worst_case_steps) == (explicit.product.winnable,
+        assert (structural.winnable, structural.worst_case_steps) == (explicit.winnable,
                                                                        explicit.worst_case_steps)
 
 
@@ -108,7 +108,7 @@ def test_a_timed_cut_is_a_real_win_of_the_environment(kind, seed):
         if schedule == "constant":
             explicit = solve_case(world, spec, method="explicit")
             if verdict.method == "timed-cut":
-                assert explicit.product.winnable is False
+                assert explicit.winnable is False
             else:
                 assert (verdict.winnable, verdict.worst_case_steps) == (explicit.winnable, explicit.worst_case_steps)
         if verdict.method == "timed-cut" and verdict.winnable is False:
@@ -227,17 +227,17 @@ def test_never_cut_is_a_real_win_within_its_bound(kind, seed):
                 blocked = world.static_blocked.copy()
                 blocked[list(placed)] = True
                 d = int(grid_distances(world.grid, blocked, world.start_cell)[world.goal_cell])
-                assert 0 <= d <= solution.steps - wait, (placed, d, solution.steps, wait)
+                assert 0 <= d <= solution.steps_upper - wait, (placed, d, solution.steps_upper, wait)
         verdict = solve_case(world, spec)
         planner_verdict = verdict if verdict.method == "never-cut" else None
         if planner_verdict is None:  # another method decided first; play the never-cut strategy itself
             from dataclasses import replace
 
-            planner_verdict = replace(verdict, product=solution, winnable=True, method="never-cut",
-                                      worst_case_steps=solution.steps)
+            planner_verdict = replace(verdict, result=solution, winnable=True, method="never-cut",
+                                      worst_case_steps=solution.steps_upper)
         planner = GamePlanner(verdict=planner_verdict)
         for run_seed in range(2):
             trace = run_on_the_go(world, spec, planner, seed=run_seed)
-            assert trace.outcome is Outcome.REACHED and trace.steps <= solution.steps
+            assert trace.outcome is Outcome.REACHED and trace.steps <= solution.steps_upper
         assert planner.fallbacks == 0
     assert found > 0

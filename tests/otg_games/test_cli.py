@@ -95,7 +95,7 @@ def test_plot_redraws_a_saved_trace(tmp_path, capsys):
 def test_human_output_names_cells_by_coordinates_and_counts_right(capsys):
     assert main(["counterexample", "tests/data/doorway-2a.toml"]) == 0
     out = capsys.readouterr().out
-    assert "after 1 move in a cycle of 2 moves" in out and "(1.8, 1.4) [4, 3]" in out
+    assert "after 2 moves in a cycle of 2 moves" in out and "(1.8, 1.4) [4, 3]" in out
     assert main(["simulate", "paper-2d", "--case", "1", "--count", "1", "--planner", "game"]) == 0
     out = capsys.readouterr().out
     assert "periods by the winning strategy and 0 wavefront fallbacks" in out
@@ -122,7 +122,7 @@ def test_solve_export_writes_a_parity_game_other_solvers_can_check(tmp_path, cap
 
     scenario = str(Path(__file__).resolve().parents[1] / "data" / "doorway-2a.toml")
     pg = tmp_path / "game.pg"
-    assert main(["solve", scenario, "--count", "1", "--method", "explicit", "--export", str(pg), "--json"]) == 0
+    assert main(["solve", scenario, "--count", "1", "--method", "face-product", "--export", str(pg), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["export"] == [str(pg), str(pg) + ".sol"]
     game, priority = read_pgsolver(pg)
@@ -136,7 +136,7 @@ def test_solve_export_writes_a_parity_game_other_solvers_can_check(tmp_path, cap
             v, succ = int(parts[0]), int(parts[2])
             assert succ in game.successors(v).tolist()
     assert main(["solve", scenario, "--export", str(pg)]) == 2
-    assert "add --method explicit" in capsys.readouterr().err
+    assert "add --method face-product" in capsys.readouterr().err
 
 
 def test_verdicts_table_decides_the_paper_experiments(capsys):

@@ -112,8 +112,9 @@ TINY = build_world([[0, 1.6], [0, 1.2]], 0.2, [0.2, 0.2], [1.4, 1.0], [[[0.4, 0.
     ],
 )
 def test_game_agrees_with_brute_force_on_tiny_worlds(kind, options):
+    # the brute force plays the game face (up to count cells, anywhere but the agent): the product on the face
     spec = build_case_spec(TINY, kind, **options)
-    verdict = solve_case(TINY, spec, method="explicit", verify=True)
+    verdict = solve_case(TINY, spec, method="face-product", verify=True)
     expected = brute_force_winning_cells(TINY, spec)
     got = set(np.flatnonzero(verdict.winning_cells()).tolist())
     assert got == expected
@@ -182,32 +183,41 @@ def test_mover_parked_at_the_doorway_is_a_real_trap():
     assert cx is not None and not cx.spurious
 
 
-def test_paper_case_4_coarse_counterexample_is_spurious_and_refinement_makes_it_real():
+def test_paper_case_4_coarse_counterexample_is_spurious_and_refinement_stops_at_the_step_face():
     # The cell-sized anchors let a mover reach the next cell in y from
     # anywhere in its anchor; from its real initial position it cannot.
-    from otg_games.counterexample import counterexample_of
+    from cases.methods.face import FaceProductMethod, _result
+    from cases.replay import replay_face_play
+    from cases.violations import NoFreePosition, UnreachablePosition
 
     w = get_world("paper-2d")
     spec = paper_case("4", w)
-    coarse = solve_case(w, spec, method="explicit", refine=False)
-    cx = counterexample_of(coarse, w, spec)
-    assert cx.spurious and "mover 0" in cx.reason and "step" in cx.reason
-    assert coarse.winnable is None and "over-approximates" in coarse.reason
-    # counterexample-guided refinement halves the anchors along y, mover 0 then mover 1, and stops there:
-    # the face on which every mover's step is a whole number of anchors, where the default solve starts
     model = build_case(w, spec)
     rules = model.rules
-    first = rules.refine(model, None, cx.reason)
+    coarse = rules.solve_product(model, method="explicit")
+    assert coarse.winnable is False
+    play = replay_face_play(model, coarse)
+    assert play.spurious and isinstance(play.violation, UnreachablePosition) and play.violation.mover == 0
+    assert "mover 0" in play.reason and "step" in play.reason
+    # counterexample-guided refinement halves the anchors along y, mover 0 then mover 1, and stops there:
+    # the face on which every mover's step is a whole number of anchors, where the face product starts
+    first = rules.refine(model, None, play.violation)
     assert first == (1, 0)
-    assert rules.refine(model, first, cx.reason.replace("mover 0", "mover 1")) == (1, 1)
-    assert rules.refine(model, (1, 1), cx.reason) is None
-    assert rules.step_refinement(model) == (1, 1)
-    # on that face the play is one the simulator can make
-    refined = solve_case(w, spec)
-    assert refined.winnable is False and "(1, 1)" in refined.reason
-    assert refined.product is None or refined.product.refinement == (1, 1)
-    real = counterexample_of(refined, w, spec)
-    assert not real.spurious and w.goal_cell not in real.trace.cells
+    other = UnreachablePosition(play.violation.change, 1, play.violation.anchor)
+    assert rules.refine(model, first, other) == (1, 1)
+    assert rules.refine(model, (1, 1), play.violation) is None
+    assert rules.refine(model, None, NoFreePosition(1, 0, ())) is None  # only an unreachable anchor is refined
+    from cases.kinds.case4 import step_refinement
+    assert step_refinement(model) == (1, 1)
+    # on that face the environment's play needs a mover on the robot's own cell: spurious too (issue 24)
+    step = rules.solve_product(model, method="explicit", refinement=(1, 1))
+    assert step.winnable is False
+    again = replay_face_play(model, step)
+    assert again.spurious and isinstance(again.violation, NoFreePosition)
+    # so the face product says unknown, naming the broken rule; the case is decided by another method
+    face = solve_case(w, spec, method="face-product")
+    assert face.winnable is None and "spurious" in face.reason
+    assert _result(FaceProductMethod(), model, step, 0.0).refinement == (1, 1)
 
 
 # ---------------------------------------------------------------- sizes
@@ -215,7 +225,7 @@ def test_size_guard_refuses_before_allocating():
     w = get_world("paper-2d")
     tracemalloc.start()
     with pytest.raises(GameTooLargeError, match="over the ceiling .* reduce it"):
-        solve_case(w, paper_case("1", w, count=2), method="explicit", max_gib=0.01)
+        solve_case(w, paper_case("1", w, count=2), method="face-product", max_gib=0.01)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     assert peak < 50 * 1024**2  # the 340k-vertex game itself would need far more
@@ -241,7 +251,7 @@ def test_strategies_win_and_counter_strategies_trap(seed, kind, period):
         return  # a wall on the start or goal: not a world
     region = [[0.4, 1.6], [0.0, 1.6]] if kind == "2a" else None
     spec = build_case_spec(world, kind, region=region, count=1, max_total=1, period=period)
-    verdict = solve_case(world, spec, method="explicit", verify=True)
+    verdict = solve_case(world, spec, method="face-product", verify=True)
     game, enc, sol = verdict.game, verdict.encoding, verdict.solution
     depth = verdict.depth
     starts = enc.planner_vertex(enc.free_cells, np.full(enc.free_cells.shape, enc.env.initial_state))
@@ -297,5 +307,5 @@ def test_the_game_planner_of_a_structurally_lost_case_is_the_wavefront_throughou
     assert planner.strategy_periods == 0 and planner.fallbacks == trace.summary()["replans"] > 0
     w3 = get_world("paper-3d-b")
     with pytest.raises(GameTooLargeError):
-        # unknown (joint-routes, which decides it, needs more than 0.2 GiB): no region to play or fall back from
+        # unknown (joint-routes, which decides it, needs more than 0.2 GiB): no strategy to play
         GamePlanner.for_case(w3, paper_case("4", w3), max_gib=0.2)

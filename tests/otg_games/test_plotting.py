@@ -82,7 +82,7 @@ def test_heatmap_needs_2d_and_draws():
     from otg_games.verdict import solve_case
 
     w = get_world("paper-2d")
-    art = plotting.plot_heatmap(solve_case(w, paper_case("static", w)))
+    art = plotting.plot_heatmap(solve_case(w, paper_case("static", w), method="face-product"))
     data = art["image"].get_array()  # rows are y, columns x
     ix, iy = w.grid.point_to_index(w.start)
     assert data[iy, ix] == 43  # the start is 43 moves from the goal in the static world

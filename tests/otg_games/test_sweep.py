@@ -115,11 +115,12 @@ def test_the_game_planner_solves_each_combination_once_per_process(monkeypatch):
 def test_a_combination_without_a_strategy_gives_error_rows_with_the_reason(monkeypatch):
     import otg_games.sweep as sweep_module
 
-    from cases.kinds.case4 import Case4
+    from cases import get_case_kind
 
     monkeypatch.setattr(sweep_module, "_VERDICTS", {})
     # without joint-routes paper-3d-b's case 4 is unknown, and its mover game would not fit
-    monkeypatch.setattr(Case4, "joint_routes", lambda self, model, **kwargs: None)
+    kind = get_case_kind("4")
+    monkeypatch.setattr(kind, "methods", tuple(m for m in kind.methods if m != "joint-routes"))
     rows = run_chunk("paper-3d-b", "4", "game", 0, {}, [0, 1], 0, 5)
     assert [r["outcome"] for r in rows] == ["error", "error"]
     assert "GameTooLargeError" in rows[0]["message"] or "too large" in rows[0]["message"].lower()

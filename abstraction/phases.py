@@ -1,0 +1,211 @@
+"""The distortion schedule as a small automaton over "phases" (steps since the last change).
+
+A planner vertex of an explicit game carries its phase: which period it is
+in and how many moves of it are made.  Under a constant period T there is
+one period type; under the paper's schedule (T <- T * i) the periods are
+T, T, 2T, 6T, 24T, ... so the change index is part of the state.
+
+Two facts keep the automaton finite and small, without changing any value:
+
+* **Long periods are compressed.**  A period of L moves is represented by
+  ``min(L, cap)`` phases, its first moves, and the remaining ``L - cap``
+  moves (spent waiting) are charged at once when it ends (the
+  :attr:`PhaseTable.delay` of its type).  With
+  ``cap`` at least the longest walk that can matter (every cell of a
+  component can be reached, and every set of cells covered, within ``cap``
+  moves), a robot can do in ``cap`` moves whatever it could do in ``L``:
+  reach the goal (a distance is below ``cap``), or be anywhere of its
+  component at the change, having covered any set of cells it could have
+  covered.
+* **The tail is merged.**  Once a period is at least ``cap`` long, every
+  later one is too (the periods never shrink), so from then on every
+  period has the same shape; the automaton keeps one tail type that
+  repeats.  Who wins does not depend on the merge.  The merged tail charges
+  the first tail period's delay at every tail change, which is below the
+  real one for later changes, so a value at or beyond the first tail
+  change (:attr:`PhaseTable.tail_change_time`) is only a lower bound;
+  every value below it is exact (the plays that realise it never reach a
+  tail change).
+
+>>> table = build_phases(1, "paper", cap=8)
+>>> table.lengths, table.tail_merged, table.tail_change_time      # 1, 1, 2, 6, then 24 >= 8
+((1, 1, 2, 6, 24), True, 34)
+>>> build_phases(3, "constant", cap=8).n_phases                    # c = 0, 1, 2; and "settled"
+4
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from abstraction.errors import InputError
+
+__all__ = ["PhaseTable", "build_phases"]
+
+
+@dataclass(frozen=True, eq=False)
+class PhaseTable:
+    """The phases of a schedule (see the module docstring).
+
+    Attributes
+    ----------
+    lengths : tuple of int
+        The real length of each period type (the last one repeats).
+    kept : tuple of int
+        Phases kept per type: ``min(length, cap)``.
+    offset : int64[n_types]
+        The first phase of each type.
+    phase_type, phase_moves : int64[n_phases]
+        The type and the moves made so far of each phase (-1 for settled).
+    next_phase : int64[n_phases]
+        The phase after a move that does not end the period.
+    ends_period : bool[n_phases]
+        A move from this phase ends its period (the environment changes).
+    next_type : int64[n_types]
+        The type of the period after each one.
+    delay : int64[n_types]
+        Moves charged at once when a period of this type ends.
+    settled : int
+        The one phase of an environment that can no longer change.
+    tail_merged : bool
+        The last type stands for every later period (the paper's schedule).
+    tail_change_time : int or None
+        Moves until the first change of the merged tail: values from the
+        start below it are exact (None: constant schedule, all exact).
+    cap : int
+    """
+
+    lengths: tuple[int, ...]
+    kept: tuple[int, ...]
+    offset: np.ndarray
+    phase_type: np.ndarray
+    phase_moves: np.ndarray
+    next_phase: np.ndarray
+    ends_period: np.ndarray
+    next_type: np.ndarray
+    delay: np.ndarray
+    settled: int
+    tail_merged: bool
+    tail_change_time: int | None
+    cap: int
+
+    @property
+    def n_phases(self) -> int:
+        """Phases, the settled one included."""
+        return int(self.phase_type.shape[0])
+
+    @property
+    def n_types(self) -> int:
+        """Period types."""
+        return len(self.lengths)
+
+    def first_phase(self, period_type: int) -> int:
+        """The phase at the start of a period of ``period_type``.
+
+        Parameters
+        ----------
+        period_type : int
+            A period type.
+
+        Returns
+        -------
+        int
+        """
+        return int(self.offset[period_type])
+
+    def phase_at(self, changes: int, moves_since: int) -> int:
+        """The phase after ``changes`` changes and ``moves_since`` moves since the last (-1: in the delay).
+
+        The kept phases are a period's first moves; its remaining moves,
+        charged at once, are the delay, which a robot spends waiting in
+        place (there is nothing left to do: a walk that matters fits in the
+        kept moves).
+
+        Parameters
+        ----------
+        changes : int
+            Environment changes so far.
+        moves_since : int
+            Agent moves since the last change (or the start).
+
+        Returns
+        -------
+        int
+            A phase, or -1 when the period's kept moves are spent.
+
+        Raises
+        ------
+        InputError
+            When ``moves_since`` is not below the period's length.
+        """
+        kind = min(int(changes), self.n_types - 1)
+        length = self.lengths[kind]
+        if not 0 <= moves_since < length:
+            raise InputError(f"{moves_since} moves since the last change, but period {changes + 1} has {length}")
+        if moves_since >= self.kept[kind]:
+            return -1
+        return int(self.offset[kind] + moves_since)
+
+
+def build_phases(period: int, schedule: str, cap: int, *, max_types: int = 64, min_types: int = 0) -> PhaseTable:
+    """The phase automaton of ``schedule`` starting at ``period``, compressed at ``cap``.
+
+    Parameters
+    ----------
+    period : int
+        The first T.
+    schedule : {"constant", "paper"}
+        Fixed T, or T <- T * i.
+    cap : int
+        The longest walk that can matter (see the module docstring).
+    max_types : int
+        At most this many period types before the tail (the paper's periods
+        pass any cap after a few).
+    min_types : int
+        At least this many before the tail (the paper's schedule): more
+        changes kept apart, for values beyond the first tail change.
+
+    Returns
+    -------
+    PhaseTable
+
+    Raises
+    ------
+    InputError
+        For a non-positive period or cap, or an unknown schedule.
+    """
+    if int(period) < 1 or int(cap) < 1:
+        raise InputError(f"period and cap must be at least 1, got {period} and {cap}")
+    if schedule not in ("constant", "paper"):
+        raise InputError(f"schedule must be 'constant' or 'paper', got {schedule!r}")
+    period, cap = int(period), int(cap)
+    if schedule == "constant":
+        lengths = [period]
+        merged = False
+    else:
+        lengths, length, i = [], period, 1
+        while (length < cap or len(lengths) < min_types) and len(lengths) < max_types:
+            lengths.append(length)
+            length *= i
+            i += 1
+        lengths.append(length)
+        merged = True
+    kept = [min(length, cap) for length in lengths]
+    offset = np.concatenate([[0], np.cumsum(kept)[:-1]]).astype(np.int64)
+    n = int(sum(kept))
+    phase_type = np.concatenate([np.full(k, j, dtype=np.int64) for j, k in enumerate(kept)] + [[-1]])
+    phase_moves = np.concatenate([np.arange(k, dtype=np.int64) for k in kept] + [[-1]])
+    last = np.zeros(n + 1, dtype=bool)
+    last[offset + np.asarray(kept) - 1] = True
+    next_phase = np.where(last, -1, np.arange(n + 1) + 1)
+    next_phase[n] = n
+    last[n] = False
+    next_type = np.minimum(np.arange(len(lengths)) + 1, len(lengths) - 1).astype(np.int64)
+    delay = np.asarray([length - k for length, k in zip(lengths, kept)], dtype=np.int64)
+    tail_time = int(sum(lengths)) if merged else None
+    return PhaseTable(lengths=tuple(lengths), kept=tuple(kept), offset=offset, phase_type=phase_type,
+                      phase_moves=phase_moves, next_phase=next_phase.astype(np.int64), ends_period=last,
+                      next_type=next_type, delay=delay, settled=n, tail_merged=merged, tail_change_time=tail_time,
+                      cap=cap)
