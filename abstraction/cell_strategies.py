@@ -14,7 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from abstraction.grid import Grid
 from abstraction.moves import Connectivity, flat_offsets, legal_moves
 from abstraction.search import bfs_distances
 from abstraction.strategy import StatelessStrategy, StrategyView
@@ -127,7 +126,7 @@ class GreedyOnValues(StatelessStrategy):
         -------
         int64[2] or None
         """
-        grid, blocked, cell, goal, changes = view.grid, view.blocked, view.cell, view.goal, view.changes
+        grid, blocked, cell = view.grid, view.blocked, view.cell
         legal = legal_moves(grid, blocked, corner_cutting=self.corner_cutting, connectivity=self.connectivity)
         dest = int(cell) + flat_offsets(grid, self.connectivity)
         ok = legal[cell]
@@ -163,7 +162,7 @@ class FollowRounds(StatelessStrategy):
         -------
         int64[k] or None
         """
-        grid, blocked, cell, goal, changes = view.grid, view.blocked, view.cell, view.goal, view.changes
+        blocked, cell, changes = view.blocked, view.cell, view.changes
         arena = self.solver.arena
         placement = frozenset(np.flatnonzero(blocked & ~arena.static_blocked).tolist())
         value, path = self.solver.period(changes + 1, int(cell), placement)
@@ -201,7 +200,7 @@ class WaitThenDescend(StatelessStrategy):
         -------
         int64[k] or None
         """
-        grid, blocked, cell, goal, changes = view.grid, view.blocked, view.cell, view.goal, view.changes
+        cell, changes = view.cell, view.changes
         if changes < self.changes:
             return np.asarray([int(cell)], dtype=np.int64)
         return ReachThenDescend([], self.corner_cutting, self.connectivity).plan(view)
@@ -236,7 +235,7 @@ class TimedRoute(StatelessStrategy):
         -------
         int64[k] or None
         """
-        grid, blocked, cell, goal, changes = view.grid, view.blocked, view.cell, view.goal, view.changes
+        cell, changes = view.cell, view.changes
         end = len(self.route) - 1
         now = 0 if changes == 0 else (self.change_times[changes - 1] if changes <= len(self.change_times) else end)
         now = min(now, end)

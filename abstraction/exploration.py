@@ -60,7 +60,7 @@ _STAGE_MASK = np.uint64((1 << _STAGE_BITS) - 1)
 # bytes per explored vertex while exploring and solving: the row table (row, hash, id, merges), the edge
 # lists, the CSR with its reverse, the attractor's and minimax's arrays (measured in the tests)
 _BYTES_PER_VERTEX_BASE = 160
-_BYTES_PER_EDGE = 40
+_BYTES_PER_EDGE = 56
 
 
 def pack_bits(mask: np.ndarray) -> np.ndarray:
@@ -128,12 +128,15 @@ class ExplicitRule(Protocol):
     covered_cells : bool[n_cells] or None
         The cells whose being covered by the robot changes what the
         environment may do (None: the covered path never matters).
+    max_branching : int
+        The most choices one stage of a change offers (sizes the batches).
     """
 
     n_words: int
     n_stages: int
     memoryless: bool
     covered_cells: np.ndarray | None
+    max_branching: int
 
     def initial_words(self) -> np.ndarray:
         """uint64[n_words]: the environment's initial state."""
@@ -437,20 +440,21 @@ def explore_game(rule: ExplicitRule, grid: Grid, static_blocked: np.ndarray, sta
             rows = table.rows[ids]
             kind = (rows[:, 0] >> np.uint64(63)).astype(np.int64)
             for k, expand in ((VERTEX_PLANNER, _planner_children), (VERTEX_ENVIRONMENT, _env_children)):
-                sel = kind == k
-                if not sel.any():
-                    continue
-                parent, children = expand(rule, rows[sel], goal, phases, static_legal, offsets, sweeps, n_words,
-                                          covered_index, cov_bit_word, cov_bit_value, cov_words)
-                child_ids = table.add(children)
-                src_parts.append(ids[sel][parent])
-                dst_parts.append(child_ids)
-                n_edges += child_ids.shape[0]
-            if over_budget():
-                raise ExplorationBudgetExceeded(len(table), max_states)
+                sel = np.flatnonzero(kind == k)
+                # a batch's children stay within about two million rows (a draw may have many sets)
+                per = max(1, (1 << 21) // max(1, int(getattr(rule, "max_branching", 64)) if k else 27))
+                for s0 in range(0, sel.shape[0], per):
+                    part = sel[s0 : s0 + per]
+                    parent, children = expand(rule, rows[part], goal, phases, static_legal, offsets, sweeps,
+                                              n_words, covered_index, cov_bit_word, cov_bit_value, cov_words)
+                    child_ids = table.add(children)
+                    src_parts.append(ids[part][parent])
+                    dst_parts.append(child_ids)
+                    n_edges += child_ids.shape[0]
+                    if over_budget():
+                        raise ExplorationBudgetExceeded(len(table), max_states)
         frontier = np.arange(known, len(table), dtype=np.int64)
     rows = table.rows.copy()
-    n = rows.shape[0]
     src = np.concatenate(src_parts) if src_parts else np.zeros(0, np.int64)
     dst = np.concatenate(dst_parts) if dst_parts else np.zeros(0, np.int64)
     kind = (rows[:, 0] >> np.uint64(63)).astype(np.int8)

@@ -442,6 +442,61 @@ class Grid(CellIndexing):
             out &= inside.reshape(view)
         return out.reshape(lo.shape[0], self.n_cells)  # explicit: no boxes gives (0, n_cells)
 
+    def box_cell_lists(self, lo: np.ndarray, hi: np.ndarray, rule: str | None = None) -> np.ndarray:
+        """One row per box: the flat cells it blocks (as :meth:`cells_of_each_box`), -1 padded.
+
+        Memory is the boxes times the cells one box can block, never the
+        whole grid per box (a 3D mover's thousands of positions on a grid of
+        tens of thousands of cells).
+
+        Parameters
+        ----------
+        lo, hi : float array (k, n)
+            The boxes' lower and upper corners (``lo <= hi``).
+        rule : {"overlap", "touch"}, optional
+            Default: the grid's ``obstacle_rule``.
+
+        Returns
+        -------
+        int64[k, width]
+
+        Raises
+        ------
+        InputError
+            For an unknown rule.
+
+        Examples
+        --------
+        >>> grid = Grid([[0, 1.2], [0, 0.8]], 0.2)
+        >>> grid.box_cell_lists(np.array([[0.4, 0.0]]), np.array([[0.8, 0.8]])).tolist()
+        [[2, 3]]
+        """
+        rule = self.obstacle_rule if rule is None else rule
+        if rule not in OBSTACLE_RULES:
+            raise InputError(f"rule must be one of {list(OBSTACLE_RULES)}, got {rule!r}")
+        lo = np.atleast_2d(np.asarray(lo, dtype=float))
+        hi = np.atleast_2d(np.asarray(hi, dtype=float))
+        w = self.cell_width
+        rel_lo, rel_hi = (lo - self.lo) / w, (hi - self.lo) / w
+        if rule == "overlap":
+            first = np.floor(rel_lo + 1e-9).astype(np.int64)
+            stop = np.ceil(rel_hi - 1e-9).astype(np.int64)
+        else:
+            first = np.ceil(rel_lo - 1 - 1e-9).astype(np.int64)
+            stop = np.floor(rel_hi + 1e-9).astype(np.int64) + 1
+        shape = np.asarray(self.shape)
+        first, stop = np.clip(first, 0, shape), np.clip(stop, 0, shape)
+        length = np.maximum(stop - first, 0)
+        span = [int(length[:, d].max(initial=0)) for d in range(self.ndim)]
+        k = lo.shape[0]
+        if k == 0 or 0 in span:
+            return np.full((k, 1), -1, dtype=np.int64)
+        steps = np.stack(np.meshgrid(*[np.arange(s) for s in span], indexing="ij"), axis=-1).reshape(-1, self.ndim)
+        index = first[:, None, :] + steps[None, :, :]
+        valid = np.all(steps[None, :, :] < length[:, None, :], axis=2)
+        flat = index @ self.strides
+        return np.where(valid, flat, -1).astype(np.int64)
+
     def blocked_by_boxes(self, boxes: Any, rule: str | None = None) -> np.ndarray:
         """Cells blocked by any of the closed boxes, under the grid's obstacle rule.
 

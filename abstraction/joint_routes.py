@@ -219,6 +219,8 @@ def _deadline_sets(zm: _ZoneMoves, safe: np.ndarray, done_by: np.ndarray) -> np.
     down to 0, every value at once.
     """
     words = safe.shape[2]
+    if safe.shape[0] == 0 or zm.cells.shape[0] == 0:  # no move left, or no zone cell: no route ends in time
+        return np.zeros((zm.cells.shape[0], words), dtype=np.uint64)
     ones = safe[0, -1]
     deadline = safe.shape[0] - 1
     won = np.zeros((zm.cells.shape[0], words), dtype=np.uint64)

@@ -85,7 +85,8 @@ def unpack_cells(words: np.ndarray, n_cells: int) -> np.ndarray:
     return bits[..., :n_cells].astype(bool)
 
 
-def shift_cells(x: np.ndarray, d: int) -> np.ndarray:
+def shift_cells(x: np.ndarray, d: int, out: np.ndarray | None = None, scratch: np.ndarray | None = None
+                ) -> np.ndarray:
     """The rows with bit a taken from bit a + d of ``x`` (zero where that is outside the row).
 
     Parameters
@@ -94,26 +95,43 @@ def shift_cells(x: np.ndarray, d: int) -> np.ndarray:
         Packed rows.
     d : int
         The cell offset.
+    out, scratch : uint64[..., w], optional
+        Buffers to write into (no allocation on the hot path); ``out`` must not be ``x``.
 
     Returns
     -------
     uint64[..., w]
     """
-    if d == 0:
-        return x.copy()
     w = x.shape[-1]
-    q, r = divmod(abs(int(d)), 64)
-    out = np.zeros_like(x)
-    if q >= w:
+    out = np.empty_like(x) if out is None else out
+    if d == 0:
+        np.copyto(out, x)
         return out
+    q, r = divmod(abs(int(d)), 64)
+    if q >= w:
+        out[...] = 0
+        return out
+    r64, back = np.uint64(r), np.uint64(64 - r)
     if d > 0:
-        out[..., : w - q] = x[..., q:] >> np.uint64(r)
+        np.right_shift(x[..., q:], r64, out=out[..., : w - q])
+        out[..., w - q:] = 0
         if r and w - q - 1 > 0:
-            out[..., : w - q - 1] |= x[..., q + 1:] << np.uint64(64 - r)
+            part = out[..., : w - q - 1] if scratch is None else scratch[..., : w - q - 1]
+            if scratch is None:
+                out[..., : w - q - 1] |= x[..., q + 1:] << back
+            else:
+                np.left_shift(x[..., q + 1:], back, out=part)
+                out[..., : w - q - 1] |= part
     else:
-        out[..., q:] = x[..., : w - q] << np.uint64(r)
+        np.left_shift(x[..., : w - q], r64, out=out[..., q:])
+        out[..., :q] = 0
         if r and w - q - 1 > 0:
-            out[..., q + 1:] |= x[..., : w - q - 1] >> np.uint64(64 - r)
+            if scratch is None:
+                out[..., q + 1:] |= x[..., : w - q - 1] >> back
+            else:
+                part = scratch[..., : w - q - 1]
+                np.right_shift(x[..., : w - q - 1], back, out=part)
+                out[..., q + 1:] |= part
     return out
 
 
@@ -147,8 +165,8 @@ class MoverAxes:
         return int(np.prod(self.shape))
 
 
-def mover_bits_bytes(n_cells: int, movers, period: int) -> int:
-    """An upper bound of the bit game's peak memory (its sets, ranks and temporaries).
+def mover_bits_bytes(n_cells: int, movers, period: int, *, ranks: bool = True) -> int:
+    """An upper bound of the bit game's peak memory (its sets, ranks and temporaries; no swept-cell masks).
 
     Parameters
     ----------
@@ -158,6 +176,8 @@ def mover_bits_bytes(n_cells: int, movers, period: int) -> int:
         The movers.
     period : int
         The constant period T.
+    ranks : bool
+        With every vertex's value kept (:func:`solve_mover_bits`).
 
     Returns
     -------
@@ -166,9 +186,9 @@ def mover_bits_bytes(n_cells: int, movers, period: int) -> int:
     joint = int(np.prod([m.n_positions for m in movers], dtype=object))
     words = max(1, -(-n_cells // 64))
     one_set = joint * words * 8
-    sets = (2 * period + len(movers) + 6) * one_set
-    ranks = (period + 1) * joint * n_cells * 2
-    return int(sets + ranks + joint * n_cells)
+    sets = (3 * period + 2 * len(movers) + 10) * one_set
+    kept = (period + 1) * joint * n_cells * 2 if ranks else 0
+    return int(sets + kept + joint * n_cells)
 
 
 @dataclass(frozen=True, eq=False)
@@ -197,6 +217,9 @@ class MoverBits:
     complete : bool
         The iteration ran to its fixed point (every vertex's value is known).
     iterations : int
+        Iterations run.
+    word_ops : int
+        64-bit word operations they counted (the work the budget counts).
     """
 
     movers: tuple[MoverAxes, ...]
@@ -208,6 +231,7 @@ class MoverBits:
     start_value: int
     complete: bool
     iterations: int
+    word_ops: int = 0
 
     @property
     def joint_shape(self) -> tuple[int, ...]:
@@ -246,7 +270,8 @@ def _broadcast(mask: np.ndarray, mover: int, movers) -> np.ndarray:
 
 def solve_mover_bits(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, movers, period: int = 1, *,
                      corner_cutting: bool | None = None, connectivity: Connectivity = "full",
-                     max_iterations: int = UNWON - 1, keep_off: np.ndarray | None = None) -> MoverBits:
+                     max_iterations: int = UNWON - 1, keep_off: np.ndarray | None = None, ranks: bool = True,
+                     max_word_ops: int | None = None, mask_bytes: int = 1 << 30) -> MoverBits:
     """Solve the game against the movers by bit rows (module docstring).
 
     Parameters
@@ -270,6 +295,16 @@ def solve_mover_bits(grid: Grid, static_blocked: np.ndarray, start: int, goal: i
     keep_off : bool[n_cells], optional
         Cells no mover may move onto (a weaker environment: a position that
         would block one of them is no move; see :func:`trap_cells`).
+    ranks : bool
+        Keep every vertex's value (the strategy needs them; a proof of the
+        environment's win does not: its sets suffice).
+    max_word_ops : int, optional
+        Work budget in 64-bit word operations (counted from the sizes, so
+        the same on every machine); past it the run stops incomplete.
+    mask_bytes : int
+        Precompute each move's legality over every joint position when it
+        fits in this many bytes (one shift per move per iteration instead of
+        one per swept cell).
 
     Returns
     -------
@@ -301,16 +336,39 @@ def solve_mover_bits(grid: Grid, static_blocked: np.ndarray, start: int, goal: i
         not_a_move = np.where(allowed, np.uint64(0), _ALL)[:, None] * np.ones(ok_move[0].shape[0], dtype=np.uint64)
         neutral.append(_broadcast(not_a_move, i, movers) | covers[i])
 
+    sweeping = [m for m in range(1, ms.n_moves) if not corner_cutting and ms.sweeps[m]]
+    one_set = int(np.prod(joint_shape, dtype=object)) * ok_move[0].shape[0] * 8
+    masks = {}
+    if len(sweeping) * one_set <= mask_bytes:  # each diagonal's swept cells, free for every joint position
+        for m in sweeping:
+            mask = np.broadcast_to(ok_move[m], free.shape).copy()
+            for sub in ms.sweeps[m]:
+                mask &= shift_cells(free, int(offsets[sub]))
+            masks[m] = mask
+
+    buf, buf2, scratch = np.empty_like(free), np.empty_like(free), np.empty_like(free)
+
     def planner_pre(x: np.ndarray) -> np.ndarray:
         """Vertices with a legal move into ``x`` (the goal counts as won)."""
         target = (x | goal_bits) & free
         out = target.copy()  # "stay" (the cell itself, free)
         for m in range(1, ms.n_moves):
-            got = shift_cells(target, int(offsets[m])) & ok_move[m]
-            for sub in ([] if corner_cutting else ms.sweeps[m]):
-                got &= shift_cells(free, int(offsets[sub]))
+            got = shift_cells(target, int(offsets[m]), buf, scratch)
+            if m in masks:
+                got &= masks[m]
+            else:
+                got &= ok_move[m]
+                for sub in ([] if corner_cutting else ms.sweeps[m]):
+                    got &= shift_cells(free, int(offsets[sub]), buf2, scratch)
             out |= got
-        return out & free
+        out &= free
+        return out
+
+    # word operations of one iteration: a shift and two masks per move and layer, a window per mover axis
+    per_iteration = one_set // 8 * (period * (4 * ms.n_moves + 4) + sum(2 * int(r.sum()) + 3 for r in
+                                                                         (m.reach for m in movers)))
+    if max_word_ops is not None:
+        max_iterations = min(max_iterations, max(1, int(max_word_ops) // max(1, per_iteration)))
 
     def erode(y: np.ndarray, i: int) -> np.ndarray:
         """Mover i's choice: won where every position within reach (a move) leads into ``y``, staying too."""
@@ -335,21 +393,25 @@ def solve_mover_bits(grid: Grid, static_blocked: np.ndarray, start: int, goal: i
         return y & stay
 
     start_index = tuple(s for m in movers for s in np.unravel_index(m.initial, m.shape))
-    rank = np.full((period,) + joint_shape + (n,), UNWON, dtype=np.uint16)
-    env_rank = np.full(joint_shape + (n,), UNWON, dtype=np.uint16)
+    rank_shape = (period,) + joint_shape + (n,) if ranks else (period,) + (1,) * len(joint_shape) + (1,)
+    rank = np.full(rank_shape, UNWON, dtype=np.uint16)
+    env_rank = np.full(rank_shape[1:], UNWON, dtype=np.uint16)
     layers = [np.broadcast_to(goal_bits, joint_shape + goal_bits.shape).copy() & free for _ in range(period)]
-    for c in range(period):
-        rank[(c,) + (slice(None),) * len(joint_shape) + (goal,)] = 0
+    if ranks:
+        for c in range(period):
+            rank[(c,) + (slice(None),) * len(joint_shape) + (goal,)] = 0
     stages = [None] * len(movers)
     k, complete = 0, False
     start_value = 0 if start == goal else -1
+    before_env = np.zeros_like(layers[0])
     while start_value < 0 and k < max_iterations:
         y = layers[0] | goal_bits
         for i in reversed(range(len(movers))):
             y = erode(y, i)
             stages[i] = y
-        fresh_env = unpack_cells(stages[0], n) & (env_rank == UNWON)
-        env_rank[fresh_env] = k
+        if ranks:
+            _stamp(env_rank, stages[0] & ~before_env, k, n)
+        before_env = stages[0]
         new = []
         for c in range(period):
             nxt = layers[c + 1] if c + 1 < period else stages[0]
@@ -358,9 +420,10 @@ def solve_mover_bits(grid: Grid, static_blocked: np.ndarray, start: int, goal: i
         changed = False
         for c in range(period):
             grown = new[c] & ~layers[c]
-            if grown.any():
-                changed = True
-                rank[c][unpack_cells(grown, n)] = k
+            if ranks:
+                changed |= _stamp(rank[c], grown, k, n)
+            else:
+                changed |= bool(grown.any())
         layers = new
         if (unpack_cells(layers[0][start_index][None, :], n)[0, start]):
             start_value = k
@@ -368,7 +431,27 @@ def solve_mover_bits(grid: Grid, static_blocked: np.ndarray, start: int, goal: i
             complete = True
             break
     return MoverBits(movers=movers, n_cells=n, period=period, rank=rank, env_rank=env_rank,
-                     won=layers + stages, start_value=int(start_value), complete=complete, iterations=k)
+                     won=layers + stages, start_value=int(start_value), complete=complete, iterations=k,
+                     word_ops=int(k * per_iteration))
+
+
+def _stamp(rank: np.ndarray, bits: np.ndarray, value: int, n_cells: int) -> bool:
+    """Write ``value`` into ``rank`` (positions x cells) at the set bits of ``bits``; whether any was set.
+
+    Only the non-zero words are unpacked: a level adds few vertices.
+    """
+    flat = bits.reshape(-1)
+    nonzero = np.flatnonzero(flat)
+    if not nonzero.shape[0]:
+        return False
+    words = bits.shape[-1]
+    unpacked = np.unpackbits(flat[nonzero].view(np.uint8).reshape(-1, 8), axis=1, bitorder="little").astype(bool)
+    which, bit = np.nonzero(unpacked)
+    cell = (nonzero[which] % words) * 64 + bit
+    joint = nonzero[which] // words
+    keep = cell < n_cells
+    rank.reshape(-1, n_cells)[joint[keep], cell[keep]] = value
+    return True
 
 
 @dataclass(frozen=True, eq=False)

@@ -28,16 +28,15 @@ the face allows: the face over-approximates the simulator.
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
 from abstraction.env_model import EnvModel
-from abstraction.grid import Grid
-from abstraction.moves import flat_offsets, legal_moves_batch
-from abstraction.search import grid_distances
+from abstraction.grid import Grid, corner_rule
+from abstraction.moves import flat_offsets, legal_moves, legal_moves_batch, move_set
+from abstraction.mover_bits import pack_cells, shift_cells
 from solvers import expand_ranges
 
 __all__ = ["ReachableOccupancy", "FrozenBound", "outrun_route", "frozen_worst_distance"]
@@ -194,13 +193,13 @@ class FrozenBound:
 
 
 def frozen_worst_distance(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, reach: ReachableOccupancy,
-                          k: int, *, max_states: int = 50_000, corner_cutting: bool | None = None
+                          k: int, *, max_states: int = 20_000_000, corner_cutting: bool | None = None
                           ) -> FrozenBound | None:
     """The longest shortest path from ``start`` over every joint value reachable in ``k`` changes, or None.
 
     None when some reachable value cuts ``start`` off the goal, or when
-    there are more than ``max_states`` joint values (each is one
-    breadth-first search).
+    there are more than ``max_states`` joint values (searched all at once,
+    bit-parallel: :func:`worst_distance_over_joint`).
 
     Parameters
     ----------
@@ -217,20 +216,81 @@ def frozen_worst_distance(grid: Grid, static_blocked: np.ndarray, start: int, go
     FrozenBound or None
     """
     per_comp = [np.flatnonzero(v) for v in reach.values(k)]
-    states = int(np.prod([p.shape[0] for p in per_comp])) if per_comp else 1
-    if states > max_states:
+    states = int(np.prod([p.shape[0] for p in per_comp], dtype=object)) if per_comp else 1
+    words = -(-grid.n_cells // 64)
+    if states > max_states or states * words > _MAX_JOINT_WORDS:
         return None
-    worst = 0
     never = reach.never if reach.never is not None else np.zeros(grid.n_cells, dtype=bool)
-    comps = reach.env.components
-    for combo in itertools.product(*per_comp):
-        blocked = static_blocked.copy()
-        for comp, value in zip(comps, combo):
-            blocked |= comp.occupancy[value] & ~never
-        if blocked[start]:
-            blocked[start] = False  # the robot's own cell: no obstacle enters it
-        d = int(grid_distances(grid, blocked, goal, corner_cutting=corner_cutting)[start])
-        if d < 0:
-            return None
-        worst = max(worst, d)
-    return FrozenBound(distance=worst, states=states)
+    occupancies = [comp.occupancy[values] & ~never[None, :] for comp, values in zip(reach.env.components, per_comp)]
+    worst = worst_distance_over_joint(grid, static_blocked, start, goal, occupancies, corner_cutting=corner_cutting)
+    return None if worst < 0 else FrozenBound(distance=worst, states=states)
+
+
+#: The largest joint set (values x words of cells) the bit-parallel search keeps (about 1 GiB a set).
+_MAX_JOINT_WORDS = 1 << 27
+
+
+def worst_distance_over_joint(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, occupancies, *,
+                              corner_cutting: bool | None = None) -> int:
+    """The longest shortest path from ``start`` to ``goal`` over every joint value, all at once (-1: some cut off).
+
+    A breadth-first search over bit rows: one row of cells per joint value
+    (a value of each component, any combination), every row searched
+    together; the start is never blocked (no obstacle enters the robot's
+    cell).
+
+    Parameters
+    ----------
+    grid : Grid
+        The grid.
+    static_blocked : bool[n_cells]
+        Static obstacles.
+    start, goal : int
+        Flat cells.
+    occupancies : sequence of bool[n_values_i, n_cells]
+        Each component's cells per value.
+    corner_cutting : bool, optional
+        Default: the grid's rule.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> from abstraction import Grid
+    >>> grid = Grid([[0, 1.2], [0, 0.4]], 0.2)                     # 3 x 1
+    >>> worst_distance_over_joint(grid, np.zeros(3, bool), 0, 2, [np.array([[0, 0, 0], [0, 1, 0]], bool)])
+    -1
+    """
+    corner_cutting = corner_rule(grid, corner_cutting)
+    ms = move_set(grid.ndim)
+    offsets = ms.offsets @ grid.strides
+    static_legal = legal_moves(grid, static_blocked, corner_cutting=corner_cutting)
+    ok_move = [pack_cells(static_legal[:, m]) for m in range(ms.n_moves)]
+    shape = tuple(o.shape[0] for o in occupancies)
+    words = ok_move[0].shape[0]
+    blocked = np.zeros(shape + (words,), dtype=np.uint64)
+    for i, occ in enumerate(occupancies):
+        view = [1] * len(shape) + [words]
+        view[i] = shape[i]
+        blocked = blocked | pack_cells(occ).reshape(view)
+    free = ~blocked & pack_cells(~np.asarray(static_blocked, dtype=bool)[None, :])[0]
+    start_bit = pack_cells(np.eye(1, grid.n_cells, start, dtype=bool))[0]
+    free |= start_bit
+    reached = np.broadcast_to(start_bit, free.shape).copy()
+    word, bit = divmod(goal, 64)
+    d = 0
+    while True:
+        done = (reached[..., word] >> np.uint64(bit)) & np.uint64(1)
+        if done.all():
+            return d
+        grown = reached.copy()
+        for m in range(1, ms.n_moves):
+            got = shift_cells(reached & ok_move[m], -int(offsets[m])) & free
+            for sub in ([] if corner_cutting else ms.sweeps[m]):
+                got &= shift_cells(free, int(offsets[sub]) - int(offsets[m]))
+            grown |= got
+        if np.array_equal(grown, reached):
+            return -1
+        reached, d = grown, d + 1

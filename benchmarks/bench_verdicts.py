@@ -1,17 +1,24 @@
-"""The paper's 36 experiments, each decided; the explicit product beside wherever it fits.  Prints a table.
+"""The paper's 36 experiments and 24 held-out variants, each decided; the explicit game beside.  Prints tables.
 
-    python benchmarks/bench_verdicts.py [--schedule both|constant|paper] [--no-explicit] [--json]
+    python benchmarks/bench_verdicts.py [--table paper|variants|both] [--schedule both|constant|paper]
+                                        [--no-explicit] [--json]
 
 Every experiment (3 worlds x static and cases 1-4 with the paper's
 parameters, under the constant schedule and the paper's) runs in a fresh
 worker process (``otg_games.experiments``): its verdict, worst-case steps
-(the minimax number of agent moves; "<=" marks an upper bound), the method
+(the minimax number of robot moves under the simulator's rule: one number
+when exact, else the proved bounds "lower..upper"), the method
 that decided it, wall seconds and the worker's peak resident memory.  The
 explicit columns run the same experiment through the product game and its
 attractor (``method="explicit"``): "refused" where it does not fit in
 4 GiB or cannot represent the schedule.  One run per experiment (the
 structural methods are deterministic; the times are single wall-clock
 measurements on a shared machine).
+
+The variants table (``otg_games.variants``: a third mover, the walls
+moved, movers as fast as the robot, other counts and caps) is the check
+that the engine was not fitted to the 36: its steps are the bounds of the
+real minimax each method proves ("43..89": at least 43, at most 89).
 """
 
 from __future__ import annotations
@@ -20,25 +27,56 @@ import argparse
 import json
 
 from otg_games.experiments import paper_verdicts
+from otg_games.variants import variant_verdicts
+
+
+def _steps(row: dict) -> str:
+    """The steps cell: the exact minimax, or its proved bounds."""
+    lo, hi = row.get("steps_lower"), row.get("steps_upper")
+    if row["verdict"] != "winnable":
+        return ""
+    if lo is not None and lo == hi:
+        return str(hi)
+    return f"{'' if lo is None else lo}..{'' if hi is None else hi}"
+
+
+def print_variants(schedules: tuple[str, ...], as_json: bool) -> None:
+    """The held-out variants' table (one fresh worker process per row)."""
+    rows = variant_verdicts(schedules)
+    print("| variant | schedule | verdict | steps | method | s | peak MiB |")
+    print("|---|---|---|---|---|---|---|")
+    for row in rows:
+        print(f"| {row['variant']} | {row['schedule']} | {row['verdict']} | {_steps(row)} | {row['method']} | "
+              f"{row['seconds']:.2f} | {row['peak_mib']:.0f} |")
+    definite = sum(r["verdict"] in ("winnable", "not winnable") for r in rows)
+    print(f"\n{definite} of {len(rows)} variants definite")
+    if as_json:
+        print(json.dumps({"variants": rows}))
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--table", choices=("paper", "variants", "both"), default="paper")
     parser.add_argument("--schedule", choices=("both", "constant", "paper"), default="both")
     parser.add_argument("--no-explicit", action="store_true", help="skip the explicit product route")
     parser.add_argument("--json", action="store_true", help="print the rows as JSON as well")
     args = parser.parse_args()
     schedules = ("constant", "paper") if args.schedule == "both" else (args.schedule,)
+    if args.table in ("paper", "both"):
+        print_paper(schedules, args.no_explicit, args.json)
+    if args.table in ("variants", "both"):
+        print_variants(schedules, args.json)
+
+
+def print_paper(schedules: tuple[str, ...], no_explicit: bool, as_json: bool) -> None:
+    """The paper's 36 experiments' table (one fresh worker process per row)."""
     auto = paper_verdicts(schedules)
-    explicit = None if args.no_explicit else paper_verdicts(schedules, method="explicit")
+    explicit = None if no_explicit else paper_verdicts(schedules, method="explicit")
     print("| world | case | schedule | verdict | steps | method | s | peak MiB | explicit verdict | explicit s | "
           "explicit MiB |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for i, row in enumerate(auto):
-        steps = "" if row["worst_case_steps"] is None else str(row["worst_case_steps"])
-        if steps and not row.get("steps_exact", True):
-            steps = "<= " + steps
-        cells = [row["world"], row["case"], row["schedule"], row["verdict"], steps, row["method"],
+        cells = [row["world"], row["case"], row["schedule"], row["verdict"], _steps(row), row["method"],
                  f"{row['seconds']:.2f}", f"{row['peak_mib']:.0f}"]
         if explicit is not None:
             e = explicit[i]
@@ -49,7 +87,7 @@ def main() -> None:
         print("| " + " | ".join(cells) + " |")
     definite = sum(r["exact"] for r in auto)
     print(f"\n{definite} of {len(auto)} definite")
-    if args.json:
+    if as_json:
         print(json.dumps({"auto": auto, "explicit": explicit}))
 
 

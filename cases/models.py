@@ -13,6 +13,7 @@ agent's current cell.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -201,4 +202,24 @@ def build_case(world: World, spec: CaseSpec) -> CaseModel:
         dims = f"{wrong[0][0]}D" if len(wrong[0]) == 2 else f"of shape {wrong[0]}"
         raise InputError(f"the case's boxes are {dims} but {world.name} is {n}D; "
                          "build the case for this world (paper_case(kind, world) or build_case_spec(world, ...))")
-    return CaseModel(world=world, spec=spec)
+    return CaseModel(world=world, spec=_within_room(world, spec))
+
+
+def _within_room(world: World, spec: CaseSpec) -> CaseSpec:
+    """The spec with ``count`` and ``max_total`` at most the cells an obstacle may ever take.
+
+    A change draws ``min(count, room)`` cells and the obstacles never
+    exceed the region's placeable cells, so a larger number means "all of
+    them": the same play, the same game, and no work (change times,
+    enumerations) that grows with the huge number.
+    """
+    reads = get_case_kind(spec.kind).parameters
+    if not {"count", "max_total"} & set(reads):
+        return spec
+    probe = CaseModel(world=world, spec=spec)
+    room = max(1, int((probe.region_cells & ~probe.protected).sum()))
+    count = min(spec.count, room) if "count" in reads else spec.count
+    total = min(spec.max_total, room) if "max_total" in reads else spec.max_total
+    if (count, total) == (spec.count, spec.max_total):
+        return spec
+    return dataclasses.replace(spec, count=count, max_total=total)

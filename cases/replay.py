@@ -18,8 +18,10 @@ simulator samples from, with the covered path and the robot's cell):
   lasso in the product game, each face state realised by the kind
   (:meth:`cases.CaseKind.replay_change`, :func:`replay_face_play`).
 
-The play is *real* when every change passes and it ends in a trap that
-never opens (a repeated position, or the robot cut off in an environment
+The play is *real* when every change passes, at every step of a face play
+the face's robot has every move the real robot has (a face may block more
+cells than the realised boxes; where that takes a move away, the face's
+loss says nothing), and it ends in a trap that never opens (a repeated position, or the robot cut off in an environment
 that can no longer change); otherwise the first :class:`cases.violations.Violation`
 says why it is spurious.
 """
@@ -31,10 +33,12 @@ import numpy as np
 
 from abstraction import KIND_ENVIRONMENT, KIND_PLANNER
 from abstraction.exploration import VERTEX_PLANNER
+from abstraction.grid import corner_rule
+from abstraction.moves import move_set
 from abstraction.wavefront import wavefront_path
 from cases.env_state import EnvState
 from cases.spec import next_period
-from cases.violations import NotTrapped, Violation
+from cases.violations import FaceBlocksFreeCell, NotTrapped, Violation
 
 __all__ = ["ReplayedPlay", "ExploredScript", "replay_script", "replay_explored", "replay_face_play",
            "judge_face_play", "check_counterexample"]
@@ -319,7 +323,7 @@ def replay_face_play(model, product, *, max_moves: int = 10_000) -> ReplayedPlay
     -------
     ReplayedPlay
     """
-    world, rules = model.world, model.rules
+    world = model.world
     enc, game = product.encoding, product.game
     env_strategy = product.solution.strategy[1]
     grid, goal = world.grid, world.goal_cell
@@ -394,6 +398,13 @@ def judge_face_play(model, encoding, vertices: list[int], cycle_vertex: int | No
             play.env_states.append(step.state if step.state is not None else play.env_states[-1])
             play.env_index[-1] = len(play.env_states) - 1
         env_turn = False
+        # the face's robot must lack no move the real one has (the face may block more than the real boxes do)
+        static = model.world.static_blocked
+        lost = _moves_lost(model.world.grid, cell, enc.env.occupancy([state])[0] | static,
+                           model.occupancy(play.env_states[-1]) | static)
+        if lost is not None:
+            play.violation = FaceBlocksFreeCell(changes, lost)
+            break
         if i >= cycle_vertex and play.cycle_start < 0:
             play.cycle_start = len(play.cells)
         covered.append(cell)
@@ -408,6 +419,28 @@ def judge_face_play(model, encoding, vertices: list[int], cycle_vertex: int | No
         play.cycle_start = max(0, len(play.cells) - 1)
     _face_view(play, enc, info, cycle_vertex)
     return play
+
+
+def _moves_lost(grid, cell: int, face_blocked: np.ndarray, real_blocked: np.ndarray) -> int | None:
+    """A cell the robot can move to from ``cell`` in reality but not in the face (None: the face lacks no move)."""
+    moves = move_set(grid.ndim)
+    at = np.asarray(np.unravel_index(cell, grid.shape))
+    dest = at[None, :] + moves.offsets
+    inside = np.all((dest >= 0) & (dest < np.asarray(grid.shape)), axis=1)
+    flat = np.where(inside, np.ravel_multi_index(tuple(np.clip(dest, 0, np.asarray(grid.shape) - 1).T), grid.shape),
+                    cell)
+
+    def legal(blocked: np.ndarray) -> np.ndarray:
+        ok = inside & ~blocked[flat]
+        if not corner_rule(grid, None):
+            for m in range(1, moves.n_moves):
+                for sub in moves.sweeps[m]:
+                    ok[m] &= ok[sub]
+        ok[0] = True
+        return ok
+
+    lost = legal(real_blocked) & ~legal(face_blocked)
+    return int(flat[np.flatnonzero(lost)[0]]) if lost.any() else None
 
 
 def _face_view(play: ReplayedPlay, enc, info: dict, cycle_vertex: int) -> None:

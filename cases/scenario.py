@@ -89,6 +89,8 @@ def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
     for key in ("bounds", "start", "goal"):
         if key not in w:
             raise InputError(f"{source}: world.{key} is required")
+    for key, value in w.items():
+        _check_type(value, _WORLD_TYPES[key], f"{source}: world.{key}")
     try:
         world = build_world(
             bounds=w["bounds"], h=w.get("h", 0.2), start=w["start"], goal=w["goal"],
@@ -108,6 +110,8 @@ def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
                              f"(see {SCHEMA_DOC})")
         if "kind" not in c:
             raise InputError(f"{source}: case.kind is required")
+        for key, value in c.items():
+            _check_type(value, _CASE_TYPES[key], f"{source}: case.{key}")
         try:
             case = build_case_spec(
                 world, c["kind"], period=c.get("period", 1), schedule=c.get("schedule", "constant"),
@@ -118,6 +122,62 @@ def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
             raise InputError(f"{source}: {exc}") from None
         _check_applies(c, case.kind, source)
     return Scenario(world=world, case=case, drone=dict(data["drone"]) if "drone" in data else None)
+
+
+#: The type of every key, as the schema (docs/scenarios.md) writes it: "number" is a TOML integer or float
+#: (never a string or a boolean), "box" a list of [lo, hi] number pairs, "point" a list of numbers.
+_WORLD_TYPES = {"name": "string", "bounds": "box", "h": "number", "start": "point", "goal": "point",
+                "obstacles": "boxes", "corner_cutting": "boolean", "obstacle_rule": "string"}
+_CASE_TYPES = {"kind": "string", "period": "integer", "schedule": "string", "region": "box", "count": "integer",
+               "max_total": "integer", "movers": "movers"}
+_MOVER_TYPES = {"box": "box", "region": "box", "step": "point"}
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _check_type(value: Any, shape: str, where: str) -> None:
+    """Refuse a value of the wrong TOML type (a number written as a string, a boolean as a coordinate, ...)."""
+    def wrong(expected: str) -> InputError:
+        got = type(value).__name__ if not isinstance(value, list) else "a list of another shape"
+        return InputError(f"{where} must be {expected}, got {value!r} ({got})" if not isinstance(value, list)
+                          else f"{where} must be {expected}, got {got}")
+
+    if shape == "string":
+        if not isinstance(value, str):
+            raise wrong("a string")
+    elif shape == "boolean":
+        if not isinstance(value, bool):
+            raise wrong("true or false")
+    elif shape == "integer":
+        if not (isinstance(value, int) and not isinstance(value, bool)):
+            raise wrong("a whole number")
+    elif shape == "number":
+        if not _is_number(value):
+            raise wrong("a number")
+    elif shape == "point":
+        if not (isinstance(value, list) and value):
+            raise wrong("a list of numbers")
+        for i, x in enumerate(value):
+            if not _is_number(x):
+                raise InputError(f"{where}[{i}] must be a number, got {x!r} ({type(x).__name__})")
+    elif shape == "box":
+        if not (isinstance(value, list) and value and all(
+                isinstance(pair, list) and len(pair) == 2 and all(_is_number(x) for x in pair) for pair in value)):
+            raise wrong("a box: one [lo, hi] pair of numbers per axis")
+    elif shape == "boxes":
+        if not isinstance(value, list):
+            raise wrong("a list of boxes")
+        for i, box in enumerate(value):
+            _check_type(box, "box", f"{where}[{i}]")
+    elif shape == "movers":
+        if not isinstance(value, list) or not all(isinstance(m, dict) for m in value):
+            raise wrong("a list of [[case.movers]] tables")
+        for i, mover in enumerate(value):
+            for key, item in mover.items():
+                if key in _MOVER_TYPES:  # unknown keys are refused by the case's own check, with the expected ones
+                    _check_type(item, _MOVER_TYPES[key], f"{where}[{i}].{key}")
 
 
 _GENERIC_CASE_KEYS = {"kind", "period", "schedule"}
@@ -162,7 +222,13 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
         data = tomllib.loads(raw.decode("utf-8-sig"))  # a byte-order mark is accepted
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError(f"{path}: malformed TOML: {exc}") from None
-    return parse_scenario(data, source=str(path))
+    except RecursionError:  # tomllib parses nested arrays and tables recursively
+        raise InputError(f"{path}: nested too deeply to be a scenario (arrays or tables thousands of levels "
+                         "deep)") from None
+    try:
+        return parse_scenario(data, source=str(path))
+    except RecursionError:
+        raise InputError(f"{path}: nested too deeply to be a scenario") from None
 
 
 def resolve_scenario(world_or_toml: str | os.PathLike, kind: str | None = None, **options: Any

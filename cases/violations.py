@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = ["Violation", "RuleBroken", "IllegalPlacement", "WrongCount", "ObstaclesVanished", "OneChangeOnly", "NeverChanges",
-           "UnreachablePosition", "NoFreePosition", "NotTrapped"]
+           "UnreachablePosition", "NoFreePosition", "NotTrapped", "FaceBlocksFreeCell"]
 
 
 @dataclass(frozen=True)
@@ -181,3 +181,24 @@ class NotTrapped(Violation):
     @property
     def detail(self) -> str:
         return self.why
+
+
+@dataclass(frozen=True)
+class FaceBlocksFreeCell(Violation):
+    """The face game blocks a cell that the realised obstacles leave free.
+
+    The face's robot then has fewer moves than the real one, so the face's
+    win for the environment says nothing about the real game.
+
+    Attributes
+    ----------
+    cell : int
+        A cell the face blocks and the real state does not.
+    """
+
+    cell: int = 0
+
+    @property
+    def detail(self) -> str:
+        return (f"the face game blocks cell {self.cell}, which the realised obstacles leave free: "
+                "the real robot has a move the face's robot lacks")

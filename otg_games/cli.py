@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Sequence
 
 from abstraction import InputError
+from otg_games.outputs import OutputError, atomic_text
 from solvers import SolverError
 
 __all__ = ["main"]
@@ -58,13 +59,22 @@ def _count(n: int, noun: str) -> str:
     return f"{n:,} {noun}" + ("" if n == 1 else "s")
 
 
-def _check_output(path: Path | None, what: str, suffixes: tuple[str, ...] | None = None, folder: bool = False) -> None:
-    """Refuse an output path before any work: a wrong format, a folder where a file goes, an unwritable place."""
+def _check_output(path: Path | None, what: str, suffixes: tuple[str, ...] | None = None, folder: bool = False,
+                  force: bool = False, names: Sequence[str] = ()) -> None:
+    """Refuse an output path before any work: a wrong format, a folder where a file goes, an unwritable place,
+    an existing file (or, for a folder, an existing one of ``names``) without ``--force``."""
     if path is None:
         return
     if suffixes is not None and path.suffix.lower() not in suffixes:
         raise InputError(f"{what} {path}: unsupported format {path.suffix or '(none)'}; use one of "
                          f"{', '.join(suffixes)}")
+    if not force:
+        if not folder and path.is_file():
+            raise OutputError(f"{what} {path} exists; pass --force to replace it")
+        clash = [n for n in names if (path / n).exists()] if folder else []
+        if clash:
+            raise OutputError(f"{what} {path} already holds {clash[0]}" + (f" and {len(clash) - 1} more of its outputs"
+                              if len(clash) > 1 else "") + "; pass --force to replace them, or choose another folder")
     if folder:
         if path.exists() and not path.is_dir():
             raise InputError(f"{what} {path} exists and is not a folder")
@@ -121,23 +131,24 @@ _seed = _whole(0, "--seed")
 _positive = _whole(1, "expected a positive whole number; the value")
 
 
-def _add_scenario_args(p: argparse.ArgumentParser) -> None:
+def _add_scenario_args(p: argparse.ArgumentParser, *, uses_seed: bool = True) -> None:
     from cases import case_kind_names
 
     p.add_argument("world", metavar="WORLD_OR_TOML", help="a built-in world (otg worlds) or a TOML scenario file")
     p.add_argument("--case", choices=case_kind_names(), default=None,
                    help="the case kind (default: the file's, or static)")
     p.add_argument("--seed", type=_seed, default=0,
-                   help="seed of the environment's randomness (default: 0; solve has none to use: echoed only)")
+                   help="seed of the environment's randomness (default: 0)" if uses_seed else
+                   "accepted and echoed only: the verdict holds against every environment play (default: 0)")
     p.add_argument("--period", type=_positive, default=None,
                    help="T, agent steps between changes (default: the file's, or 1)")
     p.add_argument("--schedule", choices=("constant", "paper"), default=None,
                    help="constant: T fixed; paper: T <- T * i, Algorithm 1 as printed (default: the file's, or "
                         "constant)")
     p.add_argument("--count", type=_positive, default=None,
-                   help="cases 1-3: cells per change (default: the file's, or the paper's 3)")
+                   help="cases 1-3: cells per change (default: the file's, or 3, our choice: the paper gives none)")
     p.add_argument("--max-total", type=_positive, default=None,
-                   help="cases 2b, 3: cap on accumulated cells (default: the file's, or the paper's 12)")
+                   help="cases 2b, 3: cap on accumulated cells (default: the file's, or 12, our choice)")
     p.add_argument("--corner-cutting", action="store_true", default=None,
                    help="the paper-literal move rule: a diagonal needs only its destination free (default: the "
                         "file's corner_cutting, or off: every cell a diagonal sweeps must be free)")
@@ -189,6 +200,9 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--trace", type=Path, default=None, metavar="FILE", help="write the trace as JSON")
     p.add_argument("--plot", type=Path, default=None, metavar="PNG", help="draw the final frame")
     p.add_argument("--gif", type=Path, default=None, metavar="GIF", help="animate the run")
+    p.add_argument("--gif-every", type=_whole(1, "--gif-every"), default=1, metavar="N",
+                   help="one GIF frame per N steps, and the last (default: 1)")
+    p.add_argument("--force", action="store_true", help="replace outputs that exist (each is still written beside and renamed into place when complete)")
     p.add_argument("--kinodynamic", action="store_true", help="fly the paper's drone model (3D worlds)")
     p.add_argument("--drone-controller", choices=("tracking", "synthesized"), default=None,
                    help="with --kinodynamic: the path tracker (default), or a controller synthesized on the drone's "
@@ -203,6 +217,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=_seed, default=0, help="seed of every run (default: 0)")
     p.add_argument("--out", type=Path, default=None, metavar="DIR",
                    help="also write a picture of every run into DIR (default: no pictures)")
+    p.add_argument("--force", action="store_true", help="replace outputs that exist (each is still written beside and renamed into place when complete)")
     p.add_argument("--json", action="store_true", help="print the table as one JSON list")
 
     p = sub.add_parser("worlds", help="list the built-in worlds")
@@ -217,7 +232,7 @@ def _build_parser() -> argparse.ArgumentParser:
                                    "planner's strategy guarantees), steps_exact (the bounds meet), method, reason, "
                                    "tried (what the methods before it said), the game's size, times, peak_mib, and "
                                    "winning_start_cells (face products: free cells the robot would win from).")
-    _add_scenario_args(p)
+    _add_scenario_args(p, uses_seed=False)
     p.add_argument("--max-gib", type=_gib, default=None, help="memory ceiling for the game in GiB (default: 4)")
     p.add_argument("--method", default="auto", metavar="NAME",
                    help="auto (the case kind's methods in order), or one method the kind lists (otg methods); "
@@ -231,6 +246,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--export", type=Path, default=None, metavar="PG",
                    help="write the product game as a PGSolver parity game (reachability: target priority 2, "
                         "the rest 1) and both strategies to PG.sol; needs --method face-product")
+    p.add_argument("--force", action="store_true", help="replace outputs that exist (each is still written beside and renamed into place when complete)")
 
     p = sub.add_parser("methods", help="the solving methods of every case kind, in the order each kind tries them",
                        description="Every registered solving method: its name, what it proves (verdicts; steps "
@@ -241,6 +257,9 @@ def _build_parser() -> argparse.ArgumentParser:
     _add_scenario_args(p)
     p.add_argument("--out", type=Path, default=None, metavar="FILE", help="write the play as a trace (JSON)")
     p.add_argument("--gif", type=Path, default=None, metavar="GIF", help="animate the blockage")
+    p.add_argument("--gif-every", type=_whole(1, "--gif-every"), default=1, metavar="N",
+                   help="one GIF frame per N steps, and the last (default: 1)")
+    p.add_argument("--force", action="store_true", help="replace outputs that exist (each is still written beside and renamed into place when complete)")
     p.add_argument("--max-gib", type=_gib, default=None, help="memory ceiling for the game in GiB (default: 4)")
 
     p = sub.add_parser("plot", help="re-draw a saved trace (otg simulate --trace, otg counterexample --out)")
@@ -249,17 +268,23 @@ def _build_parser() -> argparse.ArgumentParser:
                    help="the world it ran in (default: the trace's world name, when it is a built-in world)")
     p.add_argument("--png", type=Path, default=None, metavar="FILE", help="the final frame (any image format)")
     p.add_argument("--gif", type=Path, default=None, metavar="GIF", help="the run, one frame per step")
+    p.add_argument("--gif-every", type=_whole(1, "--gif-every"), default=1, metavar="N",
+                   help="one GIF frame per N steps, and the last (default: 1)")
     p.add_argument("--step", type=int, default=None, help="draw this step instead of the last (with --png)")
+    p.add_argument("--force", action="store_true", help="replace outputs that exist (each is still written beside and renamed into place when complete)")
 
     p = sub.add_parser("sweep", help="many seeded runs over a parameter grid, on Dask: success rates with intervals",
                        description="Run the on-the-go loop --runs times for every combination of the --param "
                                    "values, on a local Dask cluster (one worker per core) or --scheduler ADDRESS. "
                                    "Run i of every combination uses a seed derived from --seed and i (the same for "
                                    "any number of workers). Prints, per combination, the outcome counts, the success "
-                                   "rate with its exact (Clopper-Pearson) 95%% interval, and steps, path length, "
+                                   "rate with its exact (Clopper-Pearson) 95% interval, and steps, path length, "
                                    "replans and planning time (mean / median / p95).")
     p.add_argument("world", metavar="WORLD_OR_TOML", help="a built-in world or a TOML scenario")
-    p.add_argument("--case", default=None, help="the case kind (default: the file's, or static)")
+    from cases import case_kind_names
+
+    p.add_argument("--case", choices=case_kind_names(), default=None,
+                   help="the case kind (default: the file's, or static)")
     p.add_argument("--runs", type=_positive, default=100, help="runs per combination (default: 100)")
     p.add_argument("--param", action="append", default=[], metavar="NAME=V1,V2",
                    help="a swept parameter (period, count, max_total, schedule); repeatable")
@@ -269,9 +294,12 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=_seed, default=0, help="the base seed (default: 0)")
     p.add_argument("--max-steps", type=_positive, default=2000, help="step budget of each run (default: 2000)")
     p.add_argument("--out", type=Path, default=None, metavar="FILE",
-                   help="one row per run: .csv (appended as runs finish) or .parquet")
-    p.add_argument("--resume", type=Path, default=None, metavar="CSV",
-                   help="continue an interrupted sweep from its CSV (its runs are kept)")
+                   help="one row per run: .csv (synced as runs finish) or .parquet; renamed into place when the "
+                        "sweep ends or is interrupted (an existing FILE needs --resume FILE or --force)")
+    p.add_argument("--resume", type=Path, default=None, metavar="TABLE",
+                   help="continue an interrupted run of this same sweep from its .csv or .parquet table (its runs "
+                        "are kept, the missing ones run; the whole table goes to --out, default TABLE itself)")
+    p.add_argument("--force", action="store_true", help="replace an existing --out (and --plot) that is not --resume")
     p.add_argument("--plot", type=Path, default=None, metavar="PNG",
                    help="success rate with its interval per combination, and the steps histogram")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
@@ -330,6 +358,7 @@ def _build_parser() -> argparse.ArgumentParser:
                    help="the schedule of every run (default: constant)")
     p.add_argument("--count", type=_positive, default=None,
                    help="cells per change in cases 1-3 (default: the paper's 3)")
+    p.add_argument("--force", action="store_true", help="replace the figures of an earlier run in --out")
     return parser
 
 
@@ -381,9 +410,13 @@ def _run_simulation(args: argparse.Namespace, world, spec):
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    _check_output(args.trace, "--trace", (".json",))
-    _check_output(args.plot, "--plot", _image_suffixes() if args.plot else None)
-    _check_output(args.gif, "--gif", (".gif",))
+    _check_output(args.trace, "--trace", (".json",), force=args.force)
+    _check_output(args.plot, "--plot", _image_suffixes() if args.plot else None, force=args.force)
+    _check_output(args.gif, "--gif", (".gif",), force=args.force)
+    if args.gif:
+        from otg_games.plotting import check_gif_frames
+
+        check_gif_frames(args.max_steps, args.gif_every)  # before the run: its frames are bounded by its steps
     world, spec = _scenario(args)
     trace = _run_simulation(args, world, spec)
     if args.trace:
@@ -394,7 +427,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         if args.plot:
             plotting.save_frame(trace, world, args.plot)
         if args.gif:
-            plotting.save_gif(trace, world, args.gif)
+            plotting.save_gif(trace, world, args.gif, every=args.gif_every)
     s = trace.summary()
     if args.json:
         print(json.dumps(s))
@@ -408,11 +441,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _write(path: Path, text: str) -> None:
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text)
-    except OSError as exc:
-        raise InputError(f"cannot write {path}: {exc.strerror}") from None
+    """Write a text output atomically (complete, or the old file untouched); OutputError on a refusal."""
+    atomic_text(path, text, str(path))
 
 
 DEMO_RUNS = [("paper-2d", k) for k in ("static", "1", "2a", "2b", "3", "4")] + [
@@ -423,7 +453,8 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     from cases import get_world, paper_case
     from otg_games.loop import run_on_the_go
 
-    _check_output(args.out, "--out", folder=True)
+    _check_output(args.out, "--out", folder=True, force=args.force,
+                  names=[f"{name}-case-{kind}.png" for name, kind in DEMO_RUNS])
     rows = []
     failed = False
     for name, kind in DEMO_RUNS:
@@ -454,7 +485,8 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     if args.export is not None:
         if args.method != "face-product":
             raise InputError("--export writes the product game on the face: add --method face-product")
-        _check_output(args.export, "--export", (".pg",))
+        _check_output(args.export, "--export", (".pg",), force=args.force)
+        _check_output(Path(str(args.export) + ".sol"), "--export", force=args.force)
     world, spec = _scenario(args)
     verdict = solve_case(world, spec, method=args.method, max_gib=args.max_gib, max_work=args.max_work,
                          time_limit=args.time_limit)
@@ -518,8 +550,8 @@ def _cmd_methods(args: argparse.Namespace) -> int:
 def _cmd_counterexample(args: argparse.Namespace) -> int:
     from otg_games.counterexample import find_counterexample
 
-    _check_output(args.out, "--out", (".json",))
-    _check_output(args.gif, "--gif", (".gif",))
+    _check_output(args.out, "--out", (".json",), force=args.force)
+    _check_output(args.gif, "--gif", (".gif",), force=args.force)
     world, spec = _scenario(args)
     result = find_counterexample(world, spec, seed=args.seed, max_gib=args.max_gib)
     if result is None:
@@ -532,7 +564,7 @@ def _cmd_counterexample(args: argparse.Namespace) -> int:
     if args.gif:
         from otg_games import plotting
 
-        plotting.save_gif(result.trace, world, args.gif)
+        plotting.save_gif(result.trace, world, args.gif, every=args.gif_every)
     out = result.summary()
     out["seed"] = args.seed
     if args.json:
@@ -544,26 +576,29 @@ def _cmd_counterexample(args: argparse.Namespace) -> int:
 
 def _cmd_plot(args: argparse.Namespace) -> int:
     from cases import WORLDS, resolve_scenario
-    from otg_games.trace import load_trace
+    from otg_games.trace import load_trace, trace_misfit
 
     if args.png is None and args.gif is None:
         raise InputError("otg plot needs --png FILE and/or --gif FILE")
-    _check_output(args.png, "--png", _image_suffixes() if args.png else None)
-    _check_output(args.gif, "--gif", (".gif",))
+    _check_output(args.png, "--png", _image_suffixes() if args.png else None, force=args.force)
+    _check_output(args.gif, "--gif", (".gif",), force=args.force)
+    if args.step is not None and args.png is None:
+        raise InputError("--step chooses the frame of --png; a GIF draws every step (thin it with --gif-every)")
     trace = load_trace(args.trace)
     source = args.world or trace.world
     if args.world is None and source not in WORLDS:
         raise InputError(f"the trace ran in {source!r}, not a built-in world; give its TOML with --world")
     world, _ = resolve_scenario(source, **{k: trace.rules.get(k) for k in ("corner_cutting", "obstacle_rule")})
-    if trace.cells and max(trace.cells) >= world.grid.n_cells:
-        raise InputError(f"the trace does not fit {world.name}'s grid; give the world it ran in with --world")
+    misfit = trace_misfit(trace, world)
+    if misfit:
+        raise InputError(f"{misfit}; give the world it ran in with --world")
     from otg_games import plotting
 
     if args.png:
         plotting.save_frame(trace, world, args.png, step=args.step)
         print(f"wrote {args.png}")
     if args.gif:
-        plotting.save_gif(trace, world, args.gif)
+        plotting.save_gif(trace, world, args.gif, every=args.gif_every)
         print(f"wrote {args.gif}")
     return EXIT_OK
 
@@ -577,16 +612,17 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         if name in params:
             raise InputError(f"--param {name} is given twice")
         params[name] = values
-    if args.out is not None and args.resume is None:
-        _check_output(args.out, "--out", (".csv", ".parquet"))
-    if args.resume is not None and args.out is not None and args.out != args.resume:
-        _check_output(args.out, "--out", (".csv",))
+    if args.out is not None:
+        same = args.resume is not None and args.out.resolve() == args.resume.resolve()
+        _check_output(args.out, "--out", (".csv", ".parquet"), force=args.force or same)
     if args.plot is not None:
-        _check_output(args.plot, "--plot", _image_suffixes())
+        _check_output(args.plot, "--plot", _image_suffixes(), force=args.force)
     _refuse_drone_table(args.world, "sweep")
     result = sweep(args.world, args.case, runs=args.runs, params=params, planner=args.planner, seed=args.seed,
                    max_steps=args.max_steps, out=args.out, resume=args.resume, scheduler=args.scheduler,
-                   workers=args.workers, chunk=args.chunk, progress=not args.json)
+                   workers=args.workers, chunk=args.chunk, progress=not args.json, force=args.force)
+    for note in result.notes:
+        print(f"otg: note: {note}", file=sys.stderr)
     if args.plot is not None:
         from otg_games import plotting
 
@@ -672,7 +708,7 @@ def _cmd_verdicts(args: argparse.Namespace) -> int:
 def _cmd_paper(args: argparse.Namespace) -> int:
     from otg_games.paper import make_paper_figures
 
-    _check_output(args.out, "--out", folder=True)
+    _check_output(args.out, "--out", folder=True, force=args.force, names=("index.html", "README.md"))
     make_paper_figures(args.out, seed=args.seed, progress=lambda line: print(line, flush=True), period=args.period,
                        schedule=args.schedule, count=args.count)
     return EXIT_OK
@@ -698,7 +734,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = _build_parser()
     try:
         args = parser.parse_args(argv)
-        return COMMANDS[args.command](args)
+        code = COMMANDS[args.command](args)
+        sys.stdout.flush()  # a full device fails here, inside the handlers below, not at exit
+        return code
     except _UsageError as exc:
         prog, _, message = str(exc).partition(": ")
         print(f"{prog}: error: {message}", file=sys.stderr)
@@ -714,8 +752,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return EXIT_FAILED
-    except KeyboardInterrupt:  # pragma: no cover
-        print("otg: interrupted", file=sys.stderr)
+    except OSError as exc:  # stdout on a full or read-only device (files go through OutputError)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        print(f"otg: error: cannot write the output: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt as exc:  # pragma: no cover
+        print(f"otg: {exc}" if str(exc) else "otg: interrupted", file=sys.stderr)
         return 130
 
 

@@ -35,6 +35,14 @@ __all__ = ["DroneParams", "dynamics", "integrate_rk4", "integrate_reference", "a
 RK4_TOLERANCE = 1e-6
 
 
+#: The RK4 steps per control interval a model accepts (each flight integrates every candidate input that often).
+MAX_SUBSTEPS = 1000
+#: The range each bound is accepted in (the model's physics and its times stay finite and meaningful there).
+_RANGES = {"psi_max": (1e-3, 10.0, "rad"), "theta_max": (1e-3, 10.0, "rad"),  # and below pi/2: checked after
+           "v_max": (1e-3, 1e3, "m/s"), "omega_max": (1e-3, 1e3, "rad/s"), "alpha_max": (1e-3, 1e3, "rad/s^2"),
+           "a_max": (1e-3, 1e3, "m/s^2"), "tau": (1e-3, 10.0, "s")}
+
+
 @dataclass(frozen=True)
 class DroneParams:
     """Bounds and timing of the drone model (the paper's values by default).
@@ -47,9 +55,10 @@ class DroneParams:
     Raises
     ------
     InputError
-        For a bound that is not a positive finite number (an angle bound
-        must also stay below π/2), or substeps that are not a whole number
-        of at least 1.
+        For a bound that is not a positive finite number, or outside the
+        range the model is built for (speeds and accelerations 0.001 to
+        1,000, ``tau`` 0.001 to 10 s; an angle bound below π/2), or
+        substeps that are not a whole number from 1 to 1,000.
 
     Examples
     --------
@@ -73,12 +82,19 @@ class DroneParams:
                 raise InputError(f"drone.{name} must be a number, got {value!r}")
             if not (np.isfinite(value) and value > 0):
                 raise InputError(f"drone.{name} must be positive and finite, got {value!r}")
+            lo, hi, unit = _RANGES[name]
+            if not lo <= value <= hi:
+                raise InputError(f"drone.{name} = {value!r} {unit} is outside the range the model is built for "
+                                 f"({lo:g} to {hi:g} {unit}): its flights would take no time or forever")
             object.__setattr__(self, name, float(value))
         for name in ("psi_max", "theta_max"):
             if getattr(self, name) >= np.pi / 2:
                 raise InputError(f"drone.{name} must stay below pi/2 (the model flies forward), got "
                                  f"{getattr(self, name)!r}")
         object.__setattr__(self, "substeps", check_whole_number(self.substeps, "drone.substeps"))
+        if self.substeps > MAX_SUBSTEPS:
+            raise InputError(f"drone.substeps = {self.substeps:,} RK4 steps per control interval is more than "
+                             f"{MAX_SUBSTEPS:,} (the default is 6)")
 
     @classmethod
     def from_table(cls, table: dict[str, Any] | None, source: str = "[drone]") -> "DroneParams":

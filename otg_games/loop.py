@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from abstraction import InputError, check_seed, check_whole_number
+from abstraction import InputError, check_seed, check_whole_number, grid_distances
 from cases import CaseSpec, World, build_case, next_period
 from otg_games.agents import Agent, AgentStep, AgentView, GridAgent, Stop
 from otg_games.planners import Planner, get_planner
@@ -240,6 +240,10 @@ def _run(world, case, agent, model, rules, rng, rec, trace, max_steps, max_wait,
         waiting = plan.path is None
         if waiting:
             settled = rules.settled(model, state) if rules.waits_when_blocked else ""
+            if rules.waits_when_blocked and not settled and rules.obstacles_persist and \
+                    grid_distances(grid, blocked, goal)[cell] < 0:
+                # no obstacle ever vanishes and none lets a path through now: waiting cannot open one
+                settled = f"the robot is cut off from the goal and the obstacles of {rules.title} never vanish"
             if not rules.waits_when_blocked or waits >= max_wait or settled:
                 waited = f" (waited {waits} period{'s' if waits != 1 else ''})" if waits else ""
                 rec.end(Outcome.BLOCKED, plan.reason + waited + (f": {settled}" if settled else ""))

@@ -27,6 +27,7 @@ from otg_games.agents import DroneAgent
 from otg_games.drone_route import flight_time_lower_bound
 from otg_games.progress import start_progress
 from otg_games.loop import run_on_the_go
+from otg_games.outputs import atomic_text
 from otg_games.trace import Trace
 
 __all__ = ["make_paper_figures", "PAPER_CASES"]
@@ -58,13 +59,13 @@ def _write_index(out: Path, entries: list[tuple[str, str]]) -> None:
     rows = "\n".join(
         f'<figure><img src="{name}" style="max-width: 100%"><figcaption>{caption}</figcaption></figure>'
         for name, caption in entries)
-    (out / "index.html").write_text(
+    atomic_text(out / "index.html",
         "<!doctype html><meta charset='utf-8'><title>otg-games: the paper's figures</title>\n"
         "<h1>otg-games: the paper's figures</h1>\n" + rows + "\n")
     md = ["# otg-games: the paper's figures", ""]
     for name, caption in entries:
         md += [f"## {name}", "", caption, "", f"![{name}]({name})", ""]
-    (out / "README.md").write_text("\n".join(md))
+    atomic_text(out / "README.md", "\n".join(md))
 
 
 def _setup_trace(world) -> Trace:
@@ -131,6 +132,7 @@ def make_paper_figures(out: str | Path, *, seed: int | None = None, progress: Ca
         make(path)
         entries.append((name, caption))
         written.append(path)
+        _write_index(out, entries)  # an interrupted run keeps an index of every finished figure
         bar.update(1)
         say(f"[{len(written):2d}] {name:<34} {time.perf_counter() - t0:5.1f} s  {caption}")
 

@@ -18,7 +18,7 @@ from typing import Any, Protocol, Sequence, runtime_checkable
 
 import numpy as np
 
-from abstraction import Grid, InputError, legal_moves, move_set, neighbour_table
+from abstraction import Grid, InputError, move_set, neighbour_table
 from abstraction.wavefront import check_plan_cells
 from abstraction.wavefront import (
     LABEL_GOAL, LABEL_OBSTACLE, LABEL_UNREACHABLE, descend, descent_successors, follow_successors, wavefront_labels,
@@ -31,6 +31,7 @@ __all__ = [
     "AStarPlanner",
     "wavefront_labels",
     "descent_successors",
+    "descend",
     "follow_successors",
     "LABEL_UNREACHABLE",
     "LABEL_OBSTACLE",

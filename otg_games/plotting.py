@@ -31,12 +31,14 @@ from mpl_toolkits.mplot3d.art3d import Line3D, Poly3DCollection
 
 from abstraction import InputError
 from cases import World
+from otg_games.outputs import atomic_path
 from otg_games.progress import progress_bar
 from otg_games.trace import Trace
 
 __all__ = [
     "COLOURS", "new_figure", "plot_frame", "plot_strip", "plot_heatmap", "plot_kinodynamic", "plot_closed_loop",
-    "save_frame", "save_strip", "save_gif", "save_figure", "gif_frame_steps", "plot_sweep",
+    "save_frame", "save_strip", "save_gif", "save_figure", "gif_frame_steps", "check_gif_frames", "MAX_GIF_FRAMES",
+    "plot_sweep",
 ]
 
 COLOURS = {
@@ -241,6 +243,32 @@ def _plot_frame_3d(trace: Trace, world: World, step: int, ax, elev: float = 24.0
             "start": start, "goal": goal}
 
 
+#: The most frames a GIF is rendered with (about a minute of rendering; more: choose ``every``).
+MAX_GIF_FRAMES = 5000
+
+
+def check_gif_frames(steps: int, every: int = 1) -> None:
+    """Refuse a GIF of more than :data:`MAX_GIF_FRAMES` frames before rendering any, naming the ``every`` that fits.
+
+    Parameters
+    ----------
+    steps : int
+        The run's steps (its frames are steps + 1 at ``every = 1``).
+    every : int
+        One frame per this many steps.
+
+    Raises
+    ------
+    InputError
+        When the frames would exceed the limit.
+    """
+    frames = steps // max(1, every) + 2
+    if frames > MAX_GIF_FRAMES:
+        fits = -(-(steps + 1) // (MAX_GIF_FRAMES - 1))
+        raise InputError(f"a GIF of {steps:,} steps at one frame per {every} step{'s' if every > 1 else ''} has "
+                         f"{frames:,} frames, more than {MAX_GIF_FRAMES:,}; use --gif-every {fits} (or more)")
+
+
 def gif_frame_steps(trace: Trace, every: int = 1) -> list[int]:
     """The steps a GIF shows: every ``every``-th step, always the last one."""
     last = len(trace.cells) - 1
@@ -400,9 +428,10 @@ def plot_closed_loop(controller, run=None, obstacles=(), target=None, ax=None) -
 
 
 def save_figure(fig: Figure, path: str | os.PathLike) -> Path:
+    """Write a figure; the file appears only when complete (:func:`otg_games.outputs.atomic_path`)."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100, bbox_inches="tight")
+    with atomic_path(path, "picture") as tmp:
+        fig.savefig(tmp, dpi=100, bbox_inches="tight", format=path.suffix.lstrip(".").lower() or None)
     return path
 
 
@@ -425,6 +454,7 @@ def save_gif(trace: Trace, world: World, path: str | os.PathLike, every: int = 1
     Uses matplotlib's animation with the Pillow writer (Pillow comes with
     matplotlib).
     """
+    check_gif_frames(max(0, len(trace.cells) - 1), every)
     steps = gif_frame_steps(trace, every)
     fig = new_figure(6.0, 4.8) if world.ndim == 2 else new_figure(6.4, 5.6)
     kw = {"projection": "3d"} if world.ndim == 3 else {}
@@ -436,9 +466,8 @@ def save_gif(trace: Trace, world: World, path: str | os.PathLike, every: int = 1
 
     anim = FuncAnimation(fig, draw, frames=len(steps), blit=False)
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with progress_bar(len(steps), f"rendering {path.name}") as bar:
-        anim.save(path, writer=PillowWriter(fps=fps), progress_callback=lambda i, n: bar.update(1))
+    with progress_bar(len(steps), f"rendering {path.name}") as bar, atomic_path(path, "GIF") as tmp:
+        anim.save(tmp, writer=PillowWriter(fps=fps), progress_callback=lambda i, n: bar.update(1))
     return path
 
 

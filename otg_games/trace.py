@@ -231,11 +231,12 @@ class Trace:
         return data
 
     def to_json(self, path: str | os.PathLike | None = None) -> str:
-        """The trace as JSON text, also written to ``path`` when given.
+        """The trace as JSON text, also written to ``path`` when given (atomically: complete, or not at all).
 
         Parameters
         ----------
         path : path-like, optional
+            Where to write it (an existing file is replaced when the new one is complete).
 
         Returns
         -------
@@ -243,7 +244,9 @@ class Trace:
         """
         text = json.dumps(self.to_dict())
         if path is not None:
-            Path(path).write_text(text)
+            from otg_games.outputs import atomic_text
+
+            atomic_text(path, text, "trace")
         return text
 
     @classmethod
@@ -288,8 +291,89 @@ def load_trace(path: str | os.PathLike) -> Trace:
 
     try:
         data = json.loads(Path(path).read_text())
-        return Trace.from_dict(data)
     except OSError as exc:
         raise InputError(f"cannot read trace {path}: {exc.strerror}") from None
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path} is not a trace file: {exc}") from None
+    problem = trace_problem(data)
+    if problem:
+        raise InputError(f"{path} is not a trace file: {problem}")
+    try:
+        return Trace.from_dict(data)
     except (ValueError, TypeError, KeyError) as exc:
         raise InputError(f"{path} is not a trace file: {exc}") from None
+
+
+def _whole(x: Any) -> bool:
+    return isinstance(x, int) and not isinstance(x, bool)
+
+
+def _number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def trace_problem(data: Any) -> str:
+    """What makes ``data`` (a parsed trace file) not a trace, in words; "" when it is one.
+
+    The per-step lists must line up (a position, a cell and an environment
+    index per step), every entry of the right type, every index in range,
+    so a damaged or hand-edited file is refused instead of drawn wrong.
+
+    Parameters
+    ----------
+    data : object
+        What ``json.load`` read.
+
+    Returns
+    -------
+    str
+        The first problem found, or "".
+    """
+    if not isinstance(data, dict):
+        return "it is not a JSON object"
+    for key in ("world", "case", "planner", "outcome"):
+        if not isinstance(data.get(key), str):
+            return f"{key!r} must be a string"
+    cells, positions, index = data.get("cells", []), data.get("positions", []), data.get("env_index", [])
+    states, obstacles = data.get("env_states", []), data.get("obstacles", [])
+    for key, value in (("cells", cells), ("positions", positions), ("env_index", index), ("env_states", states),
+                       ("obstacles", obstacles)):
+        if not isinstance(value, list):
+            return f"{key!r} must be a list"
+    if not all(_whole(c) and c >= 0 for c in cells):
+        return "'cells' must be whole numbers >= 0"
+    if not all(isinstance(p, list) and p and all(_number(x) for x in p) for p in positions):
+        return "'positions' must be lists of numbers"
+    if len({len(p) for p in positions}) > 1:
+        return "'positions' mix dimensions"
+    if len(positions) != len(cells) or len(index) != len(cells):
+        return (f"it has {len(cells)} cells, {len(positions)} positions and {len(index)} environment indices; "
+                "each step needs one of each")
+    if not all(_whole(i) and 0 <= i < max(len(states), len(obstacles)) for i in index):
+        return "'env_index' points past its environment states"
+    if not all(isinstance(o, list) and all(_whole(c) and c >= 0 for c in o) for o in obstacles):
+        return "'obstacles' must be lists of cells"
+    return ""
+
+
+def trace_misfit(trace: Trace, world) -> str:
+    """Why ``trace`` cannot have run in ``world`` (another dimension, cells off its grid); "" when it fits.
+
+    Parameters
+    ----------
+    trace : Trace
+        A loaded trace.
+    world : World
+        The world to draw it in.
+
+    Returns
+    -------
+    str
+    """
+    dims = {len(p) for p in trace.positions}
+    if dims and dims != {world.ndim}:
+        return f"the trace is {dims.pop()}D but {world.name} is {world.ndim}D"
+    n = world.grid.n_cells
+    if any(c >= n for c in trace.cells) or any(c >= n for o in trace.obstacles for c in o):
+        return f"the trace's cells lie off {world.name}'s grid of {n:,} cells"
+    return ""

@@ -32,6 +32,7 @@ import numpy as np
 from abstraction import DEFAULT_MAX_BYTES, GameEncoding, InputError, ProductSolution
 from cases import CaseSpec, World, build_case
 from cases.methods import DEFAULT_MAX_WORK, Budget, MethodResult
+from otg_games.outputs import atomic_path, atomic_text
 from solvers import GameGraph, Reachability, Solution, verify_solution
 
 __all__ = ["Verdict", "solve_case", "verdict_of", "export_pgsolver"]
@@ -345,7 +346,8 @@ def export_pgsolver(verdict: Verdict, path) -> tuple[str, str]:
     parity = GameGraph.from_edges(owner, src, dst)
     good = enc.target | (dead & (owner == 1))
     priority = np.where(good, 2, 1)
-    write_pgsolver(parity, priority, path)
+    with atomic_path(path, "--export") as tmp:
+        write_pgsolver(parity, priority, tmp)
     winner = np.where(product.moves.value >= 0, 0, 1)
     strategy = np.where(winner == 0, product.moves.strategy, product.solution.strategy[1])
     lines = [f"paritysol {n - 1};"]
@@ -356,7 +358,7 @@ def export_pgsolver(verdict: Verdict, path) -> tuple[str, str]:
         mine = owner[v] == winner[v] and move >= 0
         lines.append(f"{v} {int(winner[v])}" + (f" {move};" if mine else ";"))
     sol = Path(str(path) + ".sol")
-    sol.write_text("\n".join(lines) + "\n")
+    atomic_text(sol, "\n".join(lines) + "\n", "--export")
     return str(path), str(sol)
 
 

@@ -1,4 +1,4 @@
-"""Parity games: Zielonka's recursive algorithm with strategies."""
+"""Parity games: Zielonka's recursive algorithm with strategies (run on an explicit stack)."""
 
 from __future__ import annotations
 
@@ -59,8 +59,28 @@ class _Zielonka:
 
         Returns ``(winner0 mask, strategy0, strategy1)``; strategies are
         filled on the alive vertices of each player's own region.  The
-        second recursive call of Zielonka's algorithm is run as a loop, so
-        the recursion depth is bounded by the number of priorities.
+        recursion runs on an explicit stack of generators (one per level,
+        each yielding the subgame it needs solved), so thousands of
+        priorities never meet Python's recursion limit.
+        """
+        stack = [self._solve_level(alive)]
+        result = None
+        while stack:
+            try:
+                sub = stack[-1].send(result)
+            except StopIteration as done:
+                stack.pop()
+                result = done.value
+                continue
+            result = None
+            stack.append(self._solve_level(sub))
+        return result
+
+    def _solve_level(self, alive: np.ndarray):
+        """One level of Zielonka's algorithm: yields each subgame to solve, receives its solution.
+
+        The second recursive call is run as a loop, so the depth is bounded
+        by the number of priorities.
         """
         n = self.game.n_vertices
         strat = [np.full(n, NO_MOVE, dtype=np.int32), np.full(n, NO_MOVE, dtype=np.int32)]
@@ -72,7 +92,7 @@ class _Zielonka:
             q = 1 - p
             tops = alive & (self.priority == top)
             a_region, _, a_strategy = self.attr(tops, p, alive)
-            w0, s0, s1 = self.solve(alive & ~a_region)
+            w0, s0, s1 = yield alive & ~a_region
             sub = (s0, s1)
             w_q = (w0 if q == 0 else ~w0) & alive & ~a_region
             if not w_q.any():

@@ -120,3 +120,33 @@ def test_a_walled_off_goal_is_said_plainly():
     w = build_world([[0, 2.0], [0, 1.2]], 0.2, [0.2, 0.2], [1.8, 0.2], [[[0.8, 1.2], [0.0, 1.2]]])
     cx = find_counterexample(w, build_case_spec(w, "static"))
     assert "static obstacles wall it off" in cx.describe()
+
+
+def test_huge_counts_and_caps_mean_every_cell_and_answer_at_once(tmp_path):
+    """count 10^8 (2a) and max_total 10^9 (2b) over a region of a few hundred cells: the same as "all of them"."""
+    from cases import build_case, build_case_spec, build_world
+    from otg_games.verdict import solve_case
+
+    w = build_world([[0, 4.0], [0, 3.2]], 0.2, [0.2, 0.2], [3.8, 3.0], [[[1.2, 1.6], [0.0, 2.4]]])
+    region = [[2.0, 3.2], [0.8, 2.4]]
+    room = int(build_case(w, build_case_spec(w, "2a", region=region, count=1)).region_cells.sum())
+    for kind, huge, every in [("2a", dict(count=10**8), dict(count=room)),
+                              ("2b", dict(count=1, max_total=10**9), dict(count=1, max_total=room))]:
+        t0 = time.perf_counter()
+        big = solve_case(w, build_case_spec(w, kind, region=region, **huge))
+        assert time.perf_counter() - t0 < 30
+        same = solve_case(w, build_case_spec(w, kind, region=region, **every))
+        assert (big.winnable, big.worst_case_steps) == (same.winnable, same.worst_case_steps)
+
+
+def test_a_mover_step_past_its_region_reaches_all_of_it(recwarn):
+    """step = [1e300, 1e300]: no overflow, no warning, and the answer of a step that spans the region."""
+    from cases import build_case_spec, build_world
+    from otg_games.verdict import solve_case
+
+    w = build_world([[0, 2.0], [0, 1.6]], 0.2, [0.6, 1.4], [1.4, 0.2])
+    mover = {"box": [[0.8, 1.0], [1.0, 1.2]], "region": [[0.4, 2.0], [0.6, 1.2]]}
+    huge = solve_case(w, build_case_spec(w, "4", movers=[dict(mover, step=[1e300, 1e300])]))
+    spans = solve_case(w, build_case_spec(w, "4", movers=[dict(mover, step=[1.6, 0.6])]))
+    assert (huge.winnable, huge.worst_case_steps) == (spans.winnable, spans.worst_case_steps)
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]

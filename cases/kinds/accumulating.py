@@ -27,13 +27,12 @@ import time
 import numpy as np
 
 from abstraction import (
-    DEFAULT_MAX_BYTES, EnvModel, GameTooLargeError, ProductSolution, UnsupportedParameterError, grid_distances,
+    EnvModel, GameTooLargeError, grid_distances,
 )
-from abstraction.cell_strategies import WaitThenDescend
-from abstraction.interdiction import disjoint_walks, separating_cut
+from abstraction.interdiction import separating_cut
 from cases.kinds.placements import MAX_ENV_MOVES, AppearingKind, PlacementScript, count_growth_moves, set_component
 from cases.methods.protocol import Budget, MethodResult, NoCertificate, Proves, ShapeRefused, SolvingMethod, Status
-from cases.methods.registry import get_method, register_method
+from cases.methods.registry import register_method
 from cases.spec import change_times
 
 __all__ = ["AccumulatingKind", "TimedCut", "NeverCut"]
@@ -55,9 +54,6 @@ def growth_successors(sets: list[tuple[int, ...]], cells: np.ndarray, per_change
     return succ
 
 
-#: Walks :meth:`AccumulatingKind.never_cut` decomposes at most: all of them on the paper's worlds (125 on
-#: paper-3d-a); on huge worlds fewer, for a looser but still sound bound and a bounded decomposition.
-_MAX_WALKS = 4096
 
 
 class AccumulatingKind(AppearingKind):
@@ -118,57 +114,6 @@ class AccumulatingKind(AppearingKind):
             return [cut[i : i + spec.count] for i in range(0, len(cut), spec.count)]
         return None
 
-    def never_cut(self, model) -> MethodResult | None:
-        """Winnable when no ``max_total`` placeable cells can ever cut the start off the goal; else None.
-
-        Then the robot waits at the start until the change that reaches the
-        cap (nothing appears after it) and walks the shortest path of the
-        final, static world (:class:`abstraction.cell_strategies.WaitThenDescend`).
-        By Menger's theorem more than ``max_total`` walks share no
-        placeable cell (:func:`abstraction.interdiction.disjoint_walks`);
-        one of any ``max_total + 1`` of them survives every placement, so
-        the wait plus the (max_total + 1)-th shortest walk bounds the moves
-        from above (the optimum may be lower).
-
-        Parameters
-        ----------
-        model : CaseModel
-            The world and case.
-
-        Returns
-        -------
-        MethodResult or None
-        """
-        t0 = time.perf_counter()
-        world, spec = model.world, model.spec
-        cells = self.placement_cells(model)
-        placeable = np.zeros(world.grid.n_cells, dtype=bool)
-        placeable[cells] = True
-        walks = disjoint_walks(world.grid, world.static_blocked, world.start_cell, world.goal_cell, placeable,
-                               limit=max(_MAX_WALKS, spec.max_total + 1))
-        if walks is None:  # joined through cells where nothing may appear
-            walk = int(grid_distances(world.grid, world.static_blocked | placeable, world.start_cell)[world.goal_cell])
-            family = "a path through cells where no obstacle may appear"
-        elif walks.shape[0] > spec.max_total:
-            walk = int(walks[spec.max_total])
-            family = (f"the {spec.max_total + 1}th shortest of {walks.shape[0]} walks that share no cell where "
-                      "obstacles may appear")
-            smallest_cut = separating_cut(world.grid, world.static_blocked, world.start_cell, world.goal_cell,
-                                          placeable).shape[0]
-        else:
-            return None
-        final = min(spec.max_total, cells.shape[0])
-        changes = max(1, math.ceil(final / max(1, spec.count)))
-        wait = change_times(spec.period, spec.schedule, changes)[changes - 1]
-        return get_method(NeverCut.name).result(
-            Status.WINNABLE, steps_upper=int(wait + walk), solve_seconds=time.perf_counter() - t0,
-            strategy=WaitThenDescend(changes),
-            reason=f"no {spec.max_total} cells where obstacles may appear cut the start off the goal"
-                   + (f" (the smallest such cut has {smallest_cut})" if walks is not None else "")
-                   + f": the robot waits until change {changes} (after step {wait}), when no obstacle appears any "
-                     f"more, then walks; at most {wait + walk} moves, an upper bound ({family})")
-
-
 class TimedCut(SolvingMethod):
     """Cases 2b and 3: a cut placed before the robot can reach it (the module docstring): not winnable."""
 
@@ -203,22 +148,23 @@ class NeverCut(SolvingMethod):
     """Cases 2b and 3: no ``max_total`` cells cut the start off; wait for the cap, then walk (an upper bound)."""
 
     name = "never-cut"
-    description = "cases 2b, 3: no max_total cells can cut the start off: wait for the last change, then walk"
+    description = "cases 1, 2b, 3: no cells that may appear cut the start off: wait for the last change, then walk"
     proves = Proves(frozenset({"winnable"}), "upper bound")
     work_unit = "walks"
 
     def applies(self, model):
-        # Accumulating obstacles.
-        if not isinstance(model.rules, AccumulatingKind):
-            return ShapeRefused(self.name, needs="obstacles that accumulate (cases 2b, 3)")
+        # Appearing obstacles whose changes end (1, 2b, 3).
+        rules = model.rules
+        if not isinstance(rules, AppearingKind) or rules.changes_for_ever:
+            return ShapeRefused(self.name, needs="obstacles that appear and whose changes end (cases 1, 2b, 3)")
         return None
 
     def solve(self, model, budget: Budget) -> MethodResult:
         # Menger: max_total + 1 walks that share no placeable cell.
         found = model.rules.never_cut(model)
         if found is None:
-            return self.unknown(NoCertificate(self.name, f"some max_total = {model.spec.max_total} cells where "
-                                                         "obstacles may appear cut the start off the goal"))
+            return self.unknown(NoCertificate(self.name, "some cells where obstacles may appear (as many as may "
+                                                         "stand at once) cut the start off the goal"))
         return found
 
 

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, Literal, Sequence
 import numpy as np
 
 from abstraction import (
-    DEFAULT_MAX_BYTES, EnvModel, GameTooLargeError, InputError, ProductSolution, UnsupportedParameterError, check_box,
+    DEFAULT_MAX_BYTES, EnvModel, InputError, ProductSolution, UnsupportedParameterError, check_box,
     solve_product_game,
 )
 from cases.env_state import EnvState

@@ -27,7 +27,7 @@ import time
 import numpy as np
 
 from abstraction import (
-    DEFAULT_MAX_BYTES, EnvModel, grid_distances, ProductSolution, ReachThenDescend, SearchBudgetExceeded, descend_first,
+    EnvModel, grid_distances, ReachThenDescend, SearchBudgetExceeded, descend_first,
 )
 from cases.env_state import EnvState
 from cases.kinds.base import ReplayStep
@@ -58,7 +58,7 @@ class Case1(AppearingKind):
 
     name = "1"
     title = "case 1"
-    methods = ("most-vital", "explicit", "face-product")
+    methods = ("most-vital", "explicit", "face-product", "never-cut")
     waits_when_blocked = True
     face_exact = True
     obstacles_persist = True

@@ -33,7 +33,7 @@ import time
 import numpy as np
 
 from abstraction import (
-    DEFAULT_MAX_BYTES, CellArena, EnvModel, FollowRounds, GreedyOnValues, ProductSolution, ScheduledPlacements,
+    CellArena, EnvModel, FollowRounds, GreedyOnValues, ScheduledPlacements,
     SearchBudgetExceeded, period_one_values,
 )
 from abstraction.moves import legal_moves

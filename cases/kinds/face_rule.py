@@ -45,6 +45,7 @@ class FaceRule:
         self.n_stages = max(1, len(face.components))
         self.memoryless = len(face.components) == 1 and face.components[0].memoryless
         self._settled = face.settled_states()
+        self.max_branching = max([int(np.diff(c.succ_indptr).max(initial=1)) for c in face.components] or [1])
 
     def initial_words(self) -> np.ndarray:
         """uint64[1]: the face's initial state.

@@ -96,6 +96,7 @@ class PlacementRule(RealRule):
             self.covered_cells = np.zeros(self.n_cells, dtype=bool)
             self.covered_cells[self.cells] = True
         draws = math.comb(self.p, min(self.count, self.p)) if not self.static else 1
+        self.max_branching = int(draws)
         if draws > MAX_DRAWS:
             raise InputError(f"one change may draw any {min(self.count, self.p)} of {self.p} cells: {draws:,} sets "
                              f"(limit {MAX_DRAWS:,}); lower count or use a smaller region")
@@ -297,7 +298,9 @@ class PlacementRule(RealRule):
         for k in np.unique(size).tolist():
             rows = np.flatnonzero(size == k)
             combos = _combinations(self.p, k)
-            step = max(1, (1 << 22) // max(1, combos.shape[0] * max(k, 1)))
+            # rows per chunk: the candidate test (rows x combos x k) and the children's bits (rows x combos x bits)
+            # stay within about 32 MB
+            step = max(1, (1 << 25) // max(1, combos.shape[0] * (max(k, 1) + self.n_bits)))
             for lo in range(0, rows.shape[0], step):
                 r = rows[lo : lo + step]
                 ok = cand[r][:, combos].all(axis=2) if k else np.ones((r.shape[0], 1), dtype=bool)

@@ -11,20 +11,30 @@ from __future__ import annotations
 
 import itertools
 import math
+import time
 
 import numpy as np
 
 from abstraction import CellArena, EnvComponent, EnvModel, GameTooLargeError, InputError, check_box, grid_distances
+from abstraction.cell_strategies import WaitThenDescend
+from abstraction.interdiction import disjoint_walks, separating_cut
 from abstraction.connectivity import weakest_cut
 from cases.env_state import EnvState
 from cases.kinds.base import CaseKind, ReplayStep, box_inside
+from cases.methods.protocol import MethodResult, Status
+from cases.methods.registry import get_method
+from cases.spec import change_times
 from cases.violations import IllegalPlacement, ObstaclesVanished, Violation, WrongCount
 
 __all__ = ["AppearingKind", "PlacementScript", "count_subsets", "count_growth_moves", "MAX_ENV_STATES",
            "MAX_ENV_MOVES", "PLACEMENT_WORK"]
 
+#: Walks :meth:`AppearingKind.never_cut` decomposes at most: all of them on the paper's worlds (125 on
+#: paper-3d-a); on huge worlds fewer, for a looser but still sound bound and a bounded decomposition.
+_MAX_WALKS = 4096
+
 #: Work units one placement evaluation (a breadth-first search of the grid) costs of a budget.
-PLACEMENT_WORK = 100
+PLACEMENT_WORK = 1000
 
 #: Refuse environment models with more states than this (before enumerating).
 MAX_ENV_STATES = 2_000_000
@@ -395,6 +405,57 @@ class AppearingKind(CaseKind):
                              "is reached with positive probability: with probability 1")
         return reason + (f"; {self.title}'s changes end, and in the static world after them the robot's shortest path "
                          "reaches the goal: surely, so with probability 1")
+
+    def never_cut(self, model) -> MethodResult | None:
+        """Winnable when no ``max_total`` (case 1: ``count``) placeable cells can cut the start off the goal; else None.
+
+        Then the robot waits at the start until the change that reaches the
+        cap (nothing appears after it) and walks the shortest path of the
+        final, static world (:class:`abstraction.cell_strategies.WaitThenDescend`).
+        By Menger's theorem more than ``max_total`` walks share no
+        placeable cell (:func:`abstraction.interdiction.disjoint_walks`);
+        one of any ``max_total + 1`` of them survives every placement, so
+        the wait plus the (max_total + 1)-th shortest walk bounds the moves
+        from above (the optimum may be lower).
+
+        Parameters
+        ----------
+        model : CaseModel
+            The world and case.
+
+        Returns
+        -------
+        MethodResult or None
+        """
+        t0 = time.perf_counter()
+        world, spec = model.world, model.spec
+        most = spec.max_total if self.accumulates else spec.count  # cells that may ever stand at once
+        cells = self.placement_cells(model)
+        placeable = np.zeros(world.grid.n_cells, dtype=bool)
+        placeable[cells] = True
+        walks = disjoint_walks(world.grid, world.static_blocked, world.start_cell, world.goal_cell, placeable,
+                               limit=max(_MAX_WALKS, most + 1))
+        if walks is None:  # joined through cells where nothing may appear
+            walk = int(grid_distances(world.grid, world.static_blocked | placeable, world.start_cell)[world.goal_cell])
+            family = "a path through cells where no obstacle may appear"
+        elif walks.shape[0] > most:
+            walk = int(walks[most])
+            family = (f"the {most + 1}th shortest of {walks.shape[0]} walks that share no cell where "
+                      "obstacles may appear")
+            smallest_cut = separating_cut(world.grid, world.static_blocked, world.start_cell, world.goal_cell,
+                                          placeable).shape[0]
+        else:
+            return None
+        final = min(most, cells.shape[0])
+        changes = max(1, math.ceil(final / max(1, spec.count))) if self.accumulates else 1
+        wait = change_times(spec.period, spec.schedule, changes)[changes - 1]
+        return get_method("never-cut").result(
+            Status.WINNABLE, steps_upper=int(wait + walk), solve_seconds=time.perf_counter() - t0,
+            strategy=WaitThenDescend(changes),
+            reason=f"no {most} cells where obstacles may appear cut the start off the goal"
+                   + (f" (the smallest such cut has {smallest_cut})" if walks is not None else "")
+                   + f": the robot waits until change {changes} (after step {wait}), when no obstacle appears any "
+                     f"more, then walks; at most {wait + walk} moves, an upper bound ({family})")
 
     def change_probabilities(self, model, env, agent, old, new):
         """Uniform draws without replacement, as :meth:`step` samples (see :meth:`CaseKind.change_probabilities`).

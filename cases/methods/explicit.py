@@ -12,7 +12,10 @@ What it proves: with a real rule, the verdict and the minimax exactly;
 with a face that over-approximates, a win with an upper bound (the face's
 environment is stronger), and an environment win only when its play
 replays as real.  Its work is counted in vertices (:attr:`Budget.max_work`);
-its memory is checked as the exploration grows.
+its memory is checked as the exploration grows.  A vertex counts
+:data:`VERTEX_WORK` work units of the budget (about the cost of a few
+breadth-first-search steps elsewhere), so the default budget explores up
+to five million vertices.
 """
 
 from __future__ import annotations
@@ -30,10 +33,12 @@ from cases.methods.registry import register_method
 from cases.replay import ExploredScript
 from solvers import minimax_moves, solve_reachability
 
-__all__ = ["ExplicitMethod", "explicit_rule_of", "phase_cap"]
+__all__ = ["ExplicitMethod", "explicit_rule_of", "phase_cap", "VERTEX_WORK"]
 
 #: The paper schedule's extra period types tried when a value reaches the merged tail (rare: user kinds).
 _MAX_EXTRA_TYPES = 3
+#: Work units one explored vertex costs of a budget.
+VERTEX_WORK = 4
 
 
 def explicit_rule_of(model):
@@ -98,24 +103,25 @@ class ExplicitMethod(SolvingMethod):
         rule = explicit_rule_of(model)
         cap = phase_cap(model, rule)
         base = build_phases(spec.period, spec.schedule, cap)
+        max_vertices = max(1, budget.max_work // VERTEX_WORK)
         at_least = _vertex_lower_bound(rule, world, base)
-        if at_least > budget.max_work:
-            return self.unknown(WorkRefused(self.name, at_least, budget.max_work, "vertices"),
+        if at_least > max_vertices:
+            return self.unknown(WorkRefused(self.name, at_least, max_vertices, "vertices"),
                                 reason=f"{self.name}: the explicit game has at least {at_least:,} vertices, over the "
-                                       f"budget of {budget.max_work:,}")
+                                       f"budget of {max_vertices:,}")
         game = mm = None
         for extra in range(_MAX_EXTRA_TYPES + 1):
             phases = base if extra == 0 else build_phases(spec.period, spec.schedule, cap,
                                                           min_types=len(base.lengths) + extra)
             try:
                 game = explore_game(rule, world.grid, world.static_blocked, world.start_cell, world.goal_cell,
-                                    phases, max_states=budget.max_work, max_bytes=budget.max_bytes)
+                                    phases, max_states=max_vertices, max_bytes=budget.max_bytes)
             except ExplorationBudgetExceeded as exc:
                 width = 1 + rule.n_words
                 over_memory = exploration_bytes(exc.explored, 0, width) > budget.max_bytes
                 refusal = (MemoryRefused(self.name, exploration_bytes(exc.explored, 0, width), budget.max_bytes,
                                          f"the {exc.explored:,} vertices explored so far")
-                           if over_memory else WorkRefused(self.name, exc.explored, budget.max_work, "vertices"))
+                           if over_memory else WorkRefused(self.name, exc.explored, max_vertices, "vertices"))
                 return self.unknown(refusal, solve_seconds=time.perf_counter() - t0, work=exc.explored)
             mm = minimax_moves(game.game, game.target, 0, cost=game.cost)
             value = int(mm.value[game.initial])

@@ -28,14 +28,17 @@ def test_the_table_sets_the_drones_parameters(tmp_path, capsys):
     assert max(speeds) <= 1.0 + 1e-9
     capsys.readouterr()
     path.write_text(WORLD)
-    assert main(["simulate", str(path), "--kinodynamic", "--trace", str(trace), "--json"]) == 0
+    assert main(["simulate", str(path), "--kinodynamic", "--trace", str(trace), "--json", "--force"]) == 0
     assert max(s[5] for s in json.loads(trace.read_text())["flight"]["states"]) <= 0.5 + 1e-9
 
 
 @pytest.mark.parametrize("table, words", [({"v_max": 0}, "drone.v_max must be positive"),
                                           ({"substeps": 1.5}, "drone.substeps"),
                                           ({"theta_max": 1.6}, "below pi/2"),
-                                          ({"kind": 1}, "unknown key")])
+                                          ({"kind": 1}, "unknown key"),
+                                          ({"v_max": 1e-300}, "outside the range the model is built for"),
+                                          ({"tau": 1e6}, "drone.tau = 1000000.0 s is outside the range"),
+                                          ({"substeps": 10**9}, "more than 1,000")])
 def test_bad_tables_are_refused(table, words):
     with pytest.raises(InputError, match=words):
         DroneParams.from_table(table)

@@ -136,3 +136,19 @@ def test_case_2b_at_its_cap_reports_blocked_at_once():
     assert trace.outcome is Outcome.BLOCKED
     assert "max_total = 1" in trace.message and "waited" not in trace.message
     assert trace.steps <= 2
+
+
+def test_case_2b_stops_at_once_when_the_robot_is_cut_off_before_the_cap():
+    """Obstacles of 2b never vanish: a cut made before max_total is final, so the loop does not wait for it."""
+    from cases import build_case_spec, build_world
+    from otg_games.loop import run_on_the_go
+
+    # a wall at x in [1.2, 1.6] with a one-cell gap at y in [0, 0.4]; R: the gap and the cells beside it
+    w = build_world([[0, 4.0], [0, 2.4]], 0.2, [0.2, 1.8], [3.8, 1.8], [[[1.2, 1.6], [0.4, 2.4]]])
+    spec = build_case_spec(w, "2b", region=[[0.8, 2.0], [0.0, 0.4]], count=1, max_total=3, period=1)
+    cut = [t for t in (run_on_the_go(w, spec, seed=s) for s in range(40)) if "never vanish" in t.message]
+    assert cut, "some seed places its first obstacle in the gap"
+    for trace in cut:
+        assert trace.outcome.value == "blocked" and "cut off from the goal" in trace.message
+        assert len(trace.obstacles[trace.env_index[-1]]) < 3  # before the cap
+        assert "waited" not in trace.message

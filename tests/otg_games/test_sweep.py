@@ -118,9 +118,107 @@ def test_a_combination_without_a_strategy_gives_error_rows_with_the_reason(monke
     from cases import get_case_kind
 
     monkeypatch.setattr(sweep_module, "_VERDICTS", {})
-    # without joint-routes paper-3d-b's case 4 is unknown, and its mover game would not fit
+    # with only the face product, paper-3d-b case 4 is unknown: its game would not fit
     kind = get_case_kind("4")
-    monkeypatch.setattr(kind, "methods", tuple(m for m in kind.methods if m != "joint-routes"))
+    monkeypatch.setattr(kind, "methods", ("face-product",))  # only the product game, which would not fit
     rows = run_chunk("paper-3d-b", "4", "game", 0, {}, [0, 1], 0, 5)
     assert [r["outcome"] for r in rows] == ["error", "error"]
     assert "GameTooLargeError" in rows[0]["message"] or "too large" in rows[0]["message"].lower()
+
+
+def test_an_existing_table_is_refused_unless_resumed_or_forced(tmp_path, capsys):
+    out = tmp_path / "t.csv"
+    base = ["sweep", "paper-2d", "--case", "2a", "--runs", "2", "--workers", "1", "--out", str(out)]
+    assert main(base + ["--param", "count=1,3"]) == 0
+    before = out.read_text()
+    capsys.readouterr()
+    assert main(base + ["--param", "period=1,2"]) == 2
+    assert "exists" in capsys.readouterr().err and out.read_text() == before
+    assert main(base + ["--param", "period=1,2", "--force"]) == 0
+    with out.open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 4 and "period" in rows[0] and "count" not in rows[0]
+
+
+def test_resume_into_another_file_writes_every_run_there_and_leaves_the_source(tmp_path):
+    full = sweep("paper-2d", "2a", runs=4, workers=1, chunk=2, out=tmp_path / "full.csv")
+    lines = (tmp_path / "full.csv").read_text().splitlines()
+    part = tmp_path / "part.csv"
+    part.write_text("\n".join(lines[:3]) + "\n")
+    res = sweep("paper-2d", "2a", runs=4, workers=1, chunk=2, resume=part, out=tmp_path / "b.csv")
+    assert res.resumed == 2 and _keyed(res.rows) == _keyed(full.rows)
+    assert len((tmp_path / "b.csv").read_text().splitlines()) == 5 and len(part.read_text().splitlines()) == 3
+
+
+def test_resume_counts_exactly_and_refuses_what_is_not_this_sweep(tmp_path):
+    src = tmp_path / "s.csv"
+    sweep("paper-2d", "static", runs=4, workers=1, out=src)
+    text = src.read_text()
+    with pytest.raises(ValueError, match="more than --runs 2"):
+        sweep("paper-2d", "static", runs=2, workers=1, resume=src)
+    twice = tmp_path / "twice.csv"
+    twice.write_text(text + text.splitlines(keepends=True)[1])
+    with pytest.raises(ValueError, match="twice"):
+        sweep("paper-2d", "static", runs=4, workers=1, resume=twice)
+    with pytest.raises(ValueError, match="another sweep"):
+        sweep("paper-2d", "static", runs=4, workers=1, max_steps=99, resume=src)
+    for name, content in [("foreign.csv", b"a,b\n1,2\n"), ("binary.csv", bytes(range(256))), ("empty.csv", b"")]:
+        (tmp_path / name).write_bytes(content)
+        with pytest.raises(ValueError, match="not a table written by otg sweep"):
+            sweep("paper-2d", "static", runs=4, workers=1, resume=tmp_path / name)
+
+
+def test_the_partial_last_line_of_a_killed_sweep_is_dropped_and_run_again(tmp_path):
+    src = tmp_path / "s.csv"
+    full = sweep("paper-2d", "static", runs=3, workers=1, out=src)
+    text = src.read_text()
+    src.write_text(text[: text.rindex("\n", 0, len(text) - 1) + 12])   # a crash in the middle of the last row
+    res = sweep("paper-2d", "static", runs=3, workers=1, resume=src)
+    assert res.resumed == 2 and any("partial last line" in n for n in res.notes)
+    assert _keyed(res.rows) == _keyed(full.rows) and len(src.read_text().splitlines()) == 4
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_an_interrupted_sweep_keeps_every_finished_run_and_resumes(tmp_path, suffix):
+    if suffix == ".parquet":
+        pytest.importorskip("pyarrow")
+    from otg_games.sweep import SweepInterrupted
+
+    out = tmp_path / f"runs{suffix}"
+
+    def stop_after_first_chunk(done, total, rate):
+        raise KeyboardInterrupt
+
+    with pytest.raises(SweepInterrupted, match="2 finished runs kept"):
+        sweep("paper-2d", "static", runs=6, workers=1, chunk=2, out=out, progress=stop_after_first_chunk)
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]   # no temporary file, no lock left
+    res = sweep("paper-2d", "static", runs=6, workers=1, chunk=2, resume=out)
+    assert res.resumed == 2 and [s["runs"] for s in res.summary] == [6]
+    again = sweep("paper-2d", "static", runs=6, workers=1, chunk=2, resume=out)
+    assert again.resumed == 6
+
+
+def test_one_sweep_at_a_time_writes_a_table(tmp_path):
+    from otg_games.outputs import OutputError, OutputLock
+
+    out = tmp_path / "runs.csv"
+    with OutputLock(out, "--out"):
+        with pytest.raises(OutputError, match="being written by another process"):
+            sweep("paper-2d", "static", runs=1, workers=1, out=out)
+    assert not out.exists()
+
+
+def test_a_toml_scenario_travels_by_content_not_by_path(tmp_path, monkeypatch):
+    """A worker elsewhere has no copy of the file: the sweep ships its text, and the world keeps its name."""
+    from otg_games.sweep import ShippedScenario, _ship
+
+    scenario = tmp_path / "corridor.toml"
+    scenario.write_text('[world]\nbounds = [[0, 4], [0, 2.4]]\nstart = [0.2, 0.2]\ngoal = [3.8, 0.2]\n')
+    shipped = _ship(str(scenario))
+    assert shipped == ShippedScenario(name="corridor.toml", text=scenario.read_text())
+    elsewhere = tmp_path / "worker"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)  # the path means nothing here
+    rows = run_chunk(shipped, None, "wavefront", 0, {}, [0, 1], 0, 100)
+    assert [r["outcome"] for r in rows] == ["reached", "reached"]
+    assert _ship("paper-2d") == "paper-2d"

@@ -46,3 +46,16 @@ def test_rejects_bad_priorities():
         solve_parity(game, [1])
     with pytest.raises(InvalidGameError, match="non-negative"):
         solve_parity(game, [1, -2])
+
+
+def test_five_thousand_distinct_priorities_need_no_deep_python_recursion():
+    """A chain i -> i-1 with priority i: Zielonka's recursion is 5,000 levels deep (RecursionError before)."""
+    import numpy as np
+
+    from solvers import GameGraph, solve_parity
+
+    n = 5000
+    game = GameGraph.from_edges(np.zeros(n, dtype=int), np.arange(n), np.maximum(np.arange(n) - 1, 0))
+    sol = solve_parity(game, np.arange(n))
+    assert (sol.winner == 0).all()  # every play ends in vertex 0's loop, priority 0
+    assert (sol.strategy[0] == np.maximum(np.arange(n) - 1, 0)).all()

@@ -138,7 +138,7 @@ def mover_component(model, i: int, level: int = 0, off: tuple[int, ...] = ()) ->
     # transitions: anchor + offset, for offsets within ceil(step / w) per axis (a dense index of the kept ones)
     index = np.full(shape, -1, dtype=np.int64)
     index[tuple((anchors - first).T)] = np.arange(anchors.shape[0])
-    reach = np.ceil(spec.step / w - 1e-9).astype(np.int64)
+    reach = np.minimum(np.ceil(np.minimum(spec.step / w, shape) - 1e-9), np.asarray(shape) - 1).astype(np.int64)
     offs = np.stack(np.meshgrid(*[np.arange(-r, r + 1) for r in reach], indexing="ij"), axis=-1).reshape(-1, grid.ndim)
     dest = (anchors - first)[:, None, :] + offs[None, :, :]
     inside = np.all((dest >= 0) & (dest < np.asarray(shape)), axis=2)

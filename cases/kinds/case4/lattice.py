@@ -251,19 +251,14 @@ def mover_lattice(grid, box: np.ndarray, region: np.ndarray, step: np.ndarray, s
         raise InputError(f"the mover has {total:,} exact positions (limit {max_positions:,}); use a smaller region "
                          "or a step that is a whole number of cells")
     shape = tuple(int(c) for c in counts)
-    reach = np.floor(step / half + 1e-7).astype(np.int64)
+    # a step past the region's extent reaches all of it (and never overflows an integer)
+    reach = np.minimum(np.floor(np.minimum(step / half, counts) + 1e-7), counts - 1).astype(np.int64)
     q = np.stack(np.unravel_index(np.arange(total), shape), axis=-1)
     lo = lo_min + q * half
-    occ = grid.cells_of_each_box(lo, lo + size) if total else np.zeros((0, grid.n_cells), bool)
-    banned = np.asarray(static_blocked, dtype=bool).copy()
+    cells = grid.box_cell_lists(lo, lo + size)  # the cells each position's box blocks, -1 padded
+    banned = np.append(np.asarray(static_blocked, dtype=bool), False)  # the padding column never banned
     banned[goal] = True
-    allowed = ~(occ & banned[None, :]).any(axis=1)
-    per = occ.sum(axis=1)
-    width = max(1, int(per.max(initial=0)))
-    cells = np.full((total, width), -1, dtype=np.int64)
-    rows, cols = np.nonzero(occ)
-    pos_in_row = np.arange(rows.shape[0]) - np.repeat(np.concatenate([[0], np.cumsum(per)[:-1]]), per)
-    cells[rows, pos_in_row] = cols
+    allowed = ~banned[cells].any(axis=1)
     # successors: every position within reach on every axis that is allowed, and the position itself
     offs = np.stack(np.meshgrid(*[np.arange(-r, r + 1) for r in reach], indexing="ij"), axis=-1).reshape(-1, grid.ndim)
     dest = q[:, None, :] + offs[None, :, :]
@@ -299,16 +294,22 @@ class MoverRule(RealRule):
         self.n_stages = len(self.lattices)
         self.n_words = max(1, -(-self.n_stages // 2))
         reach = np.zeros(self.n_cells, dtype=bool)
-        self._masks, self._hits_agent = [], []
         for lat in self.lattices:
             c = lat.cells[lat.allowed]
             reach[c[c >= 0]] = True
-            occ = np.zeros((lat.n_positions, self.n_cells + 1), dtype=bool)
-            occ[np.repeat(np.arange(lat.n_positions), lat.cells.shape[1]), lat.cells.reshape(-1)] = True
-            self._hits_agent.append(occ[:, : self.n_cells])        # position x agent cell: the box takes it
-            self._masks.append(pack_bits(occ[:, : self.n_cells]))  # position: its cells as bits
         self.covered_cells = reach
         self._still = all(int(lat.reach.sum()) == 0 for lat in self.lattices)
+        self.max_branching = max(int(np.diff(lat.succ_indptr).max(initial=1)) for lat in self.lattices)
+        self._tables: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    def _position_tables(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """Mover i's position x cell table (the box takes the cell) and its rows as bits, built on first use."""
+        if i not in self._tables:
+            lat = self.lattices[i]
+            occ = np.zeros((lat.n_positions, self.n_cells + 1), dtype=bool)
+            occ[np.repeat(np.arange(lat.n_positions), lat.cells.shape[1]), lat.cells.reshape(-1)] = True
+            self._tables[i] = (occ[:, : self.n_cells], pack_bits(occ[:, : self.n_cells]))
+        return self._tables[i]
 
     def vertex_lower_bound(self, world, phases) -> int:
         """A lower bound of the explicit game's vertices: every joint position with the robot out of every reach.
@@ -513,10 +514,11 @@ class MoverRule(RealRule):
         positions, lengths = expand_ranges(lat.succ_indptr, now)
         parent = np.repeat(np.arange(m), lengths)
         nxt = lat.succ_indices[positions]
+        takes, masks = self._position_tables(stage)
         if covered is None:
-            hits = self._hits_agent[stage][nxt, np.asarray(cells, dtype=np.int64)[parent]]
+            hits = takes[nxt, np.asarray(cells, dtype=np.int64)[parent]]
         else:
-            hits = (self._masks[stage][nxt] & covered[parent]).any(axis=1)
+            hits = (masks[nxt] & covered[parent]).any(axis=1)
         ok = ~hits | (nxt == now[parent])
         parent, nxt = parent[ok], nxt[ok]
         return parent, self._set(words[parent], stage, nxt)

@@ -27,6 +27,7 @@ short).
 
 from __future__ import annotations
 
+import itertools
 import time
 
 import numpy as np
@@ -45,7 +46,7 @@ from cases.methods.driver import static_lower_bound
 from cases.methods.explicit import explicit_rule_of
 from cases.methods.protocol import (
     Budget, MemoryRefused, MethodResult, NoCertificate, ParameterRefused, Proves, ScheduleRefused, ShapeRefused,
-    SolvingMethod, Status,
+    SolvingMethod, Status, WorkRefused,
 )
 from abstraction import InputError
 from cases.methods.registry import register_method
@@ -397,17 +398,19 @@ class MoverScript:
     Parameters
     ----------
     solved : MoverBits
-        The solved (restricted) bit game, the start not won.
+        The solved (restricted) bit game of the movers that move, the start not won.
     rule : MoverRule
-        The exact positions (encoding a state, realising a box).
+        The exact positions of every mover (encoding a state, realising a box).
     keep_off : bool[n_cells]
-        The cells the movers were kept off.
+        The cells the moving movers were kept off.
+    moving : tuple of int
+        The movers that move (the others stay where they are).
     """
 
     holds_after = None
 
-    def __init__(self, solved, rule, keep_off: np.ndarray) -> None:
-        self.solved, self.rule, self.keep_off = solved, rule, keep_off
+    def __init__(self, solved, rule, keep_off: np.ndarray, moving: tuple[int, ...]) -> None:
+        self.solved, self.rule, self.keep_off, self.moving = solved, rule, keep_off, tuple(moving)
 
     def choose(self, cell: int, state, covered) -> np.ndarray | None:
         """Every mover's box after the change (None when the movers have no trapping move).
@@ -425,11 +428,13 @@ class MoverScript:
         -------
         float[k, n, 2] or None
         """
-        positions = self.rule.positions(self.rule.encode(state)[None, :])[0]
-        nxt = trapping_move(self.solved, positions.tolist(), int(cell), keep_off=self.keep_off)
+        positions = self.rule.positions(self.rule.encode(state)[None, :])[0].tolist()
+        nxt = trapping_move(self.solved, [positions[i] for i in self.moving], int(cell), keep_off=self.keep_off)
         if nxt is None:
             return None
-        return self.rule.boxes(self.rule.words_of(np.asarray([nxt]))[0])
+        for i, p in zip(self.moving, nxt):
+            positions[i] = p
+        return self.rule.boxes(self.rule.words_of(np.asarray([positions]))[0])
 
 
 class BitRows(_Case4Method):
@@ -440,7 +445,10 @@ class BitRows(_Case4Method):
     proved real by solving again with the movers kept off every cell the
     robot can stand on while trapped (:func:`abstraction.mover_bits.trap_cells`):
     such an environment never needs a covered cell, so when it still wins,
-    the real one does, by the same strategy.
+    the real one does, by the same strategy.  Where the movers' joint
+    positions are too many for the memory ceiling, a loss may still be
+    proved by a subset of them, the others staying where they start (staying
+    is always a move): subsets are tried from the largest that fits.
     """
 
     name = "bit-rows"
@@ -460,40 +468,92 @@ class BitRows(_Case4Method):
             return ShapeRefused(self.name, needs=f"exact mover positions ({exc})")
         return None
 
+    #: Word operations one work unit of the budget stands for (the default budget: about 30 s on this machine).
+    WORD_OPS_PER_WORK = 600
+
+    @staticmethod
+    def _bytes(model, lattices, ranks: bool, max_bytes: int) -> int:
+        """One attempt's memory: its sets (and ranks), the swept-cell masks it may keep, the position tables."""
+        tables = sum(lat.n_positions for lat in lattices) * model.grid.n_cells
+        sets = mover_bits_bytes(model.grid.n_cells, lattices, model.spec.period, ranks=ranks)
+        return sets + tables + max_bytes // 4
+
     def estimate_bytes(self, model) -> int:
-        # Its sets and ranks (mover_bits_bytes).
-        return mover_bits_bytes(model.grid.n_cells, mover_axes(model), model.spec.period)
+        # Its smallest attempt: one mover, no ranks (the others checked before each runs); masks within a quarter.
+        lattices = explicit_rule_of(model).lattices
+        return min(self._bytes(model, [lat], False, 0) for lat in lattices)
 
     def solve(self, model, budget: Budget) -> MethodResult:
-        # Solve; a win stands; a loss is solved again with the movers off the trap's cells.
+        # The whole game where it fits (a win or a proved loss); else subsets of the movers for a proved loss.
         t0 = time.perf_counter()
         world, spec = model.world, model.spec
+        rule = explicit_rule_of(model)
         movers = mover_axes(model)
-        args = (world.grid, world.static_blocked, world.start_cell, world.goal_cell, movers, spec.period)
-        solved = solve_mover_bits(*args)
-        seconds = time.perf_counter() - t0
-        common = dict(vertices=int(np.prod([m.n_positions for m in movers])) * world.grid.n_cells
-                      * (spec.period + len(movers)), build_seconds=0.0, solve_seconds=seconds,
-                      work=solved.iterations)
-        if solved.start_value >= 0:
-            rule = explicit_rule_of(model)
-            observe = (lambda m, state, history: rule.positions(rule.encode(state)[None, :])[0].tolist())
-            lower = static_lower_bound(model)
-            return self.result(Status.WINNABLE, steps_lower=lower, steps_upper=solved.start_value,
-                               strategy=MoverBitsStrategy(solved, world.grid, world.static_blocked), observe=observe,
-                               reason=f"the bit game on the movers' exact positions ({solved.iterations} iterations): "
-                                      f"at most {solved.start_value} moves; its movers may take covered cells, so "
-                                      "this is an upper bound", **common)
-        trap = trap_cells(world.grid, world.static_blocked, world.start_cell, world.goal_cell, solved)
-        kept = solve_mover_bits(*args, keep_off=trap)
-        common["solve_seconds"] = time.perf_counter() - t0
-        if kept.start_value >= 0:
-            return self.unknown(NoCertificate(self.name, "its movers win only by moving onto cells the robot may "
-                                                         "have covered"), **common)
-        return self.result(Status.NOT_WINNABLE, env_script=MoverScript(kept, explicit_rule_of(model), trap),
-                           reason=f"the movers keep the robot from the goal on their exact positions, never moving "
-                                  f"onto any of the {int(trap.sum())} cells the robot can stand on while trapped "
-                                  "(so never onto its covered path)", **common)
+        k = len(movers)
+        left = budget.max_work * self.WORD_OPS_PER_WORK
+        attempts = [s for size in range(k, 0, -1) for s in itertools.combinations(range(k), size)
+                    if self._bytes(model, [rule.lattices[i] for i in s], False, budget.max_bytes) <= budget.max_bytes]
+        ran_out = False
+        for moving in attempts:
+            whole = len(moving) == k
+            with_ranks = whole and self._bytes(model, rule.lattices, True, budget.max_bytes) <= budget.max_bytes
+            frozen = np.zeros(world.grid.n_cells, dtype=bool)
+            for i in set(range(k)) - set(moving):
+                cells = rule.lattices[i].cells[rule.lattices[i].initial]
+                frozen[cells[cells >= 0]] = True
+            static = world.static_blocked | frozen
+            args = (world.grid, static, world.start_cell, world.goal_cell, [movers[i] for i in moving], spec.period)
+            options = dict(max_word_ops=left, mask_bytes=budget.max_bytes // 4)
+            solved = solve_mover_bits(*args, ranks=with_ranks, **options)
+            left -= solved.word_ops
+            common = dict(vertices=int(np.prod([movers[i].n_positions for i in moving])) * world.grid.n_cells
+                          * (spec.period + len(moving)), solve_seconds=time.perf_counter() - t0,
+                          work=(budget.max_work * self.WORD_OPS_PER_WORK - left) // self.WORD_OPS_PER_WORK)
+            if solved.start_value >= 0:
+                if not whole:
+                    continue  # the other movers may still matter: a subset's win proves nothing
+                if not with_ranks:
+                    return self.unknown(MemoryRefused(self.name, self._bytes(model, rule.lattices, True, 0),
+                                                      budget.max_bytes, "the values its strategy plays"),
+                                        reason=f"{self.name}: the robot wins the bit game within "
+                                               f"{solved.start_value} moves, but the values its strategy plays would "
+                                               "not fit", **common)
+                observe = (lambda m, state, history: rule.positions(rule.encode(state)[None, :])[0].tolist())
+                return self.result(Status.WINNABLE, steps_lower=static_lower_bound(model),
+                                   steps_upper=solved.start_value,
+                                   strategy=MoverBitsStrategy(solved, world.grid, world.static_blocked),
+                                   observe=observe,
+                                   reason=f"the bit game on the movers' exact positions ({solved.iterations} "
+                                          f"iterations): at most {solved.start_value} moves; its movers may take "
+                                          "covered cells, so this is an upper bound", **common)
+            if not solved.complete:
+                ran_out = True
+                if left <= 0:
+                    break
+                continue  # fewer movers may still trap the robot, in a smaller game
+            trap = trap_cells(world.grid, static, world.start_cell, world.goal_cell, solved)
+            kept = solve_mover_bits(*args, keep_off=trap, ranks=False, **dict(options, max_word_ops=left))
+            left -= kept.word_ops
+            if kept.start_value >= 0 or not kept.complete:
+                ran_out = ran_out or (kept.start_value < 0 and not kept.complete)  # a win found early is complete
+                continue
+            who = "the movers" if whole else \
+                f"mover{'s' if len(moving) > 1 else ''} {', '.join(map(str, moving))} (the others staying put)"
+            common["solve_seconds"] = time.perf_counter() - t0
+            return self.result(Status.NOT_WINNABLE, env_script=MoverScript(kept, rule, trap, moving),
+                               reason=f"{who} keep the robot from the goal on their exact positions, never moving "
+                                      f"onto any of the {int(trap.sum())} cells the robot can stand on while trapped "
+                                      "(so never onto its covered path)", **common)
+        if not attempts:
+            return self.unknown(MemoryRefused(self.name, self.estimate_bytes(model), budget.max_bytes,
+                                              "its smallest game"))
+        if ran_out:
+            return self.unknown(WorkRefused(self.name, budget.max_work, budget.max_work, f"work units ({self.WORD_OPS_PER_WORK} word operations each)"),
+                                solve_seconds=time.perf_counter() - t0)
+        whole = "" if attempts[0] == tuple(range(k)) else "; the movers' joint positions do not fit together"
+        return self.unknown(NoCertificate(self.name, "no set of movers keeps the robot out without moving onto cells "
+                                                     f"it may have covered{whole}"),
+                            solve_seconds=time.perf_counter() - t0)
 
 
 for _method in (Outrun, WaitFrozen, GapRoutes, JointRoutes, BitRows):

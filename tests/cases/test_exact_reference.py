@@ -1,0 +1,48 @@
+"""The verdict on tiny random worlds equals an independent exhaustive solver's, every kind, both schedules.
+
+Issue 24: no crash, no unknown, ``winnable`` and ``worst_case_steps`` (exact:
+``steps_exact``) equal to :mod:`tests.cases.reference_game`, which plays
+the simulator's rules from DESIGN.md with sets and loops.  The suite draws
+a few worlds per kind and schedule; ``OTG_REFERENCE_SCALE`` draws more (the
+closing note of issue 24 gives the run at scale).
+"""
+
+from __future__ import annotations
+
+import math
+import zlib
+
+import numpy as np
+import pytest
+
+from otg_games.verdict import solve_case
+from tests.cases.reference_game import reference_value
+from tests.cases.tiny_cases import random_tiny_case
+from tests.reference_scale import scaled
+
+KINDS = ["static", "1", "2a", "2b", "3", "4"]
+
+
+@pytest.mark.parametrize("schedule", ["constant", "paper"])
+@pytest.mark.parametrize("kind", KINDS)
+def test_the_verdict_is_the_exhaustive_solvers(kind, schedule):
+    rng = np.random.default_rng(zlib.crc32(f"{kind} {schedule}".encode()))
+    checked = 0
+    while checked < scaled(4):
+        drawn = random_tiny_case(rng, kind, schedule)
+        if drawn is None:
+            continue
+        world, spec = drawn
+        try:
+            ref = reference_value(world, spec)
+        except RuntimeError:  # the reference's own size limit: draw another
+            continue
+        verdict = solve_case(world, spec)
+        where = (kind, schedule, spec.period, world.grid.shape, world.start.tolist(), world.goal.tolist())
+        assert verdict.winnable is not None, (where, verdict.reason)
+        if ref == math.inf:
+            assert verdict.winnable is False, where
+        else:
+            assert verdict.winnable and verdict.steps_exact and verdict.worst_case_steps == ref, (where, ref,
+                                                                                               verdict.summary())
+        checked += 1
