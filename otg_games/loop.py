@@ -147,6 +147,7 @@ def run_on_the_go(
     max_steps: int = DEFAULT_MAX_STEPS,
     max_wait: int = DEFAULT_MAX_WAIT,
     max_gib: float | None = None,
+    environment=None,
 ) -> Trace:
     """Run Algorithm 1 of the paper on ``world`` under ``case``.
 
@@ -168,6 +169,12 @@ def run_on_the_go(
     max_gib : float, optional
         Memory ceiling of one replan (default 4 GiB): a world whose replan
         would need more is refused before the run (:func:`replan_bytes`).
+    environment : object, optional
+        Who makes the environment's changes: None, the kind's random rule
+        (the paper's simulator); or an object with ``change(model, rng,
+        state, history, plan)`` returning the next state, such as
+        :class:`otg_games.adversary.WorstOfSamples` (the worst of several
+        draws of that same rule).
 
     Returns
     -------
@@ -187,6 +194,9 @@ def run_on_the_go(
     ('reached', 43)
     """
     agent = _as_agent(agent)
+    if environment is not None and not callable(getattr(environment, "change", None)):
+        raise InputError(f"environment must have a change(model, rng, state, history, plan) method, got "
+                         f"{environment!r}")
     seed = check_seed(seed)
     max_steps = check_whole_number(max_steps, "max_steps")
     max_wait = check_whole_number(max_wait, "max_wait", minimum=0)
@@ -202,7 +212,7 @@ def run_on_the_go(
     # long runs (over 2 s) show a bar on a terminal; short ones, sweeps and pipes never do
     bar = start_progress(max_steps, f"{world.name} case {case.kind}", delay=2.0)
     try:
-        _run(world, case, agent, model, rules, rng, rec, trace, max_steps, max_wait, bar)
+        _run(world, case, agent, model, rules, rng, rec, trace, max_steps, max_wait, bar, environment)
     finally:
         bar.close()
     trace.flight, trace.planner_stats = agent.stats()
@@ -210,7 +220,7 @@ def run_on_the_go(
     return trace
 
 
-def _run(world, case, agent, model, rules, rng, rec, trace, max_steps, max_wait, bar) -> None:
+def _run(world, case, agent, model, rules, rng, rec, trace, max_steps, max_wait, bar, environment=None) -> None:
     """The loop of :func:`run_on_the_go` (Algorithm 1), recording into ``rec``."""
     grid, goal = world.grid, world.goal_cell
     state = model.reset()
@@ -269,7 +279,10 @@ def _run(world, case, agent, model, rules, rng, rec, trace, max_steps, max_wait,
             break
         if agent.cell == goal or trace.steps >= max_steps:
             continue
-        state = model.step(rng, state, covered + [agent.cell])
+        if environment is None:
+            state = model.step(rng, state, covered + [agent.cell])
+        else:
+            state = environment.change(model, rng, state, covered + [agent.cell], plan.path)
         occupancy = model.occupancy(state)
         rec.changed(state, occupancy)
         if occupancy[agent.cell]:

@@ -469,7 +469,7 @@ class BitRows(_Case4Method):
         return None
 
     #: Word operations one work unit of the budget stands for (the default budget: about 30 s on this machine).
-    WORD_OPS_PER_WORK = 600
+    WORD_OPS_PER_WORK = 400
 
     @staticmethod
     def _bytes(model, lattices, ranks: bool, max_bytes: int) -> int:
