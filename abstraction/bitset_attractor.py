@@ -184,9 +184,11 @@ def mover_game_attractor(
     grid : Grid
         2D; the agent and the mover move stay + 4 neighbours.
     static_blocked : bool[n_cells]
+        Cells blocked by static obstacles.
     zone : bool[n_cells]
         Cells the mover may occupy (static cells excluded automatically).
     goal_cell : int
+        The goal's flat cell.
     collision : {"forbid", "lose"}
         "lose": the mover may step onto the agent, which loses (the
         pursuit benchmark); "forbid": it may not (the paper's rule).

@@ -33,10 +33,13 @@ def descend_first(legal: np.ndarray, offsets: np.ndarray, dist: np.ndarray, cell
     Parameters
     ----------
     legal : bool[n_cells, n_moves]
+        Which move is legal from which cell.
     offsets : int64[n_moves]
+        The flat offset of each move.
     dist : int array
         BFS distances to the target (-1 unreachable); ``dist[cell] >= 0``.
     cell : int
+        A flat cell index.
 
     Returns
     -------

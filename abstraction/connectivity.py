@@ -67,7 +67,9 @@ def weakest_cut(grid: Grid, static_blocked: np.ndarray, sources: np.ndarray, tar
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     static_blocked : bool[n_cells]
+        Cells blocked by static obstacles.
     sources : int[k]
         Flat cells (free).
     target : int

@@ -103,6 +103,7 @@ class UniformGrid(CellIndexing):
         Parameters
         ----------
         flat : int array, optional
+            Flat cell indices (default: every cell).
 
         Returns
         -------
@@ -117,6 +118,7 @@ class UniformGrid(CellIndexing):
         Parameters
         ----------
         points : float array (..., n)
+            Points (metres), the last axis the coordinates.
 
         Returns
         -------
@@ -133,6 +135,7 @@ class UniformGrid(CellIndexing):
         Parameters
         ----------
         box : float array (n, 2)
+            A box, one [lo, hi] pair per axis (metres).
 
         Returns
         -------
@@ -147,6 +150,7 @@ class UniformGrid(CellIndexing):
         Parameters
         ----------
         box : float array (n, 2)
+            A box, one [lo, hi] pair per axis (metres).
 
         Returns
         -------
@@ -169,9 +173,13 @@ def rk4(f: VectorField, x: np.ndarray, u: np.ndarray, tau: float, substeps: int,
     f : callable
         ``f(t, x, u, params)``, broadcasting over leading axes.
     x : float array (..., n)
+        States, the last axis the coordinates.
     u : float array (..., m)
+        Inputs, the last axis the input's coordinates.
     tau : float
+        The control interval (seconds).
     substeps : int
+        RK4 steps per interval.
     params : object
         Passed to ``f``.
     on_step : callable, optional
@@ -312,6 +320,7 @@ def build_abstraction(f: VectorField, growth: GrowthBound, states: UniformGrid, 
         ``growth(r, u, params) -> r'``: the growth bound of a radius ``r``
         (float[n]) under input ``u`` over ``tau``.
     states, inputs : UniformGrid
+        The state and input grids.
     tau : float
         Sampling time.
     substeps : int

@@ -72,6 +72,7 @@ def drone_legal_moves(grid: Grid, blocked: np.ndarray) -> tuple[np.ndarray, np.n
     grid : Grid
         3D.
     blocked : bool[n_cells]
+        Cells the robot may not enter (static and dynamic obstacles).
 
     Returns
     -------

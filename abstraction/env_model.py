@@ -123,6 +123,7 @@ class EnvComponent:
         Parameters
         ----------
         value : int
+            A component value.
 
         Returns
         -------
@@ -176,6 +177,7 @@ class EnvModel:
         Parameters
         ----------
         values : int array (..., k)
+            One value per component.
 
         Returns
         -------
@@ -189,6 +191,7 @@ class EnvModel:
         Parameters
         ----------
         states : int array (...)
+            Encoded environment states.
 
         Returns
         -------

@@ -95,6 +95,7 @@ def arrival_times(comp: EnvComponent, cells: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     comp : EnvComponent
+        One component of the environment's state.
     cells : int64[k]
         Cells some value of ``comp`` covers.
 
@@ -138,6 +139,7 @@ def gap_routes_bytes(env: EnvModel) -> int:
     Parameters
     ----------
     env : EnvModel
+        The environment's game face (its states and moves).
 
     Returns
     -------
@@ -161,11 +163,15 @@ def gap_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, en
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     static_blocked : bool[n_cells]
+        Cells blocked by static obstacles.
     start, goal : int
+        The robot's cell and the goal's (flat indices).
     env : EnvModel
         One component per mover.
     corner_cutting : bool, optional
+        The new move rule (default: unchanged).
     max_bytes : int, optional
         Memory ceiling of its tables (:func:`gap_routes_bytes`), checked
         before anything large is allocated.
@@ -483,8 +489,11 @@ class ObservedRoutes(LegFollower):
         Parameters
         ----------
         leg : int
+            Which leg of the route.
         cell : int
+            A flat cell index.
         values : int64[n_components]
+            One value per component.
 
         Returns
         -------

@@ -40,6 +40,7 @@ def c_strides(shape) -> np.ndarray:
     Parameters
     ----------
     shape : sequence of int
+        Cells per axis.
 
     Returns
     -------
@@ -64,7 +65,9 @@ def corner_rule(grid: "Grid", corner_cutting: bool | None) -> bool:
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     corner_cutting : bool or None
+        The rule asked for (None: the grid's own).
 
     Returns
     -------
@@ -107,6 +110,7 @@ class CellIndexing:
         Parameters
         ----------
         index : int array (..., n)
+            Grid indices, one per axis.
 
         Returns
         -------
@@ -121,6 +125,7 @@ class CellIndexing:
         Parameters
         ----------
         flat : int or int array
+            Flat cell indices.
 
         Returns
         -------
@@ -233,6 +238,7 @@ class Grid(CellIndexing):
         Parameters
         ----------
         points : float array (..., n)
+            Points (metres), the last axis the coordinates.
 
         Returns
         -------
@@ -247,6 +253,7 @@ class Grid(CellIndexing):
         Parameters
         ----------
         points : float array (..., n)
+            Points (metres), the last axis the coordinates.
         name : str
             The argument's name, for messages.
 
@@ -283,6 +290,7 @@ class Grid(CellIndexing):
         Parameters
         ----------
         points, name : as for :meth:`point_to_index`
+            Points (metres) and how messages name them.
 
         Returns
         -------
@@ -296,6 +304,7 @@ class Grid(CellIndexing):
         Parameters
         ----------
         points, name : as for :meth:`point_to_index`
+            Points (metres) and how messages name them.
 
         Returns
         -------
@@ -309,6 +318,7 @@ class Grid(CellIndexing):
         Parameters
         ----------
         index : int array (..., n)
+            Grid indices, one per axis.
 
         Returns
         -------
@@ -323,6 +333,7 @@ class Grid(CellIndexing):
         Parameters
         ----------
         flat : int or int array
+            Flat cell indices.
 
         Returns
         -------
@@ -341,6 +352,7 @@ class Grid(CellIndexing):
         Parameters
         ----------
         flat : int
+            A flat cell index.
 
         Returns
         -------
@@ -362,6 +374,7 @@ class Grid(CellIndexing):
         Parameters
         ----------
         box : float array (n, 2)
+            A box, one [lo, hi] pair per axis (metres).
         rule : {"overlap", "touch"}, optional
             Default: the grid's ``obstacle_rule``.
 
@@ -503,6 +516,7 @@ class Grid(CellIndexing):
         Parameters
         ----------
         boxes : float array (k, n, 2)
+            Boxes, one [lo, hi] pair per axis each (metres).
         rule : {"overlap", "touch"}, optional
             Default: the grid's ``obstacle_rule``.
 

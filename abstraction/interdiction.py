@@ -146,6 +146,7 @@ class CellArena:
         Parameters
         ----------
         placement : frozenset of int
+            The cells the environment has placed.
 
         Returns
         -------
@@ -162,6 +163,7 @@ class CellArena:
         Parameters
         ----------
         placement : frozenset of int
+            The cells the environment has placed.
 
         Returns
         -------
@@ -181,6 +183,7 @@ class CellArena:
         Parameters
         ----------
         placement : frozenset of int
+            The cells the environment has placed.
         source : int, optional
             Flat cell (default: the goal).
 
@@ -219,7 +222,9 @@ class CellArena:
         Parameters
         ----------
         cell : int
+            A flat cell index.
         blocked : bool[n_cells]
+            Cells the robot may not enter (static and dynamic obstacles).
 
         Returns
         -------
@@ -240,6 +245,7 @@ class CellArena:
         Parameters
         ----------
         placement : frozenset of int
+            The cells the environment has placed.
         source : int
             Where the path starts.
         dist : int array
@@ -275,6 +281,7 @@ class CellArena:
         Parameters
         ----------
         cell : int
+            A flat cell index.
         moves : iterable of int
             Move ids, legal from ``cell``.
 
@@ -383,7 +390,9 @@ def separating_cut(grid: Grid, static_blocked: np.ndarray, source: int, target: 
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     static_blocked : bool[n_cells]
+        Cells blocked by static obstacles.
     source, target : int
         Flat cells (never in the cut).
     eligible : bool[n_cells]
@@ -396,6 +405,7 @@ def separating_cut(grid: Grid, static_blocked: np.ndarray, source: int, target: 
         flow runs on the axis graph, and its cuts are exact for the full
         move set.  With corner cutting the flow runs on every move.
     connectivity : {"full", "axis"}
+        Moves: to every neighbour (diagonals included), or along the axes only.
 
     Returns
     -------
@@ -478,12 +488,17 @@ def disjoint_walks(grid: Grid, static_blocked: np.ndarray, source: int, target: 
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     static_blocked : bool[n_cells]
+        Cells blocked by static obstacles.
     source, target : int
+        The start and the end (flat cells).
     eligible : bool[n_cells]
+        The cells that may be chosen.
     corner_cutting : bool, optional
         Default: the grid's rule.
     connectivity : {"full", "axis"}
+        Moves: to every neighbour (diagonals included), or along the axes only.
     limit : int, optional
         Decompose at most this many walks (a family needs only as many as
         it must survive; the decomposition walks each one step by step).
@@ -557,6 +572,7 @@ def period_one_values(arena: CellArena, count: int) -> np.ndarray:
     Parameters
     ----------
     arena : CellArena
+        The grid, its placeable cells and the robot's moves.
     count : int
         Cells per placement.
 
@@ -686,7 +702,9 @@ class ScheduledPlacements:
         k : int
             The period (k - 1 changes so far).
         cell : int
+            A flat cell index.
         placement : frozenset of int
+            The cells the environment has placed.
         alpha : float
             Stop as soon as an option at most ``alpha`` is found.
 
@@ -788,6 +806,7 @@ class ScheduledPlacements:
         Parameters
         ----------
         start : int
+            The start cell.
 
         Returns
         -------

@@ -385,6 +385,7 @@ def joint_routes_bytes(env: EnvModel, n_tails: int = 0, deadline: int = 0) -> in
     Parameters
     ----------
     env : EnvModel
+        The environment's game face (its states and moves).
     n_tails : int
         The tails, once enumerated (0 before).
     deadline : int
@@ -421,11 +422,15 @@ def joint_routes(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, 
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     static_blocked : bool[n_cells]
+        Cells blocked by static obstacles.
     start, goal : int
+        The robot's cell and the goal's (flat indices).
     env : EnvModel
         Exactly two components, each a mover.
     corner_cutting : bool, optional
+        The new move rule (default: unchanged).
     max_bytes : int, optional
         Memory ceiling of its tables (:func:`joint_routes_bytes`), checked
         before anything large, once the tails are known and once the
@@ -753,8 +758,11 @@ class JointObservedRoutes(LegFollower):
         Parameters
         ----------
         leg : int
+            Which leg of the route.
         cell : int
+            A flat cell index.
         values : int64[n_components]
+            One value per component.
 
         Returns
         -------

@@ -114,7 +114,9 @@ def estimate_manoeuvre_bytes(grid: Grid, table: ManoeuvreTable, n_sources: int |
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     table : ManoeuvreTable
+        The drone's manoeuvre table.
     n_sources : int, optional
         Cells pairs are built from (default: all).
 
@@ -166,6 +168,7 @@ class ManoeuvreController:
         Parameters
         ----------
         state : int
+            A state index.
 
         Returns
         -------
@@ -220,6 +223,7 @@ class ManoeuvreAbstraction:
         Parameters
         ----------
         cell, mode : int
+            The cell and the manoeuvre mode.
 
         Returns
         -------
@@ -242,6 +246,7 @@ class ManoeuvreAbstraction:
         Parameters
         ----------
         blocked : bool[n_cells]
+            Cells the robot may not enter (static and dynamic obstacles).
 
         Returns
         -------
@@ -278,7 +283,9 @@ class ManoeuvreAbstraction:
         Parameters
         ----------
         blocked : bool[n_cells]
+            Cells the robot may not enter (static and dynamic obstacles).
         target_cells : bool[n_cells]
+            The cells to reach.
 
         Returns
         -------
@@ -318,6 +325,7 @@ class ManoeuvreAbstraction:
         Parameters
         ----------
         pair : int
+            A (cell, mode) pair's index.
 
         Returns
         -------
@@ -331,6 +339,7 @@ class ManoeuvreAbstraction:
         Parameters
         ----------
         pair : int
+            A (cell, mode) pair's index.
 
         Returns
         -------
@@ -344,6 +353,7 @@ class ManoeuvreAbstraction:
         Parameters
         ----------
         pairs : int array
+            (cell, mode) pair indices.
 
         Returns
         -------
@@ -362,6 +372,7 @@ class ManoeuvreAbstraction:
         Parameters
         ----------
         controller : ManoeuvreController
+            A synthesized controller.
         states : int or int array
             Where the play may be now.
 
@@ -393,6 +404,7 @@ def build_manoeuvre_abstraction(grid: Grid, table: ManoeuvreTable, max_bytes: in
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     table : ManoeuvreTable
         Offsets with one column per grid axis.
     max_bytes : int, optional

@@ -107,7 +107,9 @@ def flat_offsets(grid: Grid, connectivity: Connectivity = "full") -> np.ndarray:
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     connectivity : {"full", "axis"}
+        Moves: to every neighbour (diagonals included), or along the axes only.
 
     Returns
     -------
@@ -133,10 +135,13 @@ def legal_moves(
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     blocked : bool[n_cells]
+        Cells the robot may not enter (static and dynamic obstacles).
     corner_cutting : bool, optional
         Default: the grid's rule (:class:`abstraction.Grid`).
     connectivity : {"full", "axis"}
+        Moves: to every neighbour (diagonals included), or along the axes only.
 
     Returns
     -------
@@ -167,10 +172,13 @@ def legal_moves_batch(
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     blocked : bool[n_states, n_cells]
+        One occupancy per row.
     corner_cutting : bool, optional
         Default: the grid's rule (:class:`abstraction.Grid`).
     connectivity : {"full", "axis"}
+        Moves: to every neighbour (diagonals included), or along the axes only.
 
     Returns
     -------
@@ -218,7 +226,9 @@ def neighbour_table(
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     blocked : bool[n_cells]
+        Cells the robot may not enter (static and dynamic obstacles).
     corner_cutting : bool, optional
         Default: the grid's rule (:class:`abstraction.Grid`).  False: a
         diagonal needs every swept cell free.  True: only the destination

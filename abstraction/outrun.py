@@ -108,9 +108,13 @@ def outrun_route(grid: Grid, static_blocked: np.ndarray, start: int, goal: int, 
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     static_blocked : bool[n_cells]
+        Cells blocked by static obstacles.
     start, goal : int
+        The robot's cell and the goal's (flat indices).
     reach : ReachableOccupancy
+        The cells the movers can reach, by time.
     changes_before : callable
         ``changes_before(j)``: how many environment changes have happened
         when the robot makes its j-th move (j = 1, 2, ...); nondecreasing.
@@ -204,12 +208,19 @@ def frozen_worst_distance(grid: Grid, static_blocked: np.ndarray, start: int, go
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     static_blocked : bool[n_cells]
+        Cells blocked by static obstacles.
     start, goal : int
+        The robot's cell and the goal's (flat indices).
     reach : ReachableOccupancy
+        The cells the movers can reach, by time.
     k : int
+        How many.
     max_states : int
+        The most states the computation may hold (a work bound).
     corner_cutting : bool, optional
+        The new move rule (default: unchanged).
 
     Returns
     -------

@@ -158,6 +158,7 @@ class GameEncoding:
         Parameters
         ----------
         vertices : int array
+            Vertex ids.
 
         Returns
         -------
@@ -298,10 +299,15 @@ def estimate_product_size(env: EnvModel, grid: Grid, static_blocked: np.ndarray,
     Parameters
     ----------
     env : EnvModel
+        The environment's game face (its states and moves).
     grid : Grid
+        The workspace's grid.
     static_blocked : bool[n_cells]
+        Cells blocked by static obstacles.
     period : int
+        T, robot moves between environment changes.
     connectivity : {"full", "axis"}
+        Moves: to every neighbour (diagonals included), or along the axes only.
 
     Returns
     -------
@@ -358,7 +364,9 @@ def build_product_game(
     Parameters
     ----------
     env : EnvModel
+        The environment's game face (its states and moves).
     grid : Grid
+        The workspace's grid.
     static_blocked : bool[n_cells]
         The world's static obstacle cells.
     start_cell, goal_cell : int

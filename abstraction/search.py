@@ -42,7 +42,9 @@ def grid_distances(grid: Grid, blocked: np.ndarray, source, *, corner_cutting: b
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     blocked : bool[n_cells]
+        Cells the robot may not enter (static and dynamic obstacles).
     source : int
         Flat cell (the goal, for the wavefront).
     corner_cutting : bool, optional
@@ -102,6 +104,7 @@ def bfs_distances(legal: np.ndarray, offsets: np.ndarray, sources) -> np.ndarray
         :func:`abstraction.flat_offsets`: the destination of legal move m
         from cell c is ``c + offsets[m]``.
     sources : int or array of int
+        The start cells.
 
     Returns
     -------
@@ -163,11 +166,15 @@ def bitset_distances(grid: Grid, blocked: np.ndarray, source: int, *, corner_cut
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     blocked : bool[n_cells]
+        Cells blocked by static obstacles.
     source : int
+        The start vertex (a flat cell).
     corner_cutting : bool, optional
         Default: the grid's rule (:class:`abstraction.Grid`).
     connectivity : {"full", "axis"}
+        Moves: to every neighbour (diagonals included), or along the axes only.
 
     Returns
     -------

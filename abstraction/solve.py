@@ -204,10 +204,15 @@ def bitset_applies(env: EnvModel, grid: Grid, static_blocked: np.ndarray, period
     Parameters
     ----------
     env : EnvModel
+        The environment's game face (its states and moves).
     grid : Grid
+        The workspace's grid.
     static_blocked : bool[n_cells]
+        Cells blocked by static obstacles.
     period : int
+        T, robot moves between environment changes.
     connectivity : {"full", "axis"}
+        Moves: to every neighbour (diagonals included), or along the axes only.
     corner_cutting : bool, optional
         Default: the grid's rule (:class:`abstraction.Grid`).
 
@@ -267,8 +272,11 @@ def solve_product_game(
     Parameters
     ----------
     env : EnvModel
+        The environment's game face (its states and moves).
     grid : Grid
+        The workspace's grid.
     static_blocked : bool[n_cells]
+        Cells blocked by static obstacles.
     start_cell, goal_cell : int
         Flat cells.
     period : int

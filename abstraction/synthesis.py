@@ -70,6 +70,7 @@ class Controller:
         Parameters
         ----------
         x : float array (n,)
+            A state.
 
         Returns
         -------
@@ -84,6 +85,7 @@ class Controller:
         Parameters
         ----------
         x : float array (n,)
+            A state.
 
         Returns
         -------
@@ -118,6 +120,7 @@ def synthesize(abstraction: ContinuousAbstraction, *, reach=None, avoid=None, sa
     Parameters
     ----------
     abstraction : ContinuousAbstraction
+        The abstraction of the continuous system.
     reach : bool[n_cells] or cell ids, optional
         The target.
     avoid : bool[n_cells] or cell ids, optional

@@ -22,9 +22,11 @@ def check_whole_number(value: Any, name: str, minimum: int = 1) -> int:
     Parameters
     ----------
     value : object
+        The value to check.
     name : str
         The argument's name, for the message.
     minimum : int
+        The least value accepted.
 
     Returns
     -------
@@ -57,6 +59,7 @@ def check_seed(seed: Any, name: str = "seed") -> int | None:
     Parameters
     ----------
     seed : object
+        The value to check.
     name : str
         The argument's name, for the message.
 
@@ -97,7 +100,9 @@ def check_box(box: Any, ndim: int, name: str = "box") -> np.ndarray:
     Parameters
     ----------
     box : array-like
+        A box, one [lo, hi] pair per axis.
     ndim : int
+        The world's dimension (2 or 3).
     name : str
         For the message.
 
@@ -133,7 +138,9 @@ def check_point(point: Any, ndim: int, name: str = "point") -> np.ndarray:
     Parameters
     ----------
     point : array-like
+        A point (metres).
     ndim : int
+        The world's dimension (2 or 3).
     name : str
         For the message.
 

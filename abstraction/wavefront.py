@@ -74,8 +74,11 @@ def wavefront_labels(grid: Grid, blocked: np.ndarray, goal: int, *, corner_cutti
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     blocked : bool[n_cells]
+        Cells the robot may not enter (static and dynamic obstacles).
     goal : int
+        The goal's flat cell.
     corner_cutting : bool, optional
         Default: the grid's rule (:class:`abstraction.Grid`).
         Diagonals without the corner rule (the paper-literal moves).

@@ -40,7 +40,9 @@ def check_case(model: CaseModel, seeds=range(20), changes: int = 12, env: EnvMod
     Parameters
     ----------
     model : CaseModel
+        The world and case.
     seeds : iterable of int
+        The runs' seeds.
     changes : int
         Environment changes simulated per seed (the agent walks at random).
     env : EnvModel, optional

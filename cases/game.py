@@ -31,7 +31,9 @@ def estimate_game_size(world: World, case: CaseSpec) -> GameSize:
     Parameters
     ----------
     world : World
+        The world (grid, static obstacles, start, goal).
     case : CaseSpec
+        The case (kind and parameters).
 
     Returns
     -------
@@ -56,11 +58,15 @@ def build_game(world: World, case: CaseSpec, *, max_gib: float | None = None,
     Parameters
     ----------
     world : World
+        The world (grid, static obstacles, start, goal).
     case : CaseSpec
+        The case (kind and parameters).
     max_gib : float, optional
         Memory ceiling (default 4 GiB).
     collision : {"forbid", "lose"}
+        An obstacle on the robot's cell: a move the environment may not make, or a loss for the robot.
     connectivity : {"full", "axis"}
+        Moves: to every neighbour (diagonals included), or along the axes only.
 
     Returns
     -------

@@ -22,6 +22,7 @@ def game_face(model: CaseModel) -> EnvModel:
     Parameters
     ----------
     model : CaseModel
+        The world and case.
 
     Returns
     -------
@@ -49,9 +50,11 @@ def abstract_state(model: CaseModel, env: EnvModel, state: EnvState) -> int:
     Parameters
     ----------
     model : CaseModel
+        The world and case.
     env : EnvModel
         ``game_face(model)``.
     state : EnvState
+        An environment state.
 
     Returns
     -------

@@ -120,6 +120,7 @@ class CaseModel:
         Parameters
         ----------
         state : EnvState
+            An environment state.
 
         Returns
         -------
@@ -137,7 +138,9 @@ class CaseModel:
         Parameters
         ----------
         rng : numpy Generator
+            The random source.
         state : EnvState
+            An environment state.
         agent_history : sequence of int
             Flat cells the agent has covered so far, the last being its
             current cell.
@@ -162,7 +165,9 @@ class CaseModel:
         Parameters
         ----------
         state : EnvState
+            An environment state.
         agent_history : sequence of int
+            Cells the robot has covered, its current cell last.
 
         Returns
         -------
@@ -178,7 +183,9 @@ def build_case(world: World, spec: CaseSpec) -> CaseModel:
     Parameters
     ----------
     world : World
+        The world (grid, static obstacles, start, goal).
     spec : CaseSpec
+        The case (kind and parameters).
 
     Returns
     -------

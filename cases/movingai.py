@@ -50,6 +50,7 @@ class MovingAIMap:
         Parameters
         ----------
         x, y : int
+            Column and row.
 
         Returns
         -------
@@ -77,6 +78,7 @@ def read_map(path: str | os.PathLike) -> MovingAIMap:
     Parameters
     ----------
     path : path-like
+        The file.
 
     Returns
     -------
@@ -117,6 +119,7 @@ def read_scenarios(path: str | os.PathLike) -> list[MovingAIScenario]:
     Parameters
     ----------
     path : path-like
+        The file.
 
     Returns
     -------

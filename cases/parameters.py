@@ -33,11 +33,13 @@ def build_case_spec(
     Parameters
     ----------
     world : World
+        The world (grid, static obstacles, start, goal).
     kind : str
         A registered case kind (:func:`cases.case_kind_names`).
     period : int
         T, agent steps between changes.
     schedule : {"constant", "paper"}
+        Constant T, or the paper's T <- T * i.
     region : array-like, optional
         Cases 1, 2a, 2b: where obstacles appear.
     count : int

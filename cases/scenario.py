@@ -203,6 +203,7 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
     Parameters
     ----------
     path : path-like
+        The file.
 
     Returns
     -------
@@ -242,7 +243,9 @@ def resolve_scenario(world_or_toml: str | os.PathLike, kind: str | None = None, 
     Parameters
     ----------
     world_or_toml : str or os.PathLike
+        A built-in world's name or a TOML scenario's path.
     kind : str, optional
+        The case kind (default: the file's, or static).
     **options
         period, schedule, count, max_total: override what the file or the
         paper says (None keeps it); corner_cutting, obstacle_rule: the

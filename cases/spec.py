@@ -26,6 +26,7 @@ def next_period(period: int, i: int, schedule: str) -> int:
     i : int
         The iteration just finished (1 for the first).
     schedule : {"constant", "paper"}
+        Constant T, or the paper's T <- T * i.
 
     Returns
     -------
@@ -49,7 +50,9 @@ def change_times(period: int, schedule: str, n: int) -> list[int]:
     period : int
         The first T.
     schedule : {"constant", "paper"}
+        Constant T, or the paper's T <- T * i.
     n : int
+        How many changes.
 
     Returns
     -------

@@ -65,7 +65,9 @@ class World:
         Parameters
         ----------
         corner_cutting : bool, optional
+            The new move rule (default: unchanged).
         obstacle_rule : {"overlap", "touch"}, optional
+            The new obstacle rule (default: unchanged).
 
         Returns
         -------
@@ -131,6 +133,7 @@ def build_world(
     obstacles : sequence of boxes
         Static closed boxes, per axis ``[lo, hi]``.
     name : str
+        Shown in output and figures.
     corner_cutting : bool
         The paper-literal move rule (see :class:`abstraction.Grid`).
     obstacle_rule : {"overlap", "touch"}

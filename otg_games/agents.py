@@ -152,7 +152,9 @@ class Agent(Protocol):
         Parameters
         ----------
         world : World
+            The world (grid, static obstacles, start, goal).
         model : CaseModel
+            The world and case.
 
         Returns
         -------
@@ -166,6 +168,7 @@ class Agent(Protocol):
         Parameters
         ----------
         view : AgentView
+            What the robot sees now (grid, obstacles, goal, its history).
 
         Returns
         -------
@@ -179,6 +182,7 @@ class Agent(Protocol):
         Parameters
         ----------
         view : AgentView
+            What the robot sees now (grid, obstacles, goal, its history).
 
         Returns
         -------
@@ -192,6 +196,7 @@ class Agent(Protocol):
         Parameters
         ----------
         view : AgentView
+            What the robot sees now (grid, obstacles, goal, its history).
 
         Returns
         -------
@@ -321,6 +326,7 @@ class DroneAgent(Agent):
         world : World
             3D.
         model : CaseModel
+            The world and case.
 
         Returns
         -------

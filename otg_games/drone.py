@@ -103,6 +103,7 @@ class DroneParams:
         Parameters
         ----------
         table : dict or None
+            The scenario's table (None: the defaults).
         source : str
             For messages.
 
@@ -161,10 +162,13 @@ def integrate_rk4(x0: np.ndarray, u: np.ndarray, params: DroneParams = DronePara
     Parameters
     ----------
     x0 : float[..., 6]
+        The drone's initial states.
     u : float[..., 3]   (broadcast against x0)
+        Inputs, broadcast against ``x0``.
     params : DroneParams
         ``tau`` and the default ``substeps``.
     substeps : int, optional
+        RK4 steps per interval (default: the parameters').
 
     Returns
     -------
@@ -237,8 +241,11 @@ def saturating_inputs(state: np.ndarray, u: np.ndarray, params: DroneParams = Dr
     Parameters
     ----------
     state : float[..., 6]
+        Drone states.
     u : float[K, 3]
+        Candidate inputs.
     params : DroneParams
+        The drone's bounds and timing.
 
     Returns
     -------

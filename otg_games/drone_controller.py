@@ -58,7 +58,9 @@ def cells_of(grid: Grid, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     points : float[..., 3]
+        Points (metres).
 
     Returns
     -------
@@ -103,8 +105,11 @@ def satisfy_dynamic_constraint(state: np.ndarray, target_cell: int, grid: Grid, 
     target_cell : int
         Flat cell to enter.
     grid : Grid
+        The workspace's grid.
     blocked : bool[n_cells]
+        Cells the robot may not enter (static and dynamic obstacles).
     params : DroneParams
+        The drone's bounds and timing.
     candidates : float[K, 3], optional
         Inputs to try (default :func:`otg_games.drone.input_grid`).
     beam : int
@@ -182,7 +187,9 @@ def path_progress(points: np.ndarray, polyline: np.ndarray) -> tuple[np.ndarray,
     Parameters
     ----------
     points : float[..., 3]
+        Points (metres).
     polyline : float[m, 3], m >= 2
+        The route's points in order.
 
     Returns
     -------
@@ -225,14 +232,21 @@ def track_path(state: np.ndarray, polyline: np.ndarray, goal_cell: int, grid: Gr
     Parameters
     ----------
     state : float[6]
+        The drone's state (x, y, z, yaw, pitch, speed).
     polyline : float[m, 3]
         The path ahead, the drone's current cell first.
     goal_cell : int
+        The goal's flat cell.
     grid : Grid
+        The workspace's grid.
     blocked : bool[n_cells]
+        Cells the robot may not enter (static and dynamic obstacles).
     params : DroneParams
+        The drone's bounds and timing.
     candidates : float[K, 3], optional
+        The inputs to choose among (default: the controller's grid).
     beam : int
+        How many partial plans are kept at each depth.
 
     Returns
     -------
@@ -332,9 +346,13 @@ def any_safe_input(x: np.ndarray, grid: Grid, blocked: np.ndarray, params: Drone
     Parameters
     ----------
     x : float[6]
+        The drone's state (x, y, z, yaw, pitch, speed).
     grid : Grid
+        The workspace's grid.
     blocked : bool[n_cells]
+        Cells the robot may not enter (static and dynamic obstacles).
     params : DroneParams
+        The drone's bounds and timing.
 
     Returns
     -------

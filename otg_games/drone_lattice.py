@@ -141,6 +141,7 @@ class DroneLattice:
         Parameters
         ----------
         state : float[6]
+            The drone's state (x, y, z, yaw, pitch, speed).
 
         Returns
         -------
@@ -164,7 +165,9 @@ class DroneLattice:
         Parameters
         ----------
         state : float[6]
+            The drone's state (x, y, z, yaw, pitch, speed).
         mode : int
+            The manoeuvre mode.
 
         Returns
         -------
@@ -215,6 +218,7 @@ def drone_manoeuvre_table(grid: Grid, lattice: DroneLattice = DroneLattice()) ->
     grid : Grid
         3D.
     lattice : DroneLattice
+        The drone's state lattice.
 
     Returns
     -------
@@ -297,6 +301,7 @@ def drone_abstraction(grid: Grid, lattice: DroneLattice = DroneLattice(), max_gi
     grid : Grid
         3D.
     lattice : DroneLattice
+        The drone's state lattice.
     max_gib : float or None
         Refuse before allocating when the estimate is larger (None: no ceiling).
     sources : bool[n_cells], optional
@@ -384,11 +389,13 @@ def fly_lattice_controller(abstraction: ManoeuvreAbstraction, controller: Manoeu
     abstraction : ManoeuvreAbstraction
         Over the grid the controller was synthesized on.
     controller : ManoeuvreController
+        A synthesized controller.
     lattice : DroneLattice
         The lattice the abstraction was built with.
     x0 : float[6]
         On the lattice.
     max_manoeuvres : int
+        The most manoeuvres the table may hold.
     fine : int
         Samples per control interval for the sweep check (0: none).
 
@@ -461,7 +468,9 @@ def refined_grid(grid: Grid, factor: int = REFINE) -> Grid:
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     factor : int
+        The refinement factor.
 
     Returns
     -------
@@ -482,8 +491,11 @@ def refine_mask(mask: np.ndarray, grid: Grid, factor: int = REFINE) -> np.ndarra
     Parameters
     ----------
     mask : bool[n_cells]
+        The cells.
     grid : Grid
+        The workspace's grid.
     factor : int
+        The refinement factor.
 
     Returns
     -------
@@ -511,6 +523,7 @@ def goal_region(world, radius: int = 1) -> np.ndarray:
     Parameters
     ----------
     world : World
+        The world (grid, static obstacles, start, goal).
     radius : int
         At least 1.
 
@@ -533,8 +546,11 @@ def route_corridor(world, radius: int = CORRIDOR_CELLS, params: DroneParams = Dr
     Parameters
     ----------
     world : World
+        The world (grid, static obstacles, start, goal).
     radius : int
+        In cells.
     params : DroneParams
+        The drone's bounds and timing.
 
     Returns
     -------
@@ -582,6 +598,7 @@ class FlightAbstraction:
         Parameters
         ----------
         world_blocked : bool[n_world_cells]
+            Cells of the world's grid that are blocked.
 
         Returns
         -------
@@ -595,6 +612,7 @@ class FlightAbstraction:
         Parameters
         ----------
         world_blocked : bool[n_world_cells]
+            Cells of the world's grid that are blocked.
 
         Returns
         -------
@@ -609,6 +627,7 @@ class FlightAbstraction:
         Parameters
         ----------
         x : float[6]
+            The drone's state (x, y, z, yaw, pitch, speed).
 
         Returns
         -------
@@ -629,6 +648,7 @@ def flight_abstraction(world, lattice: DroneLattice = GUARANTEED_LATTICE, radius
     world : World
         3D.
     lattice : DroneLattice
+        The drone's state lattice.
     radius : int
         The goal region (:func:`goal_region`).
     factor : int
@@ -685,6 +705,7 @@ def synthesize_flight(world, lattice: DroneLattice = GUARANTEED_LATTICE, radius:
     world : World
         3D.
     lattice : DroneLattice
+        The drone's state lattice.
     radius : int
         The target is :func:`goal_region` with this radius.
     blocked : bool[n_cells], optional

@@ -32,6 +32,7 @@ def reversal_seconds(params: DroneParams) -> float:
     Parameters
     ----------
     params : DroneParams
+        The drone's bounds and timing.
 
     Returns
     -------
@@ -52,15 +53,19 @@ def fastest_route(grid: Grid, legal: np.ndarray, offsets: np.ndarray, start: int
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     legal : bool[n_cells, m]
         :func:`abstraction.drone_legal_moves` (column 0, "stay", is ignored).
     offsets : int64[m]
         Flat offset of each move.
     start : int
+        The start cell.
     heading : {-1, 0, 1}
         The drone's current direction of travel in x (0: at rest).
     goal : int
+        The goal's flat cell.
     params : DroneParams
+        The drone's bounds and timing.
 
     Returns
     -------
@@ -145,8 +150,11 @@ def axis_travel_lower_bound(grid: Grid, blocked: np.ndarray, start: int, goal: i
     grid : Grid
         3D.
     blocked : bool[n_cells]
+        Cells the robot may not enter (static and dynamic obstacles).
     start, goal : int
+        The robot's cell and the goal's (flat indices).
     axis : int
+        The axis.
 
     Returns
     -------
@@ -200,9 +208,13 @@ def flight_time_lower_bound(grid: Grid, blocked: np.ndarray, start: int, goal: i
     Parameters
     ----------
     grid : Grid
+        The workspace's grid.
     blocked : bool[n_cells]
+        Cells the robot may not enter (static and dynamic obstacles).
     start, goal : int
+        The robot's cell and the goal's (flat indices).
     params : DroneParams
+        The drone's bounds and timing.
 
     Returns
     -------

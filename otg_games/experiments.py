@@ -32,6 +32,7 @@ def solve_experiment(world: str, kind: str, schedule: str, method: str = "auto")
     kind : str
         A case kind.
     schedule : {"constant", "paper"}
+        Constant T, or the paper's T <- T * i.
     method : str
         ``auto`` (the kind's own method) or ``explicit`` (the product game).
 
@@ -73,6 +74,7 @@ def paper_verdicts(schedules: Iterable[str] = ("constant", "paper"), worlds: Ite
     Parameters
     ----------
     schedules : iterable of {"constant", "paper"}
+        The schedules.
     worlds : iterable of str, optional
         Default: every built-in world.
     kinds : iterable of str

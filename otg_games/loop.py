@@ -57,6 +57,7 @@ def replan_bytes(world: World) -> int:
     Parameters
     ----------
     world : World
+        The world (grid, static obstacles, start, goal).
 
     Returns
     -------
@@ -80,6 +81,7 @@ def check_replan_memory(world: World, max_gib: float | None = None) -> None:
     Parameters
     ----------
     world : World
+        The world (grid, static obstacles, start, goal).
     max_gib : float, optional
         Default :data:`DEFAULT_REPLAN_GIB`.
 
@@ -154,6 +156,7 @@ def run_on_the_go(
     Parameters
     ----------
     world : World
+        The world (grid, static obstacles, start, goal).
     case : CaseSpec
         Its ``period`` (T) and ``schedule`` drive the loop.
     agent : Agent, Planner or {"wavefront", "astar"}
@@ -304,7 +307,9 @@ def simulate(world_or_toml: str, kind: str | None = None, *, planner: str | Plan
     kind : str, optional
         The case kind (default: the file's, or static).
     planner : {"wavefront", "astar"} or Planner
+        The planner (a name, or an instance).
     seed : int or None
+        Seeds the environment's randomness.
     **options
         ``max_steps`` and the case overrides of :func:`cases.resolve_scenario`.
 

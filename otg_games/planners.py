@@ -56,7 +56,9 @@ class Planner(Protocol):
         Parameters
         ----------
         model : CaseModel
+            The world and case.
         state : EnvState
+            An environment state.
         history : sequence of int
             Cells covered so far, the last the agent's.
         """
@@ -68,8 +70,11 @@ class Planner(Protocol):
         Parameters
         ----------
         grid : Grid
+            The workspace's grid.
         blocked : bool[n_cells]
+            Cells the robot may not enter (static and dynamic obstacles).
         start, goal : int
+            The robot's cell and the goal's (flat indices).
 
         Returns
         -------
@@ -124,8 +129,11 @@ class WavefrontPlanner(_Oblivious):
         Parameters
         ----------
         grid : Grid
+            The workspace's grid.
         blocked : bool[n_cells]
+            Cells the robot may not enter (static and dynamic obstacles).
         goal : int
+            The goal's flat cell.
 
         Returns
         -------
@@ -181,8 +189,11 @@ class AStarPlanner(_Oblivious):
         Parameters
         ----------
         grid : Grid
+            The workspace's grid.
         blocked : bool[n_cells]
+            Cells the robot may not enter (static and dynamic obstacles).
         start, goal : int
+            The robot's cell and the goal's (flat indices).
 
         Returns
         -------
@@ -241,6 +252,7 @@ def get_planner(name: str, *, corner_cutting: bool | None = None) -> Planner:
     Parameters
     ----------
     name : {"wavefront", "astar"}
+        The planner.
     corner_cutting : bool, optional
         Default: the grid's rule (:class:`abstraction.Grid`).
 

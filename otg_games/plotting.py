@@ -333,7 +333,9 @@ def plot_kinodynamic(trace: Trace, world: World, fig: Figure | None = None, n_fr
     trace : Trace
         A drone run (``trace.flight`` set).
     world : World
+        The world (grid, static obstacles, start, goal).
     fig : Figure, optional
+        The figure to draw into (default: a new one).
     n_frames : int
         Frames of the progression, evenly spaced, the last step included.
 
@@ -382,6 +384,7 @@ def plot_closed_loop(controller, run=None, obstacles=(), target=None, ax=None) -
     Parameters
     ----------
     controller : abstraction.synthesis.Controller
+        A synthesized controller.
     run : ClosedLoopRun, optional
         Its states' first two coordinates are drawn as the path.
     obstacles : sequence of float[2, 2]
@@ -389,6 +392,7 @@ def plot_closed_loop(controller, run=None, obstacles=(), target=None, ax=None) -
     target : float[2, 2], optional
         The target box, drawn in green.
     ax : matplotlib Axes, optional
+        The axes to draw into (default: new ones).
 
     Returns
     -------

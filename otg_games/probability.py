@@ -84,7 +84,9 @@ def probability_bytes(size: GameSize, planner: str) -> int:
     Parameters
     ----------
     size : abstraction.GameSize
+        The game's size estimate.
     planner : {"optimal", "wavefront"}
+        The best planner, or the paper's wavefront.
 
     Returns
     -------
@@ -166,8 +168,11 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
     Parameters
     ----------
     world : World
+        The world (grid, static obstacles, start, goal).
     case : CaseSpec
+        The case; its random model is the simulator's own draws.
     planner : {"optimal", "wavefront"}
+        The best planner (an MDP's maximum), or the paper's wavefront (a Markov chain).
     horizon : int, optional
         Within this many agent moves (exact); default: eventually (bounds
         ``eps`` apart).
@@ -186,19 +191,9 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
         :data:`otg_games.loop.DEFAULT_MAX_WAIT`; None: wait for ever.  The
         optimal planner has no such rule: giving it a bound is an error.
     method : {"auto", "mdp"}
-        ``auto``: for the optimal planner, first the game's verdict
-        (:func:`otg_games.verdict.solve_case`): a case the robot surely wins
-        it wins with probability 1 under every distribution of the
-        environment's moves, and within ``horizon`` moves when the
-        verdict's ``worst_case_steps`` (exact or an upper bound) is at most
-        ``horizon``; then no MDP is built (``method="sure-win"`` in the
-        result), whatever the size, schedule or kind.  Next, for both
-        planners and without ``horizon``, the kind's own argument
-        (:meth:`cases.CaseKind.never_blocked`): where no placement can ever
-        cut the robot off the goal, probability 1 (``"never-blocked"``),
-        again whatever the size or schedule.  Otherwise, and with ``mdp``,
-        the Markov model: the MDP of the product game under a constant
-        period, by rounds under a schedule whose periods grow.
+        ``auto``: probability 1 without a Markov model where an argument
+        gives it (the routes are listed under Notes); ``mdp``: always the
+        Markov model.
 
     Returns
     -------
@@ -210,6 +205,22 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
         For a bad planner, horizon or eps; UnsupportedParameterError for a
         kind or schedule without a finite Markov model; GameTooLargeError
         when the game would not fit.
+
+    Notes
+    -----
+    With ``method="auto"`` the routes are tried in order:
+
+    1. *sure-win* (the optimal planner): the game's verdict
+       (:func:`otg_games.verdict.solve_case`).  A case the robot surely wins
+       it wins with probability 1 under every distribution of the
+       environment's moves, and within ``horizon`` moves when the verdict's
+       ``steps_upper`` is at most ``horizon``; whatever the size, schedule
+       or kind.
+    2. *never-blocked* (both planners, no ``horizon``): where no placement
+       can ever cut the robot off the goal
+       (:meth:`cases.CaseKind.never_blocked`), probability 1.
+    3. The Markov model: the MDP of the product game under a constant
+       period, by rounds under a schedule whose periods grow.
 
     Examples
     --------

@@ -68,9 +68,11 @@ def round_lengths(period: int, schedule: str, n_free: int, horizon: int | None) 
     period : int
         The first T.
     schedule : {"constant", "paper"}
+        Constant T, or the paper's T <- T * i.
     n_free : int
         Free cells of the world.
     horizon : int, optional
+        Within this many robot moves (default: eventually).
 
     Returns
     -------
@@ -114,7 +116,9 @@ def rounds_bytes(n_states: int, n_free: int, n_moves: int, planner: str, max_wai
     n_states, n_free, n_moves : int
         Environment states, free cells, moves (stay included).
     planner : {"optimal", "wavefront"}
+        The best planner, or the paper's wavefront.
     max_wait : int, optional
+        Periods the wavefront waits while blocked (None: for ever).
     memoryless : bool
         Fresh draws (one distribution per cell) rather than one per state.
     pairs : int
@@ -139,12 +143,14 @@ def rounds_probability(world: World, model: CaseModel, env: EnvModel, *, planner
     Parameters
     ----------
     world : World
+        The world (grid, static obstacles, start, goal).
     model : CaseModel
         An appearing kind with a finite Markov model (2a: fresh draws; 2b:
         accumulating), one component.
     env : EnvModel
         Its game face.
     planner : {"optimal", "wavefront"}
+        The best planner, or the paper's wavefront.
     horizon : int, optional
         Within this many moves; default eventually.
     max_wait : int, optional

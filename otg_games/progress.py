@@ -32,6 +32,7 @@ def start_progress(total: int | None, desc: str, *, enabled: bool | None = None,
     total : int or None
         None: no total (elapsed time and count only).
     desc : str
+        What the check is of, for its message.
     enabled : bool, optional
         Force it on or off (default: whether stderr is a terminal).
     delay : float

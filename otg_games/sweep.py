@@ -77,7 +77,9 @@ def run_seed(base_seed: int, run: int) -> int:
     Parameters
     ----------
     base_seed : int
+        The sweep's seed.
     run : int
+        The run's index (0-based).
 
     Returns
     -------
@@ -97,6 +99,7 @@ def parse_param(text: str) -> tuple[str, list[Any]]:
     Parameters
     ----------
     text : str
+        The file's content.
 
     Returns
     -------
@@ -142,7 +145,9 @@ def clopper_pearson(successes: int, trials: int, confidence: float = 0.95) -> tu
     Parameters
     ----------
     successes, trials : int
+        Successes among the trials.
     confidence : float
+        The interval's confidence level.
 
     Returns
     -------
@@ -294,6 +299,7 @@ def summarize(rows: Iterable[dict[str, Any]], combinations: list[dict[str, Any]]
     Parameters
     ----------
     rows : iterable of dict
+        One row per run.
     combinations : list of dict
         The parameter values of each combination, by index.
 

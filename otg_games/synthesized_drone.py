@@ -91,6 +91,7 @@ class SynthesizedDroneAgent(DroneAgent):
         world : World
             3D.
         model : CaseModel
+            The world and case.
 
         Returns
         -------

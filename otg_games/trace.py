@@ -187,6 +187,7 @@ class Trace:
         Parameters
         ----------
         step : int
+            A time step (0 the start).
 
         Returns
         -------
@@ -256,6 +257,7 @@ class Trace:
         Parameters
         ----------
         data : dict
+            As :meth:`to_dict` writes it.
 
         Returns
         -------
@@ -277,6 +279,7 @@ def load_trace(path: str | os.PathLike) -> Trace:
     Parameters
     ----------
     path : path-like
+        The file.
 
     Returns
     -------

@@ -56,7 +56,9 @@ def vehicle_dynamics(t: float, x: np.ndarray, u: np.ndarray, params=None) -> np.
     t : float
         Unused (time-invariant).
     x : float array (..., 3)
+        States.
     u : float array (..., 2)
+        Inputs.
     params : object
         Unused.
 
@@ -87,6 +89,7 @@ def vehicle_growth_bound(r: np.ndarray, u: np.ndarray, params=None) -> np.ndarra
     r : float[3]
         Radius of the cell (half-widths plus the margin).
     u : float[2]
+        An input.
     params : object
         Unused.
 
@@ -201,11 +204,13 @@ def simulate_closed_loop(f, controller: Controller, x0, tau: float = TAU, params
     controller : Controller
         A reach controller.
     x0 : float array (n,)
+        The initial state.
     tau : float
         Sampling time (the input is held over it).
     params : object
         Passed to ``f``.
     max_steps : int
+        The step budget.
     rtol : float
         ``solve_ivp``'s tolerance (``atol`` the same).
 

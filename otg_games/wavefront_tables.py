@@ -35,7 +35,9 @@ def descent_tables(world: World, env: EnvModel, cells: np.ndarray,
     Parameters
     ----------
     world : World
+        The world (grid, static obstacles, start, goal).
     env : EnvModel
+        The environment's game face (its states and moves).
     cells : int64[k]
         Free flat cells (the columns of the tables).
 

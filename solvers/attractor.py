@@ -47,8 +47,11 @@ def attractor(game: GameGraph, target: Any, player: int, *, within: Any = None) 
     Parameters
     ----------
     game : GameGraph
+        The game graph.
     target : bool[n] mask or array of vertex ids
+        The vertices to reach.
     player : {0, 1}
+        The player the objective is for (0 or 1).
     within : bool[n] mask, optional
         Solve the subgame induced by these vertices: edges leaving it are
         ignored (an opponent vertex whose successors all lie outside is a
@@ -96,7 +99,9 @@ def strategy_depth(game: GameGraph, attr: Attractor, counted: Any = None) -> np.
     Parameters
     ----------
     game : GameGraph
+        The game graph.
     attr : Attractor
+        A solved attractor (its rank per vertex).
     counted : bool[n] mask, optional
         Vertices whose moves count (default: the attracting player's), e.g.
         the planner's vertices of a product game, to count agent moves.

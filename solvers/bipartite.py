@@ -41,8 +41,11 @@ def predecessors(n_cells: int, succ_indptr: np.ndarray, succ_indices: np.ndarray
     Parameters
     ----------
     n_cells : int
+        Cells on the target side of the relation.
     succ_indptr : int array (n_pairs + 1,)
+        CSR row pointers of the pairs' successors.
     succ_indices : int array (n_transitions,)
+        The successor cells of each pair, in CSR order.
 
     Returns
     -------
@@ -134,6 +137,7 @@ class BipartiteRelation:
         Parameters
         ----------
         target : bool[n_cells]
+            The cells to reach.
         usable : bool[n_pairs], optional
             The pairs the controller may pick (default: all).
 
@@ -199,12 +203,15 @@ def bipartite_reach(n_cells: int, pair_cell: np.ndarray, succ_indptr: np.ndarray
     Parameters
     ----------
     n_cells : int
+        Cells on the target side of the relation.
     pair_cell : int array (n_pairs,)
         The cell each pair belongs to (sorted or not).
     succ_indptr : int array (n_pairs + 1,)
+        CSR row pointers of the pairs' successors.
     succ_indices : int array (n_transitions,)
         CSR of each pair's successor cells (every pair has at least one).
     target : bool[n_cells]
+        The cells to reach.
     pred : (pred_indptr, pred_pairs), optional
         :func:`predecessors` of the relation, when already built (else built here).
     usable : bool[n_pairs], optional

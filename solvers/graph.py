@@ -157,6 +157,7 @@ class GameGraph:
         Parameters
         ----------
         vertex : int
+            A vertex.
 
         Returns
         -------
@@ -170,6 +171,7 @@ class GameGraph:
         Parameters
         ----------
         vertex : int
+            A vertex.
 
         Returns
         -------
@@ -281,6 +283,7 @@ class GameGraph:
         Parameters
         ----------
         graph : networkx.DiGraph
+            Nodes with an ``owner`` attribute (0 or 1); its edges are the moves.
         player : str
             The node attribute holding the owner (0 or 1).
 

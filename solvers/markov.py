@@ -90,6 +90,7 @@ class MDP:
         Parameters
         ----------
         matrix : array-like or sparse (n x n)
+            Row-stochastic transition probabilities.
 
         Returns
         -------
@@ -131,7 +132,9 @@ class MDP:
         Parameters
         ----------
         values : float64[n_states]
+            The current value of each state.
         maximise : bool
+            The best choice (True) or the worst (False).
 
         Returns
         -------
@@ -157,6 +160,7 @@ class MDP:
         Parameters
         ----------
         choice_values : float64[n_choices]
+            A value per choice (state-action pair).
 
         Returns
         -------
@@ -170,6 +174,7 @@ class MDP:
         Parameters
         ----------
         choice_values : float64[n_choices]
+            A value per choice (state-action pair).
 
         Returns
         -------
@@ -279,7 +284,9 @@ def prob0(mdp: MDP, target: Any, *, maximise: bool = True) -> np.ndarray:
     Parameters
     ----------
     mdp : MDP
+        The Markov decision process.
     target : bool mask or state ids
+        The states to reach.
     maximise : bool
         True: no policy reaches the target; False: some policy avoids it surely.
 
@@ -315,7 +322,9 @@ def prob1(mdp: MDP, target: Any, *, maximise: bool = True, positive: np.ndarray 
     Parameters
     ----------
     mdp : MDP
+        The Markov decision process.
     target : bool mask or state ids
+        The states to reach.
     maximise : bool
         True: some policy reaches it almost surely; False: every policy does.
     positive : bool[n_states], optional
@@ -380,6 +389,7 @@ def maximal_end_components(mdp: MDP, within: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     mdp : MDP
+        The Markov decision process.
     within : bool[n_states]
         The sub-MDP to decompose.
 
@@ -424,8 +434,11 @@ def reach_probability(mdp: MDP, target: Any, *, maximise: bool = True, eps: floa
     Parameters
     ----------
     mdp : MDP
+        The Markov decision process.
     target : bool mask or state ids
+        The states to reach.
     maximise : bool
+        The best choice (True) or the worst (False).
     eps : float
         Stop when ``upper - lower <= eps`` everywhere.
     horizon : int, optional

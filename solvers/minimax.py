@@ -67,7 +67,9 @@ def minimax_moves(game: GameGraph, target: Any, player: int = 0, *, counted: Any
     Parameters
     ----------
     game : GameGraph
+        The game graph.
     target : bool[n] mask or array of vertex ids
+        The vertices to reach.
     player : {0, 1}
         The player who wants to reach the target in few moves.
     counted : bool[n] mask, optional

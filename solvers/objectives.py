@@ -114,6 +114,7 @@ class Solution:
         Parameters
         ----------
         player : {0, 1}
+            The player the objective is for (0 or 1).
 
         Returns
         -------

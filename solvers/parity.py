@@ -128,7 +128,9 @@ def solve_parity(game: GameGraph, priority: Any) -> Solution:
     Parameters
     ----------
     game : GameGraph
+        The game graph.
     priority : int array of shape (n,), non-negative
+        A priority per vertex.
 
     Returns
     -------

@@ -59,6 +59,7 @@ def parse_pgsolver(text: str, source: str = "<string>") -> tuple[GameGraph, np.n
     Parameters
     ----------
     text : str
+        The file's content.
     source : str
         Where it came from, for messages.
 
@@ -414,6 +415,7 @@ def read_pgsolver(path: str | os.PathLike) -> tuple[GameGraph, np.ndarray]:
     Parameters
     ----------
     path : path-like
+        The file.
 
     Returns
     -------
@@ -458,8 +460,11 @@ def write_pgsolver(game: GameGraph, priority: np.ndarray, path: str | os.PathLik
     Parameters
     ----------
     game : GameGraph
+        The game graph.
     priority : int array (n,)
+        A priority per vertex.
     path : path-like
+        The file to write.
 
     Raises
     ------

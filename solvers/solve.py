@@ -67,8 +67,11 @@ def solve_reachability(game: GameGraph, target: Any, player: int = 0) -> Solutio
     Parameters
     ----------
     game : GameGraph
+        The game graph.
     target : bool[n] mask or vertex ids
+        The vertices to reach.
     player : {0, 1}
+        The player the objective is for (0 or 1).
 
     Returns
     -------
@@ -103,9 +106,11 @@ def solve_safety(game: GameGraph, safe: Any, player: int = 0) -> Solution:
     Parameters
     ----------
     game : GameGraph
+        The game graph.
     safe : bool or index array
         The vertices ``player`` must never leave.
     player : {0, 1}
+        The player the objective is for (0 or 1).
 
     Returns
     -------
@@ -141,9 +146,13 @@ def solve_reach_avoid(game: GameGraph, target: Any, avoid: Any, player: int = 0)
     Parameters
     ----------
     game : GameGraph
+        The game graph.
     target : bool or index array
+        The vertices to reach.
     avoid : bool or index array
+        The vertices the play must never visit.
     player : {0, 1}
+        The player the objective is for (0 or 1).
 
     Returns
     -------
@@ -204,8 +213,11 @@ def solve_buchi(game: GameGraph, accepting: Any, player: int = 0) -> Solution:
     Parameters
     ----------
     game : GameGraph
+        The game graph.
     accepting : bool or index array
+        The accepting vertices, to be visited infinitely often.
     player : {0, 1}
+        The player the objective is for (0 or 1).
 
     Returns
     -------
@@ -243,8 +255,11 @@ def solve_cobuchi(game: GameGraph, rejecting: Any, player: int = 0) -> Solution:
     Parameters
     ----------
     game : GameGraph
+        The game graph.
     rejecting : bool or index array
+        The vertices to be visited only finitely often.
     player : {0, 1}
+        The player the objective is for (0 or 1).
 
     Returns
     -------

@@ -136,10 +136,12 @@ def verify_solution(game: GameGraph, objective: Objective, solution: Solution) -
     Parameters
     ----------
     game : GameGraph
+        The game graph.
     objective : Reachability, Safety, ReachAvoid, Buchi, CoBuchi or Parity
         Passed separately from the solution, so the check does not trust the
         solution's own copy.
     solution : Solution
+        The claimed solution.
 
     Raises
     ------

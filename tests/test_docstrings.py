@@ -5,7 +5,8 @@ names in each package's ``__all__``, and what those classes define):
 
 * a numpydoc docstring;
 * a ``Parameters`` section naming exactly the signature's parameters (no
-  undocumented one, no misspelt one);
+  undocumented one, no misspelt one), each described in a phrase under
+  its ``name : type`` line;
 * a ``Returns`` (or ``Yields``) section unless the function returns None;
 * every exception the function raises itself (``raise Name(...)``) listed
   under ``Raises``.
@@ -57,6 +58,18 @@ def documented_names(lines: list[str]) -> set[str]:
         for name in head.split(","):
             names.add(name.strip().lstrip("*"))
     return names
+
+
+def undescribed(lines: list[str]) -> list[str]:
+    """Entries of a Parameters section with no description line under them (``name : type`` alone)."""
+    blank = []
+    for i, line in enumerate(lines):
+        if not line or line[0].isspace():
+            continue
+        below = lines[i + 1] if i + 1 < len(lines) else ""
+        if not (below[:1].isspace() and below.strip()):
+            blank.append(line.split(" : ")[0].strip())
+    return blank
 
 
 def raised_names(func) -> set[str]:
@@ -140,6 +153,9 @@ def problems(func) -> list[str]:
     extra = sorted(documented - set(params))
     if extra:
         found.append(f"documented but not in the signature {extra}")
+    blank = undescribed(parts.get("Parameters", []))
+    if blank:
+        found.append(f"parameter(s) {blank} have a type but no description")
     if not returns_none(func) and "Returns" not in parts and "Yields" not in parts:
         found.append("no Returns section")
     listed = documented_names(parts.get("Raises", []))
@@ -182,6 +198,7 @@ def test_the_checker_catches_each_defect():
 
     found = " ".join(problems(undocumented))
     assert "undocumented parameter(s) ['b']" in found
+    assert "parameter(s) ['a', 'c'] have a type but no description" in found
     assert "not in the signature ['c']" in found
     assert "raises ['KeyError']" in found
 
@@ -194,4 +211,4 @@ def test_the_checker_catches_each_defect():
         """
         return a
 
-    assert problems(no_returns) == ["no Returns section"]
+    assert problems(no_returns) == ["parameter(s) ['a'] have a type but no description", "no Returns section"]

@@ -92,6 +92,7 @@ class AccumulatingKind(AppearingKind):
         Parameters
         ----------
         model : CaseModel
+            The world and case.
 
         Returns
         -------

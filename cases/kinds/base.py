@@ -53,6 +53,7 @@ def box_inside(box: np.ndarray, outer: np.ndarray) -> bool:
     Parameters
     ----------
     box, outer : float[n, 2]
+        The box and the box it must lie in.
 
     Returns
     -------
@@ -135,6 +136,7 @@ class CaseKind:
         Parameters
         ----------
         world : World
+            The world (grid, static obstacles, start, goal).
         region : array-like or None
             ``case.region`` as given.
         movers : sequence
@@ -163,8 +165,11 @@ class CaseKind:
         Parameters
         ----------
         model : CaseModel
+            The world and case.
         rng : numpy Generator
+            The random source.
         state : EnvState
+            An environment state.
         history : int64[k]
             Cells the agent has covered, the last its current cell.
 
@@ -180,7 +185,9 @@ class CaseKind:
         Parameters
         ----------
         model : CaseModel
+            The world and case.
         state : EnvState
+            An environment state.
         history : int64[k]
             Cells the agent has covered, the last its current cell.
 
@@ -205,7 +212,9 @@ class CaseKind:
         Parameters
         ----------
         model : CaseModel
+            The world and case.
         state : EnvState
+            An environment state.
 
         Returns
         -------
@@ -220,6 +229,7 @@ class CaseKind:
         Parameters
         ----------
         model : CaseModel
+            The world and case.
 
         Returns
         -------
@@ -238,9 +248,11 @@ class CaseKind:
         Parameters
         ----------
         model : CaseModel
+            The world and case.
         env : EnvModel
             :meth:`game_face` of ``model``.
         state : EnvState
+            An environment state.
 
         Returns
         -------
@@ -260,6 +272,7 @@ class CaseKind:
         Parameters
         ----------
         model : CaseModel
+            The world and case.
 
         Returns
         -------
@@ -274,7 +287,9 @@ class CaseKind:
         Parameters
         ----------
         model : CaseModel
+            The world and case.
         env : EnvModel
+            The environment's game face (its states and moves).
         old, new : int
             Game states before and after the change.
         covered : list of int
@@ -534,6 +549,7 @@ class CaseKind:
         Parameters
         ----------
         model : CaseModel
+            The world and case.
 
         Returns
         -------
@@ -548,6 +564,7 @@ class CaseKind:
         Parameters
         ----------
         model : CaseModel
+            The world and case.
 
         Returns
         -------
@@ -566,6 +583,7 @@ class CaseKind:
         Parameters
         ----------
         model : CaseModel
+            The world and case.
         env : EnvModel
             :meth:`game_face` of ``model``.
         agent, old, new : int64[k]
@@ -588,7 +606,9 @@ class CaseKind:
         Parameters
         ----------
         model : CaseModel
+            The world and case.
         refinement : object
+            The kind's refinement (None: the coarsest face).
 
         Returns
         -------

@@ -117,6 +117,7 @@ class Case2a(AppearingKind):
         Parameters
         ----------
         model : CaseModel
+            The world and case.
 
         Returns
         -------

@@ -48,6 +48,7 @@ def count_subsets(n: int, k: int) -> int:
     Parameters
     ----------
     n, k : int
+        The set's size and the subset's.
 
     Returns
     -------
@@ -176,7 +177,9 @@ class PlacementScript:
         Parameters
         ----------
         cell : int
+            A flat cell index.
         changes : int
+            Changes made so far.
 
         Returns
         -------
@@ -327,6 +330,7 @@ class AppearingKind(CaseKind):
         Parameters
         ----------
         model : CaseModel
+            The world and case.
 
         Returns
         -------
@@ -343,6 +347,7 @@ class AppearingKind(CaseKind):
         Parameters
         ----------
         model : CaseModel
+            The world and case.
         reachable : int64[k]
             The free cells joined to the goal in the static world.
 
@@ -375,6 +380,7 @@ class AppearingKind(CaseKind):
         Parameters
         ----------
         model : CaseModel
+            The world and case.
 
         Returns
         -------
@@ -470,8 +476,11 @@ class AppearingKind(CaseKind):
         Parameters
         ----------
         model : CaseModel
+            The world and case.
         env : EnvModel
+            The environment's game face (its states and moves).
         agent, old, new : int64[k]
+            The robot's cell and the states before and after, per transition.
 
         Returns
         -------
@@ -512,6 +521,7 @@ class AppearingKind(CaseKind):
         Parameters
         ----------
         model : CaseModel
+            The world and case.
         max_size : int
             The largest set.
         parameter : str

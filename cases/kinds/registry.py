@@ -75,6 +75,7 @@ def unregister_case_kind(name: str) -> None:
     Parameters
     ----------
     name : str
+        The kind's name, as registered.
 
     Raises
     ------
@@ -93,6 +94,7 @@ def get_case_kind(name: str) -> CaseKind:
     Parameters
     ----------
     name : str
+        The kind's name, as registered.
 
     Returns
     -------

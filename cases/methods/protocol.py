@@ -524,6 +524,7 @@ class SolvingMethod:
         Parameters
         ----------
         status : Status
+            The verdict.
         **fields
             The result's other fields.
 
@@ -539,6 +540,7 @@ class SolvingMethod:
         Parameters
         ----------
         refusal : Refusal
+            Why the method did not decide.
         **fields
             The result's other fields (bounds known so far).
 
