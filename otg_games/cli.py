@@ -332,8 +332,8 @@ def _build_parser() -> argparse.ArgumentParser:
                         "always the MDP (default: auto)")
 
     p = sub.add_parser("verdicts", help="the verdict of every experiment of the paper, as a table",
-                       description="Decide the paper's 18 experiments (3 worlds x static and cases 1-4, the "
-                                   "paper's parameters) under the constant schedule and/or the paper's, each in a "
+                       description="Decide the paper's 18 experiments (3 worlds x static and cases 1-4, with our "
+                                   "parameters where the paper gives none: layouts, T = 1, count 3, cap 12, movers) under the constant schedule and/or the paper's, each in a "
                                    "fresh process: world, case, schedule, verdict, worst-case steps, method, "
                                    "seconds, peak MiB.")
     p.add_argument("--schedule", choices=("constant", "paper", "both"), default="both",
@@ -353,11 +353,11 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=_seed, default=None,
                    help="seed of every run (default: 0, except the 3D runs and the case-1 comparison, which use the "
                         "first seed whose run shows a repair; each caption says which)")
-    p.add_argument("--period", type=_positive, default=None, help="T for every run (default: the paper's, 1)")
+    p.add_argument("--period", type=_positive, default=None, help="T for every run (default: 1, our choice: the paper gives none)")
     p.add_argument("--schedule", choices=("constant", "paper"), default=None,
                    help="the schedule of every run (default: constant)")
     p.add_argument("--count", type=_positive, default=None,
-                   help="cells per change in cases 1-3 (default: the paper's 3)")
+                   help="cells per change in cases 1-3 (default: 3, our choice: the paper gives none)")
     p.add_argument("--force", action="store_true", help="replace the figures of an earlier run in --out")
     return parser
 

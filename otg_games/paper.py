@@ -153,8 +153,8 @@ def make_paper_figures(out: str | Path, *, seed: int | None = None, progress: Ca
     emit("2d-case-4.gif", "paper-2d, case 4 (two adversarially moving obstacles), one frame per step.",
          lambda p: plotting.save_gif(traces["4"], w2, p, every=1, fps=8))
 
-    # case-1 comparison, in the paper's order: the obstacle known in advance (a static box over R, the
-    # planner goes around it), then on the go (small obstacles appear in R; the robot repairs its path)
+    # case-1 comparison, in the order of the paper's caption: on the go (small obstacles appear in R; the
+    # robot repairs its path) on the left, the obstacle known in advance (a static box over R) on the right
     big = build_world(w2.grid.bounds, w2.grid.h, w2.start, w2.goal, list(w2.obstacles) + [COMPARISON_OBSTACLE],
                       name="paper-2d + R as a static obstacle", **w2.rules)
     static_run = run_on_the_go(big, case("static", big), seed=0)
@@ -162,16 +162,16 @@ def make_paper_figures(out: str | Path, *, seed: int | None = None, progress: Ca
 
     def comparison(p: Path) -> None:
         fig = plotting.new_figure(12, 4.8)
-        plotting.plot_frame(static_run, big, ax=fig.add_subplot(1, 2, 1))
-        plotting.plot_frame(on_the_go, w2, ax=fig.add_subplot(1, 2, 2))
+        plotting.plot_frame(on_the_go, w2, ax=fig.add_subplot(1, 2, 1))
+        plotting.plot_frame(static_run, big, ax=fig.add_subplot(1, 2, 2))
         plotting.save_figure(fig, p)
 
     emit("2d-case-1-comparison.png",
-         f"Case 1 comparison. Left: R as one static obstacle known in advance (less a one-cell passage on its right, "
-         f"since all of R closes the corridor): the path goes around it, {static_run.steps} steps, "
-         f"{static_run.path_length:.2f} m. Right: on the go, {case('1', w2).count} cells of R appear after the first "
-         f"period and the robot repairs its path ({settings_text(w2, '1')}): {on_the_go.outcome.value} after "
-         f"{on_the_go.steps} steps, {on_the_go.path_length:.2f} m.", comparison)
+         f"Case 1 comparison. Left: on the go, {case('1', w2).count} cells of R appear after the first period and "
+         f"the robot repairs its path ({settings_text(w2, '1')}): {on_the_go.outcome.value} after "
+         f"{on_the_go.steps} steps, {on_the_go.path_length:.2f} m. Right: R as one static obstacle known in advance "
+         f"(less a one-cell passage on its right, since all of R closes the corridor): the path goes around it, "
+         f"{static_run.steps} steps, {static_run.path_length:.2f} m.", comparison)
 
     for name in ("paper-3d-a", "paper-3d-b"):
         world = get_world(name)
@@ -207,9 +207,17 @@ def make_paper_figures(out: str | Path, *, seed: int | None = None, progress: Ca
     emit("game-case-1-heatmap.png", f"The game of case 1 (count 2): worst-case agent moves to the goal from each "
          f"cell before the change (the minimax number of moves); winnable from the start in {verdict.worst_case_steps} moves.",
          heat)
-    cx = find_counterexample(w2, paper_case("2a", w2, count=1), seed=seed or 0)
+    # under the run's own schedule and period where there is a counterexample; else the constant period's, said so
+    asked = {k: v for k, v in (("period", period), ("schedule", schedule)) if v is not None}
+    cx = find_counterexample(w2, paper_case("2a", w2, count=1, **asked), seed=seed or 0)
+    note = ""
+    if cx is None:
+        cx = find_counterexample(w2, paper_case("2a", w2, count=1), seed=seed or 0)
+        note = (f" (drawn under the constant period T = 1: under the settings of this run, "
+                f"{', '.join(f'{k} = {v}' for k, v in asked.items())}, the robot always wins, so there is no "
+                "counterexample to draw)")
     emit("game-case-2a-counterexample.gif",
-         "Counterexample blockage, case 2a with one obstacle per period: " + cx.describe(),
+         f"Counterexample blockage, case 2a with one obstacle per period{note}: " + cx.describe(),
          lambda p: plotting.save_gif(cx.trace, w2, p, every=1, fps=4))
     bar.close()
     _write_index(out, entries)

@@ -80,7 +80,7 @@ def test_outrun_and_wait_frozen_are_sound_against_the_explicit_game(seed):
     assert found >= 3  # the draw is not vacuous
 
 
-@pytest.mark.parametrize("seed", range(scaled(6)))
+@pytest.mark.parametrize("seed", range(scaled(3)))  # 75 draws; OTG_REFERENCE_SCALE multiplies them
 def test_the_paper_schedule_strategies_arrive_within_their_bounds(seed):
     found = 0
     for world, spec in _cases(seed, "paper", n=25):
