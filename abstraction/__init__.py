@@ -51,7 +51,7 @@ Structural solvers (no product game)
 """
 
 from abstraction.drone_moves import drone_legal_moves, drone_moves
-from abstraction.connectivity import WeakestCut, weakest_cut
+from abstraction.grid_games.connectivity import WeakestCut, weakest_cut
 from abstraction.env_model import EnvComponent, EnvModel
 from abstraction.errors import GameTooLargeError, InputError, MemoryCeilingExceeded, UnsupportedParameterError
 from abstraction.grid import MAX_CELLS, OBSTACLE_RULES, Grid, c_strides, corner_rule
@@ -65,8 +65,8 @@ from abstraction.product import (
     DEFAULT_MAX_BYTES, KIND_ENVIRONMENT, KIND_PLANNER, KIND_SINK, GameEncoding, GameSize, build_product_game,
     estimate_product_size,
 )
-from abstraction.cell_strategies import FollowRounds, GreedyOnValues, ReachThenDescend, descend_first
-from abstraction.interdiction import (
+from abstraction.grid_games.cell_strategies import FollowRounds, GreedyOnValues, ReachThenDescend, descend_first
+from abstraction.grid_games.interdiction import (
     CellArena, ScheduledPlacements, SearchBudgetExceeded, period_one_values, separating_cut,
 )
 from abstraction.search import BFS_METHODS, bfs_distances, bitset_distances, grid_distances

@@ -2,7 +2,7 @@
 
 A state is (cell of a :class:`~abstraction.Grid`, mode), where the *mode*
 is a finite internal state (for the paper's drone: heading, pitch and
-speed on a lattice, :mod:`otg_games.drone_lattice`).  A *manoeuvre* takes
+speed on a lattice, :mod:`otg_games.drone.lattice`).  A *manoeuvre* takes
 one mode to another deterministically and moves the body by a displacement
 that is the same in every cell, because the position does not enter the
 dynamics.  So one table describes the whole relation: per manoeuvre,

@@ -4,7 +4,7 @@
   and runs :func:`solvers.solve_reachability`: both players' regions,
   ranks and strategies.  The reference for every other method; every
   environment model, every move set.
-* ``bitset`` runs :func:`abstraction.bitset_attractor.mover_game_attractor`,
+* ``bitset`` runs :func:`abstraction.grid_games.bitset_attractor.mover_game_attractor`,
   which stores no edge: vertex sets are bit rows over (mover cell, agent
   cell), agent moves are shifts.  It applies to 2D games against one
   one-cell mover that stays or steps to a neighbour inside its zone, with
@@ -21,7 +21,7 @@ from typing import Literal
 
 import numpy as np
 
-from abstraction.bitset_attractor import MoverGameAttractor, mover_game_attractor
+from abstraction.grid_games.bitset_attractor import MoverGameAttractor, mover_game_attractor
 from abstraction.env_model import EnvModel
 from abstraction.errors import InputError
 from abstraction.grid import Grid, corner_rule
@@ -72,21 +72,8 @@ class ProductSolution:
         ``game`` and ``encoding``; ``solve_seconds`` does not include it),
         since a verdict that is not winnable needs it only for the game
         planner.
-    steps : int or None
-        Structural methods: the minimax number of agent moves from the
-        start (None when not winnable or unknown).
-    steps_exact : bool
-        ``steps`` (or the explicit value) is the exact minimax of the real
-        case; False when it is only an upper bound (an over-approximating
-        game face).
     reason : str
-        Why the answer is unknown, or a note on how it was reached.
-    strategy : object or None
-        Structural methods: the planner's winning strategy, with
-        ``plan(grid, blocked, cell, goal, changes) -> path or None``.
-    env_script : object or None
-        Structural methods, not winnable: the environment's counter-strategy
-        (``placement(cell, changes) -> cells``) for the counterexample.
+        A note on how the answer was reached.
     refinement : object or None
         The case kind's refinement of its game face this game was built on
         (None: its coarse face); counterexample-guided refinement goes on
@@ -105,11 +92,7 @@ class ProductSolution:
     solution: Solution | None = field(default=None, repr=False)
     attractor: Attractor | None = field(default=None, repr=False)
     bitset: MoverGameAttractor | None = field(default=None, repr=False)
-    steps: int | None = None
-    steps_exact: bool = True
     reason: str = ""
-    strategy: object = field(default=None, repr=False)
-    env_script: object = field(default=None, repr=False)
     refinement: object = None
 
     @property
@@ -158,8 +141,6 @@ class ProductSolution:
         """The minimax number of agent moves from the initial vertex (None when not winnable)."""
         if not self.winnable:
             return None
-        if self.steps is not None:
-            return int(self.steps)
         if self.moves is not None:
             return int(self.moves.value[self.encoding.initial_vertex])
         # bitset: strict alternation (T = 1, one mover), rank 2 * moves - 1 at a planner vertex

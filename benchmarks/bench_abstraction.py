@@ -28,7 +28,7 @@ import time
 import numpy as np
 
 from abstraction.synthesis import synthesize
-from otg_games.vehicle import simulate_closed_loop, vehicle_dynamics, vehicle_problem
+from otg_games.drone.vehicle import simulate_closed_loop, vehicle_dynamics, vehicle_problem
 
 
 

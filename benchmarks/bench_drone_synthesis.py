@@ -2,7 +2,7 @@
 
     python benchmarks/bench_drone_synthesis.py [--json] [--no-runs]
 
-Per world: the manoeuvre abstraction (otg_games.drone_lattice, the default
+Per world: the manoeuvre abstraction (otg_games.drone.lattice, the default
 lattice: 27 modes, manoeuvres of 0.9 s, cells of half a world cell, over a
 corridor of 3 world cells around the tracker's route), its size and build
 time, the reach synthesis into the goal region (the free cells within one
@@ -28,7 +28,7 @@ import numpy as np
 
 from cases import get_world, paper_case
 from otg_games import DroneAgent, SynthesizedDroneAgent, run_on_the_go
-from otg_games.drone_lattice import GUARANTEED_LATTICE, flight_abstraction, fly_lattice_controller, synthesize_flight
+from otg_games.drone.lattice import GUARANTEED_LATTICE, flight_abstraction, fly_lattice_controller, synthesize_flight
 
 CASES = ("static", "1", "2a", "2b", "3", "4")
 

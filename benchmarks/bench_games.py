@@ -28,8 +28,8 @@ from abstraction import GameTooLargeError
 from cases import build_case_spec, build_world, get_world, paper_case
 from pursuit import solve_pursuit
 from otg_games import run_on_the_go
-from otg_games.game_planner import GamePlanner
-from otg_games.verdict import solve_case
+from otg_games.verdicts.game_planner import GamePlanner
+from otg_games.verdicts.verdict import solve_case
 
 
 def pursuit_table(repeat: int, quick: bool) -> None:

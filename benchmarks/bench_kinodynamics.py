@@ -25,10 +25,10 @@ import numpy as np
 
 from _timing import median_time
 from cases import get_world, paper_case
-from otg_games.drone import DroneParams, integrate_reference, integrate_rk4
+from otg_games.drone.model import DroneParams, integrate_reference, integrate_rk4
 from otg_games import DroneAgent, run_on_the_go
-from otg_games.drone_controller import satisfy_dynamic_constraint, track_path
-from otg_games.drone_route import flight_time_lower_bound
+from otg_games.drone.controller import satisfy_dynamic_constraint, track_path
+from otg_games.drone.route import flight_time_lower_bound
 
 #: (world, case) -> (control intervals, metres flown, compute seconds) on commit c1d6fff, seed 0, this machine
 #: (median of 3; measured beside a running test suite, so the seconds are on the high side).

@@ -14,7 +14,7 @@ fallback (outside the winning region).  A combination whose game has no
 strategy to play (too large, or no exact method) is reported as such.
 
 Beside cases 1 and 2a: the exact probability of reaching the goal
-(:func:`otg_games.probability.case_probability`), for the optimal planner
+(:func:`otg_games.probability.exact.case_probability`), for the optimal planner
 and for the wavefront, with its method ("sure-win": the game's verdict
 says the robot always wins; "mdp": the Markov model), or why it is not
 computed (the model too large).
@@ -26,7 +26,7 @@ import argparse
 import sys
 import time
 
-from otg_games.sweep import sweep
+from otg_games.probability.sweep import sweep
 
 CASES = ("static", "1", "2a", "2b", "3", "4")
 EXACT_CASES = ("1", "2a")
@@ -35,7 +35,7 @@ EXACT_CASES = ("1", "2a")
 def _exact(world: str, case: str, planner: str) -> str:
     from abstraction import GameTooLargeError, UnsupportedParameterError
     from cases import get_world, paper_case
-    from otg_games.probability import case_probability
+    from otg_games.probability.exact import case_probability
 
     w = get_world(world)
     try:
@@ -63,7 +63,7 @@ def main(argv=None) -> int:
 
     import dask
 
-    from otg_games.sweep import _QUIET_WORKERS
+    from otg_games.probability.sweep import _QUIET_WORKERS
 
     with dask.config.set(_QUIET_WORKERS):
         cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,

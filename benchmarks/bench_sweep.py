@@ -5,7 +5,7 @@
 The same runs (seeds ``SeedSequence([0, i])``, the sweep's own) three
 ways: :func:`otg_games.sweep.sweep` on a ``LocalCluster`` of one worker
 process, the same on two, and ``multiprocessing.Pool(2).imap_unordered``
-over the same chunks of :func:`otg_games.sweep.run_chunk`.  Wall seconds
+over the same chunks of :func:`otg_games.probability.sweep.run_chunk`.  Wall seconds
 from the call to the last row, cluster or pool start included (each run
 of the table starts its own).  Targets (issue 11): two workers at least
 1.7x one worker, and within 10% of the pool.  The rows are checked equal
@@ -19,7 +19,7 @@ import multiprocessing
 import os
 
 from _timing import median_time
-from otg_games.sweep import run_chunk, sweep
+from otg_games.probability.sweep import run_chunk, sweep
 
 
 def _pool_chunk(job):

@@ -5,7 +5,7 @@
 
 Every experiment (3 worlds x static and cases 1-4 with the paper's
 parameters, under the constant schedule and the paper's) runs in a fresh
-worker process (``otg_games.experiments``): its verdict, worst-case steps
+worker process (``otg_games.verdicts.experiments``): its verdict, worst-case steps
 (the minimax number of robot moves under the simulator's rule: one number
 when exact, else the proved bounds "lower..upper"), the method
 that decided it, wall seconds and the worker's peak resident memory.  The
@@ -15,7 +15,7 @@ attractor (``method="explicit"``): "refused" where it does not fit in
 structural methods are deterministic; the times are single wall-clock
 measurements on a shared machine).
 
-The variants table (``otg_games.variants``: a third mover, the walls
+The variants table (``otg_games.verdicts.variants``: a third mover, the walls
 moved, movers as fast as the robot, other counts and caps) is the check
 that the engine was not fitted to the 36: its steps are the bounds of the
 real minimax each method proves ("43..89": at least 43, at most 89).
@@ -26,8 +26,8 @@ from __future__ import annotations
 import argparse
 import json
 
-from otg_games.experiments import paper_verdicts
-from otg_games.variants import variant_verdicts
+from otg_games.verdicts.experiments import paper_verdicts
+from otg_games.verdicts.variants import variant_verdicts
 
 
 def _steps(row: dict) -> str:

@@ -38,7 +38,7 @@ class Scenario:
     """A world, (optionally) the case written beside it, and (optionally) a ``[drone]`` table.
 
     The drone table is kept as written (key -> value): the drone model lives
-    in ``otg_games`` (``otg_games.drone.DroneParams.from_table`` validates it).
+    in ``otg_games`` (``otg_games.drone.model.DroneParams.from_table`` validates it).
     """
 
     world: World

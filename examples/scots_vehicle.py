@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 
 from otg_games import plotting
-from otg_games.vehicle import OBSTACLES, TARGET, simulate_closed_loop, solve_vehicle, vehicle_dynamics, vehicle_problem
+from otg_games.drone.vehicle import OBSTACLES, TARGET, simulate_closed_loop, solve_vehicle, vehicle_dynamics, vehicle_problem
 
 START = (0.6, 0.6, 0.0)
 

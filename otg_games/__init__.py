@@ -18,14 +18,15 @@ line.  Plotting lives in :mod:`otg_games.plotting`
 
 from abstraction import GameTooLargeError, Grid, InputError
 from cases import CaseSpec, World, build_world, get_world, list_worlds, load_scenario, paper_case
-from otg_games.agents import Agent, AgentStep, AgentView, DroneAgent, GridAgent, PlanResult, Stop
-from otg_games.synthesized_drone import SynthesizedDroneAgent
+from otg_games.agents import Agent, AgentStep, AgentView, GridAgent, PlanResult, Stop
+from otg_games.drone.agent import DroneAgent
+from otg_games.drone.synthesized import SynthesizedDroneAgent
 from otg_games.loop import run_on_the_go, simulate
 from otg_games.planners import AStarPlanner, Planner, WavefrontPlanner, get_planner, wavefront_labels
-from otg_games.counterexample import Counterexample, find_counterexample
-from otg_games.game_planner import GamePlanner
+from otg_games.verdicts.counterexample import Counterexample, find_counterexample
+from otg_games.verdicts.game_planner import GamePlanner
 from otg_games.trace import FlightRecord, LassoRecord, Outcome, PlannerStats, Trace, load_trace
-from otg_games.verdict import Verdict, solve_case
+from otg_games.verdicts.verdict import Verdict, solve_case
 
 __version__ = "0.1.0"
 

@@ -384,18 +384,18 @@ def _run_simulation(args: argparse.Namespace, world, spec):
     if args.drone_controller is not None and not args.kinodynamic:
         raise InputError("--drone-controller chooses how the drone flies; it needs --kinodynamic")
     if args.kinodynamic:
-        from otg_games.agents import DroneAgent
+        from otg_games.drone.agent import DroneAgent
 
         if args.planner != "wavefront":
             raise InputError("--kinodynamic plans with the wavefront over the drone's feasible moves; "
                              f"--planner {args.planner} cannot be combined with it")
         if world.ndim != 3:
             raise InputError(f"--kinodynamic needs a 3D world (the drone model is 3D); {world.name} is {world.ndim}D")
-        from otg_games.drone import DroneParams
+        from otg_games.drone.model import DroneParams
 
         params = DroneParams.from_table(_drone_table(args.world), source=args.world)
         if args.drone_controller == "synthesized":
-            from otg_games.synthesized_drone import SynthesizedDroneAgent
+            from otg_games.drone.synthesized import SynthesizedDroneAgent
 
             agent = SynthesizedDroneAgent(params, max_gib=4.0 if args.max_gib is None else args.max_gib)
         else:
@@ -403,7 +403,7 @@ def _run_simulation(args: argparse.Namespace, world, spec):
         return run_on_the_go(world, spec, agent, seed=args.seed, max_steps=args.max_steps, max_gib=args.max_gib)
     planner = args.planner
     if planner == "game":
-        from otg_games.game_planner import GamePlanner
+        from otg_games.verdicts.game_planner import GamePlanner
 
         planner = GamePlanner.for_case(world, spec, max_gib=args.max_gib)
     return run_on_the_go(world, spec, planner, seed=args.seed, max_steps=args.max_steps, max_gib=args.max_gib)
@@ -480,7 +480,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def _cmd_solve(args: argparse.Namespace) -> int:
-    from otg_games.verdict import solve_case
+    from otg_games.verdicts.verdict import solve_case
 
     if args.export is not None:
         if args.method != "face-product":
@@ -493,7 +493,7 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     out = verdict.summary()
     out["seed"] = args.seed
     if args.export is not None:
-        from otg_games.verdict import export_pgsolver
+        from otg_games.verdicts.verdict import export_pgsolver
 
         out["export"] = list(export_pgsolver(verdict, args.export))
     if args.json:
@@ -548,7 +548,7 @@ def _cmd_methods(args: argparse.Namespace) -> int:
 
 
 def _cmd_counterexample(args: argparse.Namespace) -> int:
-    from otg_games.counterexample import find_counterexample
+    from otg_games.verdicts.counterexample import find_counterexample
 
     _check_output(args.out, "--out", (".json",), force=args.force)
     _check_output(args.gif, "--gif", (".gif",), force=args.force)
@@ -604,7 +604,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from otg_games.sweep import parse_param, sweep
+    from otg_games.probability.sweep import parse_param, sweep
 
     params: dict = {}
     for text in args.param:
@@ -651,7 +651,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_probability(args: argparse.Namespace) -> int:
-    from otg_games.probability import case_probability
+    from otg_games.probability.exact import case_probability
 
     if not (0 < args.eps < 1):
         raise InputError(f"--eps must be in (0, 1), got {args.eps}")
@@ -673,9 +673,9 @@ def _cmd_probability(args: argparse.Namespace) -> int:
 
 def _cmd_verdicts(args: argparse.Namespace) -> int:
     from cases import WORLDS
-    from otg_games.experiments import paper_verdicts
+    from otg_games.verdicts.experiments import paper_verdicts
 
-    from otg_games.experiments import PAPER_CASES
+    from otg_games.verdicts.experiments import PAPER_CASES
 
     for name in args.world or ():
         if name not in WORLDS:

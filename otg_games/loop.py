@@ -161,7 +161,7 @@ def run_on_the_go(
         Its ``period`` (T) and ``schedule`` drive the loop.
     agent : Agent, Planner or {"wavefront", "astar"}
         A planner (or its name) drives a :class:`~otg_games.agents.GridAgent`;
-        :class:`~otg_games.agents.DroneAgent` flies the drone.
+        :class:`~otg_games.drone.agent.DroneAgent` flies the drone.
     seed : int or None
         Seeds the environment's random process (``np.random.default_rng``).
     max_steps : int

@@ -23,8 +23,8 @@ from typing import Callable
 
 from cases import build_world, get_case_kind, get_world, paper_case
 from otg_games import plotting
-from otg_games.agents import DroneAgent
-from otg_games.drone_route import flight_time_lower_bound
+from otg_games.drone.agent import DroneAgent
+from otg_games.drone.route import flight_time_lower_bound
 from otg_games.progress import start_progress
 from otg_games.loop import run_on_the_go
 from otg_games.outputs import atomic_text
@@ -189,13 +189,13 @@ def make_paper_figures(out: str | Path, *, seed: int | None = None, progress: Ca
                      f"{name}, case {kind}, with the drone's kinodynamics ({settings_text(world, kind)}): "
                      f"{kt.outcome.value} after {len(kt.flight.inputs)} control intervals "
                      f"({len(kt.flight.inputs) * kt.flight.tau:.1f} s of flight; no flight can beat "
-                     f"{bound:.1f} s, the sound lower bound of otg_games.drone_route.flight_time_lower_bound); "
+                     f"{bound:.1f} s, the sound lower bound of otg_games.drone.route.flight_time_lower_bound); "
                      "the progression in three frames (top, the path drawn in depth order behind the walls) and "
                      "the inputs (below).",
                      lambda p, kt=kt, world=world: plotting.save_figure(plotting.plot_kinodynamic(kt, world)["fig"], p))
 
-    from otg_games.counterexample import find_counterexample
-    from otg_games.verdict import solve_case
+    from otg_games.verdicts.counterexample import find_counterexample
+    from otg_games.verdicts.verdict import solve_case
 
     verdict = solve_case(w2, paper_case("1", w2, count=2), method="face-product")  # the heat map needs every cell
 

@@ -52,7 +52,7 @@ class FlightRecord:
         Drone moves excluded by repairs at the end of the run.
     controller : {"tracking", "synthesized"}
         Who flew: the tracker, or a synthesized controller
-        (:class:`~otg_games.synthesized_drone.SynthesizedDroneAgent`) with the
+        (:class:`~otg_games.drone.synthesized.SynthesizedDroneAgent`) with the
         tracker where it holds no guarantee.
     guaranteed_intervals : int
         Intervals flown by the synthesized controller inside its winning domain.

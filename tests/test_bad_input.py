@@ -125,7 +125,7 @@ def test_a_walled_off_goal_is_said_plainly():
 def test_huge_counts_and_caps_mean_every_cell_and_answer_at_once(tmp_path):
     """count 10^8 (2a) and max_total 10^9 (2b) over a region of a few hundred cells: the same as "all of them"."""
     from cases import build_case, build_case_spec, build_world
-    from otg_games.verdict import solve_case
+    from otg_games.verdicts.verdict import solve_case
 
     w = build_world([[0, 4.0], [0, 3.2]], 0.2, [0.2, 0.2], [3.8, 3.0], [[[1.2, 1.6], [0.0, 2.4]]])
     region = [[2.0, 3.2], [0.8, 2.4]]
@@ -142,7 +142,7 @@ def test_huge_counts_and_caps_mean_every_cell_and_answer_at_once(tmp_path):
 def test_a_mover_step_past_its_region_reaches_all_of_it(recwarn):
     """step = [1e300, 1e300]: no overflow, no warning, and the answer of a step that spans the region."""
     from cases import build_case_spec, build_world
-    from otg_games.verdict import solve_case
+    from otg_games.verdicts.verdict import solve_case
 
     w = build_world([[0, 2.0], [0, 1.6]], 0.2, [0.6, 1.4], [1.4, 0.2])
     mover = {"box": [[0.8, 1.0], [1.0, 1.2]], "region": [[0.4, 2.0], [0.6, 1.2]]}

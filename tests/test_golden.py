@@ -2,7 +2,7 @@
 
 import pytest
 
-from cases import get_world, paper_case, resolve_scenario
+from cases import build_case, get_world, paper_case, resolve_scenario
 from otg_games import DroneAgent, find_counterexample, run_on_the_go, solve_case
 from tests.golden import DRONE_RUNS, GRID_RUNS, VERDICT_RUNS, canonical, golden_name, load_golden
 
@@ -42,10 +42,19 @@ def test_verdicts_and_counterexamples_are_unchanged(scenario, count):
     summary["counterexample"] = None if cx is None else cx.summary()
     summary["counterexample_trace"] = None if cx is None else canonical(cx.trace)
     # the keys of the recording (issue 10 added verdict, exact, steps_exact, reason and peak_mib)
-    assert {key: summary[key] for key in want} == want
+    recorded = want["winnable"]
+    got = {key: summary[key] for key in want}
+    if want["winnable"] is False and not build_case(world, spec).rules.face_exact:
+        # a loss on a face that over-approximates the environment is no proof (issue 24): the face product says
+        # unknown now, with the same recorded play; the verdict is the explicit game's (below)
+        assert got.pop("winnable") is None and summary["verdict"] == "unknown"
+        assert got["counterexample"].pop("winnable") is None
+        want = {key: value for key, value in want.items() if key != "winnable"}
+        want["counterexample"] = {k: v for k, v in want["counterexample"].items() if k != "winnable"}
+    assert got == want
     # the kinds' own methods (issue 24: the explicit game under the real rule first) give the same verdict
     auto = solve_case(world, spec)
-    assert (auto.winnable, auto.worst_case_steps) == (want["winnable"], want["worst_case_steps"])
+    assert (auto.winnable, auto.worst_case_steps) == (recorded, want["worst_case_steps"])
 
 
 def _data(name):

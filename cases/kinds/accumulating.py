@@ -29,7 +29,7 @@ import numpy as np
 from abstraction import (
     EnvModel, GameTooLargeError, grid_distances,
 )
-from abstraction.interdiction import separating_cut
+from abstraction.grid_games.interdiction import separating_cut
 from cases.kinds.placements import MAX_ENV_MOVES, AppearingKind, PlacementScript, count_growth_moves, set_component
 from cases.methods.protocol import Budget, MethodResult, NoCertificate, Proves, ShapeRefused, SolvingMethod, Status
 from cases.methods.registry import register_method

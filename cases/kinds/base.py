@@ -25,7 +25,7 @@ solve`` pick it up by its name (``examples/custom_case_kind.py``).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any, ClassVar, Literal, Sequence
+from typing import TYPE_CHECKING, Any, ClassVar, Literal, Protocol, Sequence
 
 import numpy as np
 
@@ -37,9 +37,38 @@ from cases.env_state import EnvState
 from cases.violations import NeverChanges, Violation
 
 if TYPE_CHECKING:  # pragma: no cover
+    from abstraction import Grid
     from cases.methods.protocol import Budget, MethodResult
-    from cases.models import CaseModel
+    from cases.spec import CaseSpec
     from cases.world import World
+
+
+class ModelView(Protocol):
+    """What a case kind reads of its model: :class:`cases.CaseModel` is the implementation.
+
+    Declared here, beside the kinds, so that they need not import
+    :mod:`cases.models` (which imports them): the hooks' ``model`` is
+    annotated with this protocol.
+    """
+
+    world: "World"
+    spec: "CaseSpec"
+
+    @property
+    def grid(self) -> "Grid": ...
+
+    @property
+    def rules(self) -> "CaseKind": ...
+
+    @property
+    def region_cells(self) -> np.ndarray: ...
+
+    @property
+    def protected(self) -> np.ndarray: ...
+
+    def occupancy(self, state: EnvState) -> np.ndarray: ...
+
+    def reset(self) -> EnvState: ...
 
 __all__ = ["CaseKind", "ReplayStep", "SIZE_HINT", "box_inside"]
 
@@ -158,7 +187,7 @@ class CaseKind:
         return region_arr, ()
 
     # ------------------------------------------------------------- simulator
-    def step(self, model: "CaseModel", rng: np.random.Generator, state: EnvState, history: np.ndarray
+    def step(self, model: "ModelView", rng: np.random.Generator, state: EnvState, history: np.ndarray
              ) -> EnvState:
         """One environment change under the kind's simulator rule.
 
@@ -179,7 +208,7 @@ class CaseKind:
         """
         return EnvState(state.cells, state.movers, state.changes + 1)
 
-    def appearing(self, model: "CaseModel", state: EnvState, history: np.ndarray) -> tuple[np.ndarray, int]:
+    def appearing(self, model: "ModelView", state: EnvState, history: np.ndarray) -> tuple[np.ndarray, int]:
         """Where new obstacles may appear at the next change, and how many do.
 
         Parameters
@@ -203,7 +232,7 @@ class CaseKind:
         """
         raise InputError(f"{self.title or self.name}: no obstacles appear in this case")
 
-    def settled(self, model: "CaseModel", state: EnvState) -> str:
+    def settled(self, model: "ModelView", state: EnvState) -> str:
         """Why the environment can no longer change from ``state`` ("" while it still may).
 
         The loop does not wait for a way to clear in a settled environment:
@@ -223,7 +252,7 @@ class CaseKind:
         return ""
 
     # ------------------------------------------------------------ game face
-    def game_face(self, model: "CaseModel") -> EnvModel:
+    def game_face(self, model: "ModelView") -> EnvModel:
         """The environment model (every move the environment could make).
 
         Parameters
@@ -242,7 +271,7 @@ class CaseKind:
         """
         raise NotImplementedError(f"case kind {self.name!r} defines no game face")
 
-    def abstract_state(self, model: "CaseModel", env: EnvModel, state: EnvState) -> int:
+    def abstract_state(self, model: "ModelView", env: EnvModel, state: EnvState) -> int:
         """The game state that abstracts a simulator state.
 
         Parameters
@@ -266,7 +295,7 @@ class CaseKind:
         raise NotImplementedError(f"case kind {self.name!r} defines no abstraction of its states")
 
     # ---------------------------------------------------------------- replay
-    def replay_start(self, model: "CaseModel") -> Any:
+    def replay_start(self, model: "ModelView") -> Any:
         """The replay context before the first change (None unless the kind needs one).
 
         Parameters
@@ -280,7 +309,7 @@ class CaseKind:
         """
         return None
 
-    def replay_change(self, model: "CaseModel", env: EnvModel, old: int, new: int, covered: list[int],
+    def replay_change(self, model: "ModelView", env: EnvModel, old: int, new: int, covered: list[int],
                       context: Any, n_change: int) -> ReplayStep:
         """Could the simulator change game state ``old`` into ``new``?
 
@@ -308,7 +337,7 @@ class CaseKind:
         return ReplayStep(False, NeverChanges(n_change, self.title or self.name), context)
 
     # ------------------------------------------------------------- the rule
-    def check_change(self, model: "CaseModel", old: EnvState, new: EnvState, history: Sequence[int],
+    def check_change(self, model: "ModelView", old: EnvState, new: EnvState, history: Sequence[int],
                      n_change: int) -> Violation | None:
         """Could the simulator's rule change ``old`` into ``new``?  The one legality test of a kind.
 
@@ -334,7 +363,7 @@ class CaseKind:
         same = np.array_equal(model.occupancy(old), model.occupancy(new))
         return None if same else NeverChanges(n_change, self.title or self.name)
 
-    def scripted_step(self, model: "CaseModel", state: EnvState, history: Sequence[int], wanted: Sequence[int]
+    def scripted_step(self, model: "ModelView", state: EnvState, history: Sequence[int], wanted: Sequence[int]
                       ) -> tuple[EnvState | None, Violation | None]:
         """The change the simulator's rule makes when a script wants ``wanted`` (a scripted environment).
 
@@ -364,7 +393,7 @@ class CaseKind:
             return None, NeverChanges(state.changes + 1, self.title or self.name)
         return EnvState(state.cells, state.movers, state.changes + 1), None
 
-    def explicit_rule(self, model: "CaseModel"):
+    def explicit_rule(self, model: "ModelView"):
         """The kind's real rule for the explicit game (:class:`abstraction.exploration.ExplicitRule`).
 
         The base kind offers its game face as the rule
@@ -395,7 +424,7 @@ class CaseKind:
         return FaceRule(self, model, face)
 
     # ---------------------------------------------------------------- solving
-    def solve_game(self, model: "CaseModel", *, method: str = "auto", budget: "Budget | None" = None
+    def solve_game(self, model: "ModelView", *, method: str = "auto", budget: "Budget | None" = None
                    ) -> "MethodResult":
         """Decide the kind's game: try its methods in order (:attr:`methods`), or the one asked for.
 
@@ -449,7 +478,7 @@ class CaseKind:
             listed.insert(listed.index(before), name)
         self.methods = tuple(listed)
 
-    def initial_refinement(self, model: "CaseModel", max_bytes: int) -> Any:
+    def initial_refinement(self, model: "ModelView", max_bytes: int) -> Any:
         """The refinement of its face the product game starts on (None: the coarse face).
 
         Parameters
@@ -465,7 +494,7 @@ class CaseKind:
         """
         return None
 
-    def schedule_matters(self, model: "CaseModel") -> bool:
+    def schedule_matters(self, model: "ModelView") -> bool:
         """Does ``schedule = "paper"`` give another game than the constant period?
 
         The product game on the face models a constant period only; where
@@ -483,7 +512,7 @@ class CaseKind:
         """
         return True
 
-    def solve_product(self, model: "CaseModel", *, method: Literal["auto", "explicit", "bitset"] = "auto",
+    def solve_product(self, model: "ModelView", *, method: Literal["auto", "explicit", "bitset"] = "auto",
                       max_bytes: int = DEFAULT_MAX_BYTES, refinement: Any = None) -> ProductSolution:
         """The product game of the kind's face and its attractor (the face-product and bitset methods).
 
@@ -517,7 +546,7 @@ class CaseKind:
                                     size_hint=SIZE_HINT)
         return solved if refinement is None else replace(solved, refinement=refinement)
 
-    def check_schedule(self, model: "CaseModel") -> None:
+    def check_schedule(self, model: "ModelView") -> None:
         """Refuse the paper's schedule where it matters: the product game on the face models a constant period.
 
         Parameters
@@ -536,10 +565,10 @@ class CaseKind:
                 f"34, ... for T = 1) cannot be represented by the product game on the face, which models a "
                 f"constant period (the explicit game keeps the schedule in its state)")
 
-    def never_blocked(self, model: "CaseModel") -> str:
+    def never_blocked(self, model: "ModelView") -> str:
         """Why a replanning robot never lacks a path and reaches the goal with probability 1 ("" when not shown).
 
-        The probability route (:func:`otg_games.probability.case_probability`)
+        The probability route (:func:`otg_games.probability.exact.case_probability`)
         answers 1 without a Markov model when a kind shows this: for the
         paper's wavefront (it follows a shortest path of the occupancy it
         sees and waits only when there is none) and so for the best planner
@@ -558,7 +587,7 @@ class CaseKind:
         """
         return ""
 
-    def markov_reason(self, model: "CaseModel") -> str:
+    def markov_reason(self, model: "ModelView") -> str:
         """Why the kind's random process is not a finite Markov model over its game states ("" when it is).
 
         Parameters
@@ -573,7 +602,7 @@ class CaseKind:
         return (f"{self.title or self.name}: its random process is not a finite Markov model over its game states "
                 "(estimate it with otg sweep)")
 
-    def change_probabilities(self, model: "CaseModel", env: EnvModel, agent: np.ndarray, old: np.ndarray,
+    def change_probabilities(self, model: "ModelView", env: EnvModel, agent: np.ndarray, old: np.ndarray,
                              new: np.ndarray) -> np.ndarray:
         """The simulator's probability of each change ``old -> new`` with the agent in ``agent`` (its random model).
 
@@ -600,7 +629,7 @@ class CaseKind:
         """
         raise UnsupportedParameterError(self.markov_reason(model))
 
-    def refined_face(self, model: "CaseModel", refinement: Any) -> EnvModel:
+    def refined_face(self, model: "ModelView", refinement: Any) -> EnvModel:
         """The game face after a refinement from :meth:`refine`.
 
         Parameters
@@ -621,7 +650,7 @@ class CaseKind:
         """
         raise NotImplementedError(f"case kind {self.name!r} does not refine its game face")
 
-    def refine(self, model: "CaseModel", refinement: Any, violation: Violation) -> Any:
+    def refine(self, model: "ModelView", refinement: Any, violation: Violation) -> Any:
         """A finer game face after a spurious counterexample (None: this kind does not refine).
 
         Parameters

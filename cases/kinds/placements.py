@@ -16,9 +16,9 @@ import time
 import numpy as np
 
 from abstraction import CellArena, EnvComponent, EnvModel, GameTooLargeError, InputError, check_box, grid_distances
-from abstraction.cell_strategies import WaitThenDescend
-from abstraction.interdiction import disjoint_walks, separating_cut
-from abstraction.connectivity import weakest_cut
+from abstraction.grid_games.cell_strategies import WaitThenDescend
+from abstraction.grid_games.interdiction import disjoint_walks, separating_cut
+from abstraction.grid_games.connectivity import weakest_cut
 from cases.env_state import EnvState
 from cases.kinds.base import CaseKind, ReplayStep, box_inside
 from cases.methods.protocol import MethodResult, Status
@@ -130,7 +130,7 @@ class PlacementScript:
 
     ``placement(cell, changes)`` names the cells the environment wants at
     the next change, the agent standing in ``cell`` after ``changes``
-    changes.  The replay (:func:`otg_games.counterexample.replay_script`)
+    changes.  The replay (:func:`otg_games.verdicts.counterexample.replay_script`)
     checks them against the simulator's rule and adds arbitrary further
     candidates up to the exact number the rule draws: more obstacles never
     help the robot.
@@ -364,7 +364,7 @@ class AppearingKind(CaseKind):
         2a; ``max_total`` for 2b and 3), all of them placement cells and
         never the robot's.  When no ``most`` placement cells cut any cell
         the robot may stand on off the goal
-        (:func:`abstraction.connectivity.weakest_cut`, exact), the robot
+        (:func:`abstraction.grid_games.connectivity.weakest_cut`, exact), the robot
         always has a path, so the wavefront never waits and never gives up.
 
         * The changes end (1, 2b, 3): in the static world after the last one
@@ -417,9 +417,9 @@ class AppearingKind(CaseKind):
 
         Then the robot waits at the start until the change that reaches the
         cap (nothing appears after it) and walks the shortest path of the
-        final, static world (:class:`abstraction.cell_strategies.WaitThenDescend`).
+        final, static world (:class:`abstraction.grid_games.cell_strategies.WaitThenDescend`).
         By Menger's theorem more than ``max_total`` walks share no
-        placeable cell (:func:`abstraction.interdiction.disjoint_walks`);
+        placeable cell (:func:`abstraction.grid_games.interdiction.disjoint_walks`);
         one of any ``max_total + 1`` of them survives every placement, so
         the wait plus the (max_total + 1)-th shortest walk bounds the moves
         from above (the optimum may be lower).

@@ -17,8 +17,8 @@ import time
 from abstraction import GameTooLargeError, InputError, UnsupportedParameterError, bitset_applies, \
     estimate_product_size
 from cases.methods.protocol import (
-    Budget, MethodResult, NotApplicable, ParameterRefused, Proves, ScheduleRefused, ShapeRefused, SolvingMethod,
-    Status,
+    Budget, MethodResult, NoCertificate, NotApplicable, ParameterRefused, Proves, ScheduleRefused, ShapeRefused,
+    SolvingMethod, Status,
 )
 from cases.methods.registry import register_method
 
@@ -66,11 +66,17 @@ def _result(method: SolvingMethod, model, solved, t0: float) -> MethodResult:
     return method.result(status, **fields)
 
 
+#: Why a loss on a face that over-approximates the environment proves nothing (face-product's unknown).
+_OVER_APPROXIMATED = ("its environment wins the face game and the play replays under the simulator's rule against the "
+                      "best-effort robot, but the face gives the environment moves the real case lacks, so that is "
+                      "no proof against every robot")
+
+
 class FaceProductMethod(SolvingMethod):
     """The explicit product game on the kind's face (module docstring)."""
 
     name = "face-product"
-    description = "the product game on the kind's game face, constant period (exact where the face is)"
+    description = "the product game on the kind's game face, constant period (a loss only where the face is exact)"
     proves = Proves(frozenset({"winnable", "not winnable"}), "upper bound")
     work_unit = "vertices"
 
@@ -105,6 +111,12 @@ class FaceProductMethod(SolvingMethod):
             from cases.replay import check_counterexample
 
             play = check_counterexample(model, result)
+            if play is not None and not play.spurious and not rules.face_exact:
+                # one play against the best-effort robot replays; but the face gives the environment moves the
+                # real case lacks, so another robot may still win: no proof of a loss
+                return self.unknown(NoCertificate(self.name, _OVER_APPROXIMATED), replay=play, product=solved,
+                                    refinement=solved.refinement, vertices=solved.vertices, edges=solved.edges,
+                                    build_seconds=solved.build_seconds, solve_seconds=solved.solve_seconds)
             if play is None or not play.spurious:
                 return result.with_(replay=play)
             nxt = rules.refine(model, refinement, play.violation)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from abstraction import EnvModel, InputError, build_product_game
-from abstraction.bitset_attractor import mover_game_attractor
+from abstraction.grid_games.bitset_attractor import mover_game_attractor
 from benchmarks.pursuit import cell_mover, pursuit_world, pursuit_zone, solve_pursuit
 from solvers import attractor
 

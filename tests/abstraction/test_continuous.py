@@ -8,7 +8,7 @@ import pytest
 from abstraction import InputError
 from abstraction.continuous import UniformGrid, build_abstraction, rk4
 from abstraction.synthesis import synthesize
-from otg_games.vehicle import (
+from otg_games.drone.vehicle import (
     OBSTACLES, TAU, simulate_closed_loop, solve_vehicle, vehicle_dynamics, vehicle_growth_bound, vehicle_problem,
 )
 

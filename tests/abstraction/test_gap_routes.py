@@ -8,7 +8,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import shortest_path
 
 from abstraction import EnvComponent, Grid
-from abstraction.gap_routes import arrival_times
+from abstraction.grid_games.gap_routes import arrival_times
 
 
 @pytest.mark.parametrize("seed", range(20))

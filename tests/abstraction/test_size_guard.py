@@ -10,7 +10,7 @@ MEASURE = r"""
 import json, sys
 from cases import build_case, build_case_spec, estimate_game_size, get_world, paper_case
 from cases.game_face import game_face
-from otg_games.verdict import peak_mib  # VmHWM: getrusage's maximum is inherited from the parent process
+from otg_games.verdicts.verdict import peak_mib  # VmHWM: getrusage's maximum is inherited from the parent process
 
 w = get_world("paper-2d")
 specs = {

@@ -7,10 +7,10 @@ import pytest
 
 from cases import build_case, build_case_spec, get_world, paper_case
 from cases.methods import Budget, get_method
-from otg_games.game_planner import GamePlanner
+from otg_games.verdicts.game_planner import GamePlanner
 from otg_games.loop import run_on_the_go
 from otg_games.trace import Outcome
-from otg_games.verdict import solve_case, verdict_of
+from otg_games.verdicts.verdict import solve_case, verdict_of
 from tests.cases.random_worlds import CELL, random_world
 from tests.reference_scale import scaled
 

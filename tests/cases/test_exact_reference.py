@@ -15,7 +15,7 @@ import zlib
 import numpy as np
 import pytest
 
-from otg_games.verdict import solve_case
+from otg_games.verdicts.verdict import solve_case
 from tests.cases.reference_game import reference_value
 from tests.cases.tiny_cases import random_tiny_case
 from tests.reference_scale import scaled

@@ -9,8 +9,8 @@ from abstraction import MemoryCeilingExceeded, solve_product_game
 from cases.kinds.case4 import gap_face
 from cases import build_case, build_case_spec, build_world, get_world, paper_case
 from otg_games import run_on_the_go
-from otg_games.game_planner import GamePlanner
-from otg_games.verdict import solve_case, verdict_of
+from otg_games.verdicts.game_planner import GamePlanner
+from otg_games.verdicts.verdict import solve_case, verdict_of
 from tests.reference_scale import scaled
 
 CELL = 0.4
@@ -89,7 +89,7 @@ def test_paper_3d_a_case_4_is_winnable_by_gap_routes():
 def test_gap_routes_do_not_apply_over_the_memory_ceiling():
     """Refused before the face is built (paper-3d-a: its footprints alone need more than 10 MiB), and before
     the arrival times are computed (a room that gap-routes wins, one byte under its estimate)."""
-    from abstraction.gap_routes import gap_routes, gap_routes_bytes
+    from abstraction.grid_games.gap_routes import gap_routes, gap_routes_bytes
 
     w = get_world("paper-3d-a")
     model = build_case(w, paper_case("4", w))

@@ -6,7 +6,7 @@ import numpy as np
 
 from cases import build_world, parse_scenario, paper_case, resolve_scenario
 from otg_games.loop import run_on_the_go
-from otg_games.verdict import solve_case
+from otg_games.verdicts.verdict import solve_case
 
 
 def squeeze_world(**rules):

@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 
 from abstraction import MemoryCeilingExceeded, solve_product_game
-from abstraction.joint_routes import JointObservedRoutes, joint_routes, joint_routes_bytes
+from abstraction.grid_games.joint_routes import JointObservedRoutes, joint_routes, joint_routes_bytes
 from abstraction.moves import flat_offsets, legal_moves
 from abstraction.strategy import StrategyView
 from cases.kinds.case4 import gap_face
 from cases import build_case, build_case_spec, build_world, get_world, paper_case
 from otg_games import run_on_the_go
-from otg_games.game_planner import GamePlanner
-from otg_games.verdict import solve_case, verdict_of
+from otg_games.verdicts.game_planner import GamePlanner
+from otg_games.verdicts.verdict import solve_case, verdict_of
 from tests.reference_scale import scaled
 
 CELL = 0.4
@@ -62,7 +62,7 @@ def window_world(rng, period: int = 1):
 
 
 class _Remembered:
-    """The legs of a :class:`abstraction.joint_routes.JointRoutes`, each computed once (the plays share them)."""
+    """The legs of a :class:`abstraction.grid_games.joint_routes.JointRoutes`, each computed once (the plays share them)."""
 
     def __init__(self, routes):
         self.routes, self.prefix, self.first, self.second = routes, routes.prefix, routes.first, routes.second
@@ -188,10 +188,10 @@ def test_joint_routes_do_not_apply_over_the_memory_ceiling():
 
 MEASURE = r"""
 import json
-from abstraction.joint_routes import joint_routes, joint_routes_bytes
+from abstraction.grid_games.joint_routes import joint_routes, joint_routes_bytes
 from cases import build_case, get_world, paper_case
 from cases.kinds.case4 import gap_face
-from otg_games.verdict import peak_mib  # VmHWM: getrusage's maximum is inherited from the parent process
+from otg_games.verdicts.verdict import peak_mib  # VmHWM: getrusage's maximum is inherited from the parent process
 
 def resident():
     with open("/proc/self/status") as status:

@@ -21,7 +21,7 @@ import pytest
 from cases import case_kind_names, get_case_kind, register_case_kind
 from cases.methods import Budget, MethodRefusedError, Refusal, Status, get_method, method_names
 from otg_games.cli import main
-from otg_games.verdict import solve_case
+from otg_games.verdicts.verdict import solve_case
 from tests.cases.tiny_cases import random_tiny_case
 from tests.reference_scale import scaled
 

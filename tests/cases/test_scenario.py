@@ -119,7 +119,7 @@ def test_the_schema_document_examples_load_and_every_kind_has_one():
     kinds, drones = [], 0
     for block in blocks:
         if "[drone]" in block:  # the drone table's example: the drone model reads it
-            from otg_games.drone import DroneParams
+            from otg_games.drone.model import DroneParams
 
             scenario = parse_scenario(tomllib.loads(world + block), source="docs/scenarios.md")
             assert DroneParams.from_table(scenario.drone) != DroneParams()

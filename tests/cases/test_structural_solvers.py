@@ -13,9 +13,9 @@ import pytest
 
 from cases import build_case, build_case_spec
 from otg_games import Outcome, run_on_the_go
-from otg_games.counterexample import find_counterexample
-from otg_games.game_planner import GamePlanner
-from otg_games.verdict import solve_case
+from otg_games.verdicts.counterexample import find_counterexample
+from otg_games.verdicts.game_planner import GamePlanner
+from otg_games.verdicts.verdict import solve_case
 from tests.cases.random_worlds import random_spec, random_world, with_start
 from tests.reference_scale import scaled
 

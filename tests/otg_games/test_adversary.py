@@ -9,9 +9,9 @@ import pytest
 
 from cases import build_case, get_world, paper_case
 from otg_games.adversary import WorstOfSamples
-from otg_games.game_planner import GamePlanner
+from otg_games.verdicts.game_planner import GamePlanner
 from otg_games.loop import run_on_the_go
-from otg_games.verdict import solve_case
+from otg_games.verdicts.verdict import solve_case
 from tests.cases.tiny_cases import random_tiny_case
 from tests.reference_scale import scaled
 

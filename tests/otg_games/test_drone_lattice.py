@@ -6,9 +6,9 @@ from hypothesis import given, settings, strategies as st
 
 from abstraction import Grid, InputError
 from cases import build_world
-from otg_games.drone import DroneParams, integrate_reference
-from otg_games.drone_controller import cells_of
-from otg_games.drone_lattice import (
+from otg_games.drone.model import DroneParams, integrate_reference
+from otg_games.drone.controller import cells_of
+from otg_games.drone.lattice import (
     GUARANTEED_LATTICE, DroneLattice, drone_abstraction, drone_manoeuvre_table, fly_lattice_controller, goal_region,
     refine_mask, refined_grid, route_corridor, synthesize_flight,
 )

@@ -6,7 +6,7 @@ import pytest
 
 from abstraction import InputError
 from otg_games.cli import main
-from otg_games.drone import DroneParams
+from otg_games.drone.model import DroneParams
 
 WORLD = """[world]
 bounds = [[0, 4], [0, 2.4], [0, 2.4]]

@@ -10,9 +10,9 @@ import pytest
 from abstraction import GameTooLargeError, neighbour_table
 from cases import build_case, build_case_spec, build_world, get_world, paper_case, resolve_scenario
 from otg_games import Outcome, run_on_the_go
-from otg_games.counterexample import find_counterexample
-from otg_games.game_planner import GamePlanner
-from otg_games.verdict import solve_case
+from otg_games.verdicts.counterexample import find_counterexample
+from otg_games.verdicts.game_planner import GamePlanner
+from otg_games.verdicts.verdict import solve_case
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 
@@ -297,7 +297,7 @@ def test_the_game_planner_of_a_structurally_lost_case_is_the_wavefront_throughou
     planner then plans every period by the fallback (and says so), and an unknown verdict still refuses."""
     from abstraction import GameTooLargeError
     from cases import get_world, paper_case
-    from otg_games.game_planner import GamePlanner
+    from otg_games.verdicts.game_planner import GamePlanner
     from otg_games.loop import run_on_the_go
 
     w = get_world("paper-2d")

@@ -6,12 +6,12 @@ import pytest
 from cases import build_case_spec, build_world, get_world, paper_case
 from otg_games import Outcome
 from otg_games.cli import main
-from otg_games.drone import (
+from otg_games.drone.model import (
     RK4_TOLERANCE, DroneParams, admissible, input_grid, integrate_reference, integrate_rk4,
 )
 from abstraction import drone_moves
 from otg_games import DroneAgent, run_on_the_go
-from otg_games.drone_controller import cells_of
+from otg_games.drone.controller import cells_of
 
 P = DroneParams()
 
@@ -79,7 +79,7 @@ def check_run(world, trace):
         assert trace.cells[-1] == world.goal_cell
         assert int(world.grid.point_to_flat(states[-1, :3])) == world.goal_cell
         # the lower bounds hold: the flight's travel along every axis, and its duration
-        from otg_games.drone_route import axis_travel_lower_bound, flight_time_lower_bound
+        from otg_games.drone.route import axis_travel_lower_bound, flight_time_lower_bound
 
         fine = np.concatenate([integrate_rk4(states[i], inputs[i], substeps=24)[:-1, :3]
                                for i in range(inputs.shape[0])] + [states[-1:, :3]])
@@ -126,7 +126,7 @@ def test_kinodynamic_needs_a_3d_world(capsys):
 
 
 def test_fly_to_cell_reaches_ahead_and_reports_what_it_cannot():
-    from otg_games.drone_controller import fly_to_cell
+    from otg_games.drone.controller import fly_to_cell
 
     w = get_world("paper-3d-b")
     x0 = np.array([*w.start, 0.0, 0.0, 0.0])
@@ -195,7 +195,7 @@ def test_the_drone_does_not_wait_where_the_case_does_not():
 
 def test_the_lower_bound_on_open_ground_is_the_straight_run():
     from cases import build_world
-    from otg_games.drone_route import axis_travel_lower_bound, flight_time_lower_bound
+    from otg_games.drone.route import axis_travel_lower_bound, flight_time_lower_bound
 
     w = build_world([[0, 4.0], [0, 0.8], [0, 0.8]], 0.2, [0.2, 0.2, 0.2], [3.8, 0.6, 0.6], name="open")
     travel = [axis_travel_lower_bound(w.grid, w.static_blocked, w.start_cell, w.goal_cell, a) for a in range(3)]
@@ -205,7 +205,7 @@ def test_the_lower_bound_on_open_ground_is_the_straight_run():
 
 
 def test_saturating_inputs_reach_the_bounds_exactly_and_stay_admissible():
-    from otg_games.drone import admissible, input_grid, saturating_inputs
+    from otg_games.drone.model import admissible, input_grid, saturating_inputs
 
     rng = np.random.default_rng(4)
     bound = np.array([P.psi_max, P.theta_max, P.v_max])

@@ -79,7 +79,7 @@ def test_simulate_writes_plot_and_gif(tmp_path, capsys):
 
 
 def test_heatmap_needs_2d_and_draws():
-    from otg_games.verdict import solve_case
+    from otg_games.verdicts.verdict import solve_case
 
     w = get_world("paper-2d")
     art = plotting.plot_heatmap(solve_case(w, paper_case("static", w), method="face-product"))

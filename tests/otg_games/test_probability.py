@@ -10,7 +10,7 @@ import pytest
 from abstraction import UnsupportedParameterError, grid_distances, neighbour_table
 from cases import build_case, build_case_spec, get_world, paper_case
 from otg_games.planners import WavefrontPlanner
-from otg_games.probability import case_probability
+from otg_games.probability.exact import case_probability
 from tests.cases.random_worlds import random_region, random_world
 
 
@@ -109,7 +109,7 @@ def test_the_sure_win_route_agrees_with_the_mdp(seed):
     assert abs(auto.probability - mdp.probability) <= 1e-8
     if auto.method == "sure-win":
         assert auto.probability == 1.0 and mdp.lower >= 1.0 - 1e-9
-    from otg_games.verdict import solve_case
+    from otg_games.verdicts.verdict import solve_case
     verdict = solve_case(world, spec)
     steps = verdict.worst_case_steps if verdict.winnable else None
     for horizon in {0, 1, 3, 6} | ({steps - 1, steps} if steps else set()):
@@ -274,7 +274,7 @@ def test_the_batched_wavefront_moves_are_the_planners_own(seed):
     from abstraction import build_product_game, legal_moves
     from cases import build_world
     from otg_games.planners import descent_successors, wavefront_labels
-    from otg_games.probability import _wavefront_moves
+    from otg_games.probability.exact import _wavefront_moves
 
     rng = np.random.default_rng(4200 + seed)
     if seed % 3 == 2:
@@ -307,7 +307,7 @@ def test_the_batched_wavefront_moves_are_the_planners_own(seed):
 def test_the_game_mdp_read_by_blocks_is_the_edge_list_mdp(seed):
     """The optimal planner's MDP, read off the game's CSR block by block, against the edge-list assembly."""
     from abstraction import build_product_game
-    from otg_games.probability import _environment_draws, _game_mdp, _product_mdp
+    from otg_games.probability.exact import _environment_draws, _game_mdp, _product_mdp
 
     rng = np.random.default_rng(5100 + seed)
     world = random_world(rng)

@@ -8,10 +8,10 @@ import pytest
 
 MEASURE = r"""
 import json, sys
-import otg_games.probability as P
+import otg_games.probability.exact as P
 from cases import build_case, build_case_spec, build_world, estimate_game_size, get_world, paper_case
 from cases.game_face import game_face
-from otg_games.verdict import peak_mib  # VmHWM: getrusage's maximum is inherited from the parent process
+from otg_games.verdicts.verdict import peak_mib  # VmHWM: getrusage's maximum is inherited from the parent process
 
 corridor = build_world([[0, 24.0], [0, 0.8]], 0.2, [0.2, 0.2], [23.8, 0.2], [], name="corridor")
 cube = build_world([[0, 3.2]] * 3, 0.2, [0.2] * 3, [3.0] * 3, [], name="cube")
@@ -50,7 +50,7 @@ def test_the_route_estimate_bounds_the_measured_peak(scenario):
 def test_the_route_is_refused_before_the_game_is_built_and_the_waits_before_their_copies():
     from abstraction import GameTooLargeError
     from cases import get_world, paper_case
-    from otg_games.probability import case_probability
+    from otg_games.probability.exact import case_probability
 
     w = get_world("paper-2d")
     with pytest.raises(GameTooLargeError, match="optimal planner's MDP .* for the game alone"):

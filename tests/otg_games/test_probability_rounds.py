@@ -7,8 +7,8 @@ import pytest
 
 from abstraction import GameTooLargeError, UnsupportedParameterError
 from cases import build_case, build_case_spec, build_world
-from otg_games.probability import case_probability
-from otg_games.probability_rounds import round_lengths, rounds_probability
+from otg_games.probability.exact import case_probability
+from otg_games.probability.rounds import round_lengths, rounds_probability
 from tests.cases.random_worlds import random_region, random_world
 
 

@@ -48,7 +48,7 @@ def test_long_runs_and_solves_show_where_they_are_on_a_terminal(monkeypatch):
     import otg_games.progress as progress
     from cases import get_world, paper_case
     from otg_games import run_on_the_go
-    from otg_games.verdict import solve_case
+    from otg_games.verdicts.verdict import solve_case
 
     terminal = _Terminal()
     monkeypatch.setattr(progress.sys, "stderr", terminal)

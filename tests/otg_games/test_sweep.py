@@ -8,7 +8,7 @@ import json
 import pytest
 
 from otg_games.cli import main
-from otg_games.sweep import clopper_pearson, parse_param, run_chunk, run_seed, summarize, sweep
+from otg_games.probability.sweep import clopper_pearson, parse_param, run_chunk, run_seed, summarize, sweep
 
 KEY = ("combination", "run", "seed", "outcome", "steps", "path_length", "replans", "message", "count")
 
@@ -98,8 +98,8 @@ def test_a_sweep_runs_on_an_existing_scheduler_by_address():
 
 def test_the_game_planner_solves_each_combination_once_per_process(monkeypatch):
     """Two chunks of case 1 (count 1): one solve; every run plays the strategy (no fallback) and reaches."""
-    import otg_games.sweep as sweep_module
-    from otg_games.game_planner import GamePlanner
+    import otg_games.probability.sweep as sweep_module
+    from otg_games.verdicts.game_planner import GamePlanner
 
     calls = []
     original = GamePlanner.for_case.__func__
@@ -113,7 +113,7 @@ def test_the_game_planner_solves_each_combination_once_per_process(monkeypatch):
 
 
 def test_a_combination_without_a_strategy_gives_error_rows_with_the_reason(monkeypatch):
-    import otg_games.sweep as sweep_module
+    import otg_games.probability.sweep as sweep_module
 
     from cases import get_case_kind
 
@@ -182,7 +182,7 @@ def test_the_partial_last_line_of_a_killed_sweep_is_dropped_and_run_again(tmp_pa
 def test_an_interrupted_sweep_keeps_every_finished_run_and_resumes(tmp_path, suffix):
     if suffix == ".parquet":
         pytest.importorskip("pyarrow")
-    from otg_games.sweep import SweepInterrupted
+    from otg_games.probability.sweep import SweepInterrupted
 
     out = tmp_path / f"runs{suffix}"
 
@@ -210,7 +210,7 @@ def test_one_sweep_at_a_time_writes_a_table(tmp_path):
 
 def test_a_toml_scenario_travels_by_content_not_by_path(tmp_path, monkeypatch):
     """A worker elsewhere has no copy of the file: the sweep ships its text, and the world keeps its name."""
-    from otg_games.sweep import ShippedScenario, _ship
+    from otg_games.probability.sweep import ShippedScenario, _ship
 
     scenario = tmp_path / "corridor.toml"
     scenario.write_text('[world]\nbounds = [[0, 4], [0, 2.4]]\nstart = [0.2, 0.2]\ngoal = [3.8, 0.2]\n')

@@ -9,11 +9,11 @@ from abstraction import InputError
 from cases import build_case_spec, build_world
 from otg_games.agents import AgentView
 from otg_games.cli import main
-from otg_games.drone import DroneParams
-from otg_games.drone_controller import cells_of
-from otg_games.drone_lattice import GUARANTEED_LATTICE, DroneLattice
+from otg_games.drone.model import DroneParams
+from otg_games.drone.controller import cells_of
+from otg_games.drone.lattice import GUARANTEED_LATTICE, DroneLattice
 from otg_games.loop import run_on_the_go
-from otg_games.synthesized_drone import SynthesizedDroneAgent
+from otg_games.drone.synthesized import SynthesizedDroneAgent
 from otg_games.trace import Trace
 
 ROOM = dict(bounds=[[0, 4], [0, 4], [0, 2.4]], h=0.2, start=[0.6, 0.6, 1.0], goal=[3.4, 3.4, 1.4], name="wall-room")

@@ -6,19 +6,19 @@ only) and before the product on its face:
 
 * ``outrun`` (any schedule): the earliest route that no mover position
   reachable by the time of each move can block
-  (:func:`abstraction.outrun.outrun_route` on the movers' anchor faces);
+  (:func:`abstraction.grid_games.outrun.outrun_route` on the movers' anchor faces);
 * ``wait-frozen`` (a schedule whose periods grow): wait at the start until
   the change after which the movers stand still long enough, then walk
   the shortest path among them; the bound is that change's step plus the
   longest shortest path over every joint mover position reachable by then
-  (:func:`abstraction.outrun.frozen_worst_distance`);
+  (:func:`abstraction.grid_games.outrun.frozen_worst_distance`);
 * ``gap-routes`` (the movers met one at a time): routes chosen at a
   decision cell in front of each mover's region for where it is
-  (:func:`abstraction.gap_routes.gap_routes`);
+  (:func:`abstraction.grid_games.gap_routes.gap_routes`);
 * ``joint-routes`` (two movers whose cells touch): seen both from one
   decision cell, a first leg for both values through the first mover's
   cells, a second leg for the second's value at its end
-  (:func:`abstraction.joint_routes.joint_routes`).
+  (:func:`abstraction.grid_games.joint_routes.joint_routes`).
 
 All four prove a win with an upper bound of the moves (the static
 shortest path is the lower bound; they meet when the route is that
@@ -33,13 +33,13 @@ import time
 import numpy as np
 
 from abstraction import MemoryCeilingExceeded
-from abstraction.cell_strategies import TimedRoute, WaitThenDescend
-from abstraction.gap_routes import ObservedRoutes, gap_routes, gap_routes_bytes
-from abstraction.joint_routes import JointObservedRoutes, joint_routes, joint_routes_bytes
-from abstraction.mover_bits import (
+from abstraction.grid_games.cell_strategies import TimedRoute, WaitThenDescend
+from abstraction.grid_games.gap_routes import ObservedRoutes, gap_routes, gap_routes_bytes
+from abstraction.grid_games.joint_routes import JointObservedRoutes, joint_routes, joint_routes_bytes
+from abstraction.grid_games.mover_bits import (
     MoverAxes, MoverBitsStrategy, mover_bits_bytes, solve_mover_bits, trap_cells, trapping_move,
 )
-from abstraction.outrun import ReachableOccupancy, frozen_worst_distance, outrun_route
+from abstraction.grid_games.outrun import ReachableOccupancy, frozen_worst_distance, outrun_route
 from cases.kinds.case4.faces import anchor_face, gap_face, step_face_bytes
 from cases.kinds.case4.rules import Case4
 from cases.methods.driver import static_lower_bound
@@ -319,7 +319,7 @@ class GapRoutes(_RoutesMethod):
         return gap_routes_bytes(env)
 
     def find(self, model, env, budget):
-        # abstraction.gap_routes.
+        # abstraction.grid_games.gap_routes.
         world = model.world
         return gap_routes(world.grid, world.static_blocked, world.start_cell, world.goal_cell, env,
                           max_bytes=budget.max_bytes)
@@ -355,7 +355,7 @@ class JointRoutes(_RoutesMethod):
         return joint_routes_bytes(env)
 
     def find(self, model, env, budget):
-        # abstraction.joint_routes, paced by a constant period (T = 1 under any other schedule).
+        # abstraction.grid_games.joint_routes, paced by a constant period (T = 1 under any other schedule).
         world, spec = model.world, model.spec
         return joint_routes(world.grid, world.static_blocked, world.start_cell, world.goal_cell, env,
                             max_bytes=budget.max_bytes, change_at=next_period_start(model),
@@ -443,7 +443,7 @@ class BitRows(_Case4Method):
     The game's environment may move onto the covered path (the simulator's
     movers may not): a win there is a real win within its bound.  A loss is
     proved real by solving again with the movers kept off every cell the
-    robot can stand on while trapped (:func:`abstraction.mover_bits.trap_cells`):
+    robot can stand on while trapped (:func:`abstraction.grid_games.mover_bits.trap_cells`):
     such an environment never needs a covered cell, so when it still wins,
     the real one does, by the same strategy.  Where the movers' joint
     positions are too many for the memory ceiling, a loss may still be

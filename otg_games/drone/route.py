@@ -21,7 +21,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
 from abstraction import Grid, InputError, drone_moves
-from otg_games.drone import DroneParams
+from otg_games.drone.model import DroneParams
 
 __all__ = ["axis_travel_lower_bound", "fastest_route", "flight_time_lower_bound", "reversal_seconds"]
 

@@ -1,7 +1,7 @@
 """Routes through two movers met together: seen both at once, cross the first, then outrun the second.
 
 A sufficient condition for the robot to win against two movers whose cells
-touch, so that they cannot be met one at a time (:mod:`abstraction.gap_routes`
+touch, so that they cannot be met one at a time (:mod:`abstraction.grid_games.gap_routes`
 needs a cell no mover covers between them): a window roamed by mover 0 that
 opens straight into the room roamed by mover 1.
 
@@ -20,7 +20,7 @@ the movers at a period's start, and under a constant period T a mover has
 changed at most ceil(j / T) - 1 times before the j-th move since then (at
 most j - 1 under any schedule, which is what a varying one gets), so a
 move is safe when every cell it enters or sweeps has an *arrival time*
-a (:func:`abstraction.gap_routes.arrival_times`) with j <= a * T.  Waiting
+a (:func:`abstraction.grid_games.gap_routes.arrival_times`) with j <= a * T.  Waiting
 never helps against this rule (a move safe later is safe earlier), so every
 leg is its earliest route, without waits.  Seen again at e (the next period
 start after L moves), mover 1 has changed at most ceil(L / T) times since
@@ -53,10 +53,10 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from abstraction.cell_strategies import descend_first
+from abstraction.grid_games.cell_strategies import descend_first
 from abstraction.env_model import EnvModel
 from abstraction.errors import MemoryCeilingExceeded
-from abstraction.gap_routes import LegFollower, arrival_times
+from abstraction.grid_games.gap_routes import LegFollower, arrival_times
 from abstraction.grid import Grid
 from abstraction.moves import flat_offsets, legal_moves, move_set
 from abstraction.search import bfs_distances, grid_distances
@@ -738,7 +738,7 @@ def _cover(j0: np.ndarray, g1: np.ndarray, length: np.ndarray) -> int | None:
 class JointObservedRoutes(LegFollower):
     """Play :class:`JointRoutes`: the prefix, the first leg chosen at the decision cell, the second at e.
 
-    A structural strategy that sees the movers (:class:`abstraction.gap_routes.LegFollower`).
+    A structural strategy that sees the movers (:class:`abstraction.grid_games.gap_routes.LegFollower`).
     The game planner plays it (the ``joint-routes`` method builds it; the
     example of :func:`joint_routes`).
 

@@ -49,7 +49,7 @@ def solve_experiment(world: str, kind: str, schedule: str, method: str = "auto")
     43
     """
     from abstraction import InputError
-    from otg_games.verdict import peak_mib, solve_case
+    from otg_games.verdicts.verdict import peak_mib, solve_case
 
     w = get_world(world)
     t0 = time.perf_counter()

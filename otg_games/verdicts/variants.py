@@ -128,7 +128,7 @@ def solve_variant(name: str, schedule: str) -> dict[str, Any]:
     dict
         ``variant``, ``schedule``, :meth:`Verdict.summary`'s fields and ``seconds``.
     """
-    from otg_games.verdict import solve_case
+    from otg_games.verdicts.verdict import solve_case
 
     world, spec = variant(name, schedule)
     t0 = time.perf_counter()

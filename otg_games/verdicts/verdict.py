@@ -8,7 +8,7 @@ simulator runs it (DESIGN.md, "Verdicts"):
   *minimax number of agent moves* under the simulator's rule (the least
   bound any planner strategy guarantees; environment moves cost nothing,
   "stay" is a move), ``worst_case_steps`` is ``steps_upper`` (what the
-  strategy :class:`~otg_games.game_planner.GamePlanner` plays guarantees)
+  strategy :class:`~otg_games.verdicts.game_planner.GamePlanner` plays guarantees)
   and ``steps_exact`` says the bounds meet;
 * **not winnable** -- an environment strategy keeps the robot away, and
   its counterexample play has been replayed under the simulator's own

@@ -12,11 +12,11 @@ The drone's position does not enter its dynamics (DESIGN: ẋ = v cosψ cosθ,
   component is within its bound (ψ, θ, v are linear in time, so their
   bounds hold on the whole manoeuvre);
 * its displacement d(t) is the same from every position.  It is integrated
-  once per manoeuvre (:func:`otg_games.drone.integrate_rk4`, ``samples``
+  once per manoeuvre (:func:`otg_games.drone.model.integrate_rk4`, ``samples``
   sub-steps), and the cells it reaches and sweeps are bounded soundly:
 
   - successors: the cell's box moved by d(T), widened by
-    :data:`~otg_games.drone.RK4_TOLERANCE` on every axis the drone moves
+    :data:`~otg_games.drone.model.RK4_TOLERANCE` on every axis the drone moves
     along (an axis whose speed bound is exactly zero, y at ψ = 0 say,
     does not move at all);
   - sweep: per sub-step [tⱼ, tⱼ₊₁], the box moved by the hull of d(tⱼ)
@@ -44,7 +44,7 @@ the lattice when ψ, θ, v lie within :data:`LATTICE_TOLERANCE` of a mode
 (the drone starts at rest and level, a mode; each manoeuvre's input is
 computed from the actual state to the target mode, so rounding never
 accumulates).  What this proves is said in
-:mod:`otg_games.synthesized_drone`.
+:mod:`otg_games.drone.synthesized`.
 """
 
 from __future__ import annotations
@@ -58,9 +58,9 @@ from abstraction import (
     Grid, InputError, ManoeuvreAbstraction, ManoeuvreController, ManoeuvreTable, build_manoeuvre_abstraction,
     check_whole_number, drone_legal_moves,
 )
-from otg_games.drone import RK4_TOLERANCE, DroneParams, integrate_rk4
-from otg_games.drone_controller import cells_of  # the simulator's own point -> cell rule
-from otg_games.drone_route import fastest_route
+from otg_games.drone.model import RK4_TOLERANCE, DroneParams, integrate_rk4
+from otg_games.drone.controller import cells_of  # the simulator's own point -> cell rule
+from otg_games.drone.route import fastest_route
 
 __all__ = ["DroneLattice", "drone_manoeuvre_table", "drone_abstraction", "goal_region", "route_corridor",
            "refined_grid", "refine_mask", "FlightAbstraction", "flight_abstraction", "synthesize_flight",

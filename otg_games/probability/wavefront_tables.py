@@ -1,7 +1,7 @@
 """The paper's wavefront planner under many environment states at once: distances and descent moves.
 
-The probability routes (:mod:`otg_games.probability`,
-:mod:`otg_games.probability_rounds`) need, for every environment state of
+The probability routes (:mod:`otg_games.probability.exact`,
+:mod:`otg_games.probability.rounds`) need, for every environment state of
 a game face and every free cell, the wavefront's label (the distance to
 the goal) and its descent move.  One breadth-first search from the goal
 over boolean images of a chunk of states computes them: its layers are

@@ -32,7 +32,7 @@ without an MDP (``method="never-blocked"``, the kind's
 robot may stand, and for fresh placements two disjoint draws that lead it
 home).  Under a schedule whose periods grow (the paper's T <- T * i),
 where the schedule matters (2a, 2b), the model goes by rounds instead, a
-whole period per step (:mod:`otg_games.probability_rounds`,
+whole period per step (:mod:`otg_games.probability.rounds`,
 ``method="rounds"``).  Cases whose random process is not a finite Markov
 model over the game states (3: candidates depend on the covered path; 4:
 continuous steps) are refused.
@@ -53,7 +53,7 @@ from abstraction import (
 )
 from cases import CaseSpec, World, build_case
 from otg_games.loop import DEFAULT_MAX_WAIT
-from otg_games.wavefront_tables import descent_tables
+from otg_games.probability.wavefront_tables import descent_tables
 from solvers import MDP, expand_ranges, reach_probability
 
 __all__ = ["Probability", "case_probability", "probability_bytes", "PLANNERS"]
@@ -147,7 +147,7 @@ def _wavefront_moves(world: World, enc, env) -> np.ndarray:
     """int64[n_planner]: the destination cell the wavefront planner picks at every planner vertex (itself: wait).
 
     The planner's own rule for many environment states at once
-    (:func:`otg_games.wavefront_tables.descent_tables`); every counter of
+    (:func:`otg_games.probability.wavefront_tables.descent_tables`); every counter of
     the period plans the same, so each state's moves are copied to its
     planner slots.
     """
@@ -211,7 +211,7 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
     With ``method="auto"`` the routes are tried in order:
 
     1. *sure-win* (the optimal planner): the game's verdict
-       (:func:`otg_games.verdict.solve_case`).  A case the robot surely wins
+       (:func:`otg_games.verdicts.verdict.solve_case`).  A case the robot surely wins
        it wins with probability 1 under every distribution of the
        environment's moves, and within ``horizon`` moves when the verdict's
        ``steps_upper`` is at most ``horizon``; whatever the size, schedule
@@ -265,7 +265,7 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
         raise UnsupportedParameterError(f"{rules.title}: several independent random components are not modelled")
     max_bytes = DEFAULT_MAX_BYTES if max_gib is None else int(max_gib * 1024**3)
     if case.schedule != "constant" and rules.schedule_matters(model):
-        from otg_games.probability_rounds import rounds_probability
+        from otg_games.probability.rounds import rounds_probability
 
         r = rounds_probability(world, model, env, planner=planner, horizon=horizon, max_wait=max_wait,
                                max_bytes=max_bytes)
@@ -319,7 +319,7 @@ def _sure_win(world: World, case: CaseSpec, horizon: int | None, max_gib: float 
     refinement (a coarser face that is winnable is winnable).
     """
     from abstraction import grid_distances
-    from otg_games.verdict import solve_case
+    from otg_games.verdicts.verdict import solve_case
 
     if horizon is not None:
         nearest = int(grid_distances(world.grid, world.static_blocked, world.goal_cell)[world.start_cell])

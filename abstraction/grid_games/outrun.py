@@ -36,7 +36,7 @@ import numpy as np
 from abstraction.env_model import EnvModel
 from abstraction.grid import Grid, corner_rule
 from abstraction.moves import flat_offsets, legal_moves, legal_moves_batch, move_set
-from abstraction.mover_bits import pack_cells, shift_cells
+from abstraction.grid_games.mover_bits import pack_cells, shift_cells
 from solvers import expand_ranges
 
 __all__ = ["ReachableOccupancy", "FrozenBound", "outrun_route", "frozen_worst_distance"]

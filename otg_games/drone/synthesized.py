@@ -1,8 +1,8 @@
 """The drone flown by a synthesized controller, on the go: a guarantee where the abstraction gives one.
 
 :class:`SynthesizedDroneAgent` is the loop's drone agent
-(:class:`~otg_games.agents.DroneAgent`) with a controller synthesized on the
-drone's manoeuvre abstraction (:mod:`otg_games.drone_lattice`) in front of
+(:class:`~otg_games.drone.agent.DroneAgent`) with a controller synthesized on the
+drone's manoeuvre abstraction (:mod:`otg_games.drone.lattice`) in front of
 its tracker:
 
 * At the first plan it synthesizes a reach controller into the goal region
@@ -40,10 +40,11 @@ from dataclasses import replace
 import numpy as np
 
 from abstraction import InputError, check_whole_number
-from otg_games.agents import AgentStep, AgentView, DroneAgent, PlanResult, Stop
-from otg_games.drone import DroneParams, integrate_rk4
-from otg_games.drone_controller import cells_of
-from otg_games.drone_lattice import GUARANTEED_LATTICE, DroneLattice, flight_abstraction, fly_lattice_controller
+from otg_games.agents import AgentStep, AgentView, PlanResult, Stop
+from otg_games.drone.agent import DroneAgent
+from otg_games.drone.model import DroneParams, integrate_rk4
+from otg_games.drone.controller import cells_of
+from otg_games.drone.lattice import GUARANTEED_LATTICE, DroneLattice, flight_abstraction, fly_lattice_controller
 from otg_games.trace import FlightRecord, PlannerStats
 
 __all__ = ["SynthesizedDroneAgent"]

@@ -43,7 +43,7 @@ import numpy as np
 from abstraction import EnvModel, GameTooLargeError, UnsupportedParameterError, flat_offsets
 from cases import CaseModel, World
 from cases.spec import next_period
-from otg_games.wavefront_tables import descent_tables
+from otg_games.probability.wavefront_tables import descent_tables
 
 __all__ = ["RoundsResult", "round_lengths", "rounds_probability", "rounds_bytes"]
 

@@ -31,7 +31,7 @@ from cases import CaseModel, CaseSpec, EnvState, World
 from cases.methods import MemoryRefused
 from otg_games.planners import Planner, WavefrontPlanner
 from otg_games.trace import PlannerStats
-from otg_games.verdict import Verdict, solve_case
+from otg_games.verdicts.verdict import Verdict, solve_case
 
 __all__ = ["GamePlanner"]
 

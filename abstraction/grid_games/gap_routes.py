@@ -3,7 +3,7 @@
 A sufficient condition for the robot to win against movers that are each
 confined to their own region (case 4's faces, :class:`abstraction.EnvModel`
 with one component per mover), where the product game does not fit and no
-single route outruns them from their start (:func:`abstraction.outrun.outrun_route`):
+single route outruns them from their start (:func:`abstraction.grid_games.outrun.outrun_route`):
 
 * the robot walks a *prefix* from the start to a decision cell d_1 that no
   mover can ever cover;
@@ -36,7 +36,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from abstraction.cell_strategies import descend_first
+from abstraction.grid_games.cell_strategies import descend_first
 from abstraction.errors import MemoryCeilingExceeded
 from abstraction.strategy import StrategyView
 from abstraction.env_model import EnvComponent, EnvModel

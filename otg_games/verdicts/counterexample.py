@@ -23,7 +23,7 @@ from abstraction import InputError, check_seed, check_whole_number
 from cases import CaseSpec, World, build_case
 from cases.replay import ReplayedPlay
 from otg_games.trace import LassoRecord, Outcome, PlanRecord, Trace
-from otg_games.verdict import Verdict, solve_case
+from otg_games.verdicts.verdict import Verdict, solve_case
 
 __all__ = ["Counterexample", "find_counterexample", "counterexample_trace"]
 

@@ -1,6 +1,6 @@
 """Planner strategies of the structural solvers, played on the real occupancy.
 
-A structural solver (:mod:`abstraction.interdiction`) proves a bound on the
+A structural solver (:mod:`abstraction.grid_games.interdiction`) proves a bound on the
 grid itself rather than on a product game; its strategy is then a rule the
 on-the-go loop can follow directly, on the real occupancy
 (:class:`abstraction.strategy.StatelessStrategy`: ``plan(view)`` returns
@@ -107,7 +107,7 @@ class GreedyOnValues(StatelessStrategy):
     Attributes
     ----------
     values : int64[n_cells]
-        :func:`abstraction.interdiction.period_one_values` (-1 where lost).
+        :func:`abstraction.grid_games.interdiction.period_one_values` (-1 where lost).
     corner_cutting : bool, optional
         Default: the grid's rule (:class:`abstraction.Grid`).
     connectivity : {"full", "axis"}
@@ -148,7 +148,7 @@ class FollowRounds(StatelessStrategy):
     Attributes
     ----------
     solver : ScheduledPlacements
-        The solved rounds (:class:`abstraction.interdiction.ScheduledPlacements`).
+        The solved rounds (:class:`abstraction.grid_games.interdiction.ScheduledPlacements`).
     """
 
     solver: object
@@ -217,7 +217,7 @@ class TimedRoute(StatelessStrategy):
     ----------
     route : tuple of int
         ``route[t]``: the robot's cell after t moves; the last is the goal
-        (:func:`abstraction.outrun.outrun_route`).
+        (:func:`abstraction.grid_games.outrun.outrun_route`).
     change_times : tuple of int
         The steps after which the environment changes, up to the route's
         end (``change_times[i]``: after change i + 1).

@@ -267,9 +267,9 @@ _VERDICTS: dict[tuple, Any] = {}
 
 
 def _game_planner(world_or_toml: str, kind: str | None, params: dict[str, Any]):
-    """A fresh :class:`~otg_games.game_planner.GamePlanner` (its own counters) on this process's solved game."""
+    """A fresh :class:`~otg_games.verdicts.game_planner.GamePlanner` (its own counters) on this process's solved game."""
     from cases import resolve_scenario
-    from otg_games.game_planner import GamePlanner
+    from otg_games.verdicts.game_planner import GamePlanner
 
     key = (hashlib.sha256(Path(world_or_toml).read_bytes()).hexdigest() if str(world_or_toml).endswith(".toml")
            and Path(world_or_toml).is_file() else world_or_toml, kind,
@@ -471,7 +471,7 @@ def sweep(world_or_toml: str, kind: str | None = None, *, runs: int = 100,
         Swept parameter -> values (:data:`SWEEPABLE`); none: one combination.
     planner : {"wavefront", "astar", "game"}
         ``game``: the winning strategy of the case's solved game
-        (:class:`~otg_games.game_planner.GamePlanner`, the wavefront outside
+        (:class:`~otg_games.verdicts.game_planner.GamePlanner`, the wavefront outside
         its winning region); each worker solves each combination once.  A
         combination no method can give a strategy for (for example a game
         too large) makes its runs ``error`` rows with the reason.

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from abstraction import Grid
-from otg_games.drone import DroneParams, admissible, input_grid, integrate_rk4, saturating_inputs
+from otg_games.drone.model import DroneParams, admissible, input_grid, integrate_rk4, saturating_inputs
 
 __all__ = ["Decision", "Flight", "satisfy_dynamic_constraint", "fly_to_cell", "any_safe_input", "cells_of",
            "MAX_INTERVALS_PER_WAYPOINT", "ENTER_NOW_BONUS", "ENTER_NEXT_BONUS", "LOOKAHEAD_DELAY_COST", "BEAM",
@@ -111,7 +111,7 @@ def satisfy_dynamic_constraint(state: np.ndarray, target_cell: int, grid: Grid, 
     params : DroneParams
         The drone's bounds and timing.
     candidates : float[K, 3], optional
-        Inputs to try (default :func:`otg_games.drone.input_grid`).
+        Inputs to try (default :func:`otg_games.drone.model.input_grid`).
     beam : int
         First inputs whose continuations are integrated.
 
