@@ -5,7 +5,7 @@
                                      [--workers 2] [--no-exact]
 
 For every world, case (the paper's parameters, constant period) and
-planner: ``--runs`` seeded runs of the on-the-go loop (:func:`otg_games.sweep.sweep`
+planner: ``--runs`` seeded runs of the on-the-go loop (:func:`otg_games.probability.sweep.sweep`
 on one local Dask cluster for the whole study), the success rate with its
 exact Clopper-Pearson 95% interval, the mean and 95th percentile of the
 steps of the runs that arrived, the mean planning time per replan, and

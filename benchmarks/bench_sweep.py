@@ -3,7 +3,7 @@
     python benchmarks/bench_sweep.py [--runs 1000] [--world paper-2d] [--case 4] [--chunk 25] [--repeat 1]
 
 The same runs (seeds ``SeedSequence([0, i])``, the sweep's own) three
-ways: :func:`otg_games.sweep.sweep` on a ``LocalCluster`` of one worker
+ways: :func:`otg_games.probability.sweep.sweep` on a ``LocalCluster`` of one worker
 process, the same on two, and ``multiprocessing.Pool(2).imap_unordered``
 over the same chunks of :func:`otg_games.probability.sweep.run_chunk`.  Wall seconds
 from the call to the last row, cluster or pool start included (each run

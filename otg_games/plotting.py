@@ -481,7 +481,7 @@ def plot_sweep(result, path: str | os.PathLike) -> Path:
     Parameters
     ----------
     result : SweepResult
-        :func:`otg_games.sweep.sweep`'s answer.
+        :func:`otg_games.probability.sweep.sweep`'s answer.
     path : path-like
         The image.
 
