@@ -32,7 +32,7 @@ def start_progress(total: int | None, desc: str, *, enabled: bool | None = None,
     total : int or None
         None: no total (elapsed time and count only).
     desc : str
-        What the check is of, for its message.
+        The bar's label.
     enabled : bool, optional
         Force it on or off (default: whether stderr is a terminal).
     delay : float
@@ -57,6 +57,7 @@ def stage_progress(desc: str, *, enabled: bool | None = None, delay: float = 2.0
     Parameters
     ----------
     desc : str
+        The bar's label.
     enabled : bool, optional
         Force it on or off (default: whether stderr is a terminal).
     delay : float
@@ -91,6 +92,7 @@ def progress_bar(total: int, desc: str, *, enabled: bool | None = None) -> Itera
     Parameters
     ----------
     total : int
+        The steps of the job.
     desc : str
         The bar's label.
     enabled : bool, optional

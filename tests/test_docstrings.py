@@ -212,3 +212,37 @@ def test_the_checker_catches_each_defect():
         return a
 
     assert problems(no_returns) == ["parameter(s) ['a'] have a type but no description", "no Returns section"]
+
+
+def every_documented_function():
+    """Every function and method defined in the packages' modules (public or not) that has a docstring."""
+    import pkgutil
+
+    seen = set()
+    for package in PACKAGES:
+        root = importlib.import_module(package)
+        modules = [root] + [importlib.import_module(info.name)
+                            for info in pkgutil.walk_packages(root.__path__, package + ".")]
+        for module in modules:
+            for name, obj in vars(module).items():
+                if getattr(obj, "__module__", None) != module.__name__:
+                    continue
+                members = [(name, obj)] if inspect.isfunction(obj) else []
+                if inspect.isclass(obj):
+                    for attr, member in vars(obj).items():
+                        member = member.__func__ if isinstance(member, (staticmethod, classmethod)) else member
+                        member = member.fget if isinstance(member, property) else member
+                        if inspect.isfunction(member):
+                            members.append((f"{name}.{attr}", member))
+                for qual, func in members:
+                    if func not in seen and inspect.getdoc(func):
+                        seen.add(func)
+                        yield f"{module.__name__}.{qual}", func
+
+
+def test_every_documented_parameter_is_described_in_a_phrase():
+    """Private helpers too: a ``name : type`` line alone teaches nothing."""
+    blank = [f"{name}: {', '.join(undescribed(sections(inspect.getdoc(func)).get('Parameters', [])))}"
+             for name, func in every_documented_function()
+             if undescribed(sections(inspect.getdoc(func)).get("Parameters", []))]
+    assert not blank, "parameters without a description:\n" + "\n".join(blank)

@@ -216,7 +216,7 @@ def frozen_worst_distance(grid: Grid, static_blocked: np.ndarray, start: int, go
     reach : ReachableOccupancy
         The cells the movers can reach, by time.
     k : int
-        How many.
+        Changes the movers make (the joint values reachable within them).
     max_states : int
         The most states the computation may hold (a work bound).
     corner_cutting : bool, optional

@@ -470,7 +470,7 @@ def refined_grid(grid: Grid, factor: int = REFINE) -> Grid:
     grid : Grid
         The workspace's grid.
     factor : int
-        The refinement factor.
+        Sub-cells per cell along each axis.
 
     Returns
     -------
@@ -491,11 +491,11 @@ def refine_mask(mask: np.ndarray, grid: Grid, factor: int = REFINE) -> np.ndarra
     Parameters
     ----------
     mask : bool[n_cells]
-        The cells.
+        A value per cell of ``grid``.
     grid : Grid
         The workspace's grid.
     factor : int
-        The refinement factor.
+        Sub-cells per cell along each axis.
 
     Returns
     -------
@@ -548,7 +548,7 @@ def route_corridor(world, radius: int = CORRIDOR_CELLS, params: DroneParams = Dr
     world : World
         The world (grid, static obstacles, start, goal).
     radius : int
-        In cells.
+        How far from the route, in cells.
     params : DroneParams
         The drone's bounds and timing.
 

@@ -154,7 +154,7 @@ def axis_travel_lower_bound(grid: Grid, blocked: np.ndarray, start: int, goal: i
     start, goal : int
         The robot's cell and the goal's (flat indices).
     axis : int
-        The axis.
+        The axis along which travel is counted (0: x).
 
     Returns
     -------
