@@ -204,6 +204,10 @@ def _build_parser() -> argparse.ArgumentParser:
                    help="one GIF frame per N steps, and the last (default: 1)")
     p.add_argument("--force", action="store_true", help="replace outputs that exist (each is still written beside and renamed into place when complete)")
     p.add_argument("--kinodynamic", action="store_true", help="fly the paper's drone model (3D worlds)")
+    p.add_argument("--drone-mode", choices=("fast", "paper"), default=None,
+                   help="with --kinodynamic: fast (a fastest route over the drone's moves, kept while it holds; "
+                        "default) or paper (Algorithm 1 as printed: the wavefront over the drone-feasible moves run "
+                        "anew every period)")
     p.add_argument("--drone-controller", choices=("tracking", "synthesized"), default=None,
                    help="with --kinodynamic: the path tracker (default), or a controller synthesized on the drone's "
                         "manoeuvre abstraction, guaranteed to the goal region where the start is in its winning "
@@ -383,6 +387,10 @@ def _run_simulation(args: argparse.Namespace, world, spec):
 
     if args.drone_controller is not None and not args.kinodynamic:
         raise InputError("--drone-controller chooses how the drone flies; it needs --kinodynamic")
+    if args.drone_mode is not None and not args.kinodynamic:
+        raise InputError("--drone-mode chooses how the drone plans; it needs --kinodynamic")
+    if args.drone_mode == "paper" and args.drone_controller == "synthesized":
+        raise InputError("--drone-mode paper flies the paper's tracker; the synthesized controller plans its own way")
     if args.kinodynamic:
         from otg_games.drone.agent import DroneAgent
 
@@ -399,7 +407,7 @@ def _run_simulation(args: argparse.Namespace, world, spec):
 
             agent = SynthesizedDroneAgent(params, max_gib=4.0 if args.max_gib is None else args.max_gib)
         else:
-            agent = DroneAgent(params)
+            agent = DroneAgent(params, mode=args.drone_mode or "fast")
         return run_on_the_go(world, spec, agent, seed=args.seed, max_steps=args.max_steps, max_gib=args.max_gib)
     planner = args.planner
     if planner == "game":

@@ -183,10 +183,11 @@ def make_paper_figures(out: str | Path, *, seed: int | None = None, progress: Ca
                  f"{trace.steps} steps, {trace.replans} replans, {trace.path_length:.2f} m.",
                  lambda p, trace=trace, world=world: plotting.save_strip(trace, world, p, n_frames=3))
             if kinodynamic:
-                kt = run_on_the_go(world, spec, DroneAgent(), seed=run_seed)
+                kt = run_on_the_go(world, spec, DroneAgent(mode="paper"), seed=run_seed)  # Algorithm 1 as printed
                 bound = flight_time_lower_bound(world.grid, world.static_blocked, world.start_cell, world.goal_cell)
                 emit(f"3d-{name[-1]}-case-{kind}-kinodynamic.png",
-                     f"{name}, case {kind}, with the drone's kinodynamics ({settings_text(world, kind)}): "
+                     f"{name}, case {kind}, with the drone's kinodynamics, planned as the paper's Algorithm 1 (the "
+                     f"wavefront over the drone-feasible moves anew every period; {settings_text(world, kind)}): "
                      f"{kt.outcome.value} after {len(kt.flight.inputs)} control intervals "
                      f"({len(kt.flight.inputs) * kt.flight.tau:.1f} s of flight; no flight can beat "
                      f"{bound:.1f} s, the sound lower bound of otg_games.drone.route.flight_time_lower_bound); "

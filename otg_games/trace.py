@@ -60,6 +60,8 @@ class FlightRecord:
         The intervals the first synthesis guaranteed to the goal region from the start (None: not winning).
     guarantee : str
         How the guarantee ended: held to the goal region, or lost (when and why).
+    mode : {"fast", "paper"}
+        How the drone planned (:class:`~otg_games.drone.agent.DroneAgent`).
     """
 
     tau: float
@@ -72,6 +74,7 @@ class FlightRecord:
     guaranteed_intervals: int = 0
     guarantee_bound: int | None = None
     guarantee: str = ""
+    mode: str = "fast"
 
 
 @dataclass

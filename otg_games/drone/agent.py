@@ -12,6 +12,8 @@ from __future__ import annotations
 import time
 
 import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import shortest_path
 
 from abstraction import Grid, InputError, drone_legal_moves
 from otg_games.drone.model import DroneParams, admissible, input_grid, integrate_rk4
@@ -22,7 +24,53 @@ from otg_games.drone.route import fastest_route
 from otg_games.agents import Agent, AgentStep, AgentView, PlanResult, Stop
 from otg_games.trace import FlightRecord, Outcome, PlanRecord, PlannerStats
 
-__all__ = ["DroneAgent", "MAX_REPAIRS"]
+__all__ = ["DroneAgent", "DRONE_MODES", "MAX_REPAIRS", "wavefront_descent"]
+
+
+def wavefront_descent(grid: Grid, legal: np.ndarray, offsets: np.ndarray, start: int, goal: int) -> list[int] | None:
+    """The paper's wavefront over the drone's moves: label every cell by moves to the goal, then descend.
+
+    Parameters
+    ----------
+    grid : Grid
+        3D.
+    legal : bool[n_cells, n_moves]
+        Which drone move is legal from which cell (:func:`abstraction.drone_legal_moves`).
+    offsets : int64[n_moves]
+        The flat offset of each move.
+    start, goal : int
+        The drone's cell and the goal's (flat indices).
+
+    Returns
+    -------
+    list of int or None
+        The cells from ``start`` to ``goal``, each a move with a label one lower (the first such move in
+        move order); None when the goal's wavefront does not reach ``start``.
+
+    Examples
+    --------
+    >>> from abstraction import Grid, drone_legal_moves
+    >>> g = Grid([[0, 3.2], [0, 0.8], [0, 0.8]], 0.2)
+    >>> legal, offsets = drone_legal_moves(g, np.zeros(g.n_cells, bool))
+    >>> len(wavefront_descent(g, legal, offsets, 0, int(g.strides[0]) * 7))  # 7 cells along x: two-cell hops
+    5
+    """
+    n = grid.n_cells
+    cells, moves = np.nonzero(legal[:, 1:])
+    moves += 1
+    # labels: breadth-first from the goal over the moves reversed (an edge dest -> source)
+    reverse = sp.csr_matrix((np.ones(cells.shape[0]), (cells + offsets[moves], cells)), shape=(n, n))
+    label = shortest_path(reverse, unweighted=True, indices=goal)
+    if not np.isfinite(label[start]):
+        return None
+    path = [int(start)]
+    while path[-1] != goal:
+        cell = path[-1]
+        nxt = cell + offsets
+        down = legal[cell] & (label[np.clip(nxt, 0, n - 1)] == label[cell] - 1)
+        down[0] = False
+        path.append(int(nxt[np.flatnonzero(down)[0]]))
+    return path
 
 #: Waypoints a drone run may give up before it stops as blocked.
 MAX_REPAIRS = 200
@@ -34,23 +82,51 @@ ARRIVAL_METRES = 0.15
 MIN_PROGRESS_METRES = 0.02
 
 
+#: How the drone plans: ``fast`` (a fastest route, kept while it holds) or ``paper`` (Algorithm 1 as printed).
+DRONE_MODES = ("fast", "paper")
+
+
 class DroneAgent(Agent):
     """The paper's drone (see the module docstring).
+
+    Two ways of planning, one tracker:
+
+    * ``mode="fast"`` (default): the fastest route over the drone's moves,
+      reversals priced (:func:`otg_games.drone.route.fastest_route`), kept
+      while the drone flies near it and every cell ahead stays free;
+    * ``mode="paper"``: the paper's Algorithm 1 as printed: at every period
+      the wavefront is run anew over the drone-feasible moves (a breadth-first
+      labelling from the goal in which a move counts only where its every
+      swept cell is free and it satisfies the dynamic constraint, yaw and
+      pitch within the bounds: :func:`abstraction.drone_legal_moves`), and
+      the drone descends the labels.  Recorded as ``flight.mode``.
 
     Parameters
     ----------
     params : DroneParams
         Bounds and timing (the paper's by default).
+    mode : {"fast", "paper"}
+        How it plans (above).
+
+    Raises
+    ------
+    InputError
+        For an unknown mode.
 
     Examples
     --------
-    >>> DroneAgent().name
-    'wavefront+drone'
+    >>> DroneAgent().name, DroneAgent(mode="paper").name
+    ('wavefront+drone', 'paper-wavefront+drone')
     """
 
     name = "wavefront+drone"
 
-    def __init__(self, params: DroneParams = DroneParams()) -> None:
+    def __init__(self, params: DroneParams = DroneParams(), mode: str = "fast") -> None:
+        if mode not in DRONE_MODES:
+            raise InputError(f"the drone plans in mode 'fast' or 'paper', got {mode!r}")
+        self.mode = mode
+        if mode == "paper":
+            self.name = "paper-wavefront+drone"
         self.params = params
         self.x = np.zeros(6)
         self._cell = -1
@@ -96,7 +172,7 @@ class DroneAgent(Agent):
             raise InputError("corner cutting does not apply to the drone: its moves need every cell their segment "
                              "sweeps free (drop corner_cutting / --corner-cutting)")
         self.x = np.array([*world.start, 0.0, 0.0, 0.0])
-        self.flight = FlightRecord(tau=self.params.tau, initial_state=self.x.tolist())
+        self.flight = FlightRecord(tau=self.params.tau, initial_state=self.x.tolist(), mode=self.mode)
         self.excluded, self.path, self.index, self.stalled = set(), None, 0, 0
         self._locate(world.grid)
         return AgentStep(self._cell, self.x[:3].round(9).tolist(), [self._cell])
@@ -106,7 +182,15 @@ class DroneAgent(Agent):
         legal, offsets = drone_legal_moves(view.grid, view.blocked)
         for c, m in self.excluded:
             legal[c, m] = False
-        path = fastest_route(view.grid, legal, offsets, self._cell, self._heading(), view.goal, self.params)
+        if self.mode == "paper":
+            # from the waypoint the drone last passed (it flies on from there), unless it is taken now: the
+            # labels from a cell it is only crossing mid-hop would send it back to the hop's parity
+            origin = self._cell
+            if self.path is not None and self.index < len(self.path) and not view.blocked[self.path[self.index]]:
+                origin = int(self.path[self.index])
+            path = wavefront_descent(view.grid, legal, offsets, origin, view.goal)
+        else:
+            path = fastest_route(view.grid, legal, offsets, self._cell, self._heading(), view.goal, self.params)
         seconds = time.perf_counter() - t0
         if path is None or len(path) < 2:
             self.path = None
@@ -151,8 +235,8 @@ class DroneAgent(Agent):
         return bool(off <= OFF_PLAN_METRES)
 
     def plan(self, view: AgentView) -> PlanResult:
-        # Keep the plan while the drone is on it and every cell ahead is free; else plan anew over its moves.
-        if self._on_plan(view) and not view.blocked[self.path[self.index:]].any():
+        # Fast: keep the plan while the drone is on it and every cell ahead is free; paper: the wavefront anew.
+        if self.mode == "fast" and self._on_plan(view) and not view.blocked[self.path[self.index:]].any():
             return PlanResult(self.path[self.index:], fresh=False)
         return self._replan(view)
 

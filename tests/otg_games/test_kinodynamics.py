@@ -9,7 +9,7 @@ from otg_games.cli import main
 from otg_games.drone.model import (
     RK4_TOLERANCE, DroneParams, admissible, input_grid, integrate_reference, integrate_rk4,
 )
-from abstraction import drone_moves
+from abstraction import InputError, drone_moves
 from otg_games import DroneAgent, run_on_the_go
 from otg_games.drone.controller import cells_of
 
@@ -225,3 +225,35 @@ def test_the_drone_flies_at_full_speed_and_full_yaw():
     trace = run_on_the_go(w, paper_case("static", w), DroneAgent(), seed=0)
     states = np.asarray(trace.flight.states)
     assert np.isclose(np.abs(states[:, 5]).max(), P.v_max) and np.isclose(np.abs(states[:, 3]).max(), P.psi_max)
+
+
+@pytest.mark.parametrize("world, kind, seed", [("paper-3d-a", "4", 39), ("paper-3d-b", "1", 1), ("paper-3d-b", "4", 6)])
+def test_the_papers_drone_mode_runs_the_wavefront_anew_every_period(world, kind, seed):
+    """--drone-mode paper: Algorithm 1 as printed, the wavefront over the drone-feasible moves every period."""
+    w = get_world(world)
+    trace = run_on_the_go(w, paper_case(kind, w), DroneAgent(mode="paper"), seed=seed)
+    assert trace.outcome is Outcome.REACHED, trace.message
+    assert trace.flight.mode == "paper" and trace.planner == "paper-wavefront+drone"
+    assert trace.replans == len(trace.flight.inputs)  # T = 1: one wavefront per control interval
+    check_run(w, trace)
+    fast = run_on_the_go(w, paper_case(kind, w), DroneAgent(), seed=seed)
+    assert fast.flight.mode == "fast" and fast.replans < trace.replans
+
+
+def test_the_wavefront_descent_steps_down_the_labels_over_drone_moves():
+    from abstraction import Grid, drone_legal_moves
+    from otg_games.drone.agent import wavefront_descent
+
+    g = Grid([[0, 4.0], [0, 1.2], [0, 1.2]], 0.2)
+    blocked = np.zeros(g.n_cells, dtype=bool)
+    legal, offsets = drone_legal_moves(g, blocked)
+    goal = int(g.point_to_flat([3.9, 0.6, 0.6]))
+    path = wavefront_descent(g, legal, offsets, int(g.point_to_flat([0.1, 0.6, 0.6])), goal)
+    assert path[-1] == goal and all(int(b - a) in set(offsets.tolist()) for a, b in zip(path, path[1:]))
+    assert len(path) - 1 == 5  # 9 cells along x: four two-cell hops and one single step, the fewest moves
+    walled = blocked.copy()
+    walled[g.blocked_by_boxes([[[1.6, 2.0], [0, 1.2], [0, 1.2]]])] = True
+    legal, offsets = drone_legal_moves(g, walled)
+    assert wavefront_descent(g, legal, offsets, int(g.point_to_flat([0.1, 0.6, 0.6])), goal) is None
+    with pytest.raises(InputError, match="mode"):
+        DroneAgent(mode="slow")
