@@ -140,7 +140,7 @@ def make_paper_figures(out: str | Path, *, seed: int | None = None, progress: Ca
     for name in ("paper-2d", "paper-3d-a", "paper-3d-b"):
         world = get_world(name)
         emit(f"setup-{name}.png", f"The setup of {name}: static obstacles (red), start (purple), goal (green).",
-             lambda p, world=world: plotting.save_frame(_setup_trace(world), world, p, step=0))
+             lambda p, world=world: plotting.save_frame(_setup_trace(world), world, p, step=0, show_plan=False))
     traces = {}
     for kind in PAPER_CASES:
         trace = run_on_the_go(w2, case(kind, w2), seed=seed or 0)
@@ -149,7 +149,8 @@ def make_paper_figures(out: str | Path, *, seed: int | None = None, progress: Ca
         emit(f"2d-{get_case_kind(kind).slug}.png",
              f"paper-2d, {rules}, wavefront replanned every period (seed {seed or 0}): {trace.outcome.value} "
              f"after {trace.steps} steps, {trace.replans} replans, {trace.path_length:.2f} m.",
-             lambda p, trace=trace: plotting.save_strip(trace, w2, p, n_frames=4))
+             lambda p, trace=trace, region=case(kind, w2).region: plotting.save_strip(trace, w2, p, n_frames=4,
+                                                                                      region=region))
     emit("2d-case-4.gif", "paper-2d, case 4 (two adversarially moving obstacles), one frame per step.",
          lambda p: plotting.save_gif(traces["4"], w2, p, every=1, fps=8))
 

@@ -49,6 +49,7 @@ COLOURS = {
     "path": "#1f4fd1",        # covered path
     "plan": "#8fb3ff",        # planned, not yet covered
     "grid": "#e4e4e4",
+    "region": "#555555",      # the region R, dashed
 }
 
 
@@ -69,7 +70,7 @@ def _step(trace: Trace, step: int | None) -> int:
     return step
 
 
-def _plan_ahead(trace: Trace, step: int) -> list[int]:
+def _plan_ahead(trace: Trace, step: int, grid) -> list[int]:
     """The latest plan made at or before ``step``, from the agent's cell on.
 
     Nothing when the obstacles in force at ``step`` take a cell of it: a
@@ -81,7 +82,12 @@ def _plan_ahead(trace: Trace, step: int) -> list[int]:
         return []
     path = plans[-1].path
     cell = trace.cells[step]
-    ahead = path[path.index(cell):] if cell in path else []
+    if cell in path:
+        ahead = path[path.index(cell):]
+    else:  # the drone between two planned cells: from the planned cell nearest to it, so the plan never blinks
+        centres = grid.flat_centre(np.asarray(path, dtype=np.int64)).reshape(len(path), -1)
+        nearest = int(np.argmin(np.linalg.norm(centres - np.asarray(trace.positions[step]), axis=1)))
+        ahead = path[nearest:]
     taken = set(trace.obstacles_at(step))
     return [] if any(c in taken for c in ahead) else ahead
 
@@ -102,8 +108,12 @@ def _title(trace: Trace, step: int) -> str:
     return f"{trace.world} — {case}, step {step} ({trace.planner})"
 
 
-def plot_frame(trace: Trace, world: World, step: int | None = None, ax=None) -> dict[str, Any]:
+def plot_frame(trace: Trace, world: World, step: int | None = None, ax=None, *, show_plan: bool = True,
+               region=None) -> dict[str, Any]:
     """Draw one step of a run (2D or 3D, chosen by the world).
+
+    ``show_plan=False`` leaves the plan out (a setup picture); ``region``
+    (a box, 2D) outlines the case's region R, dashed.
 
     Returns
     -------
@@ -114,11 +124,13 @@ def plot_frame(trace: Trace, world: World, step: int | None = None, ax=None) -> 
     """
     step = _step(trace, step)
     if world.ndim == 3:
-        return _plot_frame_3d(trace, world, step, ax)
-    return _plot_frame_2d(trace, world, step, ax)
+        out = _plot_frame_3d(trace, world, step, ax, show_plan=show_plan)
+    else:
+        out = _plot_frame_2d(trace, world, step, ax, show_plan=show_plan, region=region)
+    return out
 
 
-def _plot_frame_2d(trace: Trace, world: World, step: int, ax) -> dict[str, Any]:
+def _plot_frame_2d(trace: Trace, world: World, step: int, ax, show_plan: bool = True, region=None) -> dict[str, Any]:
     if ax is None:
         ax = new_figure().add_subplot(1, 1, 1)
     grid = world.grid
@@ -148,9 +160,13 @@ def _plot_frame_2d(trace: Trace, world: World, step: int, ax) -> dict[str, Any]:
                               edgecolor="black", linewidth=0.5, zorder=3)
             ax.add_patch(patch)
             dynamic.append(patch)
+    if region is not None:
+        r = np.asarray(region, dtype=float)
+        ax.add_patch(Rectangle((r[0, 0], r[1, 0]), r[0, 1] - r[0, 0], r[1, 1] - r[1, 0], facecolor="none",
+                               edgecolor=COLOURS["region"], linestyle="--", linewidth=1.2, zorder=2.5))
     covered_pts = np.asarray(trace.positions[: step + 1], dtype=float)
     (covered,) = ax.plot(covered_pts[:, 0], covered_pts[:, 1], "-", color=COLOURS["path"], linewidth=2.2, zorder=5)
-    ahead = _centres(world, _plan_ahead(trace, step))
+    ahead = _centres(world, _plan_ahead(trace, step, world.grid) if show_plan else [])
     (planned,) = ax.plot(ahead[:, 0] if ahead.size else [], ahead[:, 1] if ahead.size else [], "-",
                          color=COLOURS["plan"], linewidth=1.6, alpha=0.8, zorder=4)
     start = ax.scatter(*world.start, s=90, color=COLOURS["start"], zorder=6, label="start")
@@ -178,7 +194,8 @@ def _view_direction(elev: float, azim: float) -> np.ndarray:
     return np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
 
 
-def _plot_frame_3d(trace: Trace, world: World, step: int, ax, elev: float = 24.0, azim: float = -58.0):
+def _plot_frame_3d(trace: Trace, world: World, step: int, ax, elev: float = 24.0, azim: float = -58.0,
+                   show_plan: bool = True):
     """3D frame with a painter's-order zorder (the paper's occlusion fix).
 
     Matplotlib's 3D axes cannot depth-sort lines against polygons, so a
@@ -218,7 +235,7 @@ def _plot_frame_3d(trace: Trace, world: World, step: int, ax, elev: float = 24.0
         seg.set_zorder(zorder(np.stack([a, b])) + 1e-3)
         ax.add_line(seg)
         covered.append(seg)
-    ahead = _centres(world, _plan_ahead(trace, step))
+    ahead = _centres(world, _plan_ahead(trace, step, world.grid) if show_plan else [])
     planned = []
     for a, b in zip(ahead[:-1], ahead[1:]):
         seg = Line3D([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color=COLOURS["plan"], linewidth=1.4, alpha=0.8)
@@ -278,8 +295,9 @@ def gif_frame_steps(trace: Trace, every: int = 1) -> list[int]:
     return steps
 
 
-def plot_strip(trace: Trace, world: World, n_frames: int = 6, fig: Figure | None = None) -> dict[str, Any]:
-    """``n_frames`` evenly spaced frames of a run side by side."""
+def plot_strip(trace: Trace, world: World, n_frames: int = 6, fig: Figure | None = None, *, region=None
+               ) -> dict[str, Any]:
+    """``n_frames`` evenly spaced frames of a run side by side, with a legend (2D: ``region`` R outlined)."""
     last = len(trace.cells) - 1
     steps = sorted(set(np.linspace(0, last, min(n_frames, last + 1)).round().astype(int).tolist()))
     if fig is None:
@@ -288,11 +306,30 @@ def plot_strip(trace: Trace, world: World, n_frames: int = 6, fig: Figure | None
     for i, step in enumerate(steps):
         kw = {"projection": "3d"} if world.ndim == 3 else {}
         ax = fig.add_subplot(1, len(steps), i + 1, **kw)
-        frames.append(plot_frame(trace, world, step, ax=ax))
+        frames.append(plot_frame(trace, world, step, ax=ax, region=region))
         ax.set_title(f"step {step}", fontsize=9)
+    if world.ndim == 2:
+        fig.legend(handles=_legend_handles(region is not None), loc="lower center", ncol=7, fontsize=8,
+                   frameon=False, bbox_to_anchor=(0.5, -0.02))
     fig.suptitle(_title(trace, steps[-1]).rsplit(",", 1)[0] + f" — {trace.outcome.value} after {trace.steps} steps",
                  fontsize=10)
     return {"fig": fig, "frames": frames, "steps": steps}
+
+
+def _legend_handles(with_region: bool) -> list:
+    """What a 2D frame's marks mean (proxy artists for a figure legend)."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles = [Patch(facecolor=COLOURS["static"], label="static obstacle"),
+               Patch(facecolor=COLOURS["dynamic"], edgecolor="black", linewidth=0.5, label="dynamic obstacle"),
+               Line2D([], [], color=COLOURS["path"], linewidth=2.2, label="covered path"),
+               Line2D([], [], color=COLOURS["plan"], linewidth=1.6, label="plan"),
+               Line2D([], [], marker="o", linestyle="", color=COLOURS["start"], label="start"),
+               Line2D([], [], marker="o", linestyle="", color=COLOURS["goal"], label="goal")]
+    if with_region:
+        handles.append(Patch(facecolor="none", edgecolor=COLOURS["region"], linestyle="--", label="region R"))
+    return handles
 
 
 def plot_heatmap(verdict, state: int | None = None, ax=None) -> dict[str, Any]:
@@ -369,6 +406,7 @@ def plot_kinodynamic(trace: Trace, world: World, fig: Figure | None = None, n_fr
         (ln,) = right.step(t, inputs[:, k], where="post", label=name)
         lines.append(ln)
     right.set_xlabel("time [s]")
+    right.set_ylabel("omega, alpha [rad/s]; a [m/s^2]")
     right.set_title("control inputs", fontsize=9)
     right.legend(fontsize=8)
     return {"fig": fig, "frames": frames, "steps": steps, "inputs": lines}
@@ -439,17 +477,18 @@ def save_figure(fig: Figure, path: str | os.PathLike) -> Path:
     return path
 
 
-def save_frame(trace: Trace, world: World, path: str | os.PathLike, step: int | None = None) -> Path:
-    """Write one frame (the last step by default) as a PNG."""
+def save_frame(trace: Trace, world: World, path: str | os.PathLike, step: int | None = None, *,
+               show_plan: bool = True, region=None) -> Path:
+    """Write one frame (the last step by default) as a PNG (``show_plan``, ``region``: as :func:`plot_frame`)."""
     fig = new_figure(6.0, 4.8) if world.ndim == 2 else new_figure(6.4, 5.6)
     kw = {"projection": "3d"} if world.ndim == 3 else {}
-    plot_frame(trace, world, step, ax=fig.add_subplot(1, 1, 1, **kw))
+    plot_frame(trace, world, step, ax=fig.add_subplot(1, 1, 1, **kw), show_plan=show_plan, region=region)
     return save_figure(fig, path)
 
 
-def save_strip(trace: Trace, world: World, path: str | os.PathLike, n_frames: int = 6) -> Path:
-    """Write ``n_frames`` evenly spaced frames in one PNG."""
-    return save_figure(plot_strip(trace, world, n_frames)["fig"], path)
+def save_strip(trace: Trace, world: World, path: str | os.PathLike, n_frames: int = 6, *, region=None) -> Path:
+    """Write ``n_frames`` evenly spaced frames in one PNG (``region``: R outlined, 2D)."""
+    return save_figure(plot_strip(trace, world, n_frames, region=region)["fig"], path)
 
 
 def save_gif(trace: Trace, world: World, path: str | os.PathLike, every: int = 1, fps: int = 6) -> Path:
