@@ -556,15 +556,34 @@ def _product_mdp(n: int, src: np.ndarray, dst: np.ndarray, prob: np.ndarray, is_
     matrix = sp.csr_matrix((data, indices, indptr), shape=(indptr.shape[0] - 1, n))
     return MDP(n_states=n, choice_state=choice_state, probabilities=matrix)
 
+#: Work a finite horizon may take (moves x stored transitions) unless the values settle exactly before it.
+MAX_HORIZON_WORK = 20_000_000_000
+
+
 def _within_moves(mdp: MDP, target: np.ndarray, owner: np.ndarray, horizon: int, enc) -> float:
-    """Reach the target within ``horizon`` agent moves: a planner choice costs a move, a draw none."""
+    """Reach the target within ``horizon`` agent moves: a planner choice costs a move, a draw none.
+
+    The values grow with every move; once a move changes none of them (a
+    fixed point, exactly), every larger horizon has the same answer, so a
+    huge horizon costs only the moves to that point.  Past
+    :data:`MAX_HORIZON_WORK` without one, the horizon is refused.
+    """
     p = mdp.probabilities
     env = np.flatnonzero(owner == 1)
     env_row = mdp.first_choice[env]  # an environment vertex has one choice: its draw
     v = target.astype(float)
-    for _ in range(horizon):
+    budget = max(1, MAX_HORIZON_WORK // max(1, int(p.nnz)))
+    for move in range(horizon):
+        if move >= budget:
+            raise InputError(f"horizon = {horizon:,}: the probabilities had not settled after {budget:,} moves "
+                             f"(the work budget: {MAX_HORIZON_WORK:,} transition updates over {int(p.nnz):,} "
+                             f"transitions); ask for at most {budget:,} moves, or drop the horizon for "
+                             "'eventually'")
+        before = v.copy()
         v[env] = (p @ v)[env_row]                       # the draw after a move, on the values left
         v = mdp.bellman(v)  # one more move
         v[target] = 1.0
+        if np.array_equal(v, before):
+            break  # a fixed point: no further move changes anything
     v[env] = (p @ v)[env_row]
     return float(v[enc.initial_vertex])

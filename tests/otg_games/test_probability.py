@@ -333,3 +333,15 @@ def test_the_game_mdp_read_by_blocks_is_the_edge_list_mdp(seed):
     a, b = by_blocks.probabilities, by_edges.probabilities
     assert np.array_equal(a.indptr, b.indptr) and np.array_equal(a.indices, b.indices)
     assert np.array_equal(a.data, b.data)
+
+
+def test_a_huge_horizon_stops_at_the_fixed_point_and_answers_as_a_long_one():
+    """--horizon 99999999999 (issue 26): the values settle exactly long before; the answer is that of any longer run."""
+    from cases import get_world, paper_case
+    from otg_games.probability.exact import case_probability
+
+    w = get_world("paper-2d")
+    spec = paper_case("2a", w, count=1)
+    huge = case_probability(w, spec, planner="wavefront", horizon=99_999_999_999)
+    long = case_probability(w, spec, planner="wavefront", horizon=20_000)
+    assert huge.probability == long.probability and huge.lower == huge.upper
