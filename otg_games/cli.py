@@ -11,6 +11,7 @@ import json
 import math
 import os
 import sys
+import warnings
 import tempfile
 from pathlib import Path
 from typing import Sequence
@@ -738,7 +739,22 @@ COMMANDS = {
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of ``otg``; returns the exit code."""
+    """Entry point of ``otg``; returns the exit code.
+
+    Warnings raised while a command runs (numpy's overflow notes, say) are
+    held back: shown after a command that succeeds, dropped when it ends in
+    a usage or input error, whose one line then stands alone.
+    """
+    with warnings.catch_warnings(record=True) as caught:  # the filters stay as they are (tests make some errors)
+        code = _main(argv)
+    if code != EXIT_USAGE:
+        for w in caught:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    return code
+
+
+def _main(argv: Sequence[str] | None) -> int:
+    """The command, its errors turned into exit codes and one line each."""
     parser = _build_parser()
     try:
         args = parser.parse_args(argv)

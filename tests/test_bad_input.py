@@ -150,3 +150,19 @@ def test_a_mover_step_past_its_region_reaches_all_of_it(recwarn):
     spans = solve_case(w, build_case_spec(w, "4", movers=[dict(mover, step=[1.6, 0.6])]))
     assert (huge.winnable, huge.worst_case_steps) == (spans.winnable, spans.worst_case_steps)
     assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
+
+
+def test_warnings_raised_before_an_input_error_do_not_precede_its_one_line(capsys, monkeypatch):
+    """numpy's notes printed before the error line (issue 26): an error's line stands alone."""
+    import warnings
+
+    import otg_games.cli as cli
+
+    def noisy(args):
+        warnings.warn("overflow encountered in cast", RuntimeWarning)
+        raise cli.InputError("the one line")
+
+    monkeypatch.setitem(cli.COMMANDS, "worlds", noisy)
+    assert main(["worlds"]) == 2
+    err = capsys.readouterr().err
+    assert err == "otg: error: the one line\n"
