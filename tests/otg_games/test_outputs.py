@@ -142,3 +142,25 @@ def test_a_damaged_or_foreign_trace_is_refused_before_drawing(tmp_path, capsys):
     assert main(["plot", str(good), "--world", "paper-3d-a", "--png", str(tmp_path / "x.png")]) == 2
     assert "the trace is 2D but paper-3d-a is 3D" in capsys.readouterr().err
     assert not (tmp_path / "x.png").exists()
+
+
+def test_ctrl_c_during_a_sweep_keeps_the_finished_runs_in_one_line_and_no_dask_traceback(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "runs.csv"
+    proc = subprocess.Popen([sys.executable, "-m", "otg_games.cli", "sweep", "paper-2d", "--case", "2a", "--runs",
+                             "400", "--workers", "1", "--chunk", "10", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:  # until some chunks have been written beside the target
+        partial = [p for p in tmp_path.iterdir() if ".partial" in p.name]
+        if partial and partial[0].stat().st_size > 1500:
+            break
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130
+    assert err.count("\n") == 1 and "finished runs kept in" in err and "Traceback" not in err, err
+    kept = int(err.split("interrupted; ")[1].split(" finished")[0])
+    assert len(out.read_text().splitlines()) == kept + 1 and _leftovers(tmp_path) == []
