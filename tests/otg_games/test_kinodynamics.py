@@ -227,7 +227,7 @@ def test_the_drone_flies_at_full_speed_and_full_yaw():
     assert np.isclose(np.abs(states[:, 5]).max(), P.v_max) and np.isclose(np.abs(states[:, 3]).max(), P.psi_max)
 
 
-@pytest.mark.parametrize("world, kind, seed", [("paper-3d-a", "4", 39), ("paper-3d-b", "1", 1), ("paper-3d-b", "4", 6)])
+@pytest.mark.parametrize("world, kind, seed", [("paper-3d-b", "4", 6)])  # otg paper flies the other three
 def test_the_papers_drone_mode_runs_the_wavefront_anew_every_period(world, kind, seed):
     """--drone-mode paper: Algorithm 1 as printed, the wavefront over the drone-feasible moves every period."""
     w = get_world(world)
