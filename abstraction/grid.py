@@ -387,23 +387,28 @@ class Grid(CellIndexing):
         InputError
             For a malformed box or an unknown rule.
         """
+        b = check_box(box, self.ndim)
+        first, stop = self._index_ranges(b[None, :, 0], b[None, :, 1], rule)
+        return first[0], stop[0]
+
+    def _index_ranges(self, lo: np.ndarray, hi: np.ndarray, rule: str | None) -> tuple[np.ndarray, np.ndarray]:
+        """Per box (rows of ``lo``, ``hi``) and axis, the cell indices [first, stop) it blocks under ``rule``.
+
+        Cell k spans [k, k + 1] in cell widths; ``overlap`` needs k < hi and
+        k + 1 > lo, ``touch`` k <= hi and k + 1 >= lo (a 1e-9 lattice tolerance).
+        """
         rule = self.obstacle_rule if rule is None else rule
         if rule not in OBSTACLE_RULES:
             raise InputError(f"rule must be one of {list(OBSTACLE_RULES)}, got {rule!r}")
-        b = check_box(box, self.ndim)
-        w = self.cell_width
-        rel_lo = (b[:, 0] - self.lo) / w
-        rel_hi = (b[:, 1] - self.lo) / w
-        # cell k spans [k, k+1] in these units; overlap needs k < rel_hi and k + 1 > rel_lo,
-        # touch needs k <= rel_hi and k + 1 >= rel_lo
+        rel_lo, rel_hi = (lo - self.lo) / self.cell_width, (hi - self.lo) / self.cell_width
         if rule == "overlap":
             first = np.floor(rel_lo + 1e-9).astype(np.int64)
             stop = np.ceil(rel_hi - 1e-9).astype(np.int64)
         else:
             first = np.ceil(rel_lo - 1 - 1e-9).astype(np.int64)
             stop = np.floor(rel_hi + 1e-9).astype(np.int64) + 1
-        first = np.clip(first, 0, np.asarray(self.shape))
-        stop = np.clip(stop, 0, np.asarray(self.shape))
+        shape = np.asarray(self.shape)
+        first, stop = np.clip(first, 0, shape), np.clip(stop, 0, shape)
         return first, np.maximum(stop, first)
 
     def cells_of_each_box(self, lo: np.ndarray, hi: np.ndarray, rule: str | None = None) -> np.ndarray:
@@ -431,21 +436,9 @@ class Grid(CellIndexing):
         >>> grid.cells_of_each_box(np.array([[0.4, 0.0], [0.8, 0.4]]), np.array([[0.8, 0.4], [1.0, 0.8]])).tolist()
         [[False, False, True, False, False, False], [False, False, False, False, False, True]]
         """
-        rule = self.obstacle_rule if rule is None else rule
-        if rule not in OBSTACLE_RULES:
-            raise InputError(f"rule must be one of {list(OBSTACLE_RULES)}, got {rule!r}")
         lo = np.atleast_2d(np.asarray(lo, dtype=float))
         hi = np.atleast_2d(np.asarray(hi, dtype=float))
-        w = self.cell_width
-        rel_lo, rel_hi = (lo - self.lo) / w, (hi - self.lo) / w
-        if rule == "overlap":  # the same index ranges as box_index_range
-            first = np.floor(rel_lo + 1e-9).astype(np.int64)
-            stop = np.ceil(rel_hi - 1e-9).astype(np.int64)
-        else:
-            first = np.ceil(rel_lo - 1 - 1e-9).astype(np.int64)
-            stop = np.floor(rel_hi + 1e-9).astype(np.int64) + 1
-        shape = np.asarray(self.shape)
-        first, stop = np.clip(first, 0, shape), np.clip(stop, 0, shape)
+        first, stop = self._index_ranges(lo, hi, rule)
         out = np.ones((lo.shape[0],) + self.shape, dtype=bool)
         for axis, size in enumerate(self.shape):
             index = np.arange(size)
@@ -484,21 +477,9 @@ class Grid(CellIndexing):
         >>> grid.box_cell_lists(np.array([[0.4, 0.0]]), np.array([[0.8, 0.8]])).tolist()
         [[2, 3]]
         """
-        rule = self.obstacle_rule if rule is None else rule
-        if rule not in OBSTACLE_RULES:
-            raise InputError(f"rule must be one of {list(OBSTACLE_RULES)}, got {rule!r}")
         lo = np.atleast_2d(np.asarray(lo, dtype=float))
         hi = np.atleast_2d(np.asarray(hi, dtype=float))
-        w = self.cell_width
-        rel_lo, rel_hi = (lo - self.lo) / w, (hi - self.lo) / w
-        if rule == "overlap":
-            first = np.floor(rel_lo + 1e-9).astype(np.int64)
-            stop = np.ceil(rel_hi - 1e-9).astype(np.int64)
-        else:
-            first = np.ceil(rel_lo - 1 - 1e-9).astype(np.int64)
-            stop = np.floor(rel_hi + 1e-9).astype(np.int64) + 1
-        shape = np.asarray(self.shape)
-        first, stop = np.clip(first, 0, shape), np.clip(stop, 0, shape)
+        first, stop = self._index_ranges(lo, hi, rule)
         length = np.maximum(stop - first, 0)
         span = [int(length[:, d].max(initial=0)) for d in range(self.ndim)]
         k = lo.shape[0]
