@@ -181,7 +181,8 @@ def make_paper_figures(out: str | Path, *, seed: int | None = None, progress: Ca
             trace = run_on_the_go(world, spec, seed=run_seed)
             emit(f"3d-{name[-1]}-case-{kind}.png",
                  f"{name}, case {kind}, no kinodynamics ({settings_text(world, kind)}): {trace.outcome.value} after "
-                 f"{trace.steps} steps, {trace.replans} replans, {trace.path_length:.2f} m.",
+                 f"{trace.steps} steps, {trace.replans} replans, {trace.path_length:.2f} m; dashed grey: the first "
+                 "plan (where the path leaves it, the robot repaired its path around the obstacles that appeared).",
                  lambda p, trace=trace, world=world: plotting.save_strip(trace, world, p, n_frames=3))
             if kinodynamic:
                 kt = run_on_the_go(world, spec, DroneAgent(mode="paper"), seed=run_seed)  # Algorithm 1 as printed

@@ -50,6 +50,7 @@ COLOURS = {
     "plan": "#8fb3ff",        # planned, not yet covered
     "grid": "#e4e4e4",
     "region": "#555555",      # the region R, dashed
+    "first plan": "#777777",  # 3D: the run's first plan, dashed (repairs leave it)
 }
 
 
@@ -235,6 +236,13 @@ def _plot_frame_3d(trace: Trace, world: World, step: int, ax, elev: float = 24.0
         seg.set_zorder(zorder(np.stack([a, b])) + 1e-3)
         ax.add_line(seg)
         covered.append(seg)
+    # the first plan, dashed: where the covered path leaves it, the robot repaired its path
+    first = _centres(world, trace.plans[0].path if show_plan and trace.plans and trace.plans[0].path else [])
+    for a, b in zip(first[:-1], first[1:]):
+        seg = Line3D([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color=COLOURS["first plan"], linewidth=1.0,
+                     linestyle="--")
+        seg.set_zorder(zorder(np.stack([a, b])) - 1e-3)
+        ax.add_line(seg)
     ahead = _centres(world, _plan_ahead(trace, step, world.grid) if show_plan else [])
     planned = []
     for a, b in zip(ahead[:-1], ahead[1:]):
