@@ -195,29 +195,76 @@ def _view_direction(elev: float, azim: float) -> np.ndarray:
     return np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
 
 
+def painter_order(lo: np.ndarray, hi: np.ndarray, toward_camera: np.ndarray) -> np.ndarray:
+    """A drawing order for axis-aligned boxes (a segment is its bounding box): behind first.
+
+    Box a is behind box b when a plane perpendicular to some axis separates
+    them and b lies on the camera's side of it; that is exact for disjoint
+    boxes seen along a fixed direction.  The order is a topological one of
+    that relation (Kahn's algorithm), ties and the rare cycle broken by the
+    depth of the centres, so a path between two walls is drawn after the far
+    wall and before the near one, whatever the walls' sizes.
+
+    Parameters
+    ----------
+    lo, hi : float array (k, 3)
+        The boxes' corners.
+    toward_camera : float array (3,)
+        The unit vector from the scene towards the camera.
+
+    Returns
+    -------
+    int64[k]
+        Each box's rank (0: drawn first).
+    """
+    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    k = lo.shape[0]
+    behind = np.zeros((k, k), dtype=bool)
+    for axis, v in enumerate(np.asarray(toward_camera, dtype=float)):
+        if abs(v) < 1e-9:
+            continue
+        if v > 0:  # larger coordinates are nearer the camera
+            behind |= hi[:, None, axis] <= lo[None, :, axis] + 1e-9
+        else:
+            behind |= lo[:, None, axis] >= hi[None, :, axis] - 1e-9
+    both = behind & behind.T  # separated along axes that disagree: they do not overlap on screen
+    behind &= ~both
+    np.fill_diagonal(behind, False)
+    depth = ((lo + hi) / 2) @ np.asarray(toward_camera, dtype=float)
+    waiting = behind.sum(axis=0)  # how many boxes must be drawn before each
+    rank = np.full(k, -1, dtype=np.int64)
+    for r in range(k):
+        free = np.flatnonzero((rank < 0) & (waiting == 0))
+        if free.size == 0:  # a cycle: the farthest of what is left goes first
+            free = np.flatnonzero(rank < 0)
+        pick = int(free[np.argmin(depth[free])])
+        rank[pick] = r
+        waiting -= behind[pick]
+    return rank
+
+
 def _plot_frame_3d(trace: Trace, world: World, step: int, ax, elev: float = 24.0, azim: float = -58.0,
                    show_plan: bool = True):
-    """3D frame with a painter's-order zorder (the paper's occlusion fix).
+    """3D frame in painter's order (the paper's occlusion fix).
 
     Matplotlib's 3D axes cannot depth-sort lines against polygons, so a
     path behind a bar may be drawn over it.  Here ``computed_zorder`` is off
-    and every bar and every path segment gets ``zorder`` = its depth along
-    the fixed camera's view direction: nearer things are drawn later.
+    and every bar, cube and path segment is ranked by :func:`painter_order`
+    (behind first, by separating planes, not by centres: a tall wall's
+    centre says little about what it hides).
     """
     if ax is None:
         ax = new_figure(6.4, 5.6).add_subplot(1, 1, 1, projection="3d")
     ax.computed_zorder = False
     view = _view_direction(elev, azim)
     span = world.grid.hi - world.grid.lo
-
-    def zorder(points: np.ndarray) -> float:
-        return 10.0 + float((np.asarray(points).reshape(-1, 3).mean(axis=0) - world.grid.lo) @ view / span.max())
+    items: list[tuple[Any, np.ndarray, np.ndarray]] = []  # (artist, lower corner, upper corner)
 
     static = []
     for box in world.obstacles:
         coll = Poly3DCollection(_box_faces(box), facecolor=COLOURS["static"], edgecolor="#7a1010",
                                 linewidths=0.3, alpha=0.85)
-        coll.set_zorder(zorder(box.mean(axis=1)))
+        items.append((coll, box[:, 0], box[:, 1]))
         ax.add_collection3d(coll)
         static.append(coll)
     dynamic = []
@@ -226,14 +273,14 @@ def _plot_frame_3d(trace: Trace, world: World, step: int, ax, elev: float = 24.0
     for box in boxes:
         coll = Poly3DCollection(_box_faces(np.asarray(box)), facecolor=COLOURS["dynamic"], edgecolor="black",
                                 linewidths=0.3, alpha=0.95)
-        coll.set_zorder(zorder(np.asarray(box).mean(axis=1)))
+        items.append((coll, np.asarray(box)[:, 0], np.asarray(box)[:, 1]))
         ax.add_collection3d(coll)
         dynamic.append(coll)
     pts = np.asarray(trace.positions[: step + 1], dtype=float)
     covered = []
     for a, b in zip(pts[:-1], pts[1:]):
         seg = Line3D([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color=COLOURS["path"], linewidth=2.2)
-        seg.set_zorder(zorder(np.stack([a, b])) + 1e-3)
+        items.append((seg, np.minimum(a, b), np.maximum(a, b)))
         ax.add_line(seg)
         covered.append(seg)
     # the first plan, dashed: where the covered path leaves it, the robot repaired its path
@@ -241,15 +288,19 @@ def _plot_frame_3d(trace: Trace, world: World, step: int, ax, elev: float = 24.0
     for a, b in zip(first[:-1], first[1:]):
         seg = Line3D([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color=COLOURS["first plan"], linewidth=1.0,
                      linestyle="--")
-        seg.set_zorder(zorder(np.stack([a, b])) - 1e-3)
+        items.append((seg, np.minimum(a, b), np.maximum(a, b)))
         ax.add_line(seg)
     ahead = _centres(world, _plan_ahead(trace, step, world.grid) if show_plan else [])
     planned = []
     for a, b in zip(ahead[:-1], ahead[1:]):
         seg = Line3D([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color=COLOURS["plan"], linewidth=1.4, alpha=0.8)
-        seg.set_zorder(zorder(np.stack([a, b])))
+        items.append((seg, np.minimum(a, b), np.maximum(a, b)))
         ax.add_line(seg)
         planned.append(seg)
+    if items:
+        rank = painter_order(np.asarray([i[1] for i in items]), np.asarray([i[2] for i in items]), view)
+        for (artist, _, _), r in zip(items, rank):
+            artist.set_zorder(10.0 + float(r) / len(items))
     start = ax.scatter(*world.start, s=60, color=COLOURS["start"], depthshade=False)
     start.set_zorder(100)
     goal = ax.scatter(*world.goal, s=60, color=COLOURS["goal"], depthshade=False)

@@ -125,3 +125,21 @@ def test_drone_figure_shows_the_progression_and_no_line_over_the_walls():
         lines = [a for a in ax.get_children() if isinstance(a, Line3D)]
         # every path segment sits at its own depth, below the 100 of the start / goal markers
         assert lines and max(line.get_zorder() for line in lines) < 100
+
+
+def test_the_painter_order_puts_what_lies_between_two_walls_between_them():
+    """paper-3d-a's walls and a segment between them: far wall, segment, near wall (issue 26: the path was drawn
+    over the near wall because the tall wall's centre was farther from the camera than the low segment's)."""
+    import numpy as np
+
+    from otg_games.plotting import _view_direction, painter_order
+
+    toward = _view_direction(24.0, -58.0)  # the camera sits at +x, -y, +z
+    far_wall = ([2.8, 0.0, 0.0], [3.2, 10.0, 10.0])      # smaller x: farther from a camera at +x
+    near_wall = ([6.0, 0.0, 0.0], [6.4, 10.0, 10.0])
+    segment = ([4.0, 1.0, 1.0], [4.4, 1.2, 1.0])         # low and near the y = 0 side: a small centre depth
+    lo, hi = (np.asarray([b[i] for b in (far_wall, near_wall, segment)]) for i in (0, 1))
+    rank = painter_order(lo, hi, toward)
+    assert rank[0] < rank[2] < rank[1]
+    centre_depth = ((lo + hi) / 2) @ toward
+    assert centre_depth[2] > centre_depth[1]  # by centres the segment would have been drawn over the near wall
