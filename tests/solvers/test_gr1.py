@@ -1,0 +1,91 @@
+"""GR(1): the PPS fixpoint against the counter-product parity game, and its strategy checked on every play."""
+
+from __future__ import annotations
+
+import networkx as nx
+import numpy as np
+import pytest
+
+from solvers import GameGraph, solve_parity
+from solvers.gr1 import controllable_predecessor, gr1_parity_game, solve_gr1
+
+
+def random_game(rng: np.random.Generator, n: int) -> GameGraph:
+    owner = rng.integers(0, 2, n)
+    src, dst = [], []
+    for v in range(n):
+        k = int(rng.integers(0, 4)) if rng.random() < 0.9 else 0
+        for w in rng.choice(n, size=min(k, n), replace=False):
+            src.append(v)
+            dst.append(int(w))
+    return GameGraph.from_edges(owner, np.array(src, dtype=np.int64), np.array(dst, dtype=np.int64))
+
+
+def strategy_wins(game: GameGraph, sol, assume, guarantee, start: int) -> bool:
+    """Every play from ``start`` with player 0 on its counter strategy satisfies the condition."""
+    n_g = max(1, len(guarantee))
+    assume = assume or [np.ones(game.n_vertices, dtype=bool)]
+    graph = nx.DiGraph()
+    first = (start, 0)
+    todo, seen = [first], {first}
+    stuck = False
+    while todo:
+        v, j = todo.pop()
+        graph.add_node((v, j))
+        j2 = sol.next_counter(v, j)
+        succ = game.successors(v).tolist()
+        if game.owner[v] == 0:
+            if not succ:
+                stuck = True
+                continue
+            m = int(sol.move[j, v])
+            assert m in succ, "the strategy's move is a move of the game"
+            succ = [m]
+        for w in succ:
+            graph.add_edge((v, j), (w, j2))
+            if (w, j2) not in seen:
+                seen.add((w, j2))
+                todo.append((w, j2))
+    if stuck:
+        return False
+    for comp in nx.strongly_connected_components(graph):
+        nodes = list(comp)
+        if len(nodes) == 1 and not graph.has_edge(nodes[0], nodes[0]):
+            continue
+        advances = any(sol.advance[j, v] for v, j in nodes)
+        all_assumed = all(any(a[v] for v, _ in nodes) for a in assume)
+        if all_assumed and not advances:
+            return False
+    return True
+
+
+@pytest.mark.parametrize("seed", range(60))
+def test_gr1_matches_the_parity_route_and_its_strategy_wins(seed):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 14))
+    game = random_game(rng, n)
+    assume = [rng.random(n) < 0.4 for _ in range(int(rng.integers(0, 3)))]
+    guarantee = [rng.random(n) < 0.4 for _ in range(int(rng.integers(0, 3)))]
+    sol = solve_gr1(game, assume, guarantee)
+    pg = gr1_parity_game(game, assume, guarantee)
+    par = solve_parity(pg.game, pg.priority)
+    reference = np.array([par.winner[pg.entry(v)] == 0 for v in range(n)])
+    assert sol.region0.tolist() == reference.tolist()
+    for v in np.flatnonzero(sol.region0):
+        assert strategy_wins(game, sol, assume, guarantee, int(v))
+
+
+def test_controllable_predecessor_counts_environment_dead_ends_in():
+    game = GameGraph.from_edges([1, 0], [0], [1])
+    assert controllable_predecessor(game, np.array([False, False])).tolist() == [False, False]
+    assert controllable_predecessor(game, np.array([False, True])).tolist() == [True, False]
+    lone = GameGraph.from_edges([1], [], [])
+    assert controllable_predecessor(lone, np.array([False])).tolist() == [True]
+
+
+def test_a_justice_assumption_can_make_a_patrol_realizable():
+    # 0 (planner) -> 1 (env); env 1 -> 0 or stays in 1; the planner must see 0 infinitely often
+    game = GameGraph.from_edges([0, 1], [0, 1, 1], [1, 0, 1])
+    g = [np.array([True, False])]
+    assert solve_gr1(game, [], g).region0.tolist() == [False, False]
+    assert solve_gr1(game, [np.array([True, False])], g).region0.tolist() == [True, True]
