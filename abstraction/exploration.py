@@ -130,6 +130,11 @@ class ExplicitRule(Protocol):
         environment may do (None: the covered path never matters).
     max_branching : int
         The most choices one stage of a change offers (sizes the batches).
+    occupancy_blocks_robot : bool, optional
+        Read with ``getattr`` (default True): the robot never moves onto or
+        across an obstacle's cell.  A rule whose obstacles chase the robot
+        (they may move onto it) sets False: the robot may step where an
+        obstacle stands now, and a mission's ``hit`` atom judges the step.
     """
 
     n_words: int
@@ -349,7 +354,7 @@ def exploration_bytes(n_vertices: int, n_edges: int, width: int) -> int:
     return int(n_vertices) * (_BYTES_PER_VERTEX_BASE + 24 * int(width)) + int(n_edges) * _BYTES_PER_EDGE
 
 
-def explore_game(rule: ExplicitRule, grid: Grid, static_blocked: np.ndarray, start: int, goal: int,
+def explore_game(rule: ExplicitRule, grid: Grid, static_blocked: np.ndarray, start: int, goal: int | None,
                  phases: PhaseTable, *, max_states: int, max_bytes: int | None = None,
                  corner_cutting: bool | None = None, connectivity: Connectivity = "full",
                  chunk: int = 1 << 16) -> ExploredGame:
@@ -363,8 +368,10 @@ def explore_game(rule: ExplicitRule, grid: Grid, static_blocked: np.ndarray, sta
         The grid.
     static_blocked : bool[n_cells]
         Static obstacles.
-    start, goal : int
-        Flat cells.
+    start : int
+        Flat cell.
+    goal : int or None
+        Flat cell; None: no goal, every play is infinite (a mission's game).
     phases : PhaseTable
         The schedule.
     max_states : int
@@ -391,7 +398,9 @@ def explore_game(rule: ExplicitRule, grid: Grid, static_blocked: np.ndarray, sta
         For a start or goal on a static obstacle.
     """
     static_blocked = np.asarray(static_blocked, dtype=bool)
-    if static_blocked[start] or static_blocked[goal]:
+    if goal is None:
+        goal = -1  # no cell is the goal: the game never ends (a mission's)
+    if static_blocked[start] or (goal >= 0 and static_blocked[goal]):
         raise InputError("the start and the goal must be free of static obstacles")
     corner_cutting = corner_rule(grid, corner_cutting)
     moves = move_set(grid.ndim, connectivity)
@@ -526,14 +535,17 @@ def _planner_children(rule, rows, goal, phases, static_legal, offsets, sweeps, n
     occ = np.asarray(rule.occupancy(uniq), dtype=bool)
     n_moves = offsets.shape[0]
     legal = static_legal[cell].copy()
-    dest = cell[:, None] + offsets[None, :]
-    safe_dest = np.where(legal, dest, 0)
-    legal &= ~occ[which[:, None], safe_dest]
-    for m in range(1, n_moves):
-        for sub in sweeps[m]:
-            swept = np.where(legal[:, m], cell + offsets[sub], 0)
-            legal[:, m] &= ~occ[which, swept]
-    legal[:, 0] = True  # staying is always a move: the environment never takes the agent's cell
+    if getattr(rule, "occupancy_blocks_robot", True):
+        dest = cell[:, None] + offsets[None, :]
+        safe_dest = np.where(legal, dest, 0)
+        legal &= ~occ[which[:, None], safe_dest]
+        for m in range(1, n_moves):
+            for sub in sweeps[m]:
+                swept = np.where(legal[:, m], cell + offsets[sub], 0)
+                legal[:, m] &= ~occ[which, swept]
+    # staying is always a move: the environment never takes the agent's cell (or, for a rule whose obstacles
+    # may, the mission judges the collision)
+    legal[:, 0] = True
     parent_l, move = np.nonzero(legal)
     new_cell = cell[parent_l] + offsets[move]
     old_phase = phase[parent_l]

@@ -334,6 +334,39 @@ class GR1ParityGame:
         """
         return _product_id(v, a, g, flag, self.n_assumptions, self.n_guarantees)
 
+    def after(self, v: int, a: int, g: int) -> int:
+        """The product vertex of entering graph vertex ``v`` with counters ``a`` and ``g`` (before reading it).
+
+        Parameters
+        ----------
+        v : int
+            Graph vertex.
+        a, g : int
+            The counters before.
+
+        Returns
+        -------
+        int
+        """
+        a2, g2, flag = _read(self.assume, self.guarantee, np.array([v]), np.array([a]), np.array([g]))
+        return int(self.vertex(v, a2[0], g2[0], flag[0]))
+
+    def counters(self, p: int) -> tuple[int, int, int]:
+        """``(a, g, flag)`` of product vertex ``p``.
+
+        Parameters
+        ----------
+        p : int
+            Product vertex.
+
+        Returns
+        -------
+        tuple of int
+        """
+        flag = p % 3
+        rest = p // 3
+        return (rest // self.n_guarantees) % self.n_assumptions, rest % self.n_guarantees, flag
+
     def entry(self, v: int) -> int:
         """The product vertex of a play that starts at graph vertex ``v`` (counters 0, read ``v``).
 
@@ -346,8 +379,7 @@ class GR1ParityGame:
         -------
         int
         """
-        a, g, flag = _read(self.assume, self.guarantee, np.array([v]), np.array([0]), np.array([0]))
-        return int(self.vertex(v, a[0], g[0], flag[0]))
+        return self.after(v, 0, 0)
 
 
 def _product_id(v, a, g, flag, n_a: int, n_g: int):

@@ -472,6 +472,24 @@ class MoverRule(RealRule):
             occ[np.repeat(np.arange(m), cells.shape[1]), cells.reshape(-1)] = True
         return occ[:, : self.n_cells]
 
+    def mover_occupancy(self, words: np.ndarray, i: int) -> np.ndarray:
+        """bool[m, n_cells]: the cells mover ``i``'s box blocks in each state (a mission's mover events).
+
+        Parameters
+        ----------
+        words : uint64[m, n_words]
+            States.
+        i : int
+            The mover (0-based).
+
+        Returns
+        -------
+        bool[m, n_cells]
+        """
+        words = np.asarray(words, dtype=np.uint64).reshape(-1, self.n_words)
+        takes, _ = self._position_tables(i)
+        return takes[self._field(words, i)]
+
     def settled(self, words: np.ndarray) -> np.ndarray:
         """bool[m]: True only when no mover can move at all.
 

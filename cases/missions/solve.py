@@ -1,0 +1,521 @@
+"""Solve a mission on a scenario: the explicit game, its product with the monitor, the matching solver.
+
+1. The scenario's game under the kind's own rule
+   (:meth:`cases.CaseKind.explicit_rule`), explored from the start with no
+   goal (:func:`abstraction.explore_game`), the schedule in the state.
+   Under the constant schedule every period is kept whole; under the
+   paper's (T <- T * i) the periods grow without bound, so a mission's game
+   is finite only when the environment settles (can no longer change)
+   before the periods pass :data:`PAPER_SCHEDULE_CAP` moves: a play that
+   reaches a longer period unsettled makes the answer *unknown*, never an
+   approximation.
+2. The product with the mission's monitor (:mod:`cases.missions.product`).
+3. The solver of the condition:
+
+   * no ``F G`` guarantee: GR(1) by the Piterman–Pnueli–Sa'ar fixpoint
+     (:func:`solvers.solve_gr1`; safety alone is GR(1) with no justice);
+   * ``F G`` guarantees and no justice guarantee: co-Büchi
+     (:func:`solvers.solve_cobuchi`);
+   * both: a parity game on the product with a round-robin counter over
+     the justice guarantees (priority 3 where a persistence fails, 2 where
+     a round ends, 1 otherwise; :func:`solvers.solve_parity`);
+   * ``F G`` guarantees with justice assumptions: refused (that is a Streett
+     condition, outside GR(1) and this translation).
+
+Realizable: a strategy with memory (the GR(1) counter, or the parity
+counter) that :class:`MissionStrategy` plays.  Unrealizable: the
+environment's counter-strategy (positional on the counter product, so a
+strategy with counters), and a lasso play that follows it, checked to
+violate the mission on the product and, change by change, against the
+kind's own rule (:meth:`cases.CaseKind.check_change`): a counterexample is
+*real* only when every change of it passes.
+
+Work is counted in vertices (the explored game's and the product's), so
+the same input gives the same answer on every machine.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from abstraction import InputError
+from abstraction.exploration import VERTEX_PLANNER, ExplorationBudgetExceeded, ExploredGame, explore_game, \
+    exploration_bytes
+from abstraction.phases import build_phases
+from cases.missions.compile import CompiledMission, compile_mission
+from cases.missions.product import ENV_LOSES, ROBOT_LOSES, MissionProduct, ProductBudgetExceeded, \
+    build_mission_product
+from cases.missions.spec import Mission, MissionError
+from solvers import GR1Solution, NO_MOVE, gr1_parity_game, solve_cobuchi, solve_gr1, solve_parity
+
+__all__ = ["MissionResult", "MissionStrategy", "MissionCounterexample", "solve_mission", "mission_letters",
+           "PAPER_SCHEDULE_CAP", "DEFAULT_MISSION_VERTICES"]
+
+#: Under the paper's schedule, periods up to this many moves are kept whole.
+PAPER_SCHEDULE_CAP = 1024
+#: Default budget of vertices, for the explored game and for the product each.
+DEFAULT_MISSION_VERTICES = 20_000_000
+#: Bytes per product vertex while building and solving it (rows, hash table, edges, the solver's arrays).
+_PRODUCT_BYTES_PER_VERTEX = 400
+
+
+@dataclass(frozen=True, eq=False)
+class MissionCounterexample:
+    """An environment counter-strategy's play: a lasso of readings that violates the mission.
+
+    Attributes
+    ----------
+    cells : list of int
+        The robot's cell at each step of the prefix and then the cycle.
+    obstacles : list of list of int
+        The obstacle cells at each step.
+    inputs : list of int
+        The inputs' valuation at each step (bit k: input k).
+    cycle_start : int
+        The step where the cycle begins (the rest repeats forever); -1 when
+        the play ends at a guarantee's failure.
+    why : str
+        What the play violates.
+    real : bool
+        Every environment change of it passes the kind's own rule.
+    """
+
+    cells: list[int]
+    obstacles: list[list[int]]
+    inputs: list[int]
+    cycle_start: int
+    why: str
+    real: bool
+
+
+@dataclass(eq=False)
+class MissionStrategy:
+    """The robot's winning strategy with memory, on the product (played by :func:`otg_games.missions.run_mission`).
+
+    Attributes
+    ----------
+    product : MissionProduct
+    route : {"gr1", "cobuchi", "parity"}
+        The solver that produced it.
+    gr1 : GR1Solution or None
+        The GR(1) solution (counter: the guarantee being pursued).
+    positional : int32[N] or None
+        The co-Büchi strategy (no memory).
+    parity : object or None
+        ``(GR1ParityGame, strategy)`` for the parity route (counter: the justice round).
+    """
+
+    product: MissionProduct
+    route: str
+    gr1: GR1Solution | None = None
+    positional: np.ndarray | None = field(default=None, repr=False)
+    parity: Any = None
+
+    def initial_memory(self, vertex: int) -> Any:
+        """The memory on first reaching product vertex ``vertex``.
+
+        Parameters
+        ----------
+        vertex : int
+            The first reading.
+
+        Returns
+        -------
+        object
+        """
+        if self.route == "parity":
+            pg, _ = self.parity
+            return pg.counters(pg.entry(vertex))
+        return 0
+
+    def choose(self, vertex: int, memory: Any) -> int:
+        """The robot's move at reading ``vertex``: the next product vertex (-1 when none is owed).
+
+        Parameters
+        ----------
+        vertex : int
+            A product vertex of the robot's.
+        memory : object
+            The strategy's memory on arriving there.
+
+        Returns
+        -------
+        int
+        """
+        if self.route == "gr1":
+            return int(self.gr1.move[memory, vertex])
+        if self.route == "cobuchi":
+            return int(self.positional[vertex])
+        pg, strategy = self.parity
+        a, g, flag = memory
+        nxt = int(strategy[int(pg.vertex(vertex, a, g, flag))])
+        return -1 if nxt == NO_MOVE else int(pg.vertex_of[nxt])
+
+    def update(self, vertex: int, memory: Any) -> Any:
+        """The memory after visiting ``vertex`` (the next vertex's memory on arrival: call on each reading).
+
+        Parameters
+        ----------
+        vertex : int
+            The product vertex left.
+        memory : object
+            Its memory.
+
+        Returns
+        -------
+        object
+        """
+        if self.route == "gr1":
+            return self.gr1.next_counter(vertex, memory)
+        return memory
+
+    def arrive(self, vertex: int, memory: Any) -> Any:
+        """The memory on arriving at a new reading ``vertex`` (the parity route reads it into its counter).
+
+        Parameters
+        ----------
+        vertex : int
+            The new reading.
+        memory : object
+            The memory before.
+
+        Returns
+        -------
+        object
+        """
+        if self.route == "parity":
+            pg, _ = self.parity
+            a, g, _ = memory
+            return pg.counters(pg.after(vertex, a, g))
+        return memory
+
+
+@dataclass(eq=False)
+class MissionResult:
+    """A mission's verdict on a scenario.
+
+    Attributes
+    ----------
+    realizable : bool or None
+        None: unknown (``reason`` says why).
+    reason : str
+    route : str
+        ``"gr1"``, ``"cobuchi"``, ``"parity"`` (or ``""`` when not solved).
+    compiled : CompiledMission or None
+    product : MissionProduct or None
+    strategy : MissionStrategy or None
+        Realizable: the robot's strategy.
+    counterexample : MissionCounterexample or None
+        Unrealizable: the environment's play.
+    explored_vertices, product_vertices, product_edges, monitor_states : int
+    seconds : float
+    """
+
+    realizable: bool | None
+    reason: str
+    route: str = ""
+    compiled: CompiledMission | None = None
+    product: MissionProduct | None = None
+    strategy: MissionStrategy | None = None
+    counterexample: MissionCounterexample | None = None
+    explored_vertices: int = 0
+    product_vertices: int = 0
+    product_edges: int = 0
+    monitor_states: int = 0
+    seconds: float = 0.0
+
+    def summary(self) -> dict[str, Any]:
+        """The verdict as JSON-ready data.
+
+        Returns
+        -------
+        dict
+        """
+        out = {"realizable": self.realizable, "reason": self.reason, "route": self.route,
+               "explored_vertices": self.explored_vertices, "product_vertices": self.product_vertices,
+               "product_edges": self.product_edges, "monitor_states": self.monitor_states,
+               "seconds": round(self.seconds, 6)}
+        if self.compiled is not None:
+            out["mission"] = self.compiled.mission.text
+        if self.counterexample is not None:
+            ce = self.counterexample
+            out["counterexample"] = {"cells": ce.cells, "inputs": ce.inputs, "cycle_start": ce.cycle_start,
+                                     "why": ce.why, "real": ce.real}
+        return out
+
+
+def mission_letters(model, rule, explored: ExploredGame, compiled: CompiledMission, *, chunk: int = 4096
+                    ) -> np.ndarray:
+    """The base atoms of every explored planner vertex (regions, events, goal, start, hit).
+
+    Parameters
+    ----------
+    model : CaseModel
+        The world and case.
+    rule : object
+        The explicit rule the game was explored with.
+    explored : ExploredGame
+        The game.
+    compiled : CompiledMission
+        The mission.
+    chunk : int
+        Distinct environment states rasterised at once (bounds the memory).
+
+    Returns
+    -------
+    bool[n_explored, n_base]
+
+    Notes
+    -----
+    A mover event needs the rule's ``mover_occupancy`` (checked by :func:`solve_mission`).
+    """
+    world = model.world
+    grid = world.grid
+    mission = compiled.mission
+    n = explored.n_vertices
+    out = np.zeros((n, len(compiled.base_atoms)), dtype=bool)
+    ids = np.flatnonzero(explored.kind(np.arange(n)) == VERTEX_PLANNER)
+    if not ids.shape[0]:
+        return out
+    cells = explored.cell(ids)
+    words = explored.words(ids)
+    col = {name: k for k, name in enumerate(compiled.base_atoms)}
+    for name, box in mission.regions.items():
+        out[ids, col[name]] = grid.blocked_by_boxes([box])[cells]
+    out[ids, col["goal"]] = cells == world.goal_cell
+    out[ids, col["start"]] = cells == world.start_cell
+    uniq, which = np.unique(words, axis=0, return_inverse=True)
+    which = which.reshape(-1)
+    boxes = {name: grid.blocked_by_boxes([e.box]) for name, e in mission.events.items()}
+    per_state = np.zeros((uniq.shape[0], len(mission.events)), dtype=bool)
+    hit = np.zeros(ids.shape[0], dtype=bool)
+    for lo in range(0, uniq.shape[0], chunk):
+        part = uniq[lo : lo + chunk]
+        occ = np.asarray(rule.occupancy(part), dtype=bool)
+        sel = np.flatnonzero((which >= lo) & (which < lo + part.shape[0]))
+        hit[sel] = occ[which[sel] - lo, cells[sel]]
+        for k, (name, e) in enumerate(mission.events.items()):
+            if e.what == "obstacle":
+                per_state[lo : lo + part.shape[0], k] = (occ & boxes[name]).any(axis=1)
+            else:
+                mine = np.asarray(rule.mover_occupancy(part, e.mover), dtype=bool)
+                per_state[lo : lo + part.shape[0], k] = ~(mine & ~boxes[name]).any(axis=1)
+    out[ids, col["hit"]] = hit
+    for k, name in enumerate(mission.events):
+        out[ids, col[name]] = per_state[which, k]
+    return out
+
+
+def _phases(model, schedule: str, period: int):
+    if schedule == "constant":
+        return build_phases(period, "constant", period)
+    return build_phases(period, "paper", PAPER_SCHEDULE_CAP)
+
+
+def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSION_VERTICES,
+                  max_bytes: int | None = None, counterexample: bool = True) -> MissionResult:
+    """Decide whether the robot can achieve ``mission`` on ``model``'s scenario (module docstring).
+
+    Parameters
+    ----------
+    model : CaseModel
+        The world and case (every kind, both schedules).
+    mission : Mission
+        The mission.
+    max_vertices : int
+        Budget of vertices for the explored game and for the product.
+    max_bytes : int, optional
+        Memory ceiling (default: none beyond the budget).
+    counterexample : bool
+        Compute the environment's counter-strategy and play when unrealizable.
+
+    Returns
+    -------
+    MissionResult
+
+    Raises
+    ------
+    MissionError
+        For a mission outside the translation (naming the part).
+
+    Examples
+    --------
+    >>> from cases import build_case, build_world, build_case_spec
+    >>> from cases.missions.spec import build_mission
+    >>> world = build_world(bounds=[[0, 1.2], [0, 0.8]], h=0.2, start=[0.1, 0.1], goal=[1.1, 0.7])
+    >>> model = build_case(world, build_case_spec(world, "static"))
+    >>> m = build_mission(world, regions={"left": [[0, 0.2], [0, 0.8]], "right": [[1.0, 1.2], [0, 0.8]]},
+    ...                   patrol=["left", "right"])
+    >>> solve_mission(model, m).realizable
+    True
+    """
+    from cases.methods.explicit import explicit_rule_of
+
+    t0 = time.perf_counter()
+    compiled = compile_mission(mission)
+    if compiled.guarantee_persist and compiled.assumption_justice:
+        raise MissionError("mission: 'F G' guarantees under 'G F' assumptions make a Streett condition, outside "
+                           "GR(1) and this translation; drop the assumptions' liveness or the persistence")
+    world, spec = model.world, model.spec
+    try:
+        rule = explicit_rule_of(model)
+    except (InputError, NotImplementedError) as exc:
+        return MissionResult(None, f"the kind has no finite rule to explore ({exc})", compiled=compiled,
+                             seconds=time.perf_counter() - t0)
+    for name, e in mission.events.items():
+        if e.what == "mover" and not callable(getattr(rule, "mover_occupancy", None)):
+            raise MissionError(f"mission.events.{name}: {model.rules.title} does not say where its movers are "
+                               "(its rule has no mover_occupancy); use an obstacle event instead")
+    phases = _phases(model, spec.schedule, spec.period)
+    try:
+        explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None, phases,
+                                max_states=max_vertices, max_bytes=max_bytes)
+    except ExplorationBudgetExceeded as exc:
+        return MissionResult(None, f"the scenario's game passed its budget of {max_vertices:,} vertices "
+                                   f"({exc.explored:,} found)", compiled=compiled,
+                             explored_vertices=exc.explored, seconds=time.perf_counter() - t0)
+    if spec.schedule == "paper":
+        planner = np.flatnonzero(explored.kind(np.arange(explored.n_vertices)) == VERTEX_PLANNER)
+        phase = explored.phase(planner)
+        tail = explored.phases.offset[-1]
+        unsettled_tail = (phase != explored.phases.settled) & (phase >= tail)
+        if unsettled_tail.any():
+            return MissionResult(None, "under the paper's schedule the periods grow without bound (T <- T * i) and "
+                                       f"this environment has not settled when they pass {PAPER_SCHEDULE_CAP} "
+                                       "moves, so the mission's game is infinite; solve it under the constant "
+                                       "schedule", compiled=compiled, explored_vertices=explored.n_vertices,
+                                 seconds=time.perf_counter() - t0)
+    letters = mission_letters(model, rule, explored, compiled)
+    budget = max_vertices if max_bytes is None else min(max_vertices, max_bytes // _PRODUCT_BYTES_PER_VERTEX)
+    try:
+        product = build_mission_product(explored, letters, compiled, max_vertices=budget)
+    except ProductBudgetExceeded as exc:
+        return MissionResult(None, f"{exc} (monitor: {compiled.n_states:,} states)", compiled=compiled,
+                             explored_vertices=explored.n_vertices, monitor_states=compiled.n_states,
+                             seconds=time.perf_counter() - t0)
+    result = _solve_product(product, compiled, rule, model, counterexample)
+    result.explored_vertices = explored.n_vertices
+    result.product_vertices = product.n_vertices
+    result.product_edges = product.game.n_edges
+    result.monitor_states = compiled.n_states
+    result.seconds = time.perf_counter() - t0
+    return result
+
+
+def _solve_product(product: MissionProduct, compiled: CompiledMission, rule, model, want_counterexample: bool
+                   ) -> MissionResult:
+    game = product.game
+    assume = product.justice("assumption")
+    guarantee = product.justice("guarantee")
+    exact = bool(getattr(rule, "exact", False))
+    sizes = f"{product.n_vertices:,} product vertices ({compiled.n_states:,} monitor states)"
+    if not compiled.guarantee_persist:
+        sol = solve_gr1(game, assume, guarantee)
+        won = bool(sol.region0[product.initial])
+        route = "gr1"
+        strategy = MissionStrategy(product, route, gr1=sol) if won else None
+        counter_game = None
+        if not won and want_counterexample:
+            pg = gr1_parity_game(game, assume, guarantee)
+            par = solve_parity(pg.game, pg.priority)
+            counter_game = (pg.game, pg.priority, par.strategy[1], pg.entry(product.initial), pg.vertex_of)
+    else:
+        rejecting = product.persist_fails()
+        if not guarantee:
+            sol = solve_cobuchi(game, rejecting)
+            won = bool(sol.winner[product.initial] == 0)
+            route = "cobuchi"
+            strategy = MissionStrategy(product, route, positional=sol.strategy[0]) if won else None
+            priority = np.where(rejecting, 1, 0).astype(np.int64)
+            counter_game = (game, priority, sol.strategy[1], product.initial, np.arange(game.n_vertices))
+        else:
+            pg = gr1_parity_game(game, [], guarantee)
+            priority = np.maximum(pg.priority, 3 * rejecting[pg.vertex_of])
+            par = solve_parity(pg.game, priority)
+            entry = pg.entry(product.initial)
+            won = bool(par.winner[entry] == 0)
+            route = "parity"
+            strategy = MissionStrategy(product, route, parity=(pg, par.strategy[0])) if won else None
+            counter_game = (pg.game, priority, par.strategy[1], entry, pg.vertex_of)
+    if won:
+        return MissionResult(True, f"realizable: {route} on the explicit product, {sizes}", route=route,
+                             compiled=compiled, product=product, strategy=strategy)
+    ce = None
+    if want_counterexample and counter_game is not None:
+        ce = _counterexample(product, *counter_game, rule=rule, model=model)
+    real = ce is not None and ce.real
+    if not exact or (want_counterexample and not real):
+        why = "its face over-approximates the case" if not exact else "its play breaks the kind's own rule"
+        return MissionResult(None, f"the environment wins the product game ({sizes}), but {why}, so that is no "
+                                   "proof", route=route, compiled=compiled, product=product, counterexample=ce)
+    return MissionResult(False, f"unrealizable: {route} on the explicit product, {sizes}; the environment's "
+                                "counter-strategy wins", route=route, compiled=compiled, product=product,
+                         counterexample=ce)
+
+
+def _counterexample(product: MissionProduct, game, priority, env_strategy, entry: int, vertex_of, *, rule, model
+                    ) -> MissionCounterexample:
+    """A lasso play: the environment on its strategy, the robot on its first move everywhere."""
+    seen: dict[int, int] = {}
+    path: list[int] = []
+    v = int(entry)
+    while v not in seen:
+        seen[v] = len(path)
+        path.append(v)
+        succ = game.successors(v)
+        if succ.shape[0] == 0:
+            break
+        if game.owner[v] == 1:
+            nxt = int(env_strategy[v])
+            v = nxt if nxt >= 0 else int(succ[0])
+        else:
+            v = int(succ[0])
+    ended = game.successors(path[-1]).shape[0] == 0
+    cycle_at = -1 if ended else seen[v]
+    pv = [int(vertex_of[p]) for p in path]
+    if ended:
+        last = pv[-1]
+        why = ("a guarantee's safety or initial condition fails" if last == ROBOT_LOSES else
+               "the robot has no move")
+        if last == ENV_LOSES:
+            raise AssertionError("the counter-strategy's play ends at an assumption's failure")  # a solver bug
+    else:
+        top = int(max(priority[p] for p in path[cycle_at:]))
+        if top % 2 == 0:
+            raise AssertionError("the counter-strategy's cycle is won by the robot")  # a solver bug
+        why = ("the cycle meets every assumption but misses a guarantee's justice" if top == 1 else
+               "the cycle leaves a persistence guarantee's region")
+    # the readings along the play: the robot's cell, obstacles and inputs per step
+    readings = [(k, p) for k, p in enumerate(pv) if p >= 2 and product.reading[p]]
+    explored = product.explored
+    cells = [int(explored.cell([product.vertex[p]])[0]) for _, p in readings]
+    words = [explored.words([product.vertex[p]])[0] for _, p in readings]
+    occ = np.asarray(rule.occupancy(np.array(words).reshape(-1, explored.n_words)), dtype=bool) if words else \
+        np.zeros((0, 0), bool)
+    obstacles = [np.flatnonzero(o).tolist() for o in occ]
+    inputs = [int(product.compiled.decode(np.array([product.state[p]]))[1][0]) for _, p in readings]
+    cycle_start = -1 if ended else next((i for i, (k, _) in enumerate(readings) if k >= cycle_at), len(readings))
+    real = _replays(rule, model, cells, words, explored, [product.vertex[p] for _, p in readings])
+    return MissionCounterexample(cells, obstacles, inputs, cycle_start, why, real)
+
+
+def _replays(rule, model, cells, words, explored, vertices) -> bool:
+    """Every change along the play passes the kind's own rule (a real rule judges it; a face rule cannot)."""
+    if not bool(getattr(rule, "exact", False)):
+        return False
+    judge = getattr(rule, "judge", None)
+    if judge is None:
+        return True  # an exact rule without a judge: its moves are the kind's by construction
+    context = rule.start_context()
+    n_change = 0
+    for k in range(1, len(cells)):
+        if not (words[k] == words[k - 1]).all():
+            n_change += 1
+            violation, _, context = judge(words[k - 1], words[k], list(cells[: k + 1]), context, n_change)
+            if violation is not None:
+                return False
+    return True
