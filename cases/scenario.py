@@ -27,7 +27,7 @@ from cases.parameters import build_case_spec
 from cases.spec import CaseSpec
 from cases.world import World, build_world
 
-__all__ = ["Scenario", "load_scenario", "parse_scenario", "resolve_scenario"]
+__all__ = ["Scenario", "load_scenario", "parse_scenario", "resolve_scenario", "scenario_mission", "load_mission"]
 
 _WORLD_KEYS = {"name", "bounds", "h", "start", "goal", "obstacles", "corner_cutting", "obstacle_rule"}
 _CASE_KEYS = {"kind", "period", "schedule", "region", "count", "max_total", "movers"}
@@ -39,11 +39,14 @@ class Scenario:
 
     The drone table is kept as written (key -> value): the drone model lives
     in ``otg_games`` (``otg_games.drone.model.DroneParams.from_table`` validates it).
+    The ``[mission]`` table is validated on reading and kept as written
+    (:func:`scenario_mission` builds it on the world the run uses).
     """
 
     world: World
     case: CaseSpec | None
     drone: dict[str, Any] | None = None
+    mission_table: dict[str, Any] | None = None
 
 
 def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
@@ -73,10 +76,10 @@ def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
     >>> sc.world.grid.shape, sc.case.kind, sc.case.count
     ((4, 4), '3', 2)
     """
-    unknown_top = set(data) - {"world", "case", "drone"}
+    unknown_top = set(data) - {"world", "case", "drone", "mission"}
     if unknown_top:
-        raise InputError(f"{source}: unknown table(s) {sorted(unknown_top)}; expected [world], [case] and "
-                         f"[drone] (see {SCHEMA_DOC})")
+        raise InputError(f"{source}: unknown table(s) {sorted(unknown_top)}; expected [world], [case], [mission] "
+                         f"and [drone] (see {SCHEMA_DOC})")
     if "drone" in data and not isinstance(data["drone"], dict):
         raise InputError(f"{source}: [drone] must be a table")
     if "world" not in data or not isinstance(data["world"], dict):
@@ -121,7 +124,79 @@ def parse_scenario(data: dict[str, Any], source: str = "<toml>") -> Scenario:
         except InputError as exc:
             raise InputError(f"{source}: {exc}") from None
         _check_applies(c, case.kind, source)
-    return Scenario(world=world, case=case, drone=dict(data["drone"]) if "drone" in data else None)
+    mission_table = None
+    if "mission" in data:
+        from cases.missions.spec import parse_mission
+
+        parse_mission(data["mission"], world, n_movers=None if case is None else len(case.movers), source=source)
+        mission_table = dict(data["mission"])
+    return Scenario(world=world, case=case, drone=dict(data["drone"]) if "drone" in data else None,
+                    mission_table=mission_table)
+
+
+def scenario_mission(world_or_toml: str | os.PathLike, world: World, spec: CaseSpec | None):
+    """The ``[mission]`` of a scenario file, built on ``world`` (None for a built-in world or a file without one).
+
+    Parameters
+    ----------
+    world_or_toml : str or os.PathLike
+        What :func:`resolve_scenario` was given.
+    world : World
+        The world the run uses.
+    spec : CaseSpec or None
+        The case (its movers are the mover events' range).
+
+    Returns
+    -------
+    Mission or None
+    """
+    from cases.missions.spec import parse_mission
+
+    name = os.fspath(world_or_toml)
+    if name in WORLDS or not Path(name).is_file():
+        return None
+    table = load_scenario(name).mission_table
+    if table is None:
+        return None
+    return parse_mission(table, world, n_movers=None if spec is None else len(spec.movers), source=name)
+
+
+def load_mission(path: str | os.PathLike, world: World, spec: CaseSpec | None):
+    """A mission from a TOML file holding a ``[mission]`` table (``otg ... --mission FILE``).
+
+    Parameters
+    ----------
+    path : path-like
+        The file: a ``[mission]`` table and nothing else.
+    world : World
+        The world the mission is written for.
+    spec : CaseSpec or None
+        The case.
+
+    Returns
+    -------
+    Mission
+
+    Raises
+    ------
+    InputError
+        When the file cannot be read, has other tables, or the mission is bad.
+    """
+    from cases.missions.spec import parse_mission
+
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_bytes().decode("utf-8-sig"))
+    except OSError as exc:
+        raise InputError(f"cannot read {path}: {exc.strerror}") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: malformed TOML: {exc}") from None
+    other = sorted(set(data) - {"mission"})
+    if other or "mission" not in data:
+        raise InputError(f"{path}: a mission file holds one [mission] table" +
+                         (f"; it also has {other} (a scenario belongs in WORLD_OR_TOML)" if other else ""))
+    return parse_mission(data["mission"], world, n_movers=None if spec is None else len(spec.movers),
+                         source=str(path))
 
 
 #: The type of every key, as the schema (docs/scenarios.md) writes it: "number" is a TOML integer or float

@@ -159,6 +159,29 @@ def _add_scenario_args(p: argparse.ArgumentParser, *, uses_seed: bool = True) ->
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a summary line")
 
 
+def _add_mission_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--mission", type=Path, default=None, metavar="TOML",
+                   help="a file with a [mission] table: solve or play that mission instead of the scenario's own "
+                        "[mission] (default: the scenario's, or reach the goal); docs/scenarios.md, section Missions")
+
+
+def _mission(args: argparse.Namespace, world, spec):
+    """The mission of this run: --mission FILE, else the scenario's [mission], else None (reach the goal)."""
+    from cases.scenario import load_mission, scenario_mission
+
+    if getattr(args, "mission", None) is not None:
+        return load_mission(args.mission, world, spec)
+    return scenario_mission(args.world, world, spec)
+
+
+def _mission_line(result, world_name: str, kind: str) -> str:
+    out = result.summary()
+    head = {True: "realizable", False: "NOT realizable", None: f"UNKNOWN ({out['reason']})"}[out["realizable"]]
+    return (f"{world_name} case {kind}, mission {out.get('mission', '')}: {head} ({out['product_vertices']:,} "
+            f"product vertices over {out['explored_vertices']:,} game vertices, {out['monitor_states']:,} monitor "
+            f"states; {out['route'] or 'not solved'}, {out['seconds']:.3f} s)")
+
+
 def _drone_table(world_or_toml: str) -> dict | None:
     """The scenario file's ``[drone]`` table, or None (built-in worlds have none)."""
     from cases import WORLDS, load_scenario
@@ -195,9 +218,16 @@ def _build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("simulate", help="run the on-the-go loop (Algorithm 1) once")
     _add_scenario_args(p)
-    p.add_argument("--planner", choices=("wavefront", "astar", "game"), default="wavefront",
-                   help="the paper's wavefront, A* (octile), or the game's winning strategy (default: wavefront)")
-    p.add_argument("--max-steps", type=_positive, default=2000, help="step budget (default: 2000)")
+    p.add_argument("--planner", choices=("wavefront", "astar", "game"), default=None,
+                   help="the paper's wavefront, A* (octile), or the game's winning strategy (default: wavefront; "
+                        "game when the scenario has a mission, which only the game's strategy plays)")
+    p.add_argument("--max-steps", type=_positive, default=2000,
+                   help="step budget; an infinite mission runs for exactly this many steps (default: 2000)")
+    _add_mission_args(p)
+    p.add_argument("--environment", choices=("random", "adversary"), default=None,
+                   help="with a mission: the kind's random simulator and random inputs (default), or an adversary "
+                        "that takes, at every change and input, the legal move worst for the robot's next "
+                        "guarantee (a fifth of its moves at random, so liveness assumptions hold)")
     p.add_argument("--trace", type=Path, default=None, metavar="FILE", help="write the trace as JSON")
     p.add_argument("--plot", type=Path, default=None, metavar="PNG", help="draw the final frame")
     p.add_argument("--gif", type=Path, default=None, metavar="GIF", help="animate the run")
@@ -238,6 +268,7 @@ def _build_parser() -> argparse.ArgumentParser:
                                    "tried (what the methods before it said), the game's size, times, peak_mib, and "
                                    "winning_start_cells (face products: free cells the robot would win from).")
     _add_scenario_args(p, uses_seed=False)
+    _add_mission_args(p)
     p.add_argument("--max-gib", type=_gib, default=None, help="memory ceiling for the game in GiB (default: 4)")
     p.add_argument("--method", default="auto", metavar="NAME",
                    help="auto (the case kind's methods in order), or one method the kind lists (otg methods); "
@@ -260,6 +291,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("counterexample", help="when not winnable: the environment's blocking strategy, played")
     _add_scenario_args(p)
+    _add_mission_args(p)
     p.add_argument("--out", type=Path, default=None, metavar="FILE", help="write the play as a trace (JSON)")
     p.add_argument("--gif", type=Path, default=None, metavar="GIF", help="animate the blockage")
     p.add_argument("--gif-every", type=_whole(1, "--gif-every"), default=1, metavar="N",
@@ -427,6 +459,14 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
         check_gif_frames(args.max_steps, args.gif_every)  # before the run: its frames are bounded by its steps
     world, spec = _scenario(args)
+    mission = _mission(args, world, spec)
+    if mission is not None:
+        return _simulate_mission(args, world, spec, mission)
+    if args.environment is not None:
+        raise InputError("--environment chooses who plays against a mission's strategy; this run has no mission "
+                         "(give --mission FILE, or a scenario with a [mission] table)")
+    if args.planner is None:
+        args.planner = "wavefront"
     trace = _run_simulation(args, world, spec)
     if args.trace:
         _write(args.trace, trace.to_json())
@@ -447,6 +487,41 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
               f"after {_count(s['steps'], 'step')}, {_count(s['replans'], 'replan')}, {s['path_length']:.2f} m, "
               f"{s['seconds']:.3f} s{game}" + (f" — {s['message']}" if s["message"] else ""))
     return EXIT_OK if trace.outcome.value == "reached" else EXIT_FAILED
+
+
+def _simulate_mission(args: argparse.Namespace, world, spec, mission) -> int:
+    from otg_games.missions import run_mission, solve_scenario_mission
+
+    if args.planner not in (None, "game"):
+        raise InputError(f"a mission is played by its winning strategy (--planner game); --planner {args.planner} "
+                         "only reaches the goal")
+    if args.kinodynamic:
+        raise InputError("--kinodynamic flies the drone to the goal; a mission is played on the grid")
+    result = solve_scenario_mission(world, spec, mission, max_gib=args.max_gib)
+    if result.realizable is not True:
+        raise InputError(f"the mission has no strategy to play: {_mission_line(result, world.name, spec.kind)}")
+    trace = run_mission(world, spec, result=result, seed=args.seed, max_steps=args.max_steps,
+                        environment=args.environment or "random")
+    if args.trace:
+        _write(args.trace, trace.to_json())
+    if args.plot or args.gif:
+        from otg_games import plotting
+
+        if args.plot:
+            plotting.save_frame(trace, world, args.plot, mission=mission)
+        if args.gif:
+            plotting.save_gif(trace, world, args.gif, every=args.gif_every, mission=mission)
+    s = trace.summary()
+    report = trace.mission
+    if args.json:
+        print(json.dumps(s))
+    else:
+        visits = ", ".join(f"{k} {v}" for k, v in report["visit_counts"].items()) or "no regions"
+        violations = "none" if not report["violations"] else f"{len(report['violations'])}"
+        print(f"{s['world']} case {s['case']}, mission {report['mission']} (game, {report['environment']} "
+              f"environment, seed {s['seed']}): {s['outcome']} after {_count(s['steps'], 'step')} — {s['message']}; "
+              f"visits: {visits}; violations: {violations}")
+    return EXIT_OK if not report["violations"] else EXIT_FAILED
 
 
 def _write(path: Path, text: str) -> None:
@@ -497,6 +572,9 @@ def _cmd_solve(args: argparse.Namespace) -> int:
         _check_output(args.export, "--export", (".pg",), force=args.force)
         _check_output(Path(str(args.export) + ".sol"), "--export", force=args.force)
     world, spec = _scenario(args)
+    mission = _mission(args, world, spec)
+    if mission is not None:
+        return _solve_mission(args, world, spec, mission)
     verdict = solve_case(world, spec, method=args.method, max_gib=args.max_gib, max_work=args.max_work,
                          time_limit=args.time_limit)
     out = verdict.summary()
@@ -510,6 +588,27 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     else:
         print(describe_verdict(verdict, world.name, spec.kind))
     return EXIT_OK if verdict.winnable else EXIT_FAILED
+
+
+def _solve_mission(args: argparse.Namespace, world, spec, mission) -> int:
+    from otg_games.missions import solve_scenario_mission
+
+    if args.method != "auto":
+        raise InputError("--method chooses how to decide reaching the goal; a mission is solved on its explicit "
+                         "product (GR(1), co-Büchi or parity, by its shape)")
+    if args.time_limit is not None:
+        raise InputError("--time-limit is not honoured for missions: their budget counts vertices (--max-work)")
+    if args.export is not None:
+        raise InputError("--export writes the reachability game; a mission's product is not exported")
+    result = solve_scenario_mission(world, spec, mission, max_gib=args.max_gib, max_work=args.max_work)
+    out = result.summary()
+    out["seed"] = args.seed
+    out["verdict"] = {True: "realizable", False: "not realizable", None: "unknown"}[result.realizable]
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(_mission_line(result, world.name, spec.kind))
+    return EXIT_OK if result.realizable else EXIT_FAILED
 
 
 def describe_verdict(verdict, world_name: str, kind: str) -> str:
@@ -562,6 +661,9 @@ def _cmd_counterexample(args: argparse.Namespace) -> int:
     _check_output(args.out, "--out", (".json",), force=args.force)
     _check_output(args.gif, "--gif", (".gif",), force=args.force)
     world, spec = _scenario(args)
+    mission = _mission(args, world, spec)
+    if mission is not None:
+        return _mission_counterexample(args, world, spec, mission)
     result = find_counterexample(world, spec, seed=args.seed, max_gib=args.max_gib)
     if result is None:
         message = {"winnable": True, "counterexample": None, "seed": args.seed}
@@ -580,6 +682,37 @@ def _cmd_counterexample(args: argparse.Namespace) -> int:
         print(json.dumps(out))
     else:
         print(f"{world.name} case {spec.kind}: NOT winnable. {result.describe()}")
+    return EXIT_OK
+
+
+def _mission_counterexample(args: argparse.Namespace, world, spec, mission) -> int:
+    from otg_games.missions import counterexample_trace, solve_scenario_mission
+
+    result = solve_scenario_mission(world, spec, mission, max_gib=args.max_gib)
+    line = _mission_line(result, world.name, spec.kind)
+    if result.realizable is not False:
+        if args.json:
+            print(json.dumps({**result.summary(), "counterexample": None, "seed": args.seed}))
+        else:
+            print(f"{line}: there is no counterexample")
+        return EXIT_FAILED
+    trace = counterexample_trace(world, spec, result)
+    if args.out:
+        _write(args.out, trace.to_json())
+    if args.gif:
+        from otg_games import plotting
+
+        plotting.save_gif(trace, world, args.gif, every=args.gif_every, mission=mission)
+    out = result.summary()
+    out["seed"] = args.seed
+    if args.json:
+        print(json.dumps(out))
+    else:
+        ce = result.counterexample
+        shape = (f"a play of {_count(len(ce.cells), 'step')} ending where {ce.why}" if ce.cycle_start < 0 else
+                 f"a lasso: {_count(ce.cycle_start, 'step')}, then a cycle of "
+                 f"{_count(len(ce.cells) - ce.cycle_start, 'step')} forever, on which {ce.why}")
+        print(f"{line}. The environment's counter-strategy: {shape}; real: {str(ce.real).lower()}")
     return EXIT_OK
 
 

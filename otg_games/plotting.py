@@ -38,7 +38,7 @@ from otg_games.trace import Trace
 __all__ = [
     "COLOURS", "new_figure", "plot_frame", "plot_strip", "plot_heatmap", "plot_kinodynamic", "plot_closed_loop",
     "save_frame", "save_strip", "save_gif", "save_figure", "gif_frame_steps", "check_gif_frames", "MAX_GIF_FRAMES",
-    "plot_sweep",
+    "plot_sweep", "plot_mission",
 ]
 
 COLOURS = {
@@ -536,12 +536,71 @@ def save_figure(fig: Figure, path: str | os.PathLike) -> Path:
     return path
 
 
+_MISSION_COLOURS = ("#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e", "#e6ab02", "#a6761d", "#666666")
+
+
+def plot_mission(ax, world: World, mission, trace: Trace | None = None, step: int | None = None,
+                 max_numbers: int = 12) -> dict[str, Any]:
+    """Draw a mission's regions (outlined, named) and the order of the visits so far (numbered).
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+        A frame's axes (2D, or 3D: the regions as wire boxes).
+    world : World
+        The world.
+    mission : Mission
+        Its ``regions`` are drawn.
+    trace : Trace, optional
+        A mission run: its report's visits up to ``step`` are numbered in order at the entry cells.
+    step : int, optional
+        The frame's step (default: the last).
+    max_numbers : int
+        The most recent visits numbered (the earlier ones are counted in the title only).
+
+    Returns
+    -------
+    dict
+        ``regions`` (patches or lines per region) and ``numbers`` (the text artists).
+    """
+    regions: dict[str, Any] = {}
+    for k, (name, box) in enumerate(mission.regions.items()):
+        colour = _MISSION_COLOURS[k % len(_MISSION_COLOURS)]
+        if world.ndim == 2:
+            patch = Rectangle((box[0, 0], box[1, 0]), box[0, 1] - box[0, 0], box[1, 1] - box[1, 0],
+                              facecolor=colour, alpha=0.18, edgecolor=colour, linewidth=1.6, zorder=1)
+            ax.add_patch(patch)
+            ax.text(box[0, 0], box[1, 1], f" {name}", color=colour, fontsize=8, va="bottom", zorder=6)
+            regions[name] = patch
+        else:
+            (a, b), (c, d), (e, f) = box
+            corners = np.array([[x, y, z] for x in (a, b) for y in (c, d) for z in (e, f)])
+            edges = [(0, 1), (0, 2), (0, 4), (1, 3), (1, 5), (2, 3), (2, 6), (3, 7), (4, 5), (4, 6), (5, 7), (6, 7)]
+            regions[name] = [ax.plot(*corners[[i, j]].T, color=colour, linewidth=1.2)[0] for i, j in edges]
+            ax.text(b, d, f, name, color=colour, fontsize=8)
+    numbers = []
+    if trace is not None and trace.mission is not None:
+        last = len(trace.cells) - 1 if step is None else step
+        visits = [v for v in trace.mission.get("visits", []) if v["step"] <= last]
+        for order, visit in enumerate(visits[-max_numbers:], start=max(1, len(visits) - max_numbers + 1)):
+            centre = world.grid.flat_centre(trace.cells[visit["step"]])
+            numbers.append(ax.text(*centre, str(order), fontsize=7, ha="center", va="center", zorder=7,
+                                   bbox={"boxstyle": "circle,pad=0.15", "facecolor": "white", "alpha": 0.8}))
+        ax.set_title(f"{ax.get_title()}\nmission: {trace.mission.get('mission', '')}; visits {len(visits)}",
+                     fontsize=8)
+    return {"regions": regions, "numbers": numbers}
+
+
 def save_frame(trace: Trace, world: World, path: str | os.PathLike, step: int | None = None, *,
-               show_plan: bool = True, region=None) -> Path:
-    """Write one frame (the last step by default) as a PNG (``show_plan``, ``region``: as :func:`plot_frame`)."""
+               show_plan: bool = True, region=None, mission=None) -> Path:
+    """Write one frame (the last step by default) as a PNG (``show_plan``, ``region``: as :func:`plot_frame`;
+    ``mission``: its regions and visit order, :func:`plot_mission`)."""
     fig = new_figure(6.0, 4.8) if world.ndim == 2 else new_figure(6.4, 5.6)
     kw = {"projection": "3d"} if world.ndim == 3 else {}
-    plot_frame(trace, world, step, ax=fig.add_subplot(1, 1, 1, **kw), show_plan=show_plan, region=region)
+    ax = fig.add_subplot(1, 1, 1, **kw)
+    plot_frame(trace, world, step, ax=ax, show_plan=show_plan, region=region)
+    if mission is not None:
+        plot_mission(ax, world, mission, trace, step)
     return save_figure(fig, path)
 
 
@@ -550,11 +609,12 @@ def save_strip(trace: Trace, world: World, path: str | os.PathLike, n_frames: in
     return save_figure(plot_strip(trace, world, n_frames, region=region)["fig"], path)
 
 
-def save_gif(trace: Trace, world: World, path: str | os.PathLike, every: int = 1, fps: int = 6) -> Path:
+def save_gif(trace: Trace, world: World, path: str | os.PathLike, every: int = 1, fps: int = 6, *,
+             mission=None) -> Path:
     """Animate a whole run: one GIF frame per ``every`` steps (and the last step).
 
     Uses matplotlib's animation with the Pillow writer (Pillow comes with
-    matplotlib).
+    matplotlib).  ``mission``: its regions and visit order on every frame.
     """
     check_gif_frames(max(0, len(trace.cells) - 1), every)
     steps = gif_frame_steps(trace, every)
@@ -564,7 +624,10 @@ def save_gif(trace: Trace, world: World, path: str | os.PathLike, every: int = 1
 
     def draw(i: int):
         ax.clear()
-        return list(plot_frame(trace, world, steps[i], ax=ax).values())[1:2]
+        artists = list(plot_frame(trace, world, steps[i], ax=ax).values())[1:2]
+        if mission is not None:
+            plot_mission(ax, world, mission, trace, steps[i])
+        return artists
 
     anim = FuncAnimation(fig, draw, frames=len(steps), blit=False)
     path = Path(path)

@@ -138,6 +138,9 @@ class Trace:
         Counterexample plays: prefix and cycle.
     planner_stats : PlannerStats or None
         Runs of the game planner: strategy periods and fallbacks.
+    mission : dict or None
+        Mission runs (:func:`otg_games.missions.run_mission`): what the run
+        achieved (regions entered in order, visits, justice met, violations).
     rules : dict
         The grid's rules it ran under (``corner_cutting``, ``obstacle_rule``).
     """
@@ -160,6 +163,7 @@ class Trace:
     flight: FlightRecord | None = None
     lasso: LassoRecord | None = None
     planner_stats: PlannerStats | None = None
+    mission: dict | None = None
     rules: dict = field(default_factory=lambda: {"corner_cutting": False, "obstacle_rule": "overlap"})
 
     @property
@@ -211,6 +215,8 @@ class Trace:
             "path_length": round(self.path_length, 6), "seconds": round(self.seconds, 6),
             "planning_seconds": round(self.planning_seconds, 6), "message": self.message, "rules": dict(self.rules),
         }
+        if self.mission is not None:
+            out["mission"] = self.mission
         if self.planner_stats is not None:
             out["strategy_periods"] = self.planner_stats.strategy_periods
             out["fallbacks"] = self.planner_stats.fallbacks

@@ -82,6 +82,8 @@ class MissionCounterexample:
         What the play violates.
     real : bool
         Every environment change of it passes the kind's own rule.
+    words : list of uint64[n_words]
+        The environment's words at each step (what the simulator state is made from).
     """
 
     cells: list[int]
@@ -90,6 +92,7 @@ class MissionCounterexample:
     cycle_start: int
     why: str
     real: bool
+    words: list = field(default_factory=list, repr=False)
 
 
 @dataclass(eq=False)
@@ -500,7 +503,7 @@ def _counterexample(product: MissionProduct, game, priority, env_strategy, entry
     inputs = [int(product.compiled.decode(np.array([product.state[p]]))[1][0]) for _, p in readings]
     cycle_start = -1 if ended else next((i for i, (k, _) in enumerate(readings) if k >= cycle_at), len(readings))
     real = _replays(rule, model, cells, words, explored, [product.vertex[p] for _, p in readings])
-    return MissionCounterexample(cells, obstacles, inputs, cycle_start, why, real)
+    return MissionCounterexample(cells, obstacles, inputs, cycle_start, why, real, words)
 
 
 def _replays(rule, model, cells, words, explored, vertices) -> bool:
