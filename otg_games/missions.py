@@ -244,12 +244,14 @@ def run_mission(world: World, case: CaseSpec, mission: Mission | None = None, *,
         if not n_inputs:
             return 0
         if environment == "adversary" and rng.random() >= ADVERSARY_RANDOM_SHARE:
-            iv = product.find(v, q, TAG_INPUT)
-            if iv >= 0:
-                succ = product.game.successors(iv)
-                best = _worst_for_robot(strategy, succ, memory)
-                if best is not None:
-                    return int(product.compiled.decode(np.array([product.state[best]]))[1][0])
+            every = np.arange(1 << n_inputs, dtype=np.int64)
+            q_new, robot, env = compiled.read(np.full(every.shape[0], q), product.letters[np.full(every.shape[0], v)],
+                                              every)
+            scores = []
+            for k in range(every.shape[0]):
+                pv_k = product.find(v, int(q_new[k])) if not (robot[k] or env[k]) else -1
+                scores.append(-1 if pv_k < 0 else _badness(strategy, pv_k, memory))
+            return int(np.argmax(scores))
         return int(rng.integers(0, 1 << n_inputs))
 
     def read(v: int, q: int) -> tuple[int, int]:

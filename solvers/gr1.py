@@ -205,7 +205,11 @@ def solve_gr1(game: GameGraph, assumptions: Sequence[Any], guarantees: Sequence[
     source = np.repeat(np.arange(n, dtype=np.int64), np.diff(game.indptr))
     rindptr, rindices = game.reverse
     owner, indptr, indices = game.owner, game.indptr, game.indices
-    z = np.ones(n, dtype=bool)
+    # Z starts inside the complement of the environment's attractor of player 0's dead ends: from there the
+    # environment forces a finite play that player 0 loses, whatever the justice sets (a valid upper bound)
+    stuck = (owner == 0) & (np.diff(indptr) == 0)
+    doomed, _, _ = attractor_kernel(owner, indptr, indices, rindptr, rindices, stuck, 1, None)
+    z = ~doomed
     n_g, n_a = len(guarantee), len(assume)
     rank = np.full((n_g, n), _NO_RANK, dtype=np.int32)
     stay = np.zeros((n_g, n), dtype=np.int32)

@@ -423,6 +423,31 @@ class CaseKind:
             raise InputError(str(exc)) from None
         return FaceRule(self, model, face)
 
+    def solve_mission(self, model: "ModelView", compiled: Any, max_vertices: int, max_bytes: int | None
+                      ) -> tuple[bool | None, str, int] | None:
+        """The kind's own way to decide a mission, where it has one (the base kind has none: None).
+
+        :func:`cases.missions.solve_mission` asks first; None sends the
+        mission to the explicit product.
+
+        Parameters
+        ----------
+        model : CaseModel
+            The world and case.
+        compiled : CompiledMission
+            The mission.
+        max_vertices : int
+            Budget of work.
+        max_bytes : int or None
+            Memory ceiling.
+
+        Returns
+        -------
+        tuple or None
+            ``(realizable, reason, work)``, ``realizable`` None for unknown.
+        """
+        return None
+
     # ---------------------------------------------------------------- solving
     def solve_game(self, model: "ModelView", *, method: str = "auto", budget: "Budget | None" = None
                    ) -> "MethodResult":

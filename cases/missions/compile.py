@@ -34,7 +34,8 @@ components, read once per step on the letter of that step (the atoms'
 values after the robot's move and the environment's change):
 
 * ``started`` (2): whether a letter was read (initial conditions hold on the first);
-* the inputs' valuation (``2^k``): what the environment chose this step;
+* the inputs' valuation (``2^k``): what the environment chose this step
+  (kept only when a justice or persistence set reads an input);
 * every flag (2 each) and every internal monitor ("seen", "pending", sequence counters, until);
 * ``memo`` (``2^r``): the atoms the step rules read at the step before.
 
@@ -217,10 +218,28 @@ class CompiledMission:
 
     # ---------------------------------------------------------------- the state's mixed radix
     @property
+    def inputs_kept(self) -> bool:
+        """Whether the state keeps the inputs' valuation: only when a justice or persistence set reads an input.
+
+        Safety and the monitors read the inputs while the letter is read;
+        keeping a valuation nothing reads later would double the product
+        for nothing.
+        """
+        if not self.inputs:
+            return False
+        read_later: set[str] = set()
+        for kind, what in self.assumption_justice + self.guarantee_justice:
+            if kind == "formula":
+                read_later |= what.atoms()
+        for f in self.guarantee_persist:
+            read_later |= f.atoms()
+        return bool(read_later & set(self.inputs))
+
+    @property
     def radix(self) -> list[int]:
-        """The range of every component: started, inputs, flags, monitors, memo."""
-        return [2, 1 << len(self.inputs), *([2] * len(self.flags)), *(mon.size for mon in self.monitors),
-                1 << len(self.memo_atoms)]
+        """The range of every component: started, inputs (when kept), flags, monitors, memo."""
+        return [2, (1 << len(self.inputs)) if self.inputs_kept else 1, *([2] * len(self.flags)),
+                *(mon.size for mon in self.monitors), 1 << len(self.memo_atoms)]
 
     @property
     def n_states(self) -> int:
@@ -290,8 +309,9 @@ class CompiledMission:
         """
         parts = self.decode(q)
         atoms = {name: base[:, k] for k, name in enumerate(self.base_atoms)}
-        for k, name in enumerate(self.inputs):
-            atoms[name] = ((parts[1] >> k) & 1).astype(bool)
+        if self.inputs_kept:
+            for k, name in enumerate(self.inputs):
+                atoms[name] = ((parts[1] >> k) & 1).astype(bool)
         for k, name in enumerate(self.flags):
             atoms[name] = parts[2 + k].astype(bool)
         return atoms
@@ -357,7 +377,8 @@ class CompiledMission:
 
         robot = fails(self.guarantee_init, self.guarantee_now, self.guarantee_next)
         env = fails(self.assumption_init, self.assumption_now, self.assumption_next)
-        q_new = self.encode([np.ones(m, dtype=np.int64), valuation, *new_flags, *new_monitors, memo_now])
+        kept = valuation if self.inputs_kept else np.zeros(m, dtype=np.int64)
+        q_new = self.encode([np.ones(m, dtype=np.int64), kept, *new_flags, *new_monitors, memo_now])
         return q_new, robot, env
 
     def justice(self, side: str, q: np.ndarray, base: np.ndarray) -> list[np.ndarray]:

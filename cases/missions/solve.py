@@ -9,6 +9,9 @@
    before the periods pass :data:`PAPER_SCHEDULE_CAP` moves: a play that
    reaches a longer period unsettled makes the answer *unknown*, never an
    approximation.
+   A kind may decide a mission its own way first
+   (:meth:`cases.CaseKind.solve_mission`: the chasing obstacle's symbolic
+   evasion fixpoint, :mod:`cases.chasers`); it answers None where it does not.
 2. The product with the mission's monitor (:mod:`cases.missions.product`).
 3. The solver of the condition:
 
@@ -364,6 +367,11 @@ def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSIO
         raise MissionError("mission: 'F G' guarantees under 'G F' assumptions make a Streett condition, outside "
                            "GR(1) and this translation; drop the assumptions' liveness or the persistence")
     world, spec = model.world, model.spec
+    own = model.rules.solve_mission(model, compiled, max_vertices, max_bytes)
+    if own is not None:
+        realizable, reason, work = own
+        return MissionResult(realizable, reason, route=f"{model.rules.name}: own method", compiled=compiled,
+                             explored_vertices=int(work), seconds=time.perf_counter() - t0)
     try:
         rule = explicit_rule_of(model)
     except (InputError, NotImplementedError) as exc:
@@ -500,10 +508,29 @@ def _counterexample(product: MissionProduct, game, priority, env_strategy, entry
     occ = np.asarray(rule.occupancy(np.array(words).reshape(-1, explored.n_words)), dtype=bool) if words else \
         np.zeros((0, 0), bool)
     obstacles = [np.flatnonzero(o).tolist() for o in occ]
-    inputs = [int(product.compiled.decode(np.array([product.state[p]]))[1][0]) for _, p in readings]
+    inputs = _valuations(product, readings)
     cycle_start = -1 if ended else next((i for i, (k, _) in enumerate(readings) if k >= cycle_at), len(readings))
     real = _replays(rule, model, cells, words, explored, [product.vertex[p] for _, p in readings])
     return MissionCounterexample(cells, obstacles, inputs, cycle_start, why, real, words)
+
+
+def _valuations(product: MissionProduct, readings) -> list[int]:
+    """The inputs' valuation at every reading of a play: the one whose reading leads to the next state."""
+    compiled = product.compiled
+    k = len(compiled.inputs)
+    if not k:
+        return [0] * len(readings)
+    out = []
+    q_prev = compiled.initial_state
+    every = np.arange(1 << k, dtype=np.int64)
+    for _, p in readings:
+        v = int(product.vertex[p])
+        q_new, robot, env = compiled.read(np.full(every.shape[0], q_prev), product.letters[np.full(every.shape[0], v)],
+                                          every)
+        fits = np.flatnonzero((q_new == product.state[p]) & ~robot & ~env)
+        out.append(int(fits[0]) if fits.shape[0] else -1)
+        q_prev = int(product.state[p])
+    return out
 
 
 def _replays(rule, model, cells, words, explored, vertices) -> bool:
