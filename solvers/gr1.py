@@ -419,6 +419,11 @@ def gr1_parity_game(game: GameGraph, assumptions: Sequence[Any], guarantees: Seq
     -------
     GR1ParityGame
 
+    Raises
+    ------
+    InvalidGameError
+        For a set of the wrong shape, or a product past 2**31 - 1 vertices.
+
     Notes
     -----
     ``|V| * n_a * n_g * 3`` vertices, built by index arithmetic over the

@@ -575,12 +575,12 @@ def _compile_conjunct(c: CompiledMission, side: str, f: Formula, memo: set[str])
             c.monitors.append(Monitor("pending", (body.args[0], visit), 2))
             justice.append(("monitor", len(c.monitors) - 1))
             return
+        if body.next_depth() > 1:
+            raise refuse(body, "nests X (one step ahead at most)")
         bad = _step_rule_ok(body)
         if bad is not None:
             raise refuse(bad, "inside 'G' must be a state formula, 'F p', 'p -> F q' or a step rule with X over "
                               "state formulas")
-        if body.next_depth() > 1:
-            raise refuse(body, "nests X (one step ahead at most)")
         memo.update(_outside_next_atoms(body))
         (c.assumption_next if side == "assumption" else c.guarantee_next).append(body)
         return

@@ -155,6 +155,13 @@ class Mission:
                 "assume": [str(a) for a in self.assumptions], "guarantee": [str(g) for g in self.guarantees]}
 
 
+def _box(value: Any, ndim: int, where: str) -> np.ndarray:
+    try:
+        return check_box(value, ndim, where)
+    except InputError as exc:
+        raise MissionError(str(exc)) from None
+
+
 def _names(value: Any, where: str) -> list[str]:
     if isinstance(value, str):
         value = [value]
@@ -244,7 +251,7 @@ def build_mission(world, *, regions: Mapping[str, Any] | None = None, events: Ma
             raise MissionError(f"{field_name} must be a table, got {value!r}")
         return value
 
-    region_boxes = {name_ok(k, f"{where}.regions.{k}"): check_box(v, ndim, f"{where}.regions.{k}")
+    region_boxes = {name_ok(k, f"{where}.regions.{k}"): _box(v, ndim, f"{where}.regions.{k}")
                     for k, v in table(regions, f"{where}.regions").items()}
     event_specs: dict[str, EventSpec] = {}
     for k, v in table(events, f"{where}.events").items():
@@ -253,14 +260,14 @@ def build_mission(world, *, regions: Mapping[str, Any] | None = None, events: Ma
         if not isinstance(v, Mapping):
             raise MissionError(f"{at} must be a table: {{ obstacle = box }} or {{ mover = k, box = box }}")
         if set(v) == {"obstacle"}:
-            event_specs[k] = EventSpec("obstacle", check_box(v["obstacle"], ndim, f"{at}.obstacle"))
+            event_specs[k] = EventSpec("obstacle", _box(v["obstacle"], ndim, f"{at}.obstacle"))
         elif set(v) == {"mover", "box"}:
             k_mover = v["mover"]
             if not isinstance(k_mover, int) or isinstance(k_mover, bool) or k_mover < 1:
                 raise MissionError(f"{at}.mover must be a mover's number, 1 for the first, got {k_mover!r}")
             if n_movers is not None and k_mover > n_movers:
                 raise MissionError(f"{at}.mover is {k_mover}, but the case has {n_movers} mover(s)")
-            event_specs[k] = EventSpec("mover", check_box(v["box"], ndim, f"{at}.box"), k_mover - 1)
+            event_specs[k] = EventSpec("mover", _box(v["box"], ndim, f"{at}.box"), k_mover - 1)
         else:
             raise MissionError(f"{at} must be {{ obstacle = box }} or {{ mover = k, box = box }}, got keys "
                                f"{sorted(v)}")
