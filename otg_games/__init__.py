@@ -5,8 +5,10 @@ any agent (:class:`GridAgent` with a planner — :class:`WavefrontPlanner`,
 :class:`AStarPlanner`, :class:`GamePlanner` — or the drone,
 :class:`DroneAgent`, and :class:`SynthesizedDroneAgent`, the drone with a
 controller synthesized on its abstraction), traces, verdicts (:func:`solve_case`) and
-counterexamples (:func:`find_counterexample`), and the ``otg`` command
-line.  Plotting lives in :mod:`otg_games.plotting`
+counterexamples (:func:`find_counterexample`), missions (:func:`build_mission`,
+:func:`solve_scenario_mission`, :func:`run_mission`: temporal objectives over
+regions, solved as GR(1) / co-Büchi / parity games and played on the go), and
+the ``otg`` command line.  Plotting lives in :mod:`otg_games.plotting`
 (imported on demand: ``import otg_games`` does not import matplotlib).
 
 >>> from otg_games import get_world, paper_case, run_on_the_go, solve_case
@@ -18,10 +20,12 @@ line.  Plotting lives in :mod:`otg_games.plotting`
 
 from abstraction import GameTooLargeError, Grid, InputError
 from cases import CaseSpec, World, build_world, get_world, list_worlds, load_scenario, paper_case
+from cases.missions import Mission, MissionResult, build_mission
 from otg_games.agents import Agent, AgentStep, AgentView, GridAgent, PlanResult, Stop
 from otg_games.drone.agent import DroneAgent
 from otg_games.drone.synthesized import SynthesizedDroneAgent
 from otg_games.loop import run_on_the_go, simulate
+from otg_games.missions import counterexample_trace, run_mission, solve_scenario_mission
 from otg_games.planners import AStarPlanner, Planner, WavefrontPlanner, get_planner, wavefront_labels
 from otg_games.verdicts.counterexample import Counterexample, find_counterexample
 from otg_games.verdicts.game_planner import GamePlanner
@@ -65,6 +69,12 @@ __all__ = [
     "find_counterexample",
     "Counterexample",
     "GamePlanner",
+    "Mission",
+    "MissionResult",
+    "build_mission",
+    "solve_scenario_mission",
+    "run_mission",
+    "counterexample_trace",
     "InputError",
     "GameTooLargeError",
 ]

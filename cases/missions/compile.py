@@ -27,7 +27,10 @@ assumption's safety or initial condition fails (from that step on it is
 free), or on which some assumption's justice holds only finitely often;
 otherwise every guarantee must hold, and a guarantee's safety condition
 must not fail before an assumption's does (at the same step, the
-environment's failure counts first).
+environment's failure counts first).  ``F G`` guarantees are solved alone (co-Büchi),
+beside ``G F`` guarantees (parity with a counter), or under ``G F``
+assumptions (the environment's generalized Büchi condition, as parity), but
+not all three together (a Streett condition: refused when solved).
 
 The **monitor** is one deterministic automaton, a mixed-radix product of
 components, read once per step on the letter of that step (the atoms'

@@ -22,8 +22,12 @@
    * both: a parity game on the product with a round-robin counter over
      the justice guarantees (priority 3 where a persistence fails, 2 where
      a round ends, 1 otherwise; :func:`solvers.solve_parity`);
-   * ``F G`` guarantees with justice assumptions: refused (that is a Streett
-     condition, outside GR(1) and this translation).
+   * ``F G`` guarantees under justice assumptions (and no justice
+     guarantee): the environment's generalized Büchi condition ("every
+     assumption and a failure of the persistence, infinitely often") as a
+     parity game with a round-robin counter, priority 1 where its round ends;
+   * ``F G`` and ``G F`` guarantees together under justice assumptions:
+     refused (a Streett condition, outside GR(1) and this translation).
 
 Realizable: a strategy with memory (the GR(1) counter, or the parity
 counter) that :class:`MissionStrategy` plays.  Unrealizable: the
@@ -363,9 +367,10 @@ def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSIO
 
     t0 = time.perf_counter()
     compiled = compile_mission(mission)
-    if compiled.guarantee_persist and compiled.assumption_justice:
-        raise MissionError("mission: 'F G' guarantees under 'G F' assumptions make a Streett condition, outside "
-                           "GR(1) and this translation; drop the assumptions' liveness or the persistence")
+    if compiled.guarantee_persist and compiled.assumption_justice and compiled.guarantee_justice:
+        raise MissionError("mission: 'F G' guarantees beside 'G F' guarantees under 'G F' assumptions make a "
+                           "Streett condition, outside GR(1) and this translation; drop the assumptions' liveness, "
+                           "the persistence or the other liveness guarantees")
     world, spec = model.world, model.spec
     own = model.rules.solve_mission(model, compiled, max_vertices, max_bytes)
     if own is not None:
@@ -436,7 +441,18 @@ def _solve_product(product: MissionProduct, compiled: CompiledMission, rule, mod
             counter_game = (pg.game, pg.priority, par.strategy[1], pg.entry(product.initial), pg.vertex_of)
     else:
         rejecting = product.persist_fails()
-        if not guarantee:
+        if assume:
+            # (/\ G F A_i) -> F G P is won by the robot iff the environment fails its generalized Buchi condition
+            # G F A_1 & ... & G F A_m & G F !P: a round-robin counter over those sets, priority 1 where a round ends
+            pg = gr1_parity_game(game, [], [*assume, rejecting])
+            priority = np.where(pg.priority == 2, 1, 0).astype(np.int64)
+            par = solve_parity(pg.game, priority)
+            entry = pg.entry(product.initial)
+            won = bool(par.winner[entry] == 0)
+            route = "parity"
+            strategy = MissionStrategy(product, route, parity=(pg, par.strategy[0])) if won else None
+            counter_game = (pg.game, priority, par.strategy[1], entry, pg.vertex_of)
+        elif not guarantee:
             sol = solve_cobuchi(game, rejecting)
             won = bool(sol.winner[product.initial] == 0)
             route = "cobuchi"

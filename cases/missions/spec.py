@@ -253,6 +253,10 @@ def build_mission(world, *, regions: Mapping[str, Any] | None = None, events: Ma
 
     region_boxes = {name_ok(k, f"{where}.regions.{k}"): _box(v, ndim, f"{where}.regions.{k}")
                     for k, v in table(regions, f"{where}.regions").items()}
+    for k, box in region_boxes.items():
+        if not world.grid.blocked_by_boxes([box]).any():
+            raise MissionError(f"{where}.regions.{k} {box.tolist()} covers no cell of X (it must overlap a cell with "
+                               "positive length on every axis)")
     event_specs: dict[str, EventSpec] = {}
     for k, v in table(events, f"{where}.events").items():
         at = f"{where}.events.{k}"

@@ -116,8 +116,16 @@ def test_the_schema_document_examples_load_and_every_kind_has_one():
     text = (Path(__file__).resolve().parents[2] / "docs" / "scenarios.md").read_text()
     blocks = re.findall(r"```toml\n(.*?)```", text, flags=re.S)
     world = next(b for b in blocks if "[world]" in b).split("[case]")[0]
-    kinds, drones = [], 0
+    kinds, drones, missions = [], 0, 0
+    mover_case = next(b for b in blocks if "[[case.movers]]" in b)
     for block in blocks:
+        if "[mission]" in block:  # every mission example loads in the world with the case-4 example's mover
+            from cases.scenario import scenario_mission  # noqa: F401  (the missions' reader)
+
+            scenario = parse_scenario(tomllib.loads(world + mover_case + block), source="docs/scenarios.md")
+            assert scenario.mission_table is not None
+            missions += 1
+            continue
         if "[drone]" in block:  # the drone table's example: the drone model reads it
             from otg_games.drone.model import DroneParams
 
@@ -128,10 +136,11 @@ def test_the_schema_document_examples_load_and_every_kind_has_one():
         case = block[block.index("[case]"):]
         scenario = parse_scenario(tomllib.loads(world + case), source="docs/scenarios.md")
         kinds.append(scenario.case.kind)
-    assert sorted(kinds) == sorted(CASE_KINDS) and drones == 1
+    assert sorted(kinds) == sorted(CASE_KINDS) and drones == 1 and missions == 9
     for key in ("name", "bounds", "h", "start", "goal", "obstacles", "obstacle_rule", "corner_cutting", "kind",
                 "period", "schedule", "region", "count", "max_total", "box", "step", "psi_max", "theta_max", "v_max",
-                "omega_max", "alpha_max", "a_max", "tau", "substeps"):
+                "omega_max", "alpha_max", "a_max", "tau", "substeps", "reach", "avoid", "sequence", "patrol",
+                "respond", "persist", "finite", "ltl", "guarantee", "assume", "inputs"):
         assert f"`{key}`" in text, key
 
 

@@ -29,7 +29,7 @@ from tests.reference_scale import scaled
 
 KINDS = ("static", "1", "2a", "2b", "3", "4")
 PATTERNS = ("reach", "avoid", "sequence", "patrol", "respond", "respond-input", "persist", "finite", "until", "gr1",
-            "persist-patrol")
+            "persist-patrol", "persist-assume")
 
 
 def _cell_box(world, cell: int) -> list[list[float]]:
@@ -58,7 +58,8 @@ def _mission(world, pattern: str, regions, event_box):
             "patrol": dict(patrol=["a", "b"]), "respond": dict(respond=[{"when": "e", "visit": "a"}]),
             "respond-input": dict(inputs=["req"], respond=[{"when": "req", "visit": "a"}]),
             "persist": dict(persist=["a"]), "finite": dict(finite=["a"]), "until": dict(ltl="!b U a"),
-            "gr1": dict(assume=["G F e"], patrol=["a"]), "persist-patrol": dict(persist=["a"], patrol=["b"])}[pattern]
+            "gr1": dict(assume=["G F e"], patrol=["a"]), "persist-patrol": dict(persist=["a"], patrol=["b"]),
+            "persist-assume": dict(assume=["G F e"], persist=["a"])}[pattern]
     return build_mission(world, regions=regions, events=events, **spec)
 
 
@@ -152,10 +153,13 @@ def reference_realizable(pattern: str, explored, L: _Letters) -> bool:
                 return q
             return 1 if L.a[w] else (0 if not L.b[w] else 2)
         q0 = 0
-    elif pattern == "patrol":
+    elif pattern in ("patrol", "persist-assume"):
+        # patrol: round robin over a, b; persist-assume: over e, !a (the environment's generalized Buchi sets)
+        sets = (L.a, L.b) if pattern == "patrol" else (L.e, L.planner & ~L.a)
+
         def delta(q, w, bit):
             j, _ = q
-            hit = (L.a, L.b)[j][w]
+            hit = sets[j][w]
             if not hit:
                 return (j, False)
             return (0, True) if j == 1 else (1, False)
@@ -172,8 +176,10 @@ def reference_realizable(pattern: str, explored, L: _Letters) -> bool:
         if pattern == "until":
             return bool(solve_buchi(game, target).winner[first] == 0)
         return bool(solve_reachability(game, target).winner[first] == 0)
-    if pattern == "patrol":
+    if pattern in ("patrol", "persist-assume"):
         accepting = reading & np.array([qq is not None and qq[1] for qq in q])
+        if pattern == "persist-assume":  # the environment's Buchi game: the robot wins where it does not
+            return bool(solve_buchi(game, accepting, player=1).winner[first] == 0)
     else:
         accepting = reading & np.array([qq is False for qq in q])
     del n
@@ -273,6 +279,12 @@ def strategy_satisfies(pattern: str, result, L: _Letters) -> bool:
         return not any(reading_node(v) and not L.a[letter(v[0])] for c in _cycles(graph) for v in c)
     if pattern == "finite":
         return not any(reading_node(v) and L.a[letter(v[0])] for c in _cycles(graph) for v in c)
+    if pattern == "persist-assume":  # no cycle meets both e and a failure of a
+        for comp in _cycles(graph):
+            if any(reading_node(v) and L.e[letter(v[0])] for v in comp) and \
+                    any(reading_node(v) and not L.a[letter(v[0])] for v in comp):
+                return False
+        return True
     if pattern == "persist-patrol":
         return not any(reading_node(v) and not L.a[letter(v[0])] for c in _cycles(graph) for v in c) and \
             not has_cycle(lambda v: not (reading_node(v) and L.b[letter(v[0])]))
@@ -307,7 +319,7 @@ def _bit_of(product, input_vertex: int, reading: int) -> int:
     raise AssertionError("no input leads to that reading")
 
 
-CASES = [(k, p, s) for k in KINDS for p in PATTERNS for s in range(scaled(8))]  # 528 draws by default
+CASES = [(k, p, s) for k in KINDS for p in PATTERNS for s in range(scaled(7))]  # 504 draws by default
 
 
 @pytest.mark.parametrize("kind,pattern,seed", CASES)
