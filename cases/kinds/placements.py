@@ -324,6 +324,10 @@ class AppearingKind(CaseKind):
                              once=not self.accumulates and not self.changes_for_ever,
                              off_covered=not self.uses_region).bind(self, model)
 
+    #: Each successor of an environment vertex of the explicit rule is one set of new cells, all equally likely
+    #: under the simulator's draw (``rng.choice(..., replace=False)``): the explicit game is the random model.
+    uniform_explicit_draws = True
+
     def markov_reason(self, model) -> str:
         """"" where obstacles appear in R; case 3's candidates depend on the covered path.
 

@@ -33,9 +33,11 @@ robot may stand, and for fresh placements two disjoint draws that lead it
 home).  Under a schedule whose periods grow (the paper's T <- T * i),
 where the schedule matters (2a, 2b), the model goes by rounds instead, a
 whole period per step (:mod:`otg_games.probability.rounds`,
-``method="rounds"``).  Cases whose random process is not a finite Markov
-model over the game states (3: candidates depend on the covered path; 4:
-continuous steps) are refused.
+``method="rounds"``).  Case 3, whose candidates depend on the covered
+path, is a finite Markov model over the explicit game's states, which keep
+it (:mod:`otg_games.probability.explored`, ``method="explicit-mdp"``,
+refused with its size past the budget); case 4 (continuous steps) is
+refused.
 """
 
 from __future__ import annotations
@@ -259,7 +261,16 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
                                iterations=0, method="never-blocked", reason=reason)
     rules = model.rules
     if rules.markov_reason(model):
-        raise UnsupportedParameterError(rules.markov_reason(model))
+        if not getattr(rules, "uniform_explicit_draws", False):
+            raise UnsupportedParameterError(rules.markov_reason(model))
+        if horizon is not None:
+            raise UnsupportedParameterError(f"{rules.markov_reason(model)}; its exact model on the explicit game "
+                                            "(the covered path in the state) answers 'eventually' only: drop "
+                                            "--horizon")
+        from otg_games.probability.explored import explored_probability
+
+        return explored_probability(world, case, model, planner=planner, eps=eps,
+                                    max_bytes=DEFAULT_MAX_BYTES if max_gib is None else int(max_gib * 1024**3))
     env = rules.game_face(model)
     if len(env.components) > 1:
         raise UnsupportedParameterError(f"{rules.title}: several independent random components are not modelled")

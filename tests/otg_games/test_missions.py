@@ -156,3 +156,22 @@ def test_cli_refusals(tmp_path, capsys, args, message):
     path.write_text(SCENARIO)
     assert otg([a.replace("{p}", str(path)) for a in args]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_environment_safety_assumptions_are_honoured_strictly():
+    # a one-cell-wide corridor (y 0.8..1.2 above a wall) where case 2a may drop an obstacle every period
+    world = build_world([[0, 2.0], [0, 1.2]], 0.2, [0.2, 0.2], [1.8, 0.2], [[[0.8, 1.2], [0.0, 0.8]]])
+    spec = build_case_spec(world, "2a", region=[[0.8, 1.2], [0.8, 1.2]], count=1)
+    regions = {"far": [[1.6, 2.0], [0.0, 0.4]]}
+    events = {"blocks": {"obstacle": [[0.8, 1.2], [0.8, 1.2]]}}
+    plain = solve_scenario_mission(world, spec, build_mission(world, regions=regions, events=events, reach=["far"]))
+    assert plain.realizable is False and plain.counterexample.real
+    # assumed never to block: realizable; assumed to block only right after it did not (a step rule): still not
+    never = build_mission(world, regions=regions, events=events, assume=["G !blocks"], reach=["far"])
+    assert solve_scenario_mission(world, spec, never).realizable is True
+    alternating = build_mission(world, regions=regions, events=events, assume=["G (blocks -> X !blocks)"],
+                                reach=["far"])
+    assert solve_scenario_mission(world, spec, alternating).realizable is True
+    # an initial assumption that fails at once: the robot wins every play
+    false_start = build_mission(world, regions=regions, events=events, assume=["blocks"], reach=["far"])
+    assert solve_scenario_mission(world, spec, false_start).realizable is True

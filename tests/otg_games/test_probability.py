@@ -7,7 +7,7 @@ import itertools
 import numpy as np
 import pytest
 
-from abstraction import UnsupportedParameterError, grid_distances, neighbour_table
+from abstraction import InputError, UnsupportedParameterError, grid_distances, neighbour_table
 from cases import build_case, build_case_spec, get_world, paper_case
 from otg_games.planners import WavefrontPlanner
 from otg_games.probability.exact import case_probability
@@ -64,15 +64,15 @@ def test_the_paper_2d_case_2a_probability_is_bracketed_and_bounded_in_time():
     assert case_probability(w, spec, horizon=10).probability == 0.0    # 43 moves at least
 
 
-@pytest.mark.parametrize("kind, words", [("3", "covered path"), ("4", "not a finite Markov model")])
-def test_kinds_without_a_finite_markov_model_are_refused(kind, words):
+def test_case_4_has_no_finite_markov_model_and_case_3_keeps_its_covered_path():
     w = get_world("paper-2d")
-    with pytest.raises(UnsupportedParameterError, match=words):
-        case_probability(w, paper_case(kind, w, count=1, max_total=1) if kind == "3" else paper_case(kind, w),
-                         method="mdp")
-    if kind == "3":  # not surely winnable: auto falls through to the same refusal
-        with pytest.raises(UnsupportedParameterError, match=words):
-            case_probability(w, paper_case(kind, w))
+    with pytest.raises(UnsupportedParameterError, match="not a finite Markov model"):
+        case_probability(w, paper_case("4", w), method="mdp")
+    # case 3's model keeps the covered path on the explicit game (tests/otg_games/test_probability_explored.py)
+    r = case_probability(w, paper_case("3", w, count=1, max_total=1), method="mdp")
+    assert r.method == "explicit-mdp" and r.probability == 1.0 and r.states > 100_000
+    with pytest.raises(InputError, match="11,740,764 sets"):  # the paper's count of 3 anywhere: refused by its size
+        case_probability(w, paper_case("3", w), method="mdp")
 
 
 def test_the_paper_schedule_goes_by_rounds():
