@@ -94,8 +94,8 @@ def _finite(compiled) -> bool:
     """Only "eventually" goals (reach, sequence, until) and nothing to keep: done once all are met."""
     return (not compiled.assumption_justice and not compiled.guarantee_now and not compiled.guarantee_next
             and not compiled.guarantee_persist and bool(compiled.guarantee_justice)
-            and all(kind == "monitor" and compiled.monitors[k].kind in ("seen", "sequence", "until")
-                    for kind, k in compiled.guarantee_justice))
+            and all(how == "monitor" and compiled.monitors[k].shape in ("seen", "sequence", "until")
+                    for how, k in compiled.guarantee_justice))
 
 
 class _Reporter:
@@ -135,15 +135,15 @@ class _Reporter:
 
 
 def _justice_text(compiled, k: int) -> str:
-    kind, what = compiled.guarantee_justice[k]
-    if kind == "formula":
+    how, what = compiled.guarantee_justice[k]
+    if how == "formula":
         return f"G F {what}"
     mon = compiled.monitors[what]
-    if mon.kind == "pending":
+    if mon.shape == "pending":
         return f"G ({mon.parts[0]} -> F {mon.parts[1]})"
-    if mon.kind == "seen":
+    if mon.shape == "seen":
         return f"F {mon.parts[0]}"
-    if mon.kind == "sequence":
+    if mon.shape == "sequence":
         return "F (" + " then ".join(str(p) for p in mon.parts) + ")"
     return f"{mon.parts[0]} U {mon.parts[1]}"
 

@@ -117,14 +117,14 @@ class Monitor:
 
     Attributes
     ----------
-    kind : {"seen", "pending", "sequence", "until"}
+    shape : {"seen", "pending", "sequence", "until"}
     parts : tuple of Formula
         seen: (p,); pending: (when, visit); sequence: (p1, ..., pk); until: (p, q).
     size : int
         Its states.
     """
 
-    kind: str
+    shape: str
     parts: tuple[Formula, ...]
     size: int
 
@@ -145,11 +145,11 @@ class Monitor:
         int64[m]
         """
         v = [evaluate(p, atoms, m) for p in self.parts]
-        if self.kind == "seen":
+        if self.shape == "seen":
             return (state.astype(bool) | v[0]).astype(np.int64)
-        if self.kind == "pending":
+        if self.shape == "pending":
             return (~v[1] & (state.astype(bool) | v[0])).astype(np.int64)
-        if self.kind == "sequence":
+        if self.shape == "sequence":
             out = state.copy()
             for k in range(len(v)):  # several steps of the sequence may hold at once
                 out = np.where((out == k) & v[k], k + 1, out)
@@ -169,11 +169,11 @@ class Monitor:
         -------
         bool[m]
         """
-        if self.kind == "seen":
+        if self.shape == "seen":
             return state == 1
-        if self.kind == "pending":
+        if self.shape == "pending":
             return state == 0
-        if self.kind == "sequence":
+        if self.shape == "sequence":
             return state == self.size - 1
         return state == 1
 
@@ -231,8 +231,8 @@ class CompiledMission:
         if not self.inputs:
             return False
         read_later: set[str] = set()
-        for kind, what in self.assumption_justice + self.guarantee_justice:
-            if kind == "formula":
+        for how, what in self.assumption_justice + self.guarantee_justice:
+            if how == "formula":
                 read_later |= what.atoms()
         for f in self.guarantee_persist:
             read_later |= f.atoms()
@@ -405,8 +405,8 @@ class CompiledMission:
         parts = self.decode(q)
         nf = len(self.flags)
         out = []
-        for kind, what in entries:
-            if kind == "formula":
+        for how, what in entries:
+            if how == "formula":
                 out.append(evaluate(what, atoms, q.shape[0]))
             else:
                 out.append(self.monitors[what].accepting(parts[2 + nf + what]))

@@ -215,20 +215,20 @@ class _Parser:
         tok = self.peek()
         if tok is None:
             raise self.fail("expected a formula")
-        kind, value, _ = tok
-        if kind == "op" and value in ("!", "G", "F", "X"):
+        tag, value, _ = tok
+        if tag == "op" and value in ("!", "G", "F", "X"):
             self.i += 1
             return Formula(value, (self.unary(),))
-        if kind == "op" and value == "(":
+        if tag == "op" and value == "(":
             self.i += 1
             inner = self.formula()
             if not self.take(")"):
                 raise self.fail("expected ')'")
             return inner
-        if kind == "const":
+        if tag == "const":
             self.i += 1
             return Formula(value)
-        if kind == "atom":
+        if tag == "atom":
             self.i += 1
             return Formula("atom", name=value)
         raise self.fail(f"unexpected {value!r}")

@@ -44,7 +44,7 @@ def test_shapes_land_where_they_belong():
     assert [str(f) for f in c.guarantee_init] == ["a"]
     assert [str(f) for f in c.guarantee_now] == ["!c"]
     assert [str(f) for f in c.guarantee_next] == ["a -> (X !a)"]
-    assert [m.kind for m in c.monitors] == ["seen", "sequence", "until", "pending"]
+    assert [m.shape for m in c.monitors] == ["seen", "sequence", "until", "pending"]
     assert len(c.guarantee_justice) == 5 and c.memo_atoms == ["a"]
     assert [str(f) for f in c.guarantee_persist] == ["b"]
 
