@@ -162,7 +162,7 @@ def _add_scenario_args(p: argparse.ArgumentParser, *, uses_seed: bool = True) ->
 def _add_mission_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mission", type=Path, default=None, metavar="TOML",
                    help="a file with a [mission] table: solve or play that mission instead of the scenario's own "
-                        "[mission] (default: the scenario's, or reach the goal); docs/scenarios.md, section Missions")
+                        "[mission] (docs/scenarios.md) (default: the scenario's, or reach the goal)")
 
 
 def _mission(args: argparse.Namespace, world, spec):
@@ -219,15 +219,15 @@ def _build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="run the on-the-go loop (Algorithm 1) once")
     _add_scenario_args(p)
     p.add_argument("--planner", choices=("wavefront", "astar", "game"), default=None,
-                   help="the paper's wavefront, A* (octile), or the game's winning strategy (default: wavefront; "
-                        "game when the scenario has a mission, which only the game's strategy plays)")
+                   help="the paper's wavefront, A* (octile), or the game's winning strategy (default: wavefront); "
+                        "a run with a mission is played by the game's strategy, its only planner")
     p.add_argument("--max-steps", type=_positive, default=2000,
                    help="step budget; an infinite mission runs for exactly this many steps (default: 2000)")
     _add_mission_args(p)
     p.add_argument("--environment", choices=("random", "adversary"), default=None,
-                   help="with a mission: the kind's random simulator and random inputs (default), or an adversary "
-                        "that takes, at every change and input, the legal move worst for the robot's next "
-                        "guarantee (a fifth of its moves at random, so liveness assumptions hold)")
+                   help="with a mission: the kind's random simulator and random inputs, or an adversary that takes, "
+                        "at every change and input, the legal move worst for the robot's next guarantee (a fifth of "
+                        "its moves at random, so liveness assumptions hold) (default: random)")
     p.add_argument("--trace", type=Path, default=None, metavar="FILE", help="write the trace as JSON")
     p.add_argument("--plot", type=Path, default=None, metavar="PNG", help="draw the final frame")
     p.add_argument("--gif", type=Path, default=None, metavar="GIF", help="animate the run")

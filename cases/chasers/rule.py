@@ -196,6 +196,15 @@ class ChaserRule:
         occ[np.repeat(np.arange(pos.shape[0]), self.cells.shape[1]), self.cells[pos].reshape(-1)] = True
         return occ
 
+    def changes_until_settled(self) -> None:
+        """None: the block never settles (it may always move again).
+
+        Returns
+        -------
+        None
+        """
+        return None
+
     def mover_occupancy(self, words: np.ndarray, i: int) -> np.ndarray:
         """bool[m, n_cells]: the block's cells (it is mover 0).
 

@@ -218,6 +218,28 @@ class PlacementRule(RealRule):
         occ[:, self.cells] = bits[:, : self.p]
         return occ
 
+    def changes_until_settled(self) -> int | None:
+        """The most changes before every play's state is :meth:`settled` (None: it may never settle).
+
+        Static: 0; case 1: 1; 2b and 3: each change adds ``min(count, room)``
+        cells while enough can appear, so ``ceil(cap / count)`` changes reach
+        the cap (a hint: where candidates run out first, for instance case 3
+        off a long covered path, plays may stay unsettled longer, and the
+        mission solver, which checks every play, answers unknown); 2a: None
+        (its fresh draws never settle).
+
+        Returns
+        -------
+        int or None
+        """
+        if self.static:
+            return 0
+        if self.once:
+            return 1
+        if self.accumulates and self.max_total is not None:
+            return -(-min(self.max_total, self.p) // self.count)
+        return None
+
     def settled(self, words: np.ndarray) -> np.ndarray:
         """bool[m]: no change can ever alter the state (static; case 1 after its change; the cap reached).
 

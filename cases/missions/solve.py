@@ -320,10 +320,24 @@ def mission_letters(model, rule, explored: ExploredGame, compiled: CompiledMissi
     return out
 
 
-def _phases(model, schedule: str, period: int):
+def _phases(rule, schedule: str, period: int):
+    """The phase table of a mission's game: every period whole (None: the paper's cannot be, the reason second)."""
     if schedule == "constant":
-        return build_phases(period, "constant", period)
-    return build_phases(period, "paper", PAPER_SCHEDULE_CAP)
+        return build_phases(period, "constant", period), ""
+    limit = getattr(rule, "changes_until_settled", None)
+    changes = limit() if callable(limit) else -1
+    if changes is None:
+        return None, "this environment never settles"
+    if changes < 0:  # the rule does not say: keep periods up to the cap, and check what the plays reach
+        return build_phases(period, "paper", PAPER_SCHEDULE_CAP), ""
+    lengths, length = [], period
+    for i in range(1, changes + 1):  # the periods before the last change: T, T, 2T, 6T, ...
+        lengths.append(length)
+        length *= i
+    cap = (max(lengths) if lengths else period) + 1
+    if cap > PAPER_SCHEDULE_CAP:
+        return None, f"it settles only after {changes} changes, past periods of {PAPER_SCHEDULE_CAP} moves"
+    return build_phases(period, "paper", cap), ""
 
 
 def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSION_VERTICES,
@@ -386,7 +400,11 @@ def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSIO
         if e.what == "mover" and not callable(getattr(rule, "mover_occupancy", None)):
             raise MissionError(f"mission.events.{name}: {model.rules.title} does not say where its movers are "
                                "(its rule has no mover_occupancy); use an obstacle event instead")
-    phases = _phases(model, spec.schedule, spec.period)
+    phases, why_not = _phases(rule, spec.schedule, spec.period)
+    if phases is None:
+        return MissionResult(None, f"under the paper's schedule the periods grow without bound (T <- T * i) and {why_not}, "
+                                   "so the mission's game is infinite; solve it under the constant schedule",
+                             compiled=compiled, seconds=time.perf_counter() - t0)
     try:
         explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None, phases,
                                 max_states=max_vertices, max_bytes=max_bytes)

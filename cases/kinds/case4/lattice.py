@@ -472,6 +472,15 @@ class MoverRule(RealRule):
             occ[np.repeat(np.arange(m), cells.shape[1]), cells.reshape(-1)] = True
         return occ[:, : self.n_cells]
 
+    def changes_until_settled(self) -> int | None:
+        """0 when no mover can ever move, else None (movers never settle).
+
+        Returns
+        -------
+        int or None
+        """
+        return 0 if self._still else None
+
     def mover_occupancy(self, words: np.ndarray, i: int) -> np.ndarray:
         """bool[m, n_cells]: the cells mover ``i``'s box blocks in each state (a mission's mover events).
 
