@@ -60,10 +60,13 @@ from cases.missions.spec import Mission, MissionError
 from solvers import GR1Solution, NO_MOVE, gr1_parity_game, solve_cobuchi, solve_gr1, solve_parity
 
 __all__ = ["MissionResult", "MissionStrategy", "MissionCounterexample", "solve_mission", "mission_letters",
+           "mission_phases",
            "PAPER_SCHEDULE_CAP", "DEFAULT_MISSION_VERTICES"]
 
 #: Under the paper's schedule, periods up to this many moves are kept whole.
 PAPER_SCHEDULE_CAP = 1024
+#: Changes tried beyond the rule's count to settle (its candidates may run out before its cap).
+_EXTRA_CHANGES = 1
 #: Default budget of vertices, for the explored game and for the product each.
 DEFAULT_MISSION_VERTICES = 20_000_000
 #: Bytes per product vertex while building and solving it (rows, hash table, edges, the solver's arrays).
@@ -320,8 +323,40 @@ def mission_letters(model, rule, explored: ExploredGame, compiled: CompiledMissi
     return out
 
 
-def _phases(rule, schedule: str, period: int):
-    """The phase table of a mission's game: every period whole (None: the paper's cannot be, the reason second)."""
+def _unsettled_tail(explored) -> bool:
+    """Some play reaches the last period type (not kept whole) with an environment that can still change."""
+    planner = np.flatnonzero(explored.kind(np.arange(explored.n_vertices)) == VERTEX_PLANNER)
+    phase = explored.phase(planner)
+    return bool(((phase != explored.phases.settled) & (phase >= explored.phases.offset[-1])).any())
+
+
+def mission_phases(rule, schedule: str, period: int, *, extra_changes: int = 0):
+    """The phase table of a mission's game: every period kept whole (no compression, no merged tail that matters).
+
+    Parameters
+    ----------
+    rule : object
+        The explicit rule (its optional ``changes_until_settled()`` says how
+        many changes it takes the environment to settle).
+    schedule : {"constant", "paper"}
+        The schedule.
+    period : int
+        The first period T.
+    extra_changes : int
+        Keep this many more periods whole than the rule says it needs.
+
+    Returns
+    -------
+    phases : PhaseTable or None
+        None: the paper's periods cannot be kept whole for this environment.
+    why : str
+        Why not ("" otherwise).
+
+    Examples
+    --------
+    >>> mission_phases(None, "constant", 3)[0].n_phases       # three moves a period, and "settled"
+    4
+    """
     if schedule == "constant":
         return build_phases(period, "constant", period), ""
     limit = getattr(rule, "changes_until_settled", None)
@@ -330,6 +365,7 @@ def _phases(rule, schedule: str, period: int):
         return None, "this environment never settles"
     if changes < 0:  # the rule does not say: keep periods up to the cap, and check what the plays reach
         return build_phases(period, "paper", PAPER_SCHEDULE_CAP), ""
+    changes += extra_changes
     lengths, length = [], period
     for i in range(1, changes + 1):  # the periods before the last change: T, T, 2T, 6T, ...
         lengths.append(length)
@@ -400,28 +436,29 @@ def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSIO
         if e.what == "mover" and not callable(getattr(rule, "mover_occupancy", None)):
             raise MissionError(f"mission.events.{name}: {model.rules.title} does not say where its movers are "
                                "(its rule has no mover_occupancy); use an obstacle event instead")
-    phases, why_not = _phases(rule, spec.schedule, spec.period)
-    if phases is None:
-        return MissionResult(None, f"under the paper's schedule the periods grow without bound (T <- T * i) and {why_not}, "
-                                   "so the mission's game is infinite; solve it under the constant schedule",
-                             compiled=compiled, seconds=time.perf_counter() - t0)
-    try:
-        explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None, phases,
-                                max_states=max_vertices, max_bytes=max_bytes)
-    except ExplorationBudgetExceeded as exc:
-        return MissionResult(None, f"the scenario's game passed its budget of {max_vertices:,} vertices "
-                                   f"({exc.explored:,} found)", compiled=compiled,
-                             explored_vertices=exc.explored, seconds=time.perf_counter() - t0)
-    if spec.schedule == "paper":
-        planner = np.flatnonzero(explored.kind(np.arange(explored.n_vertices)) == VERTEX_PLANNER)
-        phase = explored.phase(planner)
-        tail = explored.phases.offset[-1]
-        unsettled_tail = (phase != explored.phases.settled) & (phase >= tail)
-        if unsettled_tail.any():
+    explored = None
+    for extra in range(_EXTRA_CHANGES + 1):
+        # the rule's count of changes to settle is a hint (candidates may run out first): a few more are tried
+        phases, why_not = mission_phases(rule, spec.schedule, spec.period, extra_changes=extra)
+        if phases is None:
+            return MissionResult(None, f"under the paper's schedule the periods grow without bound (T <- T * i) and "
+                                       f"{why_not}, so the mission's game is infinite; solve it under the constant "
+                                       "schedule", compiled=compiled, seconds=time.perf_counter() - t0,
+                                 explored_vertices=0 if explored is None else explored.n_vertices)
+        try:
+            explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None, phases,
+                                    max_states=max_vertices, max_bytes=max_bytes)
+        except ExplorationBudgetExceeded as exc:
+            return MissionResult(None, f"the scenario's game passed its budget of {max_vertices:,} vertices "
+                                       f"({exc.explored:,} found)", compiled=compiled,
+                                 explored_vertices=exc.explored, seconds=time.perf_counter() - t0)
+        if spec.schedule != "paper" or not _unsettled_tail(explored):
+            break
+        if extra == _EXTRA_CHANGES or not callable(getattr(rule, "changes_until_settled", None)):
             return MissionResult(None, "under the paper's schedule the periods grow without bound (T <- T * i) and "
-                                       f"this environment has not settled when they pass {PAPER_SCHEDULE_CAP} "
-                                       "moves, so the mission's game is infinite; solve it under the constant "
-                                       "schedule", compiled=compiled, explored_vertices=explored.n_vertices,
+                                       "this environment has not settled when its periods are no longer kept whole, "
+                                       "so the mission's game is infinite; solve it under the constant schedule",
+                                 compiled=compiled, explored_vertices=explored.n_vertices,
                                  seconds=time.perf_counter() - t0)
     letters = mission_letters(model, rule, explored, compiled)
     budget = max_vertices if max_bytes is None else min(max_vertices, max_bytes // _PRODUCT_BYTES_PER_VERTEX)

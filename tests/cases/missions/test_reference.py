@@ -19,10 +19,10 @@ import numpy as np
 import pytest
 
 from abstraction.exploration import VERTEX_PLANNER, explore_game
-from abstraction.phases import build_phases
 from cases import build_case
 from cases.methods.explicit import explicit_rule_of
 from cases.missions import build_mission, solve_mission
+from cases.missions.solve import mission_phases
 from solvers import GameGraph, solve_buchi, solve_cobuchi, solve_parity, solve_reachability, solve_safety
 from tests.cases.tiny_cases import random_tiny_case
 from tests.reference_scale import scaled
@@ -36,10 +36,10 @@ def _cell_box(world, cell: int) -> list[list[float]]:
     return world.grid.cell_box(int(cell)).tolist()
 
 
-def _draw(rng: np.random.Generator, kind: str):
-    """A tiny scenario (constant schedule), two region cells a and b, an obstacle event box e, and a pattern."""
+def _draw(rng: np.random.Generator, kind: str, schedule: str = "constant"):
+    """A tiny scenario, two region cells a and b, an obstacle event box e, and a pattern."""
     for _ in range(30):
-        drawn = random_tiny_case(rng, kind, "constant", max_x=3, max_y=3)
+        drawn = random_tiny_case(rng, kind, schedule, max_x=3, max_y=3)
         if drawn is None:
             continue
         world, spec = drawn
@@ -322,19 +322,17 @@ def _bit_of(product, input_vertex: int, reading: int) -> int:
 CASES = [(k, p, s) for k in KINDS for p in PATTERNS for s in range(scaled(7))]  # 504 draws by default
 
 
-@pytest.mark.parametrize("kind,pattern,seed", CASES)
-def test_mission_matches_the_reference(kind, pattern, seed):
-    rng = np.random.default_rng([KINDS.index(kind), PATTERNS.index(pattern), seed, 25])
-    drawn = _draw(rng, kind)
-    if drawn is None:
-        pytest.skip("no tiny world drawn")
-    world, spec, regions, event_box = drawn
+def _check(world, spec, regions, event_box, pattern, kind):
     model = build_case(world, spec)
     mission = _mission(world, pattern, regions, event_box)
     result = solve_mission(model, mission)
     rule = explicit_rule_of(model)
-    explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None,
-                            build_phases(spec.period, "constant", spec.period), max_states=10**7)
+    phases, _ = mission_phases(rule, spec.schedule, spec.period)
+    if result.realizable is None:  # only the paper's schedule may leave it open, and it says why
+        assert spec.schedule == "paper" and "grow without bound" in result.reason, result.reason
+        return
+    explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None, phases,
+                            max_states=10**7)
     letters = _Letters(world, rule, explored, regions, event_box)
     expected = reference_realizable(pattern, explored, letters)
     assert result.realizable == expected, (pattern, kind, result.reason)
@@ -342,3 +340,26 @@ def test_mission_matches_the_reference(kind, pattern, seed):
         assert strategy_satisfies(pattern, result, letters), (pattern, kind)
     else:
         assert result.counterexample is not None and result.counterexample.real
+
+
+@pytest.mark.parametrize("kind,pattern,seed", CASES)
+def test_mission_matches_the_reference(kind, pattern, seed):
+    rng = np.random.default_rng([KINDS.index(kind), PATTERNS.index(pattern), seed, 25])
+    drawn = _draw(rng, kind)
+    if drawn is None:
+        pytest.skip("no tiny world drawn")
+    _check(*drawn, pattern, kind)
+
+
+SETTLING = ("static", "1", "2b", "3")
+PAPER_CASES = [(k, p, s) for k in SETTLING for p in PATTERNS for s in range(scaled(2))]  # 96 draws by default
+
+
+@pytest.mark.parametrize("kind,pattern,seed", PAPER_CASES)
+def test_mission_matches_the_reference_under_the_papers_schedule(kind, pattern, seed):
+    """Kinds whose environment settles: the paper's growing periods kept whole up to the last change."""
+    rng = np.random.default_rng([KINDS.index(kind), PATTERNS.index(pattern), seed, 26])
+    drawn = _draw(rng, kind, "paper")
+    if drawn is None:
+        pytest.skip("no tiny world drawn")
+    _check(*drawn, pattern, kind)
