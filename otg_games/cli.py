@@ -177,9 +177,12 @@ def _mission(args: argparse.Namespace, world, spec):
 def _mission_line(result, world_name: str, kind: str) -> str:
     out = result.summary()
     head = {True: "realizable", False: "NOT realizable", None: f"UNKNOWN ({out['reason']})"}[out["realizable"]]
-    return (f"{world_name} case {kind}, mission {out.get('mission', '')}: {head} ({out['product_vertices']:,} "
-            f"product vertices over {out['explored_vertices']:,} game vertices, {out['monitor_states']:,} monitor "
-            f"states; {out['route'] or 'not solved'}, {out['seconds']:.3f} s)")
+    if not out["product_vertices"]:  # decided without a product: the registry's methods, or the kind's own
+        how = f"{out['route'] or 'not solved'}, {out['seconds']:.3f} s"
+    else:
+        how = (f"{out['product_vertices']:,} product vertices over {out['explored_vertices']:,} game vertices, "
+               f"{out['monitor_states']:,} monitor states; {out['route']}, {out['seconds']:.3f} s")
+    return f"{world_name} case {kind}, mission {out.get('mission', '')}: {head} ({how})"
 
 
 def _drone_table(world_or_toml: str) -> dict | None:
@@ -497,7 +500,7 @@ def _simulate_mission(args: argparse.Namespace, world, spec, mission) -> int:
                          "only reaches the goal")
     if args.kinodynamic:
         raise InputError("--kinodynamic flies the drone to the goal; a mission is played on the grid")
-    result = solve_scenario_mission(world, spec, mission, max_gib=args.max_gib)
+    result = solve_scenario_mission(world, spec, mission, max_gib=args.max_gib, playable=True)
     if result.realizable is not True:
         raise InputError(f"the mission has no strategy to play: {_mission_line(result, world.name, spec.kind)}")
     trace = run_mission(world, spec, result=result, seed=args.seed, max_steps=args.max_steps,
@@ -688,7 +691,7 @@ def _cmd_counterexample(args: argparse.Namespace) -> int:
 def _mission_counterexample(args: argparse.Namespace, world, spec, mission) -> int:
     from otg_games.missions import counterexample_trace, solve_scenario_mission
 
-    result = solve_scenario_mission(world, spec, mission, max_gib=args.max_gib)
+    result = solve_scenario_mission(world, spec, mission, max_gib=args.max_gib, playable=True)
     line = _mission_line(result, world.name, spec.kind)
     if result.realizable is not False:
         if args.json:

@@ -53,7 +53,7 @@ MISSION_ENVIRONMENTS = ("random", "adversary")
 
 
 def solve_scenario_mission(world: World, case: CaseSpec, mission: Mission, *, max_gib: float | None = None,
-                           max_work: int | None = None) -> MissionResult:
+                           max_work: int | None = None, playable: bool = False) -> MissionResult:
     """Decide ``mission`` on the scenario (``world``, ``case``).
 
     Parameters
@@ -68,6 +68,10 @@ def solve_scenario_mission(world: World, case: CaseSpec, mission: Mission, *, ma
         Memory ceiling in GiB (default 4).
     max_work : int, optional
         Budget of vertices (default :data:`cases.missions.solve.DEFAULT_MISSION_VERTICES`).
+    playable : bool
+        Decide on the explicit product, whose strategy :func:`run_mission`
+        plays, also for ``F goal`` (which the kind's methods decide faster,
+        without a mission strategy).
 
     Returns
     -------
@@ -87,7 +91,7 @@ def solve_scenario_mission(world: World, case: CaseSpec, mission: Mission, *, ma
     model = build_case(world, case)
     max_bytes = int((4.0 if max_gib is None else max_gib) * 2**30)
     budget = DEFAULT_MISSION_VERTICES if max_work is None else check_whole_number(max_work, "max_work")
-    return solve_mission(model, mission, max_vertices=budget, max_bytes=max_bytes)
+    return solve_mission(model, mission, max_vertices=budget, max_bytes=max_bytes, use_registry=not playable)
 
 
 def _finite(compiled) -> bool:
@@ -200,7 +204,10 @@ def run_mission(world: World, case: CaseSpec, mission: Mission | None = None, *,
     if result is None:
         if mission is None:
             raise InputError("run_mission needs a mission or a solved result")
-        result = solve_scenario_mission(world, case, mission, max_gib=max_gib)
+        result = solve_scenario_mission(world, case, mission, max_gib=max_gib, playable=True)
+    elif result.realizable and result.strategy is None and result.compiled is not None:
+        # decided by the reachability methods (F goal): the explicit product gives the strategy to play
+        result = solve_scenario_mission(world, case, result.compiled.mission, max_gib=max_gib, playable=True)
     if result.realizable is not True or result.strategy is None:
         raise InputError(f"the mission has no strategy to play: {result.reason}")
     strategy = result.strategy

@@ -9,7 +9,9 @@
    before the periods pass :data:`PAPER_SCHEDULE_CAP` moves: a play that
    reaches a longer period unsettled makes the answer *unknown*, never an
    approximation.
-   A kind may decide a mission its own way first
+   ``F goal`` alone is the case's reachability game: the kind's solving
+   methods decide it (:mod:`cases.methods`, both schedules, past the
+   explicit game).  A kind may decide a mission its own way first
    (:meth:`cases.CaseKind.solve_mission`: the chasing obstacle's symbolic
    evasion fixpoint, :mod:`cases.chasers`); it answers None where it does not.
 2. The product with the mission's monitor (:mod:`cases.missions.product`).
@@ -60,7 +62,7 @@ from cases.missions.spec import Mission, MissionError
 from solvers import GR1Solution, NO_MOVE, gr1_parity_game, solve_cobuchi, solve_gr1, solve_parity
 
 __all__ = ["MissionResult", "MissionStrategy", "MissionCounterexample", "solve_mission", "mission_letters",
-           "mission_phases",
+           "mission_phases", "reach_goal_only",
            "PAPER_SCHEDULE_CAP", "DEFAULT_MISSION_VERTICES"]
 
 #: Under the paper's schedule, periods up to this many moves are kept whole.
@@ -376,8 +378,47 @@ def mission_phases(rule, schedule: str, period: int, *, extra_changes: int = 0):
     return build_phases(period, "paper", cap), ""
 
 
+def reach_goal_only(compiled: CompiledMission) -> bool:
+    """Whether the mission is exactly ``F goal``: the reachability game the case kind's methods decide.
+
+    Parameters
+    ----------
+    compiled : CompiledMission
+        The mission.
+
+    Returns
+    -------
+    bool
+    """
+    from cases.missions.ltl import Formula
+
+    c = compiled
+    return (len(c.monitors) == 1 and c.monitors[0].shape == "seen" and c.monitors[0].parts == (Formula("atom",
+                                                                                                       name="goal"),)
+            and c.guarantee_justice == [("monitor", 0)] and not c.assumption_justice and not c.guarantee_persist
+            and not (c.guarantee_init or c.guarantee_now or c.guarantee_next or c.assumption_init
+                     or c.assumption_now or c.assumption_next or c.inputs or c.flags))
+
+
+def _by_the_registry(model, compiled: CompiledMission, max_vertices: int, max_bytes: int | None, t0: float
+                     ) -> MissionResult:
+    """``F goal`` decided by the case kind's solving methods (:mod:`cases.methods`), in its order."""
+    from cases.methods.protocol import DEFAULT_MAX_BYTES, Budget
+
+    budget = Budget(max_bytes=int(max_bytes) if max_bytes is not None else DEFAULT_MAX_BYTES,
+                    max_work=int(max_vertices))
+    res = model.rules.solve_game(model, budget=budget)
+    realizable = res.status.winnable
+    reason = (f"F goal is the case's reachability game, decided by the method {res.method!r}: {res.reason}"
+              + ("" if realizable is not True else " (its strategy is the reachability game's: otg simulate "
+                                                   "--planner game plays it without the mission)"))
+    return MissionResult(realizable, reason, route=f"method registry: {res.method}", compiled=compiled,
+                         explored_vertices=int(res.vertices or 0), seconds=time.perf_counter() - t0)
+
+
 def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSION_VERTICES,
-                  max_bytes: int | None = None, counterexample: bool = True) -> MissionResult:
+                  max_bytes: int | None = None, counterexample: bool = True,
+                  use_registry: bool = True) -> MissionResult:
     """Decide whether the robot can achieve ``mission`` on ``model``'s scenario (module docstring).
 
     Parameters
@@ -392,6 +433,12 @@ def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSIO
         Memory ceiling (default: none beyond the budget).
     counterexample : bool
         Compute the environment's counter-strategy and play when unrealizable.
+    use_registry : bool
+        A mission that is exactly ``F goal`` is the case's reachability game:
+        decide it with the kind's solving methods (:mod:`cases.methods`, every
+        schedule, the structural methods past the explicit game); its answer
+        then carries no mission strategy.  False: the explicit product
+        (which plays).
 
     Returns
     -------
@@ -422,6 +469,8 @@ def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSIO
                            "Streett condition, outside GR(1) and this translation; drop the assumptions' liveness, "
                            "the persistence or the other liveness guarantees")
     world, spec = model.world, model.spec
+    if use_registry and reach_goal_only(compiled):
+        return _by_the_registry(model, compiled, max_vertices, max_bytes, t0)
     own = model.rules.solve_mission(model, compiled, max_vertices, max_bytes)
     if own is not None:
         realizable, reason, work = own

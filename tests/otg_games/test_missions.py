@@ -175,3 +175,26 @@ def test_environment_safety_assumptions_are_honoured_strictly():
     # an initial assumption that fails at once: the robot wins every play
     false_start = build_mission(world, regions=regions, events=events, assume=["blocks"], reach=["far"])
     assert solve_scenario_mission(world, spec, false_start).realizable is True
+
+
+def test_reach_the_goal_is_decided_by_the_kinds_methods_and_agrees_with_the_verdict():
+    from otg_games.verdicts.verdict import solve_case
+    from tests.cases.tiny_cases import random_tiny_case
+
+    rng = np.random.default_rng(2525)
+    checked = 0
+    for kind in ("1", "2a", "2b", "3", "4"):
+        for schedule in ("constant", "paper"):
+            drawn = random_tiny_case(rng, kind, schedule)
+            if drawn is None:
+                continue
+            world, spec = drawn
+            mission = build_mission(world, reach=["goal"])
+            by_methods = solve_scenario_mission(world, spec, mission)
+            assert by_methods.route.startswith("method registry")
+            assert by_methods.realizable == solve_case(world, spec).winnable
+            if spec.schedule == "constant":
+                on_product = solve_scenario_mission(world, spec, mission, playable=True)
+                assert on_product.realizable == by_methods.realizable and on_product.route == "gr1"
+            checked += 1
+    assert checked >= 6
