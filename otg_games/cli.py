@@ -165,6 +165,17 @@ def _add_mission_args(p: argparse.ArgumentParser) -> None:
                         "[mission] (docs/scenarios.md) (default: the scenario's, or reach the goal)")
 
 
+def _refuse_mission_table(world_or_toml: str, command: str) -> None:
+    """A [mission] where the command only reaches the goal would be ignored silently: refuse it."""
+    from cases import WORLDS, load_scenario
+
+    if world_or_toml in WORLDS or not Path(world_or_toml).is_file():
+        return
+    if load_scenario(world_or_toml).mission_table is not None:
+        raise InputError(f"{world_or_toml}: the [mission] table is read by otg solve, simulate and counterexample; "
+                         f"otg {command} measures reaching the goal (remove the table, or use a copy of the file)")
+
+
 def _mission(args: argparse.Namespace, world, spec):
     """The mission of this run: --mission FILE, else the scenario's [mission], else None (reach the goal)."""
     from cases.scenario import load_mission, scenario_mission
@@ -206,6 +217,8 @@ def _scenario(args: argparse.Namespace):
 
     if not getattr(args, "kinodynamic", False):
         _refuse_drone_table(args.world, args.command)
+    if args.command not in ("solve", "simulate", "counterexample"):
+        _refuse_mission_table(args.world, args.command)
     return resolve_scenario(args.world, args.case, period=args.period, schedule=args.schedule,
                             count=args.count, max_total=args.max_total, corner_cutting=args.corner_cutting,
                             obstacle_rule=args.obstacle_rule)
@@ -763,6 +776,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if args.plot is not None:
         _check_output(args.plot, "--plot", _image_suffixes(), force=args.force)
     _refuse_drone_table(args.world, "sweep")
+    _refuse_mission_table(args.world, "sweep")
     result = sweep(args.world, args.case, runs=args.runs, params=params, planner=args.planner, seed=args.seed,
                    max_steps=args.max_steps, out=args.out, resume=args.resume, scheduler=args.scheduler,
                    workers=args.workers, chunk=args.chunk, progress=not args.json, force=args.force)

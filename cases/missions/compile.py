@@ -55,6 +55,7 @@ values after the robot's move and the environment's change):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -65,6 +66,8 @@ from cases.missions.spec import Mission, MissionError
 __all__ = ["CompiledMission", "compile_mission", "evaluate", "Monitor"]
 
 _TRUE = Formula("true")
+#: The most states the monitor may have (its state is one int64 and the product multiplies by it).
+MAX_MONITOR_STATES = 1 << 40
 
 
 def evaluate(formula: Formula, atoms: dict[str, np.ndarray], m: int) -> np.ndarray:
@@ -247,7 +250,7 @@ class CompiledMission:
     @property
     def n_states(self) -> int:
         """The monitor's states (the product of the radix)."""
-        return int(np.prod(self.radix, dtype=np.int64))
+        return math.prod(self.radix)  # exact (a Python int): checked against MAX_MONITOR_STATES before use
 
     @property
     def guarantee_safety(self) -> list[str]:
@@ -544,6 +547,9 @@ def compile_mission(mission: Mission) -> CompiledMission:
             for part in conjuncts(whole):
                 _compile_conjunct(compiled, side, part, memo)
     compiled.memo_atoms = sorted(memo)
+    if compiled.n_states > MAX_MONITOR_STATES:
+        raise MissionError(f"mission: its monitor would have {compiled.n_states:,} states (flags, sequences, "
+                           f"responses and step rules multiply); at most {MAX_MONITOR_STATES:,} are taken")
     return compiled
 
 

@@ -482,6 +482,9 @@ def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSIO
         return MissionResult(None, f"the kind has no finite rule to explore ({exc})", compiled=compiled,
                              seconds=time.perf_counter() - t0)
     for name, e in mission.events.items():
+        if e.what == "mover" and e.mover >= len(spec.movers):
+            raise MissionError(f"mission.events.{name}: mover {e.mover + 1}, but the case has {len(spec.movers)} "
+                               "mover(s)")
         if e.what == "mover" and not callable(getattr(rule, "mover_occupancy", None)):
             raise MissionError(f"mission.events.{name}: {model.rules.title} does not say where its movers are "
                                "(its rule has no mover_occupancy); use an obstacle event instead")

@@ -62,6 +62,8 @@ __all__ = ["Mission", "EventSpec", "FlagSpec", "build_mission", "parse_mission",
 
 #: Atoms every mission may read.
 BUILTIN_ATOMS = ("goal", "start", "hit")
+#: The most free inputs a mission may have (2^k valuations are enumerated at every step).
+MAX_INPUTS = 12
 #: The keys of a ``[mission]`` table.
 MISSION_KEYS = frozenset({"regions", "events", "inputs", "flags", "reach", "avoid", "sequence", "patrol", "respond",
                           "persist", "finite", "ltl", "guarantee", "assume"})
@@ -278,6 +280,9 @@ def build_mission(world, *, regions: Mapping[str, Any] | None = None, events: Ma
     if isinstance(inputs, str) or not isinstance(inputs, (list, tuple)):
         raise MissionError(f"{where}.inputs must be a list of names, got {inputs!r}")
     input_names = tuple(name_ok(n, f"{where}.inputs") for n in inputs)
+    if len(input_names) > MAX_INPUTS:
+        raise MissionError(f"{where}.inputs: {len(input_names)} inputs make {2 ** len(input_names):,} valuations a "
+                           f"step; at most {MAX_INPUTS} are taken")
     flag_specs: dict[str, FlagSpec] = {}
     for k, v in table(flags, f"{where}.flags").items():
         at = f"{where}.flags.{k}"

@@ -150,6 +150,8 @@ def test_cli_solve_simulate_counterexample(tmp_path, capsys):
     (["simulate", "paper-2d", "--environment", "adversary"], "has no mission"),
     (["solve", "{p}", "--method", "explicit"], "solved on its explicit"),
     (["solve", "paper-2d", "--mission", "{p}"], "holds one [mission] table"),
+    (["sweep", "{p}", "--runs", "2"], "otg sweep measures reaching the goal"),
+    (["probability", "{p}"], "otg probability measures reaching the goal"),
 ])
 def test_cli_refusals(tmp_path, capsys, args, message):
     path = tmp_path / "room.toml"
@@ -198,3 +200,18 @@ def test_reach_the_goal_is_decided_by_the_kinds_methods_and_agrees_with_the_verd
                 assert on_product.realizable == by_methods.realizable and on_product.route == "gr1"
             checked += 1
     assert checked >= 6
+
+
+def test_sizes_the_translation_refuses():
+    from cases.missions import MissionError
+    from cases.missions.compile import compile_mission
+
+    with pytest.raises(MissionError, match="at most 12"):
+        build_mission(WORLD, regions=REGIONS, inputs=[f"i{k}" for k in range(13)], patrol=["home"])
+    flags = {f"f{k}": {"set": "home", "clear": "dock"} for k in range(41)}
+    with pytest.raises(MissionError, match="monitor would have"):
+        compile_mission(build_mission(WORLD, regions=REGIONS, flags=flags, patrol=["home"]))
+    events = {"e": {"mover": 2, "box": [[1.6, 2.4], [0.8, 1.6]]}}
+    with pytest.raises(MissionError, match="the case has 1 mover"):
+        solve_scenario_mission(WORLD, case4(), build_mission(WORLD, regions=REGIONS, events=events, assume="G F e",
+                                                             patrol=["home"]))
