@@ -39,7 +39,7 @@ from abstraction import InputError, check_seed, check_whole_number
 from cases import CaseSpec, World, build_case, next_period
 from cases.env_state import EnvState
 from cases.missions.product import TAG_INPUT
-from cases.missions.solve import MissionResult, solve_mission
+from cases.missions.solve import MissionResult, letters_of, solve_mission
 from cases.missions.spec import Mission
 from otg_games.trace import Outcome, Trace
 
@@ -297,6 +297,37 @@ def run_mission(world: World, case: CaseSpec, mission: Mission | None = None, *,
         moves_since += 1
         trace.cells.append(cell)
         trace.positions.append(world.grid.flat_centre(cell).tolist())
+        # the state the next reading starts from: the last reading's, or (a move into the period's end) the one the
+        # product carries there (after the stay's letter, when the strategy stands still through a long period)
+        q_before = int(product.state[pv]) if product.reading[nxt] else int(product.state[nxt])
+        kept = phases.kept[min(changes, phases.n_types - 1)]
+        if strategy.stays and moves_since == kept < period and not bool(rule.settled(
+                np.asarray(rule.encode(state), dtype=np.uint64)[None, :])[0]):
+            # a period longer than the game keeps: the robot stands still until the change (the strategy's
+            # restriction), every step read, each leaving the monitor where the product says
+            words = np.asarray(rule.encode(state), dtype=np.uint64)[None, :]
+            letter = letters_of(model, rule, compiled, np.array([cell]), words)
+            remaining = period - moves_since  # the stays after the move's own step (the periods grow fast)
+            for k in range(remaining + 1):
+                first = k == 0
+                if not first:
+                    if trace.steps >= max_steps:
+                        break
+                    covered.append(cell)
+                    moves_since += 1
+                    trace.cells.append(cell)
+                    trace.positions.append(world.grid.flat_centre(cell).tolist())
+                    trace.env_index.append(len(trace.env_states) - 1)
+                q_stay, robot_fail, env_fail = compiled.read(np.array([q_before if first else q_stay_now]), letter,
+                                                             None)
+                q_stay_now = int(q_stay[0])
+                reporter.step(trace.steps, q_stay_now, letter[0], bool(robot_fail[0]), bool(env_fail[0]))
+                if q_stay_now != int(product.state[nxt]) or robot_fail[0]:
+                    raise InputError(f"step {trace.steps}: standing still changed the mission's monitor, which the "
+                                     "game's restriction ruled out (a bug)")
+            q_before = q_stay_now
+            if trace.steps >= max_steps:
+                break
         if moves_since >= period:
             if environment == "adversary":
                 state = _adversary_change(strategy, product, rule, model, nxt, state, changes, rng, memory)
@@ -309,7 +340,7 @@ def run_mission(world: World, case: CaseSpec, mission: Mission | None = None, *,
             record(state)
         trace.env_index.append(len(trace.env_states) - 1)
         v = locate(state)
-        q, failed = read(v, int(product.state[pv]))
+        q, failed = read(v, q_before)
         pv = product.find(v, q) if not failed else -1
         if pv >= 0:
             memory = strategy.arrive(pv, memory)

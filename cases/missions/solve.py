@@ -7,8 +7,12 @@
    paper's (T <- T * i) the periods grow without bound, so a mission's game
    is finite only when the environment settles (can no longer change)
    before the periods pass :data:`PAPER_SCHEDULE_CAP` moves: a play that
-   reaches a longer period unsettled makes the answer *unknown*, never an
-   approximation.
+   reaches a longer period unsettled is solved with the robot restricted:
+   in every period longer than the game keeps, it makes the kept moves
+   and then stands still (the monitor reads the stay's letter once more,
+   checked stable under repeats); a win there is a real win, played so;
+   a loss is *unknown* (it proves nothing), and so is every mission with
+   inputs there (the environment would act during the stay).
    ``F goal`` alone is the case's reachability game: the kind's solving
    methods decide it (:mod:`cases.methods`, both schedules, past the
    explicit game).  A kind may decide a mission its own way first
@@ -61,7 +65,7 @@ from cases.missions.product import ENV_LOSES, ROBOT_LOSES, MissionProduct, Produ
 from cases.missions.spec import Mission, MissionError
 from solvers import GR1Solution, NO_MOVE, gr1_parity_game, solve_cobuchi, solve_gr1, solve_parity
 
-__all__ = ["MissionResult", "MissionStrategy", "MissionCounterexample", "solve_mission", "mission_letters",
+__all__ = ["MissionResult", "MissionStrategy", "MissionCounterexample", "solve_mission", "mission_letters", "letters_of",
            "mission_phases", "reach_goal_only",
            "PAPER_SCHEDULE_CAP", "DEFAULT_MISSION_VERTICES"]
 
@@ -122,11 +126,15 @@ class MissionStrategy:
         The co-Büchi strategy (no memory).
     parity : object or None
         ``(GR1ParityGame, strategy)`` for the parity route (counter: the justice round).
+    stays : bool
+        The paper's schedule, restricted: in a period longer than the
+        game keeps, the robot stands still after the kept moves.
     """
 
     product: MissionProduct
     route: str
     gr1: GR1Solution | None = None
+    stays: bool = False
     positional: np.ndarray | None = field(default=None, repr=False)
     parity: Any = None
 
@@ -263,9 +271,71 @@ class MissionResult:
         return out
 
 
+def letters_of(model, rule, compiled: CompiledMission, cells: np.ndarray, words: np.ndarray, *,
+               chunk: int = 4096) -> np.ndarray:
+    """The base atoms (regions, events, goal, start, hit) of the robot on ``cells`` in environment states ``words``.
+
+    Parameters
+    ----------
+    model : CaseModel
+        The world and case.
+    rule : object
+        The explicit rule whose words these are.
+    compiled : CompiledMission
+        The mission.
+    cells : int64[m]
+        The robot's cells.
+    words : uint64[m, n_words]
+        The environment's states.
+    chunk : int
+        Distinct environment states rasterised at once (bounds the memory).
+
+    Returns
+    -------
+    bool[m, n_base]
+
+    Notes
+    -----
+    A mover event needs the rule's ``mover_occupancy`` (checked by :func:`solve_mission`).
+    """
+    world = model.world
+    grid = world.grid
+    mission = compiled.mission
+    cells = np.asarray(cells, dtype=np.int64)
+    out = np.zeros((cells.shape[0], len(compiled.base_atoms)), dtype=bool)
+    if not cells.shape[0]:
+        return out
+    col = {name: k for k, name in enumerate(compiled.base_atoms)}
+    for name, box in mission.regions.items():
+        out[:, col[name]] = grid.blocked_by_boxes([box])[cells]
+    out[:, col["goal"]] = cells == world.goal_cell
+    out[:, col["start"]] = cells == world.start_cell
+    uniq, which = np.unique(np.asarray(words, dtype=np.uint64).reshape(cells.shape[0], -1), axis=0,
+                            return_inverse=True)
+    which = which.reshape(-1)
+    boxes = {name: grid.blocked_by_boxes([e.box]) for name, e in mission.events.items()}
+    per_state = np.zeros((uniq.shape[0], len(mission.events)), dtype=bool)
+    hit = np.zeros(cells.shape[0], dtype=bool)
+    for lo in range(0, uniq.shape[0], chunk):
+        part = uniq[lo : lo + chunk]
+        occ = np.asarray(rule.occupancy(part), dtype=bool)
+        sel = np.flatnonzero((which >= lo) & (which < lo + part.shape[0]))
+        hit[sel] = occ[which[sel] - lo, cells[sel]]
+        for k, (name, e) in enumerate(mission.events.items()):
+            if e.what == "obstacle":
+                per_state[lo : lo + part.shape[0], k] = (occ & boxes[name]).any(axis=1)
+            else:
+                mine = np.asarray(rule.mover_occupancy(part, e.mover), dtype=bool)
+                per_state[lo : lo + part.shape[0], k] = ~(mine & ~boxes[name]).any(axis=1)
+    out[:, col["hit"]] = hit
+    for k, name in enumerate(mission.events):
+        out[:, col[name]] = per_state[which, k]
+    return out
+
+
 def mission_letters(model, rule, explored: ExploredGame, compiled: CompiledMission, *, chunk: int = 4096
                     ) -> np.ndarray:
-    """The base atoms of every explored planner vertex (regions, events, goal, start, hit).
+    """The base atoms of every explored planner vertex (:func:`letters_of` on their cells and words).
 
     Parameters
     ----------
@@ -283,45 +353,11 @@ def mission_letters(model, rule, explored: ExploredGame, compiled: CompiledMissi
     Returns
     -------
     bool[n_explored, n_base]
-
-    Notes
-    -----
-    A mover event needs the rule's ``mover_occupancy`` (checked by :func:`solve_mission`).
     """
-    world = model.world
-    grid = world.grid
-    mission = compiled.mission
     n = explored.n_vertices
     out = np.zeros((n, len(compiled.base_atoms)), dtype=bool)
     ids = np.flatnonzero(explored.kind(np.arange(n)) == VERTEX_PLANNER)
-    if not ids.shape[0]:
-        return out
-    cells = explored.cell(ids)
-    words = explored.words(ids)
-    col = {name: k for k, name in enumerate(compiled.base_atoms)}
-    for name, box in mission.regions.items():
-        out[ids, col[name]] = grid.blocked_by_boxes([box])[cells]
-    out[ids, col["goal"]] = cells == world.goal_cell
-    out[ids, col["start"]] = cells == world.start_cell
-    uniq, which = np.unique(words, axis=0, return_inverse=True)
-    which = which.reshape(-1)
-    boxes = {name: grid.blocked_by_boxes([e.box]) for name, e in mission.events.items()}
-    per_state = np.zeros((uniq.shape[0], len(mission.events)), dtype=bool)
-    hit = np.zeros(ids.shape[0], dtype=bool)
-    for lo in range(0, uniq.shape[0], chunk):
-        part = uniq[lo : lo + chunk]
-        occ = np.asarray(rule.occupancy(part), dtype=bool)
-        sel = np.flatnonzero((which >= lo) & (which < lo + part.shape[0]))
-        hit[sel] = occ[which[sel] - lo, cells[sel]]
-        for k, (name, e) in enumerate(mission.events.items()):
-            if e.what == "obstacle":
-                per_state[lo : lo + part.shape[0], k] = (occ & boxes[name]).any(axis=1)
-            else:
-                mine = np.asarray(rule.mover_occupancy(part, e.mover), dtype=bool)
-                per_state[lo : lo + part.shape[0], k] = ~(mine & ~boxes[name]).any(axis=1)
-    out[ids, col["hit"]] = hit
-    for k, name in enumerate(mission.events):
-        out[ids, col[name]] = per_state[which, k]
+    out[ids] = letters_of(model, rule, compiled, explored.cell(ids), explored.words(ids), chunk=chunk)
     return out
 
 
@@ -489,14 +525,13 @@ def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSIO
             raise MissionError(f"mission.events.{name}: {model.rules.title} does not say where its movers are "
                                "(its rule has no mover_occupancy); use an obstacle event instead")
     explored = None
+    restricted = ""
     for extra in range(_EXTRA_CHANGES + 1):
         # the rule's count of changes to settle is a hint (candidates may run out first): a few more are tried
         phases, why_not = mission_phases(rule, spec.schedule, spec.period, extra_changes=extra)
-        if phases is None:
-            return MissionResult(None, f"under the paper's schedule the periods grow without bound (T <- T * i) and "
-                                       f"{why_not}, so the mission's game is infinite; solve it under the constant "
-                                       "schedule", compiled=compiled, seconds=time.perf_counter() - t0,
-                                 explored_vertices=0 if explored is None else explored.n_vertices)
+        if phases is None or (extra == _EXTRA_CHANGES and explored is not None):
+            restricted = why_not or "this environment has not settled when its periods are no longer kept whole"
+            break
         try:
             explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None, phases,
                                     max_states=max_vertices, max_bytes=max_bytes)
@@ -506,21 +541,49 @@ def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSIO
                                  explored_vertices=exc.explored, seconds=time.perf_counter() - t0)
         if spec.schedule != "paper" or not _unsettled_tail(explored):
             break
-        if extra == _EXTRA_CHANGES or not callable(getattr(rule, "changes_until_settled", None)):
-            return MissionResult(None, "under the paper's schedule the periods grow without bound (T <- T * i) and "
-                                       "this environment has not settled when its periods are no longer kept whole, "
-                                       "so the mission's game is infinite; solve it under the constant schedule",
-                                 compiled=compiled, explored_vertices=explored.n_vertices,
-                                 seconds=time.perf_counter() - t0)
+        if not callable(getattr(rule, "changes_until_settled", None)):
+            restricted = "this environment has not settled when its periods are no longer kept whole"
+            break
+    if restricted:
+        # the paper's ever longer periods, for an environment that does not settle: the robot restricted to the
+        # first moves of every long period, then standing still (a win is a real win; a loss proves nothing)
+        infinite = (f"under the paper's schedule the periods grow without bound (T <- T * i) and {restricted}, so "
+                    "the mission's game is infinite")
+        if compiled.inputs:
+            return MissionResult(None, f"{infinite}; with inputs the environment acts even while the robot stands "
+                                       "still, so no restriction of the robot is summarised: solve it under the "
+                                       "constant schedule", compiled=compiled, seconds=time.perf_counter() - t0)
+        from cases.methods.explicit import phase_cap
+
+        phases = build_phases(spec.period, "paper", phase_cap(model, rule))
+        try:
+            explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None, phases,
+                                    max_states=max_vertices, max_bytes=max_bytes)
+        except ExplorationBudgetExceeded as exc:
+            return MissionResult(None, f"{infinite}, and the restricted game passed its budget of {max_vertices:,} "
+                                       f"vertices ({exc.explored:,} found)", compiled=compiled,
+                                 explored_vertices=exc.explored, seconds=time.perf_counter() - t0)
+        restricted = infinite
     letters = mission_letters(model, rule, explored, compiled)
     budget = max_vertices if max_bytes is None else min(max_vertices, max_bytes // _PRODUCT_BYTES_PER_VERTEX)
+    stay = (lambda cells, words: letters_of(model, rule, compiled, cells, words)) if restricted else None
     try:
-        product = build_mission_product(explored, letters, compiled, max_vertices=budget)
+        product = build_mission_product(explored, letters, compiled, max_vertices=budget, stay_letters=stay)
     except ProductBudgetExceeded as exc:
         return MissionResult(None, f"{exc} (monitor: {compiled.n_states:,} states)", compiled=compiled,
                              explored_vertices=explored.n_vertices, monitor_states=compiled.n_states,
                              seconds=time.perf_counter() - t0)
-    result = _solve_product(product, compiled, rule, model, counterexample)
+    result = _solve_product(product, compiled, rule, model, counterexample and not restricted)
+    if restricted:
+        if result.realizable:
+            result.reason = (f"{result.reason}; {restricted}: the robot restricted to the first "
+                             f"{phases.cap:,} moves of every longer period, then standing still, wins, so the real "
+                             "robot does (playing that)")
+            result.strategy.stays = True
+        else:
+            result = MissionResult(None, f"{restricted}; the robot restricted to the first {phases.cap:,} moves of "
+                                         "every longer period, then standing still, does not win, which proves "
+                                         "nothing", route=result.route, compiled=compiled, product=product)
     result.explored_vertices = explored.n_vertices
     result.product_vertices = product.n_vertices
     result.product_edges = product.game.n_edges

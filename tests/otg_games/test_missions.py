@@ -66,13 +66,20 @@ def test_bad_environment_is_refused():
         run_mission(WORLD, build_case_spec(WORLD, "static"), mission, environment="angry")
 
 
-def test_paper_schedule_is_exact_only_when_the_environment_settles():
+def test_paper_schedule_exact_when_the_environment_settles_and_restricted_otherwise():
     mission = build_mission(WORLD, regions=REGIONS, patrol=["home", "dock"])
     settles = build_case_spec(WORLD, "1", schedule="paper", region=[[1.2, 2.4], [0.8, 1.6]], count=1)
     assert solve_scenario_mission(WORLD, settles, mission).realizable is not None
     moving = build_case_spec(WORLD, "4", schedule="paper", movers=MOVER)
+    # the movers never settle: the robot restricted to the kept moves of every long period, then standing still;
+    # here it wins (the mover, which shadows it under a constant period, moves at ever rarer changes)
     result = solve_scenario_mission(WORLD, moving, mission)
-    assert result.realizable is None and "grow without bound" in result.reason
+    assert result.realizable is True and "restricted" in result.reason and result.strategy.stays
+    trace = run_mission(WORLD, moving, result=result, max_steps=2000, environment="adversary", seed=5)
+    assert trace.mission["violations"] == [] and trace.mission["visit_counts"]["dock"] >= 3
+    with_inputs = build_mission(WORLD, regions=REGIONS, inputs=["req"], respond=[{"when": "req", "visit": "dock"}])
+    unknown = solve_scenario_mission(WORLD, moving, with_inputs)
+    assert unknown.realizable is None and "with inputs" in unknown.reason
 
 
 def test_a_budget_too_small_is_unknown_not_wrong():

@@ -331,6 +331,14 @@ def _check(world, spec, regions, event_box, pattern, kind):
     if result.realizable is None:  # only the paper's schedule may leave it open, and it says why
         assert spec.schedule == "paper" and "grow without bound" in result.reason, result.reason
         return
+    if "restricted" in result.reason:  # the paper's schedule, unsettled: a restricted robot's win, played
+        from otg_games.missions import run_mission
+
+        assert result.realizable is True and spec.schedule == "paper"
+        for env in ("random", "adversary"):
+            trace = run_mission(world, spec, result=result, max_steps=300, environment=env, seed=1)
+            assert trace.mission["violations"] == [] and trace.outcome.value in ("step_limit", "reached")
+        return
     explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None, phases,
                             max_states=10**7)
     letters = _Letters(world, rule, explored, regions, event_box)
@@ -353,6 +361,8 @@ def test_mission_matches_the_reference(kind, pattern, seed):
 
 SETTLING = ("static", "1", "2b", "3")
 PAPER_CASES = [(k, p, s) for k in SETTLING for p in PATTERNS for s in range(scaled(2))]  # 96 draws by default
+# and the kinds that never settle: only the restricted robot's wins are claimed, each played
+PAPER_CASES += [(k, p, s) for k in ("2a", "4") for p in PATTERNS for s in range(scaled(1))]
 
 
 @pytest.mark.parametrize("kind,pattern,seed", PAPER_CASES)
