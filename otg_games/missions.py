@@ -5,7 +5,8 @@
 strategy in the simulator for ``max_steps`` steps (or until a finite
 mission, made only of "eventually" goals, is accomplished) and records a
 :class:`otg_games.trace.Trace` whose ``mission`` report says what the run
-achieved: every region entered, in order, the visits per region, how often
+achieved (and keeps the regions, so ``otg plot`` draws them from the saved
+trace): every region entered, in order, the visits per region, how often
 each guarantee's justice set was met, and the violations (a winning
 strategy has none: the report is checked, not assumed).
 
@@ -132,7 +133,8 @@ class _Reporter:
 
     def report(self, steps: int, text: str, environment: str) -> dict[str, Any]:
         names = [_justice_text(self.compiled, k) for k in range(len(self.compiled.guarantee_justice))]
-        return {"mission": text, "environment": environment, "steps": steps, "visits": self.visits,
+        regions = {name: box.tolist() for name, box in self.compiled.mission.regions.items()}
+        return {"mission": text, "environment": environment, "steps": steps, "regions": regions, "visits": self.visits,
                 "visit_counts": self.counts,
                 "justice": [{"guarantee": n, "met": h} for n, h in zip(names, self.justice_hits)],
                 "violations": self.violations}
@@ -451,5 +453,6 @@ def counterexample_trace(world: World, case: CaseSpec, result: MissionResult) ->
         trace.outcome, trace.message = Outcome.COLLISION, ce.why
     trace.mission = {"mission": result.compiled.mission.text, "environment": "counter-strategy",
                      "steps": trace.steps, "visits": [], "visit_counts": {}, "justice": [],
+                     "regions": {name: box.tolist() for name, box in result.compiled.mission.regions.items()},
                      "violations": [{"step": len(ce.cells) - 1, "what": ce.why}], "real": ce.real}
     return trace

@@ -549,8 +549,8 @@ def plot_mission(ax, world: World, mission, trace: Trace | None = None, step: in
         A frame's axes (2D, or 3D: the regions as wire boxes).
     world : World
         The world.
-    mission : Mission
-        Its ``regions`` are drawn.
+    mission : Mission or None
+        Its ``regions`` are drawn (None: the regions the trace's mission report keeps).
     trace : Trace, optional
         A mission run: its report's visits up to ``step`` are numbered in order at the entry cells.
     step : int, optional
@@ -564,7 +564,9 @@ def plot_mission(ax, world: World, mission, trace: Trace | None = None, step: in
         ``regions`` (patches or lines per region) and ``numbers`` (the text artists).
     """
     regions: dict[str, Any] = {}
-    for k, (name, box) in enumerate(mission.regions.items()):
+    boxes = mission.regions if mission is not None else {
+        name: np.asarray(box, dtype=float) for name, box in ((trace.mission or {}).get("regions") or {}).items()}
+    for k, (name, box) in enumerate(boxes.items()):
         colour = _MISSION_COLOURS[k % len(_MISSION_COLOURS)]
         if world.ndim == 2:
             patch = Rectangle((box[0, 0], box[1, 0]), box[0, 1] - box[0, 0], box[1, 1] - box[1, 0],
@@ -599,7 +601,7 @@ def save_frame(trace: Trace, world: World, path: str | os.PathLike, step: int | 
     kw = {"projection": "3d"} if world.ndim == 3 else {}
     ax = fig.add_subplot(1, 1, 1, **kw)
     plot_frame(trace, world, step, ax=ax, show_plan=show_plan, region=region)
-    if mission is not None:
+    if mission is not None or (trace.mission or {}).get("regions"):
         plot_mission(ax, world, mission, trace, step)
     return save_figure(fig, path)
 
@@ -625,7 +627,7 @@ def save_gif(trace: Trace, world: World, path: str | os.PathLike, every: int = 1
     def draw(i: int):
         ax.clear()
         artists = list(plot_frame(trace, world, steps[i], ax=ax).values())[1:2]
-        if mission is not None:
+        if mission is not None or (trace.mission or {}).get("regions"):
             plot_mission(ax, world, mission, trace, steps[i])
         return artists
 

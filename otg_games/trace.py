@@ -365,6 +365,20 @@ def trace_problem(data: Any) -> str:
         return "'env_index' points past its environment states"
     if not all(isinstance(o, list) and all(_whole(c) and c >= 0 for c in o) for o in obstacles):
         return "'obstacles' must be lists of cells"
+    mission = data.get("mission")
+    if mission is not None:
+        if not isinstance(mission, dict):
+            return "'mission' must be an object"
+        regions = mission.get("regions", {})
+        if not isinstance(regions, dict) or not all(
+                isinstance(box, list) and box and all(isinstance(p, list) and len(p) == 2 and all(_number(x) for x in p)
+                                                      for p in box) for box in regions.values()):
+            return "'mission.regions' must map names to boxes ([lo, hi] number pairs)"
+        visits = mission.get("visits", [])
+        if not isinstance(visits, list) or not all(
+                isinstance(v, dict) and isinstance(v.get("region"), str) and _whole(v.get("step"))
+                and 0 <= v["step"] < max(len(cells), 1) for v in visits):
+            return "'mission.visits' must be {region, step} entries with steps of the trace"
     return ""
 
 

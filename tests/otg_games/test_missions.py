@@ -222,3 +222,19 @@ def test_sizes_the_translation_refuses():
     with pytest.raises(MissionError, match="the case has 1 mover"):
         solve_scenario_mission(WORLD, case4(), build_mission(WORLD, regions=REGIONS, events=events, assume="G F e",
                                                              patrol=["home"]))
+
+
+def test_a_saved_mission_trace_is_redrawn_with_its_regions_and_a_damaged_one_refused(tmp_path, capsys):
+    path = tmp_path / "room.toml"
+    path.write_text(SCENARIO)
+    trace_file = tmp_path / "run.json"
+    assert otg(["simulate", str(path), "--max-steps", "40", "--trace", str(trace_file)]) == 0
+    assert otg(["plot", str(trace_file), "--world", str(path), "--png", str(tmp_path / "again.png")]) == 0
+    assert (tmp_path / "again.png").stat().st_size > 0
+    data = json.loads(trace_file.read_text())
+    data["mission"]["regions"]["home"] = "nowhere"
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(data))
+    capsys.readouterr()
+    assert otg(["plot", str(bad), "--world", str(path), "--png", str(tmp_path / "bad.png")]) == 2
+    assert "mission.regions" in capsys.readouterr().err
