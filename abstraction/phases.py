@@ -42,7 +42,7 @@ import numpy as np
 
 from abstraction.errors import InputError
 
-__all__ = ["PhaseTable", "build_phases"]
+__all__ = ["PhaseTable", "build_phases", "frozen_after"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -209,3 +209,53 @@ def build_phases(period: int, schedule: str, cap: int, *, max_types: int = 64, m
                       phase_moves=phase_moves, next_phase=next_phase.astype(np.int64), ends_period=last,
                       next_type=next_type, delay=delay, settled=n, tail_merged=merged, tail_change_time=tail_time,
                       cap=cap)
+
+
+def frozen_after(table: PhaseTable, changes: int) -> PhaseTable:
+    """The schedule of an environment that makes its first ``changes`` changes and then never changes again.
+
+    The first ``changes`` periods of ``table`` are kept (each must be kept
+    whole: no delay); the change that ends the last of them leads to the
+    settled phase, where moves go on and no period ends.  For a kind whose
+    rule may always leave the state as it is, this is one of the real
+    environment's behaviours (it stands still at every later change), so
+    an environment that wins the frozen game wins the real one.
+
+    Parameters
+    ----------
+    table : PhaseTable
+        A schedule's phases.
+    changes : int
+        Changes before the freeze (at least 1, at most the types kept whole).
+
+    Returns
+    -------
+    PhaseTable
+
+    Raises
+    ------
+    InputError
+        When a kept period is compressed, or ``changes`` is out of range.
+
+    Examples
+    --------
+    >>> frozen = frozen_after(build_phases(1, "paper", cap=8), 3)
+    >>> frozen.lengths[:3], frozen.n_phases, int(frozen.next_type[2]) == frozen.n_types - 1
+    ((1, 1, 2), 5, True)
+    """
+    k = int(changes)
+    if not 1 <= k <= table.n_types or any(table.kept[i] < table.lengths[i] for i in range(k)):
+        raise InputError(f"freezing after {k} changes needs that many periods kept whole; the table keeps "
+                         f"{sum(kept == length for kept, length in zip(table.kept, table.lengths))}")
+    n = int(sum(table.kept[:k]))
+    phase_type = np.concatenate([table.phase_type[:n], [-1]]).astype(np.int64)
+    phase_moves = np.concatenate([table.phase_moves[:n], [-1]]).astype(np.int64)
+    ends = np.concatenate([table.ends_period[:n], [False]])
+    next_phase = np.concatenate([table.next_phase[:n], [n]]).astype(np.int64)
+    next_phase[:n] = np.where(ends[:n], -1, next_phase[:n])
+    next_type = np.minimum(np.arange(k + 1) + 1, k).astype(np.int64)
+    offset = np.concatenate([table.offset[:k], [n]]).astype(np.int64)
+    return PhaseTable(lengths=tuple(table.lengths[:k]) + (1,), kept=tuple(table.kept[:k]) + (0,), offset=offset,
+                      phase_type=phase_type, phase_moves=phase_moves, next_phase=next_phase, ends_period=ends,
+                      next_type=next_type, delay=np.zeros(k + 1, dtype=np.int64), settled=n, tail_merged=False,
+                      tail_change_time=None, cap=table.cap)

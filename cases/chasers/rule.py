@@ -68,6 +68,8 @@ class ChaserRule:
     """
 
     exact = True
+    #: The block may always stand still: "no change" is one of its moves at every change.
+    can_stand_still = True
     n_words = 1
     n_stages = 1
     memoryless = False

@@ -218,6 +218,17 @@ class PlacementRule(RealRule):
         occ[:, self.cells] = bits[:, : self.p]
         return occ
 
+    @property
+    def can_stand_still(self) -> bool:
+        """Whether "no change" is always one of the rule's moves: 2a's fresh draw may draw the set it has (the robot
+        never stands on it); an accumulating draw must add cells, case 1 draws once.
+
+        Returns
+        -------
+        bool
+        """
+        return bool(self.memoryless or self.static)
+
     def changes_until_settled(self) -> int | None:
         """The most changes before every play's state is :meth:`settled` (None: it may never settle).
 

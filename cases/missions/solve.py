@@ -11,7 +11,11 @@
    in every period longer than the game keeps, it makes the kept moves
    and then stands still (the monitor reads the stay's letter once more,
    checked stable under repeats); a win there is a real win, played so;
-   a loss is *unknown* (it proves nothing), and so is every mission with
+   a loss is then checked from the other side: where "no change" is always
+   one of the rule's moves (2a, movers, chasers), the environment restricted
+   to its first changes and then standing still is a real environment, so
+   its win there (with a counterexample that replays) is a real win; what
+   neither restriction decides is *unknown*, and so is every mission with
    inputs there (the environment would act during the stay).
    ``F goal`` alone is the case's reachability game: the kind's solving
    methods decide it (:mod:`cases.methods`, both schedules, past the
@@ -581,14 +585,58 @@ def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSIO
                              "robot does (playing that)")
             result.strategy.stays = True
         else:
-            result = MissionResult(None, f"{restricted}; the robot restricted to the first {phases.cap:,} moves of "
-                                         "every longer period, then standing still, does not win, which proves "
-                                         "nothing", route=result.route, compiled=compiled, product=product)
+            frozen = _frozen_environment(model, rule, compiled, phases, max_vertices, max_bytes, counterexample,
+                                         restricted)
+            result = frozen if frozen is not None else MissionResult(
+                None, f"{restricted}; the robot restricted to the first {phases.cap:,} moves of every longer period, "
+                      "then standing still, does not win, which proves nothing, and neither side wins the game where "
+                      "the environment stands still after its first changes", route=result.route, compiled=compiled,
+                product=product)
     result.explored_vertices = explored.n_vertices
     result.product_vertices = product.n_vertices
     result.product_edges = product.game.n_edges
     result.monitor_states = compiled.n_states
     result.seconds = time.perf_counter() - t0
+    return result
+
+
+def _frozen_environment(model, rule, compiled: CompiledMission, phases, max_vertices: int, max_bytes: int | None,
+                        counterexample: bool, infinite: str) -> MissionResult | None:
+    """The environment restricted: its first changes as the schedule makes them, then standing still for ever.
+
+    Where "no change" is always one of the rule's moves (``can_stand_still``),
+    that is a real behaviour of the environment: a win of the environment
+    there, with a counterexample that replays, is a win in the real game.
+    None when it does not apply or the environment does not win there.
+    """
+    from abstraction.phases import frozen_after
+
+    if not bool(getattr(rule, "can_stand_still", False)):
+        return None
+    whole = 0
+    while whole < phases.n_types and phases.kept[whole] == phases.lengths[whole] and not (
+            phases.tail_merged and whole == phases.n_types - 1):
+        whole += 1
+    if whole < 1:
+        return None
+    world = model.world
+    try:
+        explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None,
+                                frozen_after(phases, whole), max_states=max_vertices, max_bytes=max_bytes)
+        letters = mission_letters(model, rule, explored, compiled)
+        budget = max_vertices if max_bytes is None else min(max_vertices, max_bytes // _PRODUCT_BYTES_PER_VERTEX)
+        product = build_mission_product(explored, letters, compiled, max_vertices=budget)
+    except (ExplorationBudgetExceeded, ProductBudgetExceeded):
+        return None
+    result = _solve_product(product, compiled, rule, model, counterexample)
+    if result.realizable is not False:
+        return None
+    result.reason = (f"{infinite}; the environment wins even standing still after its first {whole} changes (each "
+                     "later change leaving the state as it is, a move its rule always has), so it wins the real "
+                     f"game: {result.reason}")
+    result.explored_vertices = explored.n_vertices
+    result.product_vertices = product.n_vertices
+    result.product_edges = product.game.n_edges
     return result
 
 

@@ -472,6 +472,9 @@ class MoverRule(RealRule):
             occ[np.repeat(np.arange(m), cells.shape[1]), cells.reshape(-1)] = True
         return occ[:, : self.n_cells]
 
+    #: Every mover may always stay: "no change" is one of the rule's moves at every change.
+    can_stand_still = True
+
     def changes_until_settled(self) -> int | None:
         """0 when no mover can ever move, else None (movers never settle).
 

@@ -331,6 +331,17 @@ def _check(world, spec, regions, event_box, pattern, kind):
     if result.realizable is None:  # only the paper's schedule may leave it open, and it says why
         assert spec.schedule == "paper" and "grow without bound" in result.reason, result.reason
         return
+    if "standing still after its first" in result.reason:  # the environment's win with it frozen after k changes
+        from abstraction.phases import build_phases, frozen_after
+        from cases.methods.explicit import phase_cap
+
+        k = int(result.reason.split("standing still after its first ")[1].split(" ")[0])
+        frozen = frozen_after(build_phases(spec.period, "paper", phase_cap(model, rule)), k)
+        explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None, frozen,
+                                max_states=10**7)
+        assert not reference_realizable(pattern, explored, _Letters(world, rule, explored, regions, event_box))
+        assert result.realizable is False and result.counterexample.real
+        return
     if "restricted" in result.reason:  # the paper's schedule, unsettled: a restricted robot's win, played
         from otg_games.missions import run_mission
 
