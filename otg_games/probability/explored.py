@@ -39,6 +39,7 @@ from abstraction import UnsupportedParameterError
 from abstraction.exploration import VERTEX_ENVIRONMENT, VERTEX_PLANNER, ExplorationBudgetExceeded, explore_game
 from abstraction.phases import build_phases
 from cases import CaseSpec, World
+from otg_games.probability.model import Probability, product_mdp
 from solvers import reach_probability
 
 __all__ = ["explored_probability", "EXPLORED_MAX_VERTICES"]
@@ -80,7 +81,6 @@ def explored_probability(world: World, case: CaseSpec, model, *, planner: str, e
         Under the paper's schedule, or when the game passes its budget (with the size found).
     """
     from cases.methods.explicit import explicit_rule_of, phase_cap
-    from otg_games.probability.exact import Probability, _product_mdp
     from otg_games.probability.wavefront_tables import descent_on_blocked
 
     t0 = time.perf_counter()
@@ -130,7 +130,7 @@ def explored_probability(world: World, case: CaseSpec, model, *, planner: str, e
         planner_edge = ~is_env
         keep[planner_edge] = explored.cell(dst[planner_edge]) == want[src[planner_edge]]
         prob = np.where(keep, prob, 0.0)
-    mdp = _product_mdp(n, src, dst, prob, is_env)
+    mdp = product_mdp(n, src, dst, prob, is_env)
     bounds = reach_probability(mdp, explored.target, maximise=True, eps=eps)
     lo, hi = float(bounds.lower[explored.initial]), float(bounds.upper[explored.initial])
     return Probability(world=world.name, case=case.kind, planner=planner, probability=(lo + hi) / 2, lower=lo,
