@@ -511,8 +511,9 @@ def _simulate_mission(args: argparse.Namespace, world, spec, mission) -> int:
     if args.planner not in (None, "game"):
         raise InputError(f"a mission is played by its winning strategy (--planner game); --planner {args.planner} "
                          "only reaches the goal")
-    if args.kinodynamic:
-        raise InputError("--kinodynamic flies the drone to the goal; a mission is played on the grid")
+    if args.kinodynamic or args.drone_mode is not None or args.drone_controller is not None:
+        flag = "--kinodynamic" if args.kinodynamic else ("--drone-mode" if args.drone_mode else "--drone-controller")
+        raise InputError(f"{flag} flies the drone to the goal; a mission is played on the grid")
     result = solve_scenario_mission(world, spec, mission, max_gib=args.max_gib, playable=True)
     if result.realizable is not True:
         raise InputError(f"the mission has no strategy to play: {_mission_line(result, world.name, spec.kind)}")

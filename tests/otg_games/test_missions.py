@@ -155,6 +155,9 @@ def test_cli_solve_simulate_counterexample(tmp_path, capsys):
 @pytest.mark.parametrize("args,message", [
     (["simulate", "{p}", "--planner", "wavefront"], "played by its winning strategy"),
     (["simulate", "paper-2d", "--environment", "adversary"], "has no mission"),
+    (["simulate", "{p}", "--drone-mode", "paper"], "--drone-mode flies the drone"),
+    (["simulate", "{p}", "--drone-controller", "synthesized"], "--drone-controller flies the drone"),
+    (["simulate", "{p}", "--kinodynamic"], "--kinodynamic flies the drone"),
     (["solve", "{p}", "--method", "explicit"], "solved on its explicit"),
     (["solve", "paper-2d", "--mission", "{p}"], "holds one [mission] table"),
     (["sweep", "{p}", "--runs", "2"], "otg sweep measures reaching the goal"),
