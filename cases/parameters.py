@@ -74,7 +74,7 @@ def build_case_spec(
     period = check_whole_number(period, f"{p}.period")
     if schedule not in SCHEDULES:
         raise InputError(f"{p}.schedule must be 'constant' or 'paper', got {schedule!r}")
-    count = check_whole_number(count, f"{p}.count", minimum=getattr(rules, "count_minimum", 1))
+    count = check_whole_number(count, f"{p}.count", minimum=rules.count_minimum)
     max_total = check_whole_number(max_total, f"{p}.max_total")
     region_arr, mover_specs = rules.check_parameters(world, region=region, movers=movers, prefix=p)
     return CaseSpec(kind=rules.name, period=period, schedule=str(schedule), region=region_arr, count=count,

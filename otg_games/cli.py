@@ -167,11 +167,8 @@ def _add_mission_args(p: argparse.ArgumentParser) -> None:
 
 def _refuse_mission_table(world_or_toml: str, command: str) -> None:
     """A [mission] where the command only reaches the goal would be ignored silently: refuse it."""
-    from cases import WORLDS, load_scenario
-
-    if world_or_toml in WORLDS or not Path(world_or_toml).is_file():
-        return
-    if load_scenario(world_or_toml).mission_table is not None:
+    scenario = _scenario_file(world_or_toml)
+    if scenario is not None and scenario.mission_table is not None:
         raise InputError(f"{world_or_toml}: the [mission] table is read by otg solve, simulate and counterexample; "
                          f"otg {command} measures reaching the goal (remove the table, or use a copy of the file)")
 
@@ -196,13 +193,19 @@ def _mission_line(result, world_name: str, kind: str) -> str:
     return f"{world_name} case {kind}, mission {out.get('mission', '')}: {head} ({how})"
 
 
-def _drone_table(world_or_toml: str) -> dict | None:
-    """The scenario file's ``[drone]`` table, or None (built-in worlds have none)."""
+def _scenario_file(world_or_toml: str):
+    """The scenario file as read (:class:`cases.Scenario`), or None for a built-in world or no such file."""
     from cases import WORLDS, load_scenario
 
     if world_or_toml in WORLDS or not Path(world_or_toml).is_file():
         return None
-    return load_scenario(world_or_toml).drone
+    return load_scenario(world_or_toml)
+
+
+def _drone_table(world_or_toml: str) -> dict | None:
+    """The scenario file's ``[drone]`` table, or None (built-in worlds have none)."""
+    scenario = _scenario_file(world_or_toml)
+    return None if scenario is None else scenario.drone
 
 
 def _refuse_drone_table(world_or_toml: str, command: str) -> None:

@@ -253,11 +253,9 @@ def run_mission(world: World, case: CaseSpec, mission: Mission | None = None, *,
         if not n_inputs:
             return 0
         if environment == "adversary" and rng.random() >= ADVERSARY_RANDOM_SHARE:
-            every = np.arange(1 << n_inputs, dtype=np.int64)
-            q_new, robot, env = compiled.read(np.full(every.shape[0], q), product.letters[np.full(every.shape[0], v)],
-                                              every)
+            q_new, robot, env = compiled.read_every_input(q, product.letters[v])
             scores = []
-            for k in range(every.shape[0]):
+            for k in range(q_new.shape[0]):
                 pv_k = product.find(v, int(q_new[k])) if not (robot[k] or env[k]) else -1
                 scores.append(-1 if pv_k < 0 else _badness(strategy, pv_k, memory))
             return int(np.argmax(scores))

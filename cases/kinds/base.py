@@ -140,6 +140,13 @@ class CaseKind:
     methods : tuple of str
         The solving methods the kind tries, in order (:mod:`cases.methods`);
         :meth:`add_method` extends an instance's list.
+    count_minimum : int
+        The least ``case.count`` the kind takes (1; the chasing obstacle's
+        glitch budget may be 0).
+    uniform_explicit_draws : bool
+        Every successor of an environment vertex of :meth:`explicit_rule` is
+        equally likely under the simulator's draw, so the explicit game is
+        the random model (the appearing kinds: case 3's exact probabilities).
     face_exact : bool
         The game face's values are the real case's (static, 1, 2a: a face
         placement of fewer cells is dominated by one of exactly ``count``);
@@ -156,6 +163,8 @@ class CaseKind:
     obstacles_persist: ClassVar[bool] = False
     accumulates: ClassVar[bool] = False
     methods: tuple[str, ...] = ("explicit", "face-product")
+    count_minimum: ClassVar[int] = 1
+    uniform_explicit_draws: ClassVar[bool] = False
 
     # ------------------------------------------------------------ parameters
     def check_parameters(self, world: "World", *, region: Any, movers: Any, prefix: str

@@ -65,7 +65,6 @@ from cases.missions.spec import Mission, MissionError
 
 __all__ = ["CompiledMission", "compile_mission", "evaluate", "Monitor"]
 
-_TRUE = Formula("true")
 #: The most states the monitor may have (its state is one int64 and the product multiplies by it).
 MAX_MONITOR_STATES = 1 << 40
 
@@ -386,6 +385,24 @@ class CompiledMission:
         kept = valuation if self.inputs_kept else np.zeros(m, dtype=np.int64)
         q_new = self.encode([np.ones(m, dtype=np.int64), kept, *new_flags, *new_monitors, memo_now])
         return q_new, robot, env
+
+    def read_every_input(self, q: int, base: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Read one letter from state ``q`` under every valuation of the inputs (:meth:`read`, row k: valuation k).
+
+        Parameters
+        ----------
+        q : int
+            The state before.
+        base : bool[n_base]
+            The letter's base atoms.
+
+        Returns
+        -------
+        q, robot_fails, env_fails : arrays of length 2^k
+        """
+        every = np.arange(1 << len(self.inputs), dtype=np.int64)
+        return self.read(np.full(every.shape[0], q, dtype=np.int64),
+                         np.repeat(np.asarray(base, dtype=bool)[None, :], every.shape[0], axis=0), every)
 
     def justice(self, side: str, q: np.ndarray, base: np.ndarray) -> list[np.ndarray]:
         """The justice sets of one side on letters (states after reading ``q``, base atoms ``base``).

@@ -60,8 +60,7 @@ from typing import Any
 import numpy as np
 
 from abstraction import InputError
-from abstraction.exploration import VERTEX_PLANNER, ExplorationBudgetExceeded, ExploredGame, explore_game, \
-    exploration_bytes
+from abstraction.exploration import VERTEX_PLANNER, ExplorationBudgetExceeded, ExploredGame, explore_game
 from abstraction.phases import build_phases
 from cases.missions.compile import CompiledMission, compile_mission
 from cases.missions.product import ENV_LOSES, ROBOT_LOSES, MissionProduct, ProductBudgetExceeded, \
@@ -744,7 +743,7 @@ def _counterexample(product: MissionProduct, game, priority, env_strategy, entry
     obstacles = [np.flatnonzero(o).tolist() for o in occ]
     inputs = _valuations(product, readings)
     cycle_start = -1 if ended else next((i for i, (k, _) in enumerate(readings) if k >= cycle_at), len(readings))
-    real = _replays(rule, model, cells, words, explored, [product.vertex[p] for _, p in readings])
+    real = _replays(rule, cells, words)
     return MissionCounterexample(cells, obstacles, inputs, cycle_start, why, real, words)
 
 
@@ -756,18 +755,15 @@ def _valuations(product: MissionProduct, readings) -> list[int]:
         return [0] * len(readings)
     out = []
     q_prev = compiled.initial_state
-    every = np.arange(1 << k, dtype=np.int64)
     for _, p in readings:
-        v = int(product.vertex[p])
-        q_new, robot, env = compiled.read(np.full(every.shape[0], q_prev), product.letters[np.full(every.shape[0], v)],
-                                          every)
+        q_new, robot, env = compiled.read_every_input(q_prev, product.letters[int(product.vertex[p])])
         fits = np.flatnonzero((q_new == product.state[p]) & ~robot & ~env)
         out.append(int(fits[0]) if fits.shape[0] else -1)
         q_prev = int(product.state[p])
     return out
 
 
-def _replays(rule, model, cells, words, explored, vertices) -> bool:
+def _replays(rule, cells, words) -> bool:
     """Every change along the play passes the kind's own rule (a real rule judges it; a face rule cannot)."""
     if not bool(getattr(rule, "exact", False)):
         return False

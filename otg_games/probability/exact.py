@@ -229,7 +229,7 @@ def case_probability(world: World, case: CaseSpec, *, planner: str = "optimal", 
                                iterations=0, method="never-blocked", reason=reason)
     rules = model.rules
     if rules.markov_reason(model):
-        if not getattr(rules, "uniform_explicit_draws", False):
+        if not rules.uniform_explicit_draws:
             raise UnsupportedParameterError(rules.markov_reason(model))
         if horizon is not None:
             raise UnsupportedParameterError(f"{rules.markov_reason(model)}; its exact model on the explicit game "
