@@ -556,7 +556,21 @@ def _planner_children(rule, rows, goal, phases, static_legal, offsets, sweeps, n
         col = 1 + n_words + cov_bit_word[new_cell[keep]]
         children[np.flatnonzero(keep), col] |= cov_bit_value[new_cell[keep]]
     at_goal = new_cell == goal
-    ends = ~settled_phase & phases.ends_period[old_phase] & ~at_goal
+    if phases.may_end is not None:
+        # a free period: every move may also end it (the robot's choice), a second child that is the change
+        optional = np.flatnonzero(~settled_phase & phases.may_end[old_phase] & ~at_goal)
+        if optional.shape[0]:
+            parent_l = np.concatenate([parent_l, parent_l[optional]])
+            new_cell = np.concatenate([new_cell, new_cell[optional]])
+            old_phase = np.concatenate([old_phase, old_phase[optional]])
+            children = np.concatenate([children, children[optional]])
+            settled_phase = np.concatenate([settled_phase, settled_phase[optional]])
+            at_goal = np.concatenate([at_goal, at_goal[optional]])
+        ending = phases.ends_period[old_phase].copy()
+        ending[ending.shape[0] - optional.shape[0]:] = True
+        ends = ~settled_phase & ending & ~at_goal
+    else:
+        ends = ~settled_phase & phases.ends_period[old_phase] & ~at_goal
     next_phase = np.where(settled_phase, phases.settled, phases.next_phase[old_phase])  # -1 where the period ends
     period_type = np.where(settled_phase, 0, phases.phase_type[old_phase])
     kind = np.where(ends, VERTEX_ENVIRONMENT, VERTEX_PLANNER)

@@ -42,7 +42,7 @@ import numpy as np
 
 from abstraction.errors import InputError
 
-__all__ = ["PhaseTable", "build_phases", "frozen_after"]
+__all__ = ["PhaseTable", "build_phases", "frozen_after", "free_long_periods"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,6 +75,9 @@ class PhaseTable:
         Moves until the first change of the merged tail: values from the
         start below it are exact (None: constant schedule, all exact).
     cap : int
+    may_end : bool[n_phases], optional
+        A move from this phase may end its period or go on, the robot's
+        choice (:func:`free_long_periods`); None: no such phase.
     """
 
     lengths: tuple[int, ...]
@@ -90,6 +93,7 @@ class PhaseTable:
     tail_merged: bool
     tail_change_time: int | None
     cap: int
+    may_end: np.ndarray | None = None
 
     @property
     def n_phases(self) -> int:
@@ -259,3 +263,81 @@ def frozen_after(table: PhaseTable, changes: int) -> PhaseTable:
                       phase_type=phase_type, phase_moves=phase_moves, next_phase=next_phase, ends_period=ends,
                       next_type=next_type, delay=np.zeros(k + 1, dtype=np.int64), settled=n, tail_merged=False,
                       tail_change_time=None, cap=table.cap)
+
+
+def free_long_periods(period: int, schedule: str, keep: int, *, max_types: int = 64) -> PhaseTable:
+    """The schedule with every period longer than ``keep`` moves ended when the robot chooses.
+
+    The periods of at most ``keep`` moves are kept whole; each longer one is
+    a single phase whose every move may end the period or go on (the
+    robot's choice: :attr:`PhaseTable.may_end`), and the first such type is
+    the merged tail (every later period is longer still).  A robot here is
+    *stronger* than the real one: a real period of ``L`` moves is one of its
+    choices, so an environment that wins against it wins the real game.
+    Plays that never end a free period are no real plays: whoever solves
+    the game must count them as the robot's losses
+    (:func:`solvers.contraction.contract_player0_regions`).
+
+    Parameters
+    ----------
+    period : int
+        The first T.
+    schedule : {"constant", "paper"}
+        Fixed T, or T <- T * i.
+    keep : int
+        Periods of at most this many moves are kept whole.
+    max_types : int
+        At most this many period types kept whole.
+
+    Returns
+    -------
+    PhaseTable
+
+    Raises
+    ------
+    InputError
+        For a non-positive period or ``keep``, or an unknown schedule.
+
+    Examples
+    --------
+    >>> table = free_long_periods(1, "paper", keep=2)      # periods 1, 1, 2, then 6, 24, ... free
+    >>> table.lengths[:3], table.n_phases, bool(table.may_end[4])
+    ((1, 1, 2), 6, True)
+    """
+    if int(period) < 1 or int(keep) < 1:
+        raise InputError(f"period and keep must be at least 1, got {period} and {keep}")
+    if schedule not in ("constant", "paper"):
+        raise InputError(f"schedule must be 'constant' or 'paper', got {schedule!r}")
+    lengths, length, i = [], int(period), 1
+    while length <= keep and len(lengths) < max_types:
+        lengths.append(length)
+        if schedule == "constant":
+            break
+        length *= i
+        i += 1
+    whole = len(lengths)
+    free = schedule == "paper" or length > keep
+    if schedule == "constant" and length <= keep:
+        free = False
+    kept = list(lengths) + ([1] if free else [])
+    all_lengths = tuple(lengths) + ((length,) if free else ())
+    offset = np.concatenate([[0], np.cumsum(kept)[:-1]]).astype(np.int64)
+    n = int(sum(kept))
+    phase_type = np.concatenate([np.full(k, j, dtype=np.int64) for j, k in enumerate(kept)] + [[-1]])
+    phase_moves = np.concatenate([np.arange(k, dtype=np.int64) for k in kept] + [[-1]])
+    last = np.zeros(n + 1, dtype=bool)
+    last[offset[:whole] + np.asarray(lengths, dtype=np.int64) - 1] = True
+    next_phase = np.where(last, -1, np.arange(n + 1) + 1)
+    may_end = np.zeros(n + 1, dtype=bool)
+    if free:
+        next_phase[n - 1] = n - 1  # the free phase goes on in itself
+        may_end[n - 1] = True
+    next_phase[n] = n
+    n_types = len(kept)
+    next_type = np.minimum(np.arange(n_types) + 1, n_types - 1).astype(np.int64)
+    if schedule == "constant" and not free:
+        next_type[:] = 0
+    return PhaseTable(lengths=all_lengths, kept=tuple(kept), offset=offset, phase_type=phase_type,
+                      phase_moves=phase_moves, next_phase=next_phase.astype(np.int64), ends_period=last,
+                      next_type=next_type, delay=np.zeros(n_types, dtype=np.int64), settled=n, tail_merged=free,
+                      tail_change_time=None, cap=int(keep), may_end=may_end)

@@ -443,14 +443,17 @@ def counterexample_trace(world: World, case: CaseSpec, result: MissionResult) ->
         trace.env_index.append(len(trace.env_states) - 1)
         trace.cells.append(int(cell))
         trace.positions.append(world.grid.flat_centre(int(cell)).tolist())
+    shortened = (" (a play of the game where the robot ends every long period when it chooses: its periods are "
+                 "shorter than the schedule's, and the environment wins against every length)") if ce.shortened else ""
     if ce.cycle_start >= 0:
         trace.lasso = LassoRecord(prefix_moves=ce.cycle_start, cycle_moves=len(ce.cells) - ce.cycle_start,
                                   cycle_start_step=ce.cycle_start)
-        trace.outcome, trace.message = Outcome.STEP_LIMIT, f"the cycle repeats forever: {ce.why}"
+        trace.outcome, trace.message = Outcome.STEP_LIMIT, f"the cycle repeats forever: {ce.why}{shortened}"
     else:
-        trace.outcome, trace.message = Outcome.COLLISION, ce.why
+        trace.outcome, trace.message = Outcome.COLLISION, f"{ce.why}{shortened}"
     trace.mission = {"mission": result.compiled.mission.text, "environment": "counter-strategy",
                      "steps": trace.steps, "visits": [], "visit_counts": {}, "justice": [],
                      "regions": {name: box.tolist() for name, box in result.compiled.mission.regions.items()},
-                     "violations": [{"step": len(ce.cells) - 1, "what": ce.why}], "real": ce.real}
+                     "violations": [{"step": len(ce.cells) - 1, "what": ce.why}], "real": ce.real,
+                     "periods_shortened": ce.shortened}
     return trace

@@ -14,9 +14,17 @@
    a loss is then checked from the other side: where "no change" is always
    one of the rule's moves (2a, movers, chasers), the environment restricted
    to its first changes and then standing still is a real environment, so
-   its win there (with a counterexample that replays) is a real win; what
-   neither restriction decides is *unknown*, and so is every mission with
-   inputs there (the environment would act during the stay).
+   its win there (with a counterexample that replays) is a real win; and,
+   for every kind, the robot made *stronger*: every period longer than the
+   game keeps ends when the robot chooses (and it chooses the inputs
+   there; :func:`abstraction.phases.free_long_periods`), the endless stays
+   contracted into the robot's losses
+   (:func:`solvers.contraction.contract_player0_regions`): a real period of
+   any length is one of its choices, so the environment's win there is a
+   real win (its counterexample's long periods are shorter than the
+   schedule's: ``shortened``).  What none of these decides is *unknown*;
+   with inputs the robot cannot be restricted (the environment would act
+   during the stay), so only the environment's side is tried.
    ``F goal`` alone is the case's reachability game: the kind's solving
    methods decide it (:mod:`cases.methods`, both schedules, past the
    explicit game).  A kind may decide a mission its own way first
@@ -103,6 +111,11 @@ class MissionCounterexample:
         Every environment change of it passes the kind's own rule.
     words : list of uint64[n_words]
         The environment's words at each step (what the simulator state is made from).
+    shortened : bool
+        The play's long periods are shorter than the schedule's: it is a play
+        of the game where the robot ends every long period when it chooses
+        (the environment's win there is a win against every length; see
+        :func:`solve_mission`), each period's walk one the robot may make.
     """
 
     cells: list[int]
@@ -112,6 +125,7 @@ class MissionCounterexample:
     why: str
     real: bool
     words: list = field(default_factory=list, repr=False)
+    shortened: bool = False
 
 
 @dataclass(eq=False)
@@ -552,11 +566,23 @@ def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSIO
         # first moves of every long period, then standing still (a win is a real win; a loss proves nothing)
         infinite = (f"under the paper's schedule the periods grow without bound (T <- T * i) and {restricted}, so "
                     "the mission's game is infinite")
-        if compiled.inputs:
-            return MissionResult(None, f"{infinite}; with inputs the environment acts even while the robot stands "
-                                       "still, so no restriction of the robot is summarised: solve it under the "
-                                       "constant schedule", compiled=compiled, seconds=time.perf_counter() - t0)
         from cases.methods.explicit import phase_cap
+
+        if compiled.inputs:
+            # the robot cannot be restricted (the environment acts during a stay); the environment's side still can
+            cap = phase_cap(model, rule)
+            proved = _frozen_environment(model, rule, compiled, build_phases(spec.period, "paper", cap), max_vertices,
+                                         max_bytes, counterexample, infinite)
+            if proved is None:
+                proved = _free_robot(model, rule, compiled, cap, max_vertices, max_bytes, counterexample, infinite)
+            if proved is not None:
+                proved.seconds = time.perf_counter() - t0
+                return proved
+            return MissionResult(None, f"{infinite}; with inputs the environment acts even while the robot stands "
+                                       "still, so no restriction of the robot is summarised, and the environment wins "
+                                       "neither standing still after its first changes nor against a robot that ends "
+                                       "every longer period when it chooses: solve it under the constant schedule",
+                                 compiled=compiled, seconds=time.perf_counter() - t0)
 
         phases = build_phases(spec.period, "paper", phase_cap(model, rule))
         try:
@@ -586,10 +612,14 @@ def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSIO
         else:
             frozen = _frozen_environment(model, rule, compiled, phases, max_vertices, max_bytes, counterexample,
                                          restricted)
+            if frozen is None:
+                frozen = _free_robot(model, rule, compiled, phases.cap, max_vertices, max_bytes, counterexample,
+                                     restricted)
             result = frozen if frozen is not None else MissionResult(
                 None, f"{restricted}; the robot restricted to the first {phases.cap:,} moves of every longer period, "
-                      "then standing still, does not win, which proves nothing, and neither side wins the game where "
-                      "the environment stands still after its first changes", route=result.route, compiled=compiled,
+                      "then standing still, does not win, which proves nothing, neither side wins the game where "
+                      "the environment stands still after its first changes, and the environment does not win against "
+                      "a robot that ends every longer period when it chooses", route=result.route, compiled=compiled,
                 product=product)
     result.explored_vertices = explored.n_vertices
     result.product_vertices = product.n_vertices
@@ -637,6 +667,125 @@ def _frozen_environment(model, rule, compiled: CompiledMission, phases, max_vert
     result.product_vertices = product.n_vertices
     result.product_edges = product.game.n_edges
     return result
+
+
+def _free_robot(model, rule, compiled: CompiledMission, keep: int, max_vertices: int, max_bytes: int | None,
+                counterexample: bool, infinite: str) -> MissionResult | None:
+    """The robot made stronger: every period longer than ``keep`` moves ends when it chooses.
+
+    The schedule of :func:`abstraction.phases.free_long_periods`: a real
+    period of any length is one of the robot's choices there, and inside a
+    long period the robot also chooses the inputs' valuations, so an
+    environment that wins against it wins the real game.  The plays that
+    never end a long period are no real plays: the parity game is solved
+    with every stay in a long period contracted into one choice of the
+    robot (:func:`solvers.contraction.contract_player0_regions`), which
+    counts an endless stay as the robot's loss.  None when it does not
+    apply, passes its budget, or the environment does not win.
+    """
+    from abstraction.phases import free_long_periods
+    from solvers.contraction import ContractionBudgetExceeded, contract_player0_regions
+
+    world, spec = model.world, model.spec
+    if spec.schedule != "paper":
+        return None
+    phases = free_long_periods(spec.period, "paper", keep)
+    budget = max_vertices if max_bytes is None else min(max_vertices, max_bytes // _PRODUCT_BYTES_PER_VERTEX)
+    try:
+        explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None, phases,
+                                max_states=max_vertices, max_bytes=max_bytes)
+        letters = mission_letters(model, rule, explored, compiled)
+        product = build_mission_product(explored, letters, compiled, max_vertices=budget)
+    except (ExplorationBudgetExceeded, ProductBudgetExceeded):
+        return None
+    pgame, priority, entry, vertex_of, route = _parity_of(product, compiled)
+    # the stays in long periods: readings (and input vertices) over planner vertices of a free phase
+    ev = np.maximum(product.vertex, 0)
+    planner = (product.vertex >= 0) & (explored.kind(ev) == VERTEX_PLANNER)
+    free_phase = planner & phases.may_end[np.where(planner, explored.phase(ev), phases.settled)]
+    region = free_phase[vertex_of]
+    owner = pgame.owner.copy()
+    owner[region] = 0  # the robot chooses the inputs inside a long period: stronger still
+    from solvers import GameGraph
+
+    game0 = GameGraph(owner=owner, indptr=pgame.indptr, indices=pgame.indices)
+    try:
+        contracted = contract_player0_regions(game0, priority, region, sources=[entry], max_work=budget)
+    except ContractionBudgetExceeded:
+        return None
+    par = solve_parity(contracted.game, contracted.priority)
+    start = int(contracted.vertex_of_original[entry])
+    if par.winner[start] != 1:
+        return None
+    sizes = (f"{product.n_vertices:,} product vertices ({compiled.n_states:,} monitor states), "
+             f"{contracted.game.n_vertices:,} after contracting the long periods")
+    ce = None
+    if counterexample:
+        path, cycle_at = _contracted_lasso(contracted, par.strategy[1], start)
+        ce = _report_play(product, path, cycle_at, priority, vertex_of, rule=rule, shortened=True)
+    if not bool(getattr(rule, "exact", False)) or (ce is not None and not ce.real):
+        return None
+    return MissionResult(False, f"{infinite}; the environment wins even against a robot that ends every period "
+                                f"longer than {keep:,} moves when it chooses (and chooses the inputs there), so it "
+                                f"wins the real game: {route} on the product, {sizes}; the environment's "
+                                "counter-strategy wins", route=route, compiled=compiled, product=product,
+                         counterexample=ce, explored_vertices=explored.n_vertices,
+                         product_vertices=product.n_vertices, product_edges=product.game.n_edges,
+                         monitor_states=compiled.n_states)
+
+
+def _parity_of(product: MissionProduct, compiled: CompiledMission):
+    """The mission's condition as one parity game over the product: (game, priority, entry, vertex_of, route)."""
+    game = product.game
+    assume = product.justice("assumption")
+    guarantee = product.justice("guarantee")
+    if not compiled.guarantee_persist:
+        pg = gr1_parity_game(game, assume, guarantee)
+        return pg.game, pg.priority, pg.entry(product.initial), pg.vertex_of, "gr1 (parity)"
+    rejecting = product.persist_fails()
+    if assume:
+        pg = gr1_parity_game(game, [], [*assume, rejecting])
+        priority = np.where(pg.priority == 2, 1, 0).astype(np.int64)
+        return pg.game, priority, pg.entry(product.initial), pg.vertex_of, "parity"
+    if not guarantee:
+        priority = np.where(rejecting, 1, 0).astype(np.int64)
+        return game, priority, product.initial, np.arange(game.n_vertices), "cobuchi (parity)"
+    pg = gr1_parity_game(game, [], guarantee)
+    priority = np.maximum(pg.priority, 3 * rejecting[pg.vertex_of])
+    return pg.game, priority, pg.entry(product.initial), pg.vertex_of, "parity"
+
+
+def _contracted_lasso(contracted, env_strategy, start: int) -> tuple[list[int], int]:
+    """A lasso of the contracted game (the environment on its strategy, the robot on its first choice), expanded
+    into the original game's vertices: (path, index where the cycle starts, -1 when it ends)."""
+    game = contracted.game
+    seen: dict[int, int] = {}
+    steps: list[int] = []
+    v = int(start)
+    while v not in seen:
+        seen[v] = len(steps)
+        steps.append(v)
+        succ = game.successors(v)
+        if succ.shape[0] == 0:
+            break
+        nxt = int(env_strategy[v]) if game.owner[v] == 1 else NO_MOVE
+        v = nxt if nxt >= 0 else int(succ[0])
+    ended = game.successors(steps[-1]).shape[0] == 0
+    cycle_from = -1 if ended else seen[v]
+    path: list[int] = []
+    cycle_at = -1
+    for k, u in enumerate(steps):
+        if k == cycle_from:
+            cycle_at = len(path)
+        level = int(contracted.level[u])
+        if level >= 0:  # a stay: its walk in the original game, to the exit the play takes next
+            after = steps[k + 1] if k + 1 < len(steps) else v
+            path.extend(contracted.stay(int(contracted.origin[u]), level, int(contracted.origin[after])))
+        elif contracted.region[int(contracted.origin[u])]:
+            continue  # an entry: its stay follows
+        else:
+            path.append(int(contracted.origin[u]))
+    return path, cycle_at
 
 
 def _solve_product(product: MissionProduct, compiled: CompiledMission, rule, model, want_counterexample: bool
@@ -719,7 +868,14 @@ def _counterexample(product: MissionProduct, game, priority, env_strategy, entry
         else:
             v = int(succ[0])
     ended = game.successors(path[-1]).shape[0] == 0
-    cycle_at = -1 if ended else seen[v]
+    return _report_play(product, path, -1 if ended else seen[v], priority, vertex_of, rule=rule)
+
+
+def _report_play(product: MissionProduct, path: list[int], cycle_at: int, priority, vertex_of, *, rule,
+                 shortened: bool = False) -> MissionCounterexample:
+    """The counterexample of a play of a game over the product (``vertex_of``: its vertex -> product vertex):
+    checked to violate the mission on ``priority``, its readings, and whether every change replays."""
+    ended = cycle_at < 0
     pv = [int(vertex_of[p]) for p in path]
     if ended:
         last = pv[-1]
@@ -744,7 +900,7 @@ def _counterexample(product: MissionProduct, game, priority, env_strategy, entry
     inputs = _valuations(product, readings)
     cycle_start = -1 if ended else next((i for i, (k, _) in enumerate(readings) if k >= cycle_at), len(readings))
     real = _replays(rule, cells, words)
-    return MissionCounterexample(cells, obstacles, inputs, cycle_start, why, real, words)
+    return MissionCounterexample(cells, obstacles, inputs, cycle_start, why, real, words, shortened)
 
 
 def _valuations(product: MissionProduct, readings) -> list[int]:

@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from abstraction.exploration import VERTEX_PLANNER, explore_game
+from abstraction.phases import PhaseTable
 from cases import build_case
 from cases.methods.explicit import explicit_rule_of
 from cases.missions import build_mission, solve_mission
@@ -77,7 +78,7 @@ class _Letters:
         self.e = (occ & grid.blocked_by_boxes([np.array(event_box)])[None, :]).any(axis=1) & self.planner
 
 
-def _product(explored, letters, delta, q0, with_input: bool):
+def _product(explored, letters, delta, q0, with_input: bool, robot_inputs=None):
     """The reference product: nodes (v, q, b) at readings (b: the input), (v, q, -1) elsewhere, ("in", v, q)."""
     g = explored.game
     ids: dict = {}
@@ -97,7 +98,7 @@ def _product(explored, letters, delta, q0, with_input: bool):
     def arrive(w: int, q):
         if letters.planner[w]:
             if with_input:
-                return [node(("in", w, q), 1)]
+                return [node(("in", w, q), 0 if robot_inputs is not None and robot_inputs[w] else 1)]
             return [node((w, delta(q, w, 0), 0), int(g.owner[w]))]
         return [node((w, q, -1), int(g.owner[w]))]
 
@@ -121,8 +122,11 @@ def _product(explored, letters, delta, q0, with_input: bool):
     return game, info, first
 
 
-def reference_realizable(pattern: str, explored, L: _Letters) -> bool:
-    """The pattern's realizability from the start, by this module's own product and the plain solvers."""
+def reference_realizable(pattern: str, explored, L: _Letters, robot_inputs=None) -> bool:
+    """The pattern's realizability from the start, by this module's own product and the plain solvers.
+
+    ``robot_inputs`` (bool per explored vertex): the robot chooses the input there.
+    """
     n = explored.n_vertices
     if pattern == "avoid":
         sol = solve_safety(explored.game, ~L.a)
@@ -167,7 +171,7 @@ def reference_realizable(pattern: str, explored, L: _Letters) -> bool:
     else:  # respond: pending' = !visit & (pending | trigger)
         trigger = (lambda w, bit: bool(bit)) if with_input else (lambda w, bit: bool(L.e[w]))
         delta, q0 = (lambda q, w, bit: (not L.a[w]) and (q or trigger(w, bit))), False
-    game, info, first = _product(explored, L, delta, q0, with_input)
+    game, info, first = _product(explored, L, delta, q0, with_input, robot_inputs)
     reading = np.array([k[0] != "in" and k[2] >= 0 for k in info])
     q = [None if k[0] == "in" else k[1] for k in info]
     if pattern in ("reach", "sequence", "until"):
@@ -184,6 +188,58 @@ def reference_realizable(pattern: str, explored, L: _Letters) -> bool:
         accepting = reading & np.array([qq is False for qq in q])
     del n
     return bool(solve_buchi(game, accepting).winner[first] == 0)
+
+
+def _bounded_free_phases(period: int, keep: int, stay: int) -> PhaseTable:
+    """The paper's periods of at most ``keep`` moves kept whole, every later one ended by the robot after 1 to
+    ``stay`` moves (its choice): a robot weaker than the one of ``free_long_periods`` (no stay longer than
+    ``stay``), written here from the definition."""
+    lengths, length, i = [], period, 1
+    while length <= keep:
+        lengths.append(length)
+        length *= i
+        i += 1
+    kept = lengths + [stay]
+    n = sum(kept)
+    offset = np.concatenate([[0], np.cumsum(kept)[:-1]]).astype(np.int64)
+    phase_type = np.array([t for t, k in enumerate(kept) for _ in range(k)] + [-1], dtype=np.int64)
+    phase_moves = np.array([j for k in kept for j in range(k)] + [-1], dtype=np.int64)
+    ends = np.zeros(n + 1, dtype=bool)
+    ends[offset + np.array(kept) - 1] = True
+    next_phase = np.where(ends, -1, np.arange(n + 1) + 1)
+    next_phase[n] = n
+    may_end = np.zeros(n + 1, dtype=bool)
+    may_end[offset[-1]: n] = True
+    n_types = len(kept)
+    return PhaseTable(lengths=tuple(lengths) + (length,), kept=tuple(kept), offset=offset, phase_type=phase_type,
+                      phase_moves=phase_moves, next_phase=next_phase, ends_period=ends,
+                      next_type=np.minimum(np.arange(n_types) + 1, n_types - 1), delay=np.zeros(n_types, np.int64),
+                      settled=n, tail_merged=True, tail_change_time=None, cap=keep, may_end=may_end)
+
+
+def enough_stay(world, kind: str) -> int:
+    """Moves that every stay the solver's robot needs fits in, in this module's products: twice the vertices of
+    one long period (cells, the monitor's at most 4 states, the input), times the covered path's growths."""
+    cells = int((~world.static_blocked).sum())
+    return 2 * cells * 4 * 2 * (cells + 1 if kind in ("3", "4") else 1) + 2
+
+
+def bounded_free_realizable(world, spec, rule, regions, event_box, pattern: str, keep: int, stay: int) -> bool:
+    """The pattern against a robot that ends every period longer than ``keep`` after 1 to ``stay`` moves (its
+    choice), and chooses the inputs inside such a period, by this module's product and plain solvers.
+
+    Every play ends its periods, so nothing is contracted.  The robot here is
+    weaker than the solver's (whose stays are unbounded) and stronger than the
+    real one, for every ``stay``; with :func:`enough_stay`, as strong as the solver's.
+    """
+    phases = _bounded_free_phases(spec.period, keep, stay)
+    explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None, phases,
+                            max_states=10**7)
+    letters = _Letters(world, rule, explored, regions, event_box)
+    free = np.zeros(explored.n_vertices, dtype=bool)
+    planner = letters.planner
+    free[planner] = phases.may_end[explored.phase(np.flatnonzero(planner))]
+    return reference_realizable(pattern, explored, letters, robot_inputs=free)
 
 
 def strategy_satisfies(pattern: str, result, L: _Letters) -> bool:
@@ -342,6 +398,11 @@ def _check(world, spec, regions, event_box, pattern, kind):
         assert not reference_realizable(pattern, explored, _Letters(world, rule, explored, regions, event_box))
         assert result.realizable is False and result.counterexample.real
         return
+    if "ends every period longer than" in result.reason:  # the environment's win against a stronger robot
+        keep = int(result.reason.split("ends every period longer than ")[1].split(" ")[0].replace(",", ""))
+        assert result.realizable is False and result.counterexample.real and result.counterexample.shortened
+        assert not bounded_free_realizable(world, spec, rule, regions, event_box, pattern, keep, 8)
+        return
     if "restricted" in result.reason:  # the paper's schedule, unsettled: a restricted robot's win, played
         from otg_games.missions import run_mission
 
@@ -384,3 +445,31 @@ def test_mission_matches_the_reference_under_the_papers_schedule(kind, pattern, 
     if drawn is None:
         pytest.skip("no tiny world drawn")
     _check(*drawn, pattern, kind)
+
+
+FREE_CASES = [(k, p, s) for k in KINDS for p in PATTERNS for s in range(scaled(1))]
+
+
+@pytest.mark.parametrize("kind,pattern,seed", FREE_CASES)
+def test_the_stronger_robots_game_matches_a_bounded_reference(kind, pattern, seed):
+    """The environment wins against a robot that ends every long period when it chooses (the game whose endless
+    stays are contracted) iff it wins against one whose stays are bounded by enough moves, solved plainly here."""
+    from cases.methods.explicit import phase_cap
+    from cases.missions.compile import compile_mission
+    from cases.missions.solve import _free_robot
+
+    rng = np.random.default_rng([KINDS.index(kind), PATTERNS.index(pattern), seed, 27])
+    drawn = _draw(rng, kind, "paper")
+    if drawn is None:
+        pytest.skip("no tiny world drawn")
+    world, spec, regions, event_box = drawn
+    model = build_case(world, spec)
+    rule = explicit_rule_of(model)
+    keep = min(phase_cap(model, rule), 4)
+    compiled = compile_mission(_mission(world, pattern, regions, event_box))
+    claimed = _free_robot(model, rule, compiled, keep, 10**7, None, True, "test")
+    expected = bounded_free_realizable(world, spec, rule, regions, event_box, pattern, keep,
+                                       enough_stay(world, kind))
+    assert (claimed is None) == expected, (kind, pattern, seed)
+    if claimed is not None:
+        assert claimed.realizable is False and claimed.counterexample.real and claimed.counterexample.shortened
