@@ -546,6 +546,8 @@ def _planner_children(rule, rows, goal, phases, static_legal, offsets, sweeps, n
     # staying is always a move: the environment never takes the agent's cell (or, for a rule whose obstacles
     # may, the mission judges the collision)
     legal[:, 0] = True
+    if phases.stay_only is not None:  # a waiting phase: standing still is the robot's one move
+        legal[phases.stay_only[phase], 1:] = False
     parent_l, move = np.nonzero(legal)
     new_cell = cell[parent_l] + offsets[move]
     old_phase = phase[parent_l]

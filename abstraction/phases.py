@@ -42,7 +42,7 @@ import numpy as np
 
 from abstraction.errors import InputError
 
-__all__ = ["PhaseTable", "build_phases", "frozen_after", "free_long_periods"]
+__all__ = ["PhaseTable", "build_phases", "frozen_after", "free_long_periods", "waiting_long_periods"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -76,8 +76,12 @@ class PhaseTable:
         start below it are exact (None: constant schedule, all exact).
     cap : int
     may_end : bool[n_phases], optional
-        A move from this phase may end its period or go on, the robot's
-        choice (:func:`free_long_periods`); None: no such phase.
+        A move from this phase may end its period or go on
+        (:func:`free_long_periods`: the robot's choice; :func:`waiting_long_periods`:
+        the environment's); None: no such phase.
+    stay_only : bool[n_phases], optional
+        The robot's one move from this phase is standing still
+        (:func:`waiting_long_periods`); None: no such phase.
     """
 
     lengths: tuple[int, ...]
@@ -94,6 +98,7 @@ class PhaseTable:
     tail_change_time: int | None
     cap: int
     may_end: np.ndarray | None = None
+    stay_only: np.ndarray | None = None
 
     @property
     def n_phases(self) -> int:
@@ -146,8 +151,11 @@ class PhaseTable:
         """
         kind = min(int(changes), self.n_types - 1)
         length = self.lengths[kind]
-        if not 0 <= moves_since < length:
+        free = self.may_end is not None and bool(self.may_end[self.offset[kind] + self.kept[kind] - 1])
+        if not 0 <= moves_since < length and not (free and moves_since >= 0 and kind == self.n_types - 1):
             raise InputError(f"{moves_since} moves since the last change, but period {changes + 1} has {length}")
+        if free:  # a free or waiting phase stands for every later move of the period
+            return int(self.offset[kind] + min(moves_since, self.kept[kind] - 1))
         if moves_since >= self.kept[kind]:
             return -1
         return int(self.offset[kind] + moves_since)
@@ -341,3 +349,64 @@ def free_long_periods(period: int, schedule: str, keep: int, *, max_types: int =
                       phase_moves=phase_moves, next_phase=next_phase.astype(np.int64), ends_period=last,
                       next_type=next_type, delay=np.zeros(n_types, dtype=np.int64), settled=n, tail_merged=free,
                       tail_change_time=None, cap=int(keep), may_end=may_end)
+
+
+def waiting_long_periods(period: int, schedule: str, cap: int) -> PhaseTable:
+    """The schedule with the robot standing still after the first ``cap`` moves of a longer period, for as long
+    as the *environment* chooses.
+
+    As :func:`build_phases`, but each compressed period type (longer than
+    ``cap``) gets one more phase after its kept ones: a *waiting* phase
+    whose one robot move is standing still (:attr:`PhaseTable.stay_only`)
+    and where every move may end the period or go on
+    (:attr:`PhaseTable.may_end`), which the solver gives to the
+    environment.  The robot is restricted (it stands still through the rest
+    of a long period) and the environment made stronger (it picks the
+    period's length, and the inputs at every step of the wait), so a robot
+    that wins here wins the real game by standing still.  Plays that wait
+    for ever are no real plays: the solver counts them as the
+    environment's losses.
+
+    Parameters
+    ----------
+    period : int
+        The first T.
+    schedule : {"constant", "paper"}
+        Fixed T, or T <- T * i.
+    cap : int
+        Moves the robot makes in a period before it waits.
+
+    Returns
+    -------
+    PhaseTable
+
+    Examples
+    --------
+    >>> table = waiting_long_periods(1, "paper", cap=2)   # 1, 1, 2 kept whole; then 2 moves and a wait
+    >>> table.kept, table.n_phases, bool(table.stay_only[6]), bool(table.may_end[6])
+    ((1, 1, 2, 3, 3), 11, True, True)
+    >>> table.phase_at(3, 1), table.phase_at(3, 2), table.phase_at(9, 10**6)
+    (5, 6, 9)
+    """
+    base = build_phases(period, schedule, cap)
+    while base.tail_merged and base.delay[-1] == 0:  # the merged tail must be longer than the kept moves
+        base = build_phases(period, schedule, cap, min_types=base.n_types + 1)
+    waits = [k for k in range(base.n_types) if base.delay[k] > 0]
+    kept = [base.kept[k] + (1 if k in waits else 0) for k in range(base.n_types)]
+    offset = np.concatenate([[0], np.cumsum(kept)[:-1]]).astype(np.int64)
+    n = int(sum(kept))
+    phase_type = np.concatenate([np.full(k, j, dtype=np.int64) for j, k in enumerate(kept)] + [[-1]])
+    phase_moves = np.concatenate([np.arange(k, dtype=np.int64) for k in kept] + [[-1]])
+    last = np.zeros(n + 1, dtype=bool)
+    last[offset + np.asarray(kept) - 1] = True
+    next_phase = np.where(last, -1, np.arange(n + 1) + 1)
+    wait = np.zeros(n + 1, dtype=bool)
+    wait[offset[waits] + np.asarray(kept, dtype=np.int64)[waits] - 1] = True
+    next_phase[wait] = np.flatnonzero(wait)  # the wait goes on in itself
+    last[wait] = False
+    next_phase[n] = n
+    return PhaseTable(lengths=base.lengths, kept=tuple(kept), offset=offset, phase_type=phase_type,
+                      phase_moves=phase_moves, next_phase=next_phase.astype(np.int64), ends_period=last,
+                      next_type=base.next_type, delay=np.zeros(base.n_types, dtype=np.int64), settled=n,
+                      tail_merged=base.tail_merged, tail_change_time=None, cap=int(cap), may_end=wait.copy(),
+                      stay_only=wait)

@@ -40,7 +40,7 @@ from abstraction import InputError, check_seed, check_whole_number
 from cases import CaseSpec, World, build_case, next_period
 from cases.env_state import EnvState
 from cases.missions.product import TAG_INPUT
-from cases.missions.solve import MissionResult, letters_of, solve_mission
+from cases.missions.solve import MissionResult, solve_mission
 from cases.missions.spec import Mission
 from otg_games.trace import Outcome, Trace
 
@@ -287,47 +287,25 @@ def run_mission(world: World, case: CaseSpec, mission: Mission | None = None, *,
             break
         if trace.steps >= max_steps:
             break
-        nxt = strategy.choose(pv, memory)
+        if strategy.waits and _waiting(explored, int(product.vertex[pv])):
+            # a long period's wait: the robot stands still, and the schedule (not the strategy) ends the period
+            nxt = _wait_move(product, pv, ends=moves_since + 1 >= period)
+        else:
+            nxt = strategy.choose(pv, memory)
         memory = strategy.update(pv, memory)
         if nxt < 0:
             outcome, message = Outcome.BLOCKED, "the strategy owes no move here (outside its winning region)"
             break
-        cell = int(explored.cell([product.vertex[nxt]])[0])
+        if nxt >= 2:
+            cell = int(explored.cell([product.vertex[nxt]])[0])
         covered.append(cell)
         moves_since += 1
         trace.cells.append(cell)
         trace.positions.append(world.grid.flat_centre(cell).tolist())
         # the state the next reading starts from: the last reading's, or (a move into the period's end) the one the
         # product carries there (after the stay's letter, when the strategy stands still through a long period)
-        q_before = int(product.state[pv]) if product.reading[nxt] else int(product.state[nxt])
-        kept = phases.kept[min(changes, phases.n_types - 1)]
-        if strategy.stays and moves_since == kept < period and not bool(rule.settled(
-                np.asarray(rule.encode(state), dtype=np.uint64)[None, :])[0]):
-            # a period longer than the game keeps: the robot stands still until the change (the strategy's
-            # restriction), every step read, each leaving the monitor where the product says
-            words = np.asarray(rule.encode(state), dtype=np.uint64)[None, :]
-            letter = letters_of(model, rule, compiled, np.array([cell]), words)
-            remaining = period - moves_since  # the stays after the move's own step (the periods grow fast)
-            for k in range(remaining + 1):
-                first = k == 0
-                if not first:
-                    if trace.steps >= max_steps:
-                        break
-                    covered.append(cell)
-                    moves_since += 1
-                    trace.cells.append(cell)
-                    trace.positions.append(world.grid.flat_centre(cell).tolist())
-                    trace.env_index.append(len(trace.env_states) - 1)
-                q_stay, robot_fail, env_fail = compiled.read(np.array([q_before if first else q_stay_now]), letter,
-                                                             None)
-                q_stay_now = int(q_stay[0])
-                reporter.step(trace.steps, q_stay_now, letter[0], bool(robot_fail[0]), bool(env_fail[0]))
-                if q_stay_now != int(product.state[nxt]) or robot_fail[0]:
-                    raise InputError(f"step {trace.steps}: standing still changed the mission's monitor, which the "
-                                     "game's restriction ruled out (a bug)")
-            q_before = q_stay_now
-            if trace.steps >= max_steps:
-                break
+        q_before = int(product.state[pv]) if nxt < 2 or product.reading[nxt] or product.tag[nxt] == TAG_INPUT \
+            else int(product.state[nxt])
         if moves_since >= period:
             if environment == "adversary":
                 state = _adversary_change(strategy, product, rule, model, nxt, state, changes, rng, memory)
@@ -348,6 +326,25 @@ def run_mission(world: World, case: CaseSpec, mission: Mission | None = None, *,
     trace.mission = reporter.report(trace.steps, compiled.mission.text, environment)
     trace.seconds = time.perf_counter() - started
     return trace
+
+
+def _waiting(explored, vertex: int) -> bool:
+    """Whether explored planner vertex ``vertex`` is in a waiting phase (:func:`abstraction.phases.waiting_long_periods`)."""
+    stay_only = explored.phases.stay_only
+    return stay_only is not None and bool(stay_only[int(explored.phase([vertex])[0])])
+
+
+def _wait_move(product, vertex: int, *, ends: bool) -> int:
+    """The product's successor of a waiting reading: the change when the period ends, else standing on."""
+    from abstraction.exploration import VERTEX_ENVIRONMENT
+
+    succ = product.game.successors(int(vertex))
+    live = succ[succ >= 2]
+    change = live[product.explored.kind(product.vertex[live]) == VERTEX_ENVIRONMENT]
+    if ends:
+        return int(change[0])
+    stay = np.setdiff1d(succ, change)
+    return int(stay[0]) if stay.shape[0] else -1
 
 
 def _accomplished(compiled, q: int) -> bool:

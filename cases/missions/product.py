@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from abstraction.exploration import VERTEX_ENVIRONMENT, VERTEX_PLANNER, ExploredGame
+from abstraction.exploration import VERTEX_PLANNER, ExploredGame
 from abstraction.rowtable import RowTable
 from cases.missions.compile import CompiledMission
 from solvers import GameGraph
@@ -167,7 +167,7 @@ def _rows(vertex: np.ndarray, state: np.ndarray, tag: np.ndarray) -> np.ndarray:
 
 
 def build_mission_product(explored: ExploredGame, letters: np.ndarray, compiled: CompiledMission, *,
-                          max_vertices: int, stay_letters=None) -> MissionProduct:
+                          max_vertices: int) -> MissionProduct:
     """Build the reachable product of ``explored`` and ``compiled``'s monitor (module docstring).
 
     Parameters
@@ -180,17 +180,6 @@ def build_mission_product(explored: ExploredGame, letters: np.ndarray, compiled:
         The mission.
     max_vertices : int
         Budget of product vertices.
-    stay_letters : callable, optional
-        ``(cells, words) -> bool[m, n_base]``.  Given, a robot move that ends
-        a compressed period (one kept shorter than its real length: the
-        paper's schedule) stands for that move and then standing still until
-        the change: the monitor reads the stay's letter once more, which is
-        what every further stay reads when the monitor is stable under
-        repeating it (checked on the edge: a repeat that would change the
-        state, or a guarantee that fails on it, sends the edge to the
-        robot's loss).  A robot that wins this game wins the real one by
-        standing still there (a restriction of the robot: its losses prove
-        nothing).
 
     Returns
     -------
@@ -230,25 +219,6 @@ def build_mission_product(explored: ExploredGame, letters: np.ndarray, compiled:
             out[at] = read(w[at], q[at], None)
         return out
 
-    compressed = np.zeros(g.n_vertices, dtype=bool)
-    if stay_letters is not None:
-        env_first = (kind == VERTEX_ENVIRONMENT) & (explored.stage(np.arange(g.n_vertices)) == 0)
-        ended = np.where(env_first, explored.phase(np.arange(g.n_vertices)), 0)
-        compressed = env_first & (explored.phases.delay[np.clip(ended, 0, explored.phases.n_types - 1)] > 0)
-
-    def stay(v_from: np.ndarray, w: np.ndarray, q: np.ndarray) -> np.ndarray:
-        """A move that ends a compressed period, then standing still: the stay's letter read, stable under repeats."""
-        letter = np.asarray(stay_letters(explored.cell(w), explored.words(v_from)), dtype=bool)
-        q1, robot1, env1 = compiled.read(q, letter, None)
-        q2, robot2, env2 = compiled.read(q1, letter, None)
-        out = np.full(w.shape[0], ROBOT_LOSES, dtype=np.int64)
-        out[env1] = ENV_LOSES
-        fine = ~env1 & ~robot1 & ~robot2 & (q2 == q1)
-        out[fine & env2] = ENV_LOSES
-        ok = np.flatnonzero(fine & ~env2)
-        out[ok] = table.add(_rows(w[ok], q1[ok], np.zeros(ok.shape[0], np.int64))) + _SINKS
-        return out
-
     initial = int(arrive(np.array([explored.initial], dtype=np.int64), np.array([compiled.initial_state]))[0])
     done = 0
     while done < len(table):
@@ -270,16 +240,7 @@ def build_mission_product(explored: ExploredGame, letters: np.ndarray, compiled:
             positions, lengths = expand_ranges(g.indptr, v[at])
             parent = np.repeat(at, lengths)
             w = g.indices[positions].astype(np.int64)
-            q_in = q[parent]
-            if stay_letters is not None:
-                children = np.empty(w.shape[0], dtype=np.int64)
-                ends = np.flatnonzero(compressed[w] & (kind[v[parent]] == VERTEX_PLANNER))
-                rest = np.setdiff1d(np.arange(w.shape[0]), ends)
-                children[rest] = arrive(w[rest], q_in[rest])
-                if ends.shape[0]:
-                    children[ends] = stay(v[parent[ends]], w[ends], q_in[ends])
-            else:
-                children = arrive(w, q_in)
+            children = arrive(w, q[parent])
             src_parts.append(ids[parent])
             dst_parts.append(children)
         done = stop

@@ -7,24 +7,22 @@
    paper's (T <- T * i) the periods grow without bound, so a mission's game
    is finite only when the environment settles (can no longer change)
    before the periods pass :data:`PAPER_SCHEDULE_CAP` moves: a play that
-   reaches a longer period unsettled is solved with the robot restricted:
-   in every period longer than the game keeps, it makes the kept moves
-   and then stands still (the monitor reads the stay's letter once more,
-   checked stable under repeats); a win there is a real win, played so;
-   a loss is then checked from the other side: where "no change" is always
-   one of the rule's moves (2a, movers, chasers), the environment restricted
-   to its first changes and then standing still is a real environment, so
-   its win there (with a counterexample that replays) is a real win; and,
-   for every kind, the robot made *stronger*: every period longer than the
-   game keeps ends when the robot chooses (and it chooses the inputs
-   there; :func:`abstraction.phases.free_long_periods`), the endless stays
-   contracted into the robot's losses
-   (:func:`solvers.contraction.contract_player0_regions`): a real period of
-   any length is one of its choices, so the environment's win there is a
-   real win (its counterexample's long periods are shorter than the
-   schedule's: ``shortened``).  What none of these decides is *unknown*;
-   with inputs the robot cannot be restricted (the environment would act
-   during the stay), so only the environment's side is tried.
+   reaches a longer period unsettled makes the game infinite, and three
+   finite games bound it, each of which gives a real answer when it
+   decides: the robot *restricted* (after the kept moves of a longer period
+   it stands still, as long as the environment chooses, which also picks
+   the inputs meanwhile: :func:`abstraction.phases.waiting_long_periods`):
+   its win is a real win, played so; the environment restricted where
+   "no change" is always one of the rule's moves (2a, movers, chasers):
+   its first changes, then standing still (its win, with a counterexample
+   that replays, is a real win); and the robot made *stronger* (every
+   longer period ends when it chooses, and it picks the inputs there:
+   :func:`abstraction.phases.free_long_periods`): the environment's win
+   there is a real win (its counterexample's long periods are shorter than
+   the schedule's: ``shortened``).  A period that may end is a region its
+   owner may not stay in for ever, contracted into one choice per stay
+   (:func:`solvers.contraction.contract_player0_regions`).  What none of
+   them decides is *unknown*.
    ``F goal`` alone is the case's reachability game: the kind's solving
    methods decide it (:mod:`cases.methods`, both schedules, past the
    explicit game).  A kind may decide a mission its own way first
@@ -143,15 +141,16 @@ class MissionStrategy:
         The co-Büchi strategy (no memory).
     parity : object or None
         ``(GR1ParityGame, strategy)`` for the parity route (counter: the justice round).
-    stays : bool
-        The paper's schedule, restricted: in a period longer than the
-        game keeps, the robot stands still after the kept moves.
+    waits : bool
+        The paper's schedule on :func:`abstraction.phases.waiting_long_periods`:
+        in a waiting phase the robot stands still and the schedule (not the
+        strategy) says when the period ends.
     """
 
     product: MissionProduct
     route: str
     gr1: GR1Solution | None = None
-    stays: bool = False
+    waits: bool = False
     positional: np.ndarray | None = field(default=None, repr=False)
     parity: Any = None
 
@@ -562,65 +561,16 @@ def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSIO
             restricted = "this environment has not settled when its periods are no longer kept whole"
             break
     if restricted:
-        # the paper's ever longer periods, for an environment that does not settle: the robot restricted to the
-        # first moves of every long period, then standing still (a win is a real win; a loss proves nothing)
-        infinite = (f"under the paper's schedule the periods grow without bound (T <- T * i) and {restricted}, so "
-                    "the mission's game is infinite")
-        from cases.methods.explicit import phase_cap
-
-        if compiled.inputs:
-            # the robot cannot be restricted (the environment acts during a stay); the environment's side still can
-            cap = phase_cap(model, rule)
-            proved = _frozen_environment(model, rule, compiled, build_phases(spec.period, "paper", cap), max_vertices,
-                                         max_bytes, counterexample, infinite)
-            if proved is None:
-                proved = _free_robot(model, rule, compiled, cap, max_vertices, max_bytes, counterexample, infinite)
-            if proved is not None:
-                proved.seconds = time.perf_counter() - t0
-                return proved
-            return MissionResult(None, f"{infinite}; with inputs the environment acts even while the robot stands "
-                                       "still, so no restriction of the robot is summarised, and the environment wins "
-                                       "neither standing still after its first changes nor against a robot that ends "
-                                       "every longer period when it chooses: solve it under the constant schedule",
-                                 compiled=compiled, seconds=time.perf_counter() - t0)
-
-        phases = build_phases(spec.period, "paper", phase_cap(model, rule))
-        try:
-            explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None, phases,
-                                    max_states=max_vertices, max_bytes=max_bytes)
-        except ExplorationBudgetExceeded as exc:
-            return MissionResult(None, f"{infinite}, and the restricted game passed its budget of {max_vertices:,} "
-                                       f"vertices ({exc.explored:,} found)", compiled=compiled,
-                                 explored_vertices=exc.explored, seconds=time.perf_counter() - t0)
-        restricted = infinite
+        return _infinite_schedule(model, rule, compiled, restricted, max_vertices, max_bytes, counterexample, t0)
     letters = mission_letters(model, rule, explored, compiled)
     budget = max_vertices if max_bytes is None else min(max_vertices, max_bytes // _PRODUCT_BYTES_PER_VERTEX)
-    stay = (lambda cells, words: letters_of(model, rule, compiled, cells, words)) if restricted else None
     try:
-        product = build_mission_product(explored, letters, compiled, max_vertices=budget, stay_letters=stay)
+        product = build_mission_product(explored, letters, compiled, max_vertices=budget)
     except ProductBudgetExceeded as exc:
         return MissionResult(None, f"{exc} (monitor: {compiled.n_states:,} states)", compiled=compiled,
                              explored_vertices=explored.n_vertices, monitor_states=compiled.n_states,
                              seconds=time.perf_counter() - t0)
-    result = _solve_product(product, compiled, rule, model, counterexample and not restricted)
-    if restricted:
-        if result.realizable:
-            result.reason = (f"{result.reason}; {restricted}: the robot restricted to the first "
-                             f"{phases.cap:,} moves of every longer period, then standing still, wins, so the real "
-                             "robot does (playing that)")
-            result.strategy.stays = True
-        else:
-            frozen = _frozen_environment(model, rule, compiled, phases, max_vertices, max_bytes, counterexample,
-                                         restricted)
-            if frozen is None:
-                frozen = _free_robot(model, rule, compiled, phases.cap, max_vertices, max_bytes, counterexample,
-                                     restricted)
-            result = frozen if frozen is not None else MissionResult(
-                None, f"{restricted}; the robot restricted to the first {phases.cap:,} moves of every longer period, "
-                      "then standing still, does not win, which proves nothing, neither side wins the game where "
-                      "the environment stands still after its first changes, and the environment does not win against "
-                      "a robot that ends every longer period when it chooses", route=result.route, compiled=compiled,
-                product=product)
+    result = _solve_product(product, compiled, rule, model, counterexample)
     result.explored_vertices = explored.n_vertices
     result.product_vertices = product.n_vertices
     result.product_edges = product.game.n_edges
@@ -629,25 +579,56 @@ def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSIO
     return result
 
 
+def _infinite_schedule(model, rule, compiled: CompiledMission, why: str, max_vertices: int, max_bytes: int | None,
+                       counterexample: bool, t0: float) -> MissionResult:
+    """The paper's ever longer periods for an environment that does not settle (the game is infinite): the robot
+    restricted (it waits after its kept moves, as long as the environment chooses), then the environment
+    restricted (frozen after its first changes), then the robot made stronger (it ends every long period when it
+    chooses); the first that decides answers, each a real answer (module docstring)."""
+    from cases.methods.explicit import phase_cap
+
+    spec = model.spec
+    infinite = (f"under the paper's schedule the periods grow without bound (T <- T * i) and {why}, so the "
+                "mission's game is infinite")
+    cap = phase_cap(model, rule)
+    why_not = []
+    for name, route in (("the waiting robot's game", lambda: _waiting_robot(model, rule, compiled, cap, max_vertices,
+                                                                           max_bytes, infinite)),
+                        ("the frozen environment's", lambda: _frozen_environment(
+                            model, rule, compiled, build_phases(spec.period, "paper", cap), max_vertices, max_bytes,
+                            counterexample, infinite)),
+                        ("the stronger robot's", lambda: _free_robot(model, rule, compiled, cap, max_vertices,
+                                                                     max_bytes, counterexample, infinite))):
+        result = route()
+        if isinstance(result, MissionResult):
+            break
+        why_not.append(f"{name}: {result}")
+    else:
+        result = MissionResult(None, f"{infinite}, and no finite game that bounds it decides ({'; '.join(why_not)})",
+                               compiled=compiled)
+    result.seconds = time.perf_counter() - t0
+    return result
+
+
 def _frozen_environment(model, rule, compiled: CompiledMission, phases, max_vertices: int, max_bytes: int | None,
-                        counterexample: bool, infinite: str) -> MissionResult | None:
+                        counterexample: bool, infinite: str) -> MissionResult | str:
     """The environment restricted: its first changes as the schedule makes them, then standing still for ever.
 
     Where "no change" is always one of the rule's moves (``can_stand_still``),
     that is a real behaviour of the environment: a win of the environment
     there, with a counterexample that replays, is a win in the real game.
-    None when it does not apply or the environment does not win there.
+    Otherwise why not (a str): it does not apply, passes its budget, or the environment does not win there.
     """
     from abstraction.phases import frozen_after
 
     if not bool(getattr(rule, "can_stand_still", False)):
-        return None
+        return "does not apply ('no change' is not always one of the rule's moves)"
     whole = 0
     while whole < phases.n_types and phases.kept[whole] == phases.lengths[whole] and not (
             phases.tail_merged and whole == phases.n_types - 1):
         whole += 1
     if whole < 1:
-        return None
+        return "does not apply (no period is kept whole)"
     world = model.world
     try:
         explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None,
@@ -655,11 +636,11 @@ def _frozen_environment(model, rule, compiled: CompiledMission, phases, max_vert
         letters = mission_letters(model, rule, explored, compiled)
         budget = max_vertices if max_bytes is None else min(max_vertices, max_bytes // _PRODUCT_BYTES_PER_VERTEX)
         product = build_mission_product(explored, letters, compiled, max_vertices=budget)
-    except (ExplorationBudgetExceeded, ProductBudgetExceeded):
-        return None
+    except (ExplorationBudgetExceeded, ProductBudgetExceeded) as exc:
+        return f"{exc}"
     result = _solve_product(product, compiled, rule, model, counterexample)
     if result.realizable is not False:
-        return None
+        return "the environment does not win it"
     result.reason = (f"{infinite}; the environment wins even standing still after its first {whole} changes (each "
                      "later change leaving the state as it is, a move its rule always has), so it wins the real "
                      f"game: {result.reason}")
@@ -669,8 +650,56 @@ def _frozen_environment(model, rule, compiled: CompiledMission, phases, max_vert
     return result
 
 
+def _long_period_game(model, rule, compiled: CompiledMission, phases, max_vertices: int, max_bytes: int | None,
+                      player: int):
+    """The mission's parity game on ``phases`` with the long periods' stays (its ``may_end`` phases) given to
+    ``player`` and contracted (:func:`solvers.contraction.contract_player0_regions`; player 1's through the dual
+    game), so that ``player`` may not stay in one for ever.  None past a budget.
+
+    Returns
+    -------
+    (explored, product, (pgame, priority, entry, vertex_of, route, pg), contracted, winner of the contracted
+    start: 0 the robot, 1 the environment, contracted strategies, budget)
+    """
+    from solvers import GameGraph
+    from solvers.contraction import ContractionBudgetExceeded, contract_player0_regions
+
+    world = model.world
+    budget = max_vertices if max_bytes is None else min(max_vertices, max_bytes // _PRODUCT_BYTES_PER_VERTEX)
+    try:
+        explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None, phases,
+                                max_states=max_vertices, max_bytes=max_bytes)
+        letters = mission_letters(model, rule, explored, compiled)
+        product = build_mission_product(explored, letters, compiled, max_vertices=budget)
+    except (ExplorationBudgetExceeded, ProductBudgetExceeded) as exc:
+        return f"{exc}"
+    parity = _parity_of(product, compiled)
+    pgame, priority, entry, vertex_of = parity[:4]
+    # the stays: readings (and input vertices) over planner vertices of a phase that may end
+    ev = np.maximum(product.vertex, 0)
+    planner = (product.vertex >= 0) & (explored.kind(ev) == VERTEX_PLANNER)
+    stay = planner & phases.may_end[np.where(planner, explored.phase(ev), phases.settled)]
+    region = stay[vertex_of]
+    owner = pgame.owner.copy()
+    owner[region] = player
+    if player == 1:  # the dual game: its player 0 is the environment, its parity shifted by one
+        owner, shifted = 1 - owner, np.asarray(priority, dtype=np.int64) + 1
+    else:
+        shifted = priority
+    game = GameGraph(owner=owner.astype(np.int8), indptr=pgame.indptr, indices=pgame.indices)
+    try:
+        contracted = contract_player0_regions(game, shifted, region, sources=[entry], max_work=budget)
+    except ContractionBudgetExceeded as exc:
+        return f"{exc}"
+    par = solve_parity(contracted.game, contracted.priority)
+    start = int(contracted.vertex_of_original[entry])
+    winner = int(par.winner[start]) if player == 0 else 1 - int(par.winner[start])
+    robot, env = (par.strategy[0], par.strategy[1]) if player == 0 else (par.strategy[1], par.strategy[0])
+    return explored, product, parity, contracted, winner, (robot, env), start
+
+
 def _free_robot(model, rule, compiled: CompiledMission, keep: int, max_vertices: int, max_bytes: int | None,
-                counterexample: bool, infinite: str) -> MissionResult | None:
+                counterexample: bool, infinite: str) -> MissionResult | str:
     """The robot made stronger: every period longer than ``keep`` moves ends when it chooses.
 
     The schedule of :func:`abstraction.phases.free_long_periods`: a real
@@ -680,51 +709,31 @@ def _free_robot(model, rule, compiled: CompiledMission, keep: int, max_vertices:
     never end a long period are no real plays: the parity game is solved
     with every stay in a long period contracted into one choice of the
     robot (:func:`solvers.contraction.contract_player0_regions`), which
-    counts an endless stay as the robot's loss.  None when it does not
-    apply, passes its budget, or the environment does not win.
+    counts an endless stay as the robot's loss.  Otherwise why not (a
+    str): it does not apply, passes its budget, or the environment does not win.
     """
     from abstraction.phases import free_long_periods
-    from solvers.contraction import ContractionBudgetExceeded, contract_player0_regions
 
-    world, spec = model.world, model.spec
-    if spec.schedule != "paper":
-        return None
-    phases = free_long_periods(spec.period, "paper", keep)
-    budget = max_vertices if max_bytes is None else min(max_vertices, max_bytes // _PRODUCT_BYTES_PER_VERTEX)
-    try:
-        explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None, phases,
-                                max_states=max_vertices, max_bytes=max_bytes)
-        letters = mission_letters(model, rule, explored, compiled)
-        product = build_mission_product(explored, letters, compiled, max_vertices=budget)
-    except (ExplorationBudgetExceeded, ProductBudgetExceeded):
-        return None
-    pgame, priority, entry, vertex_of, route = _parity_of(product, compiled)
-    # the stays in long periods: readings (and input vertices) over planner vertices of a free phase
-    ev = np.maximum(product.vertex, 0)
-    planner = (product.vertex >= 0) & (explored.kind(ev) == VERTEX_PLANNER)
-    free_phase = planner & phases.may_end[np.where(planner, explored.phase(ev), phases.settled)]
-    region = free_phase[vertex_of]
-    owner = pgame.owner.copy()
-    owner[region] = 0  # the robot chooses the inputs inside a long period: stronger still
-    from solvers import GameGraph
-
-    game0 = GameGraph(owner=owner, indptr=pgame.indptr, indices=pgame.indices)
-    try:
-        contracted = contract_player0_regions(game0, priority, region, sources=[entry], max_work=budget)
-    except ContractionBudgetExceeded:
-        return None
-    par = solve_parity(contracted.game, contracted.priority)
-    start = int(contracted.vertex_of_original[entry])
-    if par.winner[start] != 1:
-        return None
+    if model.spec.schedule != "paper":
+        return "does not apply (a constant period)"
+    solved = _long_period_game(model, rule, compiled, free_long_periods(model.spec.period, "paper", keep),
+                               max_vertices, max_bytes, player=0)
+    if isinstance(solved, str):
+        return solved
+    if solved[4] != 1:
+        return "the environment does not win it"
+    explored, product, parity, contracted, _, (_, env_strategy), start = solved
+    priority, vertex_of, route = parity[1], parity[3], parity[4]
     sizes = (f"{product.n_vertices:,} product vertices ({compiled.n_states:,} monitor states), "
              f"{contracted.game.n_vertices:,} after contracting the long periods")
     ce = None
     if counterexample:
-        path, cycle_at = _contracted_lasso(contracted, par.strategy[1], start)
+        path, cycle_at = _contracted_lasso(contracted, env_strategy, start)
         ce = _report_play(product, path, cycle_at, priority, vertex_of, rule=rule, shortened=True)
-    if not bool(getattr(rule, "exact", False)) or (ce is not None and not ce.real):
-        return None
+    if not bool(getattr(rule, "exact", False)):
+        return "its environment wins, but the kind's rule over-approximates the case"
+    if ce is not None and not ce.real:
+        return "its environment wins, but its play breaks the kind's own rule"
     return MissionResult(False, f"{infinite}; the environment wins even against a robot that ends every period "
                                 f"longer than {keep:,} moves when it chooses (and chooses the inputs there), so it "
                                 f"wins the real game: {route} on the product, {sizes}; the environment's "
@@ -734,25 +743,76 @@ def _free_robot(model, rule, compiled: CompiledMission, keep: int, max_vertices:
                          monitor_states=compiled.n_states)
 
 
+def _waiting_robot(model, rule, compiled: CompiledMission, cap: int, max_vertices: int, max_bytes: int | None,
+                   infinite: str) -> MissionResult | str:
+    """The robot restricted, the environment made stronger: after ``cap`` moves of a longer period the robot
+    stands still, and the environment chooses how long (and the inputs at every step).
+
+    The schedule of :func:`abstraction.phases.waiting_long_periods`; the
+    waits are the environment's and contracted (it may not wait for ever:
+    the real period ends).  A real period's length is one of the
+    environment's choices, so a robot that wins here wins the real game,
+    playing its strategy and standing still through each wait
+    (:func:`otg_games.missions.run_mission` ends the wait when the schedule
+    does).  Otherwise why not (a str): it does not apply, passes its
+    budget, or the robot does not win.
+    """
+    from abstraction.phases import waiting_long_periods
+
+    if model.spec.schedule != "paper":
+        return "does not apply (a constant period)"
+    solved = _long_period_game(model, rule, compiled, waiting_long_periods(model.spec.period, "paper", cap),
+                               max_vertices, max_bytes, player=1)
+    if isinstance(solved, str):
+        return solved
+    if solved[4] != 0:
+        return "the robot does not win it"
+    explored, product, parity, contracted, _, (robot_strategy, _), _ = solved
+    pgame, route, pg = parity[0], parity[4], parity[5]
+    # the robot's positional strategy on the parity game: the contracted one, read back (its vertices lie outside
+    # the waits, which are the environment's)
+    plays = np.full(pgame.n_vertices, NO_MOVE, dtype=np.int64)
+    kept = contracted.vertex_of_original
+    mine = np.flatnonzero((kept >= 0) & ~contracted.region & (pgame.owner == 0))
+    choice = np.asarray(robot_strategy)[kept[mine]]
+    ok = choice >= 0
+    plays[mine[ok]] = contracted.origin[choice[ok]]
+    if pg is not None:
+        strategy = MissionStrategy(product, "parity", parity=(pg, plays))
+    else:
+        strategy = MissionStrategy(product, "cobuchi", positional=plays)
+    strategy.waits = True
+    sizes = (f"{product.n_vertices:,} product vertices ({compiled.n_states:,} monitor states), "
+             f"{contracted.game.n_vertices:,} after contracting the waits")
+    return MissionResult(True, f"{infinite}; the robot wins making the first {cap:,} moves of every longer period "
+                               "and then standing still for as long as the environment chooses (which also chooses "
+                               f"the inputs meanwhile), so it wins the real game, playing that: {route} on the "
+                               f"product, {sizes}", route=route, compiled=compiled, product=product,
+                         strategy=strategy, explored_vertices=explored.n_vertices,
+                         product_vertices=product.n_vertices, product_edges=product.game.n_edges,
+                         monitor_states=compiled.n_states)
+
+
 def _parity_of(product: MissionProduct, compiled: CompiledMission):
-    """The mission's condition as one parity game over the product: (game, priority, entry, vertex_of, route)."""
+    """The mission's condition as one parity game over the product: (game, priority, entry, vertex_of, route,
+    the GR1ParityGame it is, or None when it is the product itself)."""
     game = product.game
     assume = product.justice("assumption")
     guarantee = product.justice("guarantee")
     if not compiled.guarantee_persist:
         pg = gr1_parity_game(game, assume, guarantee)
-        return pg.game, pg.priority, pg.entry(product.initial), pg.vertex_of, "gr1 (parity)"
+        return pg.game, pg.priority, pg.entry(product.initial), pg.vertex_of, "gr1 (parity)", pg
     rejecting = product.persist_fails()
     if assume:
         pg = gr1_parity_game(game, [], [*assume, rejecting])
         priority = np.where(pg.priority == 2, 1, 0).astype(np.int64)
-        return pg.game, priority, pg.entry(product.initial), pg.vertex_of, "parity"
+        return pg.game, priority, pg.entry(product.initial), pg.vertex_of, "parity", pg
     if not guarantee:
         priority = np.where(rejecting, 1, 0).astype(np.int64)
-        return game, priority, product.initial, np.arange(game.n_vertices), "cobuchi (parity)"
+        return game, priority, product.initial, np.arange(game.n_vertices), "cobuchi (parity)", None
     pg = gr1_parity_game(game, [], guarantee)
     priority = np.maximum(pg.priority, 3 * rejecting[pg.vertex_of])
-    return pg.game, priority, pg.entry(product.initial), pg.vertex_of, "parity"
+    return pg.game, priority, pg.entry(product.initial), pg.vertex_of, "parity", pg
 
 
 def _contracted_lasso(contracted, env_strategy, start: int) -> tuple[list[int], int]:

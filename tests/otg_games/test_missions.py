@@ -71,15 +71,38 @@ def test_paper_schedule_exact_when_the_environment_settles_and_restricted_otherw
     settles = build_case_spec(WORLD, "1", schedule="paper", region=[[1.2, 2.4], [0.8, 1.6]], count=1)
     assert solve_scenario_mission(WORLD, settles, mission).realizable is not None
     moving = build_case_spec(WORLD, "4", schedule="paper", movers=MOVER)
-    # the movers never settle: the robot restricted to the kept moves of every long period, then standing still;
-    # here it wins (the mover, which shadows it under a constant period, moves at ever rarer changes)
+    # the movers never settle: the robot restricted to the kept moves of every long period, then standing still
+    # as long as the environment chooses; here it wins (the mover, which shadows it under a constant period,
+    # moves at ever rarer changes)
     result = solve_scenario_mission(WORLD, moving, mission)
-    assert result.realizable is True and "restricted" in result.reason and result.strategy.stays
+    assert result.realizable is True and "for as long as the environment chooses" in result.reason
+    assert result.strategy.waits
     trace = run_mission(WORLD, moving, result=result, max_steps=2000, environment="adversary", seed=5)
     assert trace.mission["violations"] == [] and trace.mission["visit_counts"]["dock"] >= 3
+    # with inputs too: the environment picks the requests during the waits, and the robot waits on the dock
     with_inputs = build_mission(WORLD, regions=REGIONS, inputs=["req"], respond=[{"when": "req", "visit": "dock"}])
-    unknown = solve_scenario_mission(WORLD, moving, with_inputs)
-    assert unknown.realizable is None and "with inputs" in unknown.reason
+    answered = solve_scenario_mission(WORLD, moving, with_inputs)
+    assert answered.realizable is True and answered.strategy.waits
+    for env in ("random", "adversary"):
+        trace = run_mission(WORLD, moving, result=answered, max_steps=1500, environment=env, seed=2)
+        assert trace.mission["violations"] == [] and trace.outcome.value == "step_limit"
+
+
+def test_paper_schedule_the_stronger_robot_proves_the_environments_win():
+    # three free cells in an L: start (1, 0), b = (1, 1), a = (0, 2); 2b's one cell can only go on b, which the
+    # robot may stand on, so the environment need not settle; and "!b U a" cannot hold: a lies behind b
+    world = build_world(bounds=[[0, 0.8], [0, 1.2]], h=0.2, start=[0.6, 0.2], goal=[0.2, 1.0],
+                        obstacles=[[[0, 0.4], [0, 0.8]], [[0.4, 0.8], [0.8, 1.2]]])
+    spec = build_case_spec(world, "2b", schedule="paper", period=1, count=1, max_total=1,
+                           region=[[0.4, 0.8], [0.4, 0.8]])
+    mission = build_mission(world, regions={"a": [[0, 0.4], [0.8, 1.2]], "b": [[0.4, 0.8], [0.4, 0.8]]},
+                            ltl="!b U a")
+    result = solve_scenario_mission(world, spec, mission)
+    assert result.realizable is False and "ends every period longer than" in result.reason
+    ce = result.counterexample
+    assert ce.real and ce.shortened
+    trace = counterexample_trace(world, spec, result)
+    assert trace.mission["periods_shortened"] and "shorter than the schedule's" in trace.message
 
 
 def test_a_budget_too_small_is_unknown_not_wrong():

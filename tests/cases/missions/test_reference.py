@@ -242,6 +242,65 @@ def bounded_free_realizable(world, spec, rule, regions, event_box, pattern: str,
     return reference_realizable(pattern, explored, letters, robot_inputs=free)
 
 
+def _bounded_wait_phases(period: int, cap: int, wait: int) -> PhaseTable:
+    """The paper's periods of at most ``cap`` moves kept whole; in every longer one the robot makes ``cap``
+    moves and then stands still for 1 to ``wait`` moves, as the environment chooses (written from the
+    definition: the robot's moves in a waiting phase are only "stay")."""
+    lengths, length, i = [], period, 1
+    while length <= cap:
+        lengths.append(length)
+        length *= i
+        i += 1
+    kept = lengths + [cap + wait]
+    n = sum(kept)
+    offset = np.concatenate([[0], np.cumsum(kept)[:-1]]).astype(np.int64)
+    phase_type = np.array([t for t, k in enumerate(kept) for _ in range(k)] + [-1], dtype=np.int64)
+    phase_moves = np.array([j for k in kept for j in range(k)] + [-1], dtype=np.int64)
+    ends = np.zeros(n + 1, dtype=bool)
+    ends[offset + np.array(kept) - 1] = True
+    next_phase = np.where(ends, -1, np.arange(n + 1) + 1)
+    next_phase[n] = n
+    waiting = np.zeros(n + 1, dtype=bool)
+    waiting[offset[-1] + cap: n] = True
+    may_end = waiting.copy()
+    may_end[n - 1] = False  # the last move of the longest wait ends it anyway
+    n_types = len(kept)
+    return PhaseTable(lengths=tuple(lengths) + (length,), kept=tuple(kept), offset=offset, phase_type=phase_type,
+                      phase_moves=phase_moves, next_phase=next_phase, ends_period=ends,
+                      next_type=np.minimum(np.arange(n_types) + 1, n_types - 1), delay=np.zeros(n_types, np.int64),
+                      settled=n, tail_merged=True, tail_change_time=None, cap=cap, may_end=may_end,
+                      stay_only=waiting)
+
+
+class _Owned:
+    """An explored game seen with other owners (the reference's products read ``game`` and ``initial``)."""
+
+    def __init__(self, explored, owner) -> None:
+        g = explored.game
+        self.game = GameGraph(owner=np.asarray(owner, dtype=np.int8), indptr=g.indptr, indices=g.indices)
+        self.initial, self.n_vertices = explored.initial, explored.n_vertices
+
+
+#: Moves every wait the solver's environment needs fits in, in this module's products: the robot stands still, so
+#: a wait's vertices are the monitor's at most 4 states times the input; twice that, and one more each way.
+ENOUGH_WAIT = 2 * 4 * 2 + 2
+
+
+def bounded_wait_realizable(world, spec, rule, regions, event_box, pattern: str, cap: int, wait: int) -> bool:
+    """The pattern for a robot that stands still after ``cap`` moves of every longer period, for 1 to ``wait``
+    moves as the environment chooses (which chooses the inputs as always), by this module's product and plain
+    solvers.  The environment here is weaker than the solver's (whose waits are unbounded) and stronger than the
+    real one, for every ``wait``; with :data:`ENOUGH_WAIT`, as strong as the solver's."""
+    phases = _bounded_wait_phases(spec.period, cap, wait)
+    explored = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None, phases,
+                            max_states=10**7)
+    letters = _Letters(world, rule, explored, regions, event_box)
+    owner = explored.game.owner.copy()
+    planner = np.flatnonzero(letters.planner)
+    owner[planner[phases.stay_only[explored.phase(planner)]]] = 1  # the wait's length is the environment's
+    return reference_realizable(pattern, _Owned(explored, owner), letters)
+
+
 def strategy_satisfies(pattern: str, result, L: _Letters) -> bool:
     """Every play of the strategy (with its memory) satisfies the pattern, judged on the letters."""
     strategy = result.strategy
@@ -403,6 +462,16 @@ def _check(world, spec, regions, event_box, pattern, kind):
         assert result.realizable is False and result.counterexample.real and result.counterexample.shortened
         assert not bounded_free_realizable(world, spec, rule, regions, event_box, pattern, keep, 8)
         return
+    if "for as long as the environment chooses" in result.reason:  # a robot that waits: its win, checked and played
+        cap = int(result.reason.split("making the first ")[1].split(" ")[0].replace(",", ""))
+        assert result.realizable is True and spec.schedule == "paper"
+        assert bounded_wait_realizable(world, spec, rule, regions, event_box, pattern, cap, 8)
+        from otg_games.missions import run_mission
+
+        for env in ("random", "adversary"):
+            trace = run_mission(world, spec, result=result, max_steps=300, environment=env, seed=1)
+            assert trace.mission["violations"] == [] and trace.outcome.value in ("step_limit", "reached")
+        return
     if "restricted" in result.reason:  # the paper's schedule, unsettled: a restricted robot's win, played
         from otg_games.missions import run_mission
 
@@ -433,7 +502,7 @@ def test_mission_matches_the_reference(kind, pattern, seed):
 
 SETTLING = ("static", "1", "2b", "3")
 PAPER_CASES = [(k, p, s) for k in SETTLING for p in PATTERNS for s in range(scaled(2))]  # 96 draws by default
-# and the kinds that never settle: only the restricted robot's wins are claimed, each played
+# and the kinds that never settle: the waiting robot's wins, the frozen and the stronger robot's losses
 PAPER_CASES += [(k, p, s) for k in ("2a", "4") for p in PATTERNS for s in range(scaled(1))]
 
 
@@ -470,6 +539,28 @@ def test_the_stronger_robots_game_matches_a_bounded_reference(kind, pattern, see
     claimed = _free_robot(model, rule, compiled, keep, 10**7, None, True, "test")
     expected = bounded_free_realizable(world, spec, rule, regions, event_box, pattern, keep,
                                        enough_stay(world, kind))
-    assert (claimed is None) == expected, (kind, pattern, seed)
-    if claimed is not None:
+    assert isinstance(claimed, str) == expected, (kind, pattern, seed, claimed)
+    if not isinstance(claimed, str):
         assert claimed.realizable is False and claimed.counterexample.real and claimed.counterexample.shortened
+
+
+@pytest.mark.parametrize("kind,pattern,seed", FREE_CASES)
+def test_the_waiting_robots_game_matches_a_bounded_reference(kind, pattern, seed):
+    """The robot wins standing still after its kept moves for as long as the environment chooses (the game whose
+    endless waits are contracted) iff it wins when the waits are bounded by enough moves, solved plainly here."""
+    from cases.methods.explicit import phase_cap
+    from cases.missions.compile import compile_mission
+    from cases.missions.solve import _waiting_robot
+
+    rng = np.random.default_rng([KINDS.index(kind), PATTERNS.index(pattern), seed, 28])
+    drawn = _draw(rng, kind, "paper")
+    if drawn is None:
+        pytest.skip("no tiny world drawn")
+    world, spec, regions, event_box = drawn
+    model = build_case(world, spec)
+    rule = explicit_rule_of(model)
+    cap = min(phase_cap(model, rule), 3)
+    compiled = compile_mission(_mission(world, pattern, regions, event_box))
+    claimed = _waiting_robot(model, rule, compiled, cap, 10**7, None, "test")
+    expected = bounded_wait_realizable(world, spec, rule, regions, event_box, pattern, cap, ENOUGH_WAIT)
+    assert (not isinstance(claimed, str)) == expected, (kind, pattern, seed, claimed)
