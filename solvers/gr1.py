@@ -72,7 +72,8 @@ from solvers.constants import NO_MOVE
 from solvers.errors import InvalidGameError
 from solvers.graph import GameGraph, check_mask
 
-__all__ = ["GR1Solution", "solve_gr1", "gr1_parity_game", "GR1ParityGame", "controllable_predecessor"]
+__all__ = ["GR1Solution", "solve_gr1", "gr1_parity_game", "gr1_parity_game_bytes", "GR1ParityGame",
+           "controllable_predecessor"]
 
 _NO_RANK = np.iinfo(np.int32).max
 
@@ -447,22 +448,68 @@ def gr1_parity_game(game: GameGraph, assumptions: Sequence[Any], guarantees: Seq
     n_a, n_g = assume.shape[0], guarantee.shape[0]
     if n * n_a * n_g * 3 >= np.iinfo(np.int32).max:
         raise InvalidGameError(f"the counter product would have {n * n_a * n_g * 3:,} vertices, over 2**31 - 1")
-    src = np.repeat(np.arange(n, dtype=np.int64), np.diff(game.indptr))
-    dst = game.indices.astype(np.int64)
-    # every product source (v, a, g, flag) and every edge v -> w: the child reads w
-    a_s, g_s, f_s = np.meshgrid(np.arange(n_a), np.arange(n_g), np.arange(3), indexing="ij")
-    a_s, g_s, f_s = a_s.ravel(), g_s.ravel(), f_s.ravel()
-    k = a_s.shape[0]
-    e_src = np.repeat(src, k)
-    e_dst = np.repeat(dst, k)
-    a_e = np.tile(a_s, src.shape[0])
-    g_e = np.tile(g_s, src.shape[0])
-    f_e = np.tile(f_s, src.shape[0])
-    a2, g2, flag = _read(assume, guarantee, e_dst, a_e, g_e)
-    p_src = _product_id(e_src, a_e, g_e, f_e, n_a, n_g)
-    p_dst = _product_id(e_dst, a2, g2, flag, n_a, n_g)
-    owner = np.repeat(game.owner, n_a * n_g * 3)
-    product = GameGraph.from_edges(owner, p_src, p_dst)
+    k = n_a * n_g * 3
+    deg = np.diff(game.indptr)
+    # the product's rows in order (v, a, g, flag), each with v's edges in order: its CSR built directly, a slice of
+    # the graph's vertices at a time (the successors do not depend on the flag; rows come out sorted)
+    indptr = np.zeros(n * k + 1, dtype=np.int64)
+    np.cumsum(np.repeat(deg, k), out=indptr[1:])
+    indices = np.empty(int(indptr[-1]), dtype=np.int32)
+    per_vertex = deg * k
+    ends = np.cumsum(per_vertex)
+    chunk = 1 << 22
+    v0 = 0
+    while v0 < n:
+        base = int(ends[v0 - 1]) if v0 else 0
+        v1 = int(np.searchsorted(ends, base + chunk, side="right"))
+        v1 = max(v1, v0 + 1)
+        vs = np.arange(v0, v1, dtype=np.int64)
+        lengths = per_vertex[v0:v1]
+        total = int(lengths.sum())
+        if total:
+            row_v = np.repeat(vs, lengths)
+            j = np.arange(total, dtype=np.int64) - np.repeat(np.cumsum(lengths) - lengths, lengths)
+            d = deg[row_v]
+            c = j // d
+            w = game.indices[game.indptr[row_v] + j % d].astype(np.int64)
+            a, g = c // (3 * n_g), (c // 3) % n_g
+            a2, g2, flag = _read(assume, guarantee, w, a, g)
+            indices[base: base + total] = _product_id(w, a2, g2, flag, n_a, n_g)
+        v0 = v1
+    owner = np.repeat(game.owner, k)
+    product = GameGraph(owner=owner, indptr=indptr, indices=indices)
     priority = np.tile(np.array([0, 1, 2], dtype=np.int64), n * n_a * n_g)
-    return GR1ParityGame(product, priority, np.repeat(np.arange(n, dtype=np.int64), n_a * n_g * 3), assume,
-                         guarantee)
+    return GR1ParityGame(product, priority, np.repeat(np.arange(n, dtype=np.int64), k), assume, guarantee)
+
+
+def gr1_parity_game_bytes(game: GameGraph, n_assumptions: int, n_guarantees: int, *, solved: bool = True) -> int:
+    """An upper bound of the peak bytes of :func:`gr1_parity_game` (and of solving it by
+    :func:`solvers.solve_parity`, ``solved``), from the sizes alone.
+
+    Parameters
+    ----------
+    game : GameGraph
+        The game graph.
+    n_assumptions, n_guarantees : int
+        Justice sets on each side (0 counts as 1).
+    solved : bool
+        Include the parity solver's arrays (its reverse edges and per-vertex work).
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> game = GameGraph.from_edges([0, 1], [0, 1], [1, 0])
+    >>> gr1_parity_game_bytes(game, 0, 1) > 0
+    True
+    """
+    k = max(1, int(n_assumptions)) * max(1, int(n_guarantees)) * 3
+    edges, vertices = int(game.n_edges) * k, int(game.n_vertices) * k
+    built = 2 * 4 * edges + 2 * 8 * vertices + 2 * vertices + 8 * vertices * 2 + 8 * 8 * (1 << 22)
+    if not solved:
+        return built
+    # Zielonka's recursion keeps sub-games, attractors and the reverse edges: about 6.5 times the game's arrays
+    # measured (a 212-million-edge product: 6.5 GB), so 7 times is the bound
+    return built + 7 * (4 * edges + 17 * vertices)

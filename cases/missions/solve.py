@@ -570,7 +570,7 @@ def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSIO
         return MissionResult(None, f"{exc} (monitor: {compiled.n_states:,} states)", compiled=compiled,
                              explored_vertices=explored.n_vertices, monitor_states=compiled.n_states,
                              seconds=time.perf_counter() - t0)
-    result = _solve_product(product, compiled, rule, model, counterexample)
+    result = _solve_product(product, compiled, rule, model, counterexample, max_bytes)
     result.explored_vertices = explored.n_vertices
     result.product_vertices = product.n_vertices
     result.product_edges = product.game.n_edges
@@ -638,7 +638,7 @@ def _frozen_environment(model, rule, compiled: CompiledMission, phases, max_vert
         product = build_mission_product(explored, letters, compiled, max_vertices=budget)
     except (ExplorationBudgetExceeded, ProductBudgetExceeded) as exc:
         return f"{exc}"
-    result = _solve_product(product, compiled, rule, model, counterexample)
+    result = _solve_product(product, compiled, rule, model, counterexample, max_bytes)
     if result.realizable is not False:
         return "the environment does not win it"
     result.reason = (f"{infinite}; the environment wins even standing still after its first {whole} changes (each "
@@ -673,7 +673,10 @@ def _long_period_game(model, rule, compiled: CompiledMission, phases, max_vertic
         product = build_mission_product(explored, letters, compiled, max_vertices=budget)
     except (ExplorationBudgetExceeded, ProductBudgetExceeded) as exc:
         return f"{exc}"
-    parity = _parity_of(product, compiled)
+    try:
+        parity = _parity_of(product, compiled, max_bytes)
+    except _ParityTooLarge as exc:
+        return f"{exc}"
     pgame, priority, entry, vertex_of = parity[:4]
     # the stays: readings (and input vertices) over planner vertices of a phase that may end
     ev = np.maximum(product.vertex, 0)
@@ -793,23 +796,26 @@ def _waiting_robot(model, rule, compiled: CompiledMission, cap: int, max_vertice
                          monitor_states=compiled.n_states)
 
 
-def _parity_of(product: MissionProduct, compiled: CompiledMission):
+def _parity_of(product: MissionProduct, compiled: CompiledMission, max_bytes: int | None = None):
     """The mission's condition as one parity game over the product: (game, priority, entry, vertex_of, route,
     the GR1ParityGame it is, or None when it is the product itself)."""
     game = product.game
     assume = product.justice("assumption")
     guarantee = product.justice("guarantee")
     if not compiled.guarantee_persist:
+        _check_parity_fits(game, len(assume), len(guarantee), max_bytes, product)
         pg = gr1_parity_game(game, assume, guarantee)
         return pg.game, pg.priority, pg.entry(product.initial), pg.vertex_of, "gr1 (parity)", pg
     rejecting = product.persist_fails()
     if assume:
+        _check_parity_fits(game, 0, len(assume) + 1, max_bytes, product)
         pg = gr1_parity_game(game, [], [*assume, rejecting])
         priority = np.where(pg.priority == 2, 1, 0).astype(np.int64)
         return pg.game, priority, pg.entry(product.initial), pg.vertex_of, "parity", pg
     if not guarantee:
         priority = np.where(rejecting, 1, 0).astype(np.int64)
         return game, priority, product.initial, np.arange(game.n_vertices), "cobuchi (parity)", None
+    _check_parity_fits(game, 0, len(guarantee), max_bytes, product)
     pg = gr1_parity_game(game, [], guarantee)
     priority = np.maximum(pg.priority, 3 * rejecting[pg.vertex_of])
     return pg.game, priority, pg.entry(product.initial), pg.vertex_of, "parity", pg
@@ -848,8 +854,139 @@ def _contracted_lasso(contracted, env_strategy, start: int) -> tuple[list[int], 
     return path, cycle_at
 
 
-def _solve_product(product: MissionProduct, compiled: CompiledMission, rule, model, want_counterexample: bool
-                   ) -> MissionResult:
+class _ParityTooLarge(RuntimeError):
+    """A counter product as a parity game would not fit the memory ceiling (refused before it is built)."""
+
+
+def _held_bytes(product: MissionProduct | None) -> int:
+    """What the explored game and the product keep while a counter product is built: four times their arrays (the
+    row tables' hashes, the letters, a solver's result)."""
+    if product is None:
+        return 0
+    explored = product.explored
+    return 4 * (product.game.nbytes + product.table.rows.nbytes + explored.game.nbytes + explored.rows.nbytes)
+
+
+def _check_parity_fits(game, n_assumptions: int, n_guarantees: int, max_bytes: int | None,
+                       product: MissionProduct | None = None) -> None:
+    """Refuse (raise :class:`_ParityTooLarge`) a counter product whose parity game, solved, would pass ``max_bytes``
+    beside what ``product`` holds."""
+    from solvers import gr1_parity_game_bytes
+
+    need = gr1_parity_game_bytes(game, n_assumptions, n_guarantees) + _held_bytes(product)
+    if max_bytes is not None and need > max_bytes:
+        raise _ParityTooLarge(f"its counter product as a parity game, solved, needs about {need / 2**30:.2f} GiB "
+                              f"(an upper bound), over the ceiling of {max_bytes / 2**30:.2f} GiB")
+
+
+def gr1_violating_lasso(game, assume: list[np.ndarray], guarantee: list[np.ndarray], env_region: np.ndarray,
+                        initial: int) -> tuple[list[int], int]:
+    """A play from ``initial`` inside the environment's GR(1) winning region that the robot loses, the robot on its
+    first move everywhere: (vertices, index where its cycle starts, or -1 when it ends at a dead end of the robot).
+
+    The robot's positional strategy "first successor" is one of its strategies, so the environment, which wins
+    against all, wins against it: with the robot's moves fixed the game is a graph, and a losing play is a path to
+    one of the robot's dead ends or a lasso whose cycle meets every assumption set and misses some guarantee set
+    (strongly connected components, one search per guarantee).  Linear in the graph: no counter product.
+
+    Parameters
+    ----------
+    game : GameGraph
+        The product game.
+    assume, guarantee : list of bool[n]
+        Justice sets.
+    env_region : bool[n]
+        The environment's winning region (a trap for the robot), holding ``initial``.
+    initial : int
+        Where the play starts.
+
+    Returns
+    -------
+    list of int, int
+    """
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import breadth_first_order, connected_components
+
+    n = game.n_vertices
+    src = np.repeat(np.arange(n, dtype=np.int64), np.diff(game.indptr))
+    dst = game.indices.astype(np.int64)
+    first = np.zeros(src.shape[0], dtype=bool)
+    has = np.diff(game.indptr) > 0
+    first[game.indptr[:-1][has]] = True
+    keep = env_region[src] & env_region[dst] & ((game.owner[src] == 1) | first)
+    s_all, d_all = src[keep], dst[keep]
+
+    def restricted(mask: np.ndarray | None):
+        ok = slice(None) if mask is None else (mask[s_all] & mask[d_all])
+        s, d = s_all[ok], d_all[ok]
+        return csr_matrix((np.ones(s.shape[0], dtype=np.int8), (s, d)), shape=(n, n))
+
+    graph = restricted(None)
+
+    def path_to(start: int, targets: np.ndarray, g=graph) -> list[int] | None:
+        order, pred = breadth_first_order(g, start, directed=True, return_predecessors=True)
+        hit = order[targets[order]]
+        if not hit.shape[0]:
+            return None
+        v, out = int(hit[0]), []
+        while v != start:
+            out.append(v)
+            v = int(pred[v])
+        return [start] + out[::-1]
+
+    def cycle_through(c: int, legs: list[np.ndarray], g) -> list[int]:
+        """A closed walk from ``c`` back to ``c`` (at least one edge) meeting each set of ``legs`` in turn."""
+        walk, at = [c], c
+        for targets in legs:
+            leg = path_to(at, targets, g)
+            walk.extend(leg[1:])
+            at = walk[-1]
+        row = g.indices[g.indptr[at]:g.indptr[at + 1]]
+        if at == c and len(walk) == 1:  # no leg moved: one step out, then back
+            walk.append(int(row[0]))
+            at = walk[-1]
+        if at != c:
+            walk.extend(path_to(at, np.eye(1, n, c, dtype=bool)[0], g)[1:])
+        return walk
+
+    reach = np.zeros(n, dtype=bool)
+    reach[breadth_first_order(graph, initial, directed=True, return_predecessors=False)] = True
+    dead = reach & (np.diff(game.indptr) == 0) & (game.owner == 0)
+    if dead.any():
+        return path_to(initial, dead), -1
+    for g_set in guarantee or [np.zeros(n, dtype=bool)]:
+        allowed = reach & ~g_set
+        sub = restricted(allowed)
+        n_comp, label = connected_components(sub, directed=True, connection="strong")
+        sizes = np.bincount(label[allowed], minlength=n_comp)
+        cyclic = sizes > 1
+        cyclic[label[allowed & (np.asarray(sub.diagonal()) > 0)]] = True
+        for a in assume:
+            has = np.zeros(n_comp, dtype=bool)
+            has[label[allowed & a]] = True
+            cyclic &= has
+        found = np.flatnonzero(cyclic)
+        if not found.shape[0]:
+            continue
+        inside = allowed & (label == found[0])
+        entry_path = path_to(initial, inside)
+        c = entry_path[-1]
+        cycle = cycle_through(c, [inside & a for a in assume], restricted(inside))
+        return entry_path[:-1] + cycle[:-1], len(entry_path) - 1
+    raise AssertionError("the environment wins but no play of the robot's first moves loses (a solver bug)")
+
+
+def _solve_product(product: MissionProduct, compiled: CompiledMission, rule, model, want_counterexample: bool,
+                   max_bytes: int | None = None) -> MissionResult:
+    try:
+        return _solve_product_within(product, compiled, rule, model, want_counterexample, max_bytes)
+    except _ParityTooLarge as exc:
+        return MissionResult(None, f"the mission's product ({product.n_vertices:,} vertices) is built, but {exc}",
+                             compiled=compiled, product=product)
+
+
+def _solve_product_within(product: MissionProduct, compiled: CompiledMission, rule, model, want_counterexample: bool,
+                          max_bytes: int | None) -> MissionResult:
     game = product.game
     assume = product.justice("assumption")
     guarantee = product.justice("guarantee")
@@ -861,15 +998,15 @@ def _solve_product(product: MissionProduct, compiled: CompiledMission, rule, mod
         route = "gr1"
         strategy = MissionStrategy(product, route, gr1=sol) if won else None
         counter_game = None
+        lasso = None
         if not won and want_counterexample:
-            pg = gr1_parity_game(game, assume, guarantee)
-            par = solve_parity(pg.game, pg.priority)
-            counter_game = (pg.game, pg.priority, par.strategy[1], pg.entry(product.initial), pg.vertex_of)
+            lasso = gr1_violating_lasso(game, assume, guarantee, ~sol.region0, product.initial)
     else:
         rejecting = product.persist_fails()
         if assume:
             # (/\ G F A_i) -> F G P is won by the robot iff the environment fails its generalized Buchi condition
             # G F A_1 & ... & G F A_m & G F !P: a round-robin counter over those sets, priority 1 where a round ends
+            _check_parity_fits(game, 0, len(assume) + 1, max_bytes, product)
             pg = gr1_parity_game(game, [], [*assume, rejecting])
             priority = np.where(pg.priority == 2, 1, 0).astype(np.int64)
             par = solve_parity(pg.game, priority)
@@ -886,6 +1023,7 @@ def _solve_product(product: MissionProduct, compiled: CompiledMission, rule, mod
             priority = np.where(rejecting, 1, 0).astype(np.int64)
             counter_game = (game, priority, sol.strategy[1], product.initial, np.arange(game.n_vertices))
         else:
+            _check_parity_fits(game, 0, len(guarantee), max_bytes, product)
             pg = gr1_parity_game(game, [], guarantee)
             priority = np.maximum(pg.priority, 3 * rejecting[pg.vertex_of])
             par = solve_parity(pg.game, priority)
@@ -900,6 +1038,10 @@ def _solve_product(product: MissionProduct, compiled: CompiledMission, rule, mod
     ce = None
     if want_counterexample and counter_game is not None:
         ce = _counterexample(product, *counter_game, rule=rule, model=model)
+    elif want_counterexample and not compiled.guarantee_persist:
+        path, cycle_at = lasso
+        ce = _report_play(product, path, cycle_at, np.ones(game.n_vertices, dtype=np.int64), np.arange(game.n_vertices),
+                          rule=rule)
     real = ce is not None and ce.real
     if not exact or (want_counterexample and not real):
         why = "its face over-approximates the case" if not exact else "its play breaks the kind's own rule"
