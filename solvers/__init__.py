@@ -23,8 +23,8 @@ from solvers.bipartite import BipartiteReach, BipartiteRelation, bipartite_reach
 from solvers.errors import InvalidGameError, PGSolverFormatError, SolverError, VerificationError
 from solvers.constants import NO_MOVE, PLAYER_ENVIRONMENT, PLAYER_PLANNER
 from solvers.graph import GameGraph
-from solvers.gr1 import GR1ParityGame, GR1Solution, controllable_predecessor, gr1_parity_game, gr1_parity_game_bytes, \
-    solve_gr1
+from solvers.gr1 import GR1ParityGame, GR1Solution, PersistenceParityGame, controllable_predecessor, \
+    gr1_parity_game, gr1_parity_game_bytes, gr1_persistence_parity_game, solve_gr1
 from solvers.markov import MDP, Bounds, maximal_end_components, prob0, prob1, reach_probability
 from solvers.minimax import MinimaxMoves, minimax_moves
 from solvers.objectives import Buchi, CoBuchi, Objective, Parity, ReachAvoid, Reachability, Safety, Solution
@@ -72,6 +72,8 @@ __all__ = [
     "GR1Solution",
     "gr1_parity_game",
     "gr1_parity_game_bytes",
+    "gr1_persistence_parity_game",
+    "PersistenceParityGame",
     "GR1ParityGame",
     "controllable_predecessor",
     "verify_solution",

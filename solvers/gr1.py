@@ -73,7 +73,7 @@ from solvers.errors import InvalidGameError
 from solvers.graph import GameGraph, check_mask
 
 __all__ = ["GR1Solution", "solve_gr1", "gr1_parity_game", "gr1_parity_game_bytes", "GR1ParityGame",
-           "controllable_predecessor"]
+           "controllable_predecessor", "gr1_persistence_parity_game", "PersistenceParityGame"]
 
 _NO_RANK = np.iinfo(np.int32).max
 
@@ -372,6 +372,52 @@ class GR1ParityGame:
         rest = p // 3
         return (rest // self.n_guarantees) % self.n_assumptions, rest % self.n_guarantees, flag
 
+    def start_memory(self, v: int) -> tuple[int, int, int]:
+        """The counters of a play that starts at graph vertex ``v`` (a strategy's memory there).
+
+        Parameters
+        ----------
+        v : int
+            Graph vertex.
+
+        Returns
+        -------
+        tuple of int
+        """
+        return self.counters(self.entry(v))
+
+    def locate(self, v: int, memory: tuple[int, int, int]) -> int:
+        """The product vertex of graph vertex ``v`` under the counters ``memory``.
+
+        Parameters
+        ----------
+        v : int
+            Graph vertex.
+        memory : tuple of int
+            ``(a, g, flag)``.
+
+        Returns
+        -------
+        int
+        """
+        return int(self.vertex(v, *memory))
+
+    def read_memory(self, v: int, memory: tuple[int, int, int]) -> tuple[int, int, int]:
+        """The counters after entering graph vertex ``v`` from ``memory``.
+
+        Parameters
+        ----------
+        v : int
+            Graph vertex entered.
+        memory : tuple of int
+            ``(a, g, flag)`` before.
+
+        Returns
+        -------
+        tuple of int
+        """
+        return self.counters(self.after(v, memory[0], memory[1]))
+
     def entry(self, v: int) -> int:
         """The product vertex of a play that starts at graph vertex ``v`` (counters 0, read ``v``).
 
@@ -513,3 +559,139 @@ def gr1_parity_game_bytes(game: GameGraph, n_assumptions: int, n_guarantees: int
     # Zielonka's recursion keeps sub-games, attractors and the reverse edges: about 6.5 times the game's arrays
     # measured (a 212-million-edge product: 6.5 GB), so 7 times is the bound
     return built + 7 * (4 * edges + 17 * vertices)
+
+
+@dataclass(frozen=True, eq=False)
+class PersistenceParityGame:
+    """GR(1) with a persistence guarantee, as a parity game on two nested counter products
+    (:func:`gr1_persistence_parity_game`).
+
+    Attributes
+    ----------
+    inner : GR1ParityGame
+        The graph times a round-robin counter over the assumptions and the persistence's failures (its
+        rounds: the environment's generalized Büchi condition "every assumption and a failure, again and again").
+    outer : GR1ParityGame
+        ``inner``'s game times the GR(1) counters (assumptions, guarantees).
+    priority : int64[m]
+        3 where an inner round ends, else the GR(1) priority (2 a guarantee round, 1 an assumption round, 0).
+    """
+
+    inner: GR1ParityGame
+    outer: GR1ParityGame
+    priority: np.ndarray = field(repr=False)
+
+    @property
+    def game(self) -> GameGraph:
+        """The parity game."""
+        return self.outer.game
+
+    @property
+    def vertex_of(self) -> np.ndarray:
+        """The graph vertex of every parity-game vertex."""
+        return self.inner.vertex_of[self.outer.vertex_of]
+
+    def entry(self, v: int) -> int:
+        """The parity-game vertex of a play that starts at graph vertex ``v``.
+
+        Parameters
+        ----------
+        v : int
+            Graph vertex.
+
+        Returns
+        -------
+        int
+        """
+        return self.outer.entry(self.inner.entry(v))
+
+    def start_memory(self, v: int) -> tuple:
+        """Both products' counters at the start ``v``.
+
+        Parameters
+        ----------
+        v : int
+            Graph vertex.
+
+        Returns
+        -------
+        tuple
+        """
+        i = self.inner.entry(v)
+        return self.inner.counters(i), self.outer.counters(self.outer.entry(i))
+
+    def locate(self, v: int, memory: tuple) -> int:
+        """The parity-game vertex of graph vertex ``v`` under ``memory``.
+
+        Parameters
+        ----------
+        v : int
+            Graph vertex.
+        memory : tuple
+            Both products' counters.
+
+        Returns
+        -------
+        int
+        """
+        return self.outer.locate(self.inner.locate(v, memory[0]), memory[1])
+
+    def read_memory(self, v: int, memory: tuple) -> tuple:
+        """Both products' counters after entering graph vertex ``v``.
+
+        Parameters
+        ----------
+        v : int
+            Graph vertex entered.
+        memory : tuple
+            The counters before.
+
+        Returns
+        -------
+        tuple
+        """
+        inner_mem = self.inner.read_memory(v, memory[0])
+        i = self.inner.locate(v, inner_mem)
+        return inner_mem, self.outer.read_memory(i, memory[1])
+
+
+def gr1_persistence_parity_game(game: GameGraph, assumptions: Sequence[Any], guarantees: Sequence[Any],
+                                rejecting: Any) -> PersistenceParityGame:
+    """``(G F A_1 & ... & G F A_m) -> (G F G_1 & ... & G F G_n & F G !R)`` as a parity game (player 0's condition).
+
+    Player 0 wins iff the environment does not meet every assumption and
+    ``R`` infinitely often (its generalized Büchi condition, the inner
+    counter: priority 3 where its round ends), and the GR(1) implication
+    holds (the outer counters: 2, 1, 0).  A Streett condition with two
+    pairs, made a parity condition by the two counters.
+
+    Parameters
+    ----------
+    game : GameGraph
+        The game graph.
+    assumptions, guarantees : sequence of bool[n]
+        Justice sets.
+    rejecting : bool[n]
+        Where the persistence fails.
+
+    Returns
+    -------
+    PersistenceParityGame
+
+    Examples
+    --------
+    >>> from solvers import solve_parity
+    >>> game = GameGraph.from_edges([0, 0], [0, 0, 1], [0, 1, 1])   # stay at 0, or go to 1 for ever
+    >>> pp = gr1_persistence_parity_game(game, [[True, True]], [[True, True]], [True, False])
+    >>> int(solve_parity(pp.game, pp.priority).winner[pp.entry(0)])   # go to 1: it never fails there
+    0
+    """
+    assume = _masks(game, assumptions, "assumptions")
+    guarantee = _masks(game, guarantees, "guarantees")
+    rejecting = _masks(game, [rejecting], "rejecting")[0]
+    inner = gr1_parity_game(game, [], [*assume, rejecting])
+    lift = inner.vertex_of
+    outer = gr1_parity_game(inner.game, [a[lift] for a in assume], [g[lift] for g in guarantee])
+    ends = inner.priority[outer.vertex_of] == 2
+    priority = np.where(ends, 3, outer.priority).astype(np.int64)
+    return PersistenceParityGame(inner, outer, priority)

@@ -29,8 +29,8 @@ otherwise every guarantee must hold, and a guarantee's safety condition
 must not fail before an assumption's does (at the same step, the
 environment's failure counts first).  ``F G`` guarantees are solved alone (co-Büchi),
 beside ``G F`` guarantees (parity with a counter), or under ``G F``
-assumptions (the environment's generalized Büchi condition, as parity), but
-not all three together (a Streett condition: refused when solved).
+assumptions (the environment's generalized Büchi condition, as parity), and
+all three together (a Streett condition: parity on two nested counters).
 
 The **monitor** is one deterministic automaton, a mixed-radix product of
 components, read once per step on the letter of that step (the atoms'

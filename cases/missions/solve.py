@@ -42,8 +42,11 @@
      guarantee): the environment's generalized Büchi condition ("every
      assumption and a failure of the persistence, infinitely often") as a
      parity game with a round-robin counter, priority 1 where its round ends;
-   * ``F G`` and ``G F`` guarantees together under justice assumptions:
-     refused (a Streett condition, outside GR(1) and this translation).
+   * ``F G`` and ``G F`` guarantees together under justice assumptions
+     (a Streett condition): a parity game on two nested counter products,
+     the inner one over the environment's "every assumption and a failure
+     of the persistence" (priority 3 where its round ends), the outer the
+     GR(1) counters (:func:`solvers.gr1_persistence_parity_game`).
 
 Realizable: a strategy with memory (the GR(1) counter, or the parity
 counter) that :class:`MissionStrategy` plays.  Unrealizable: the
@@ -72,7 +75,8 @@ from cases.missions.compile import CompiledMission, compile_mission
 from cases.missions.product import ENV_LOSES, ROBOT_LOSES, MissionProduct, ProductBudgetExceeded, \
     build_mission_product
 from cases.missions.spec import Mission, MissionError
-from solvers import GR1Solution, NO_MOVE, gr1_parity_game, solve_cobuchi, solve_gr1, solve_parity
+from solvers import GR1Solution, NO_MOVE, gr1_parity_game, gr1_persistence_parity_game, solve_cobuchi, solve_gr1, \
+    solve_parity
 
 __all__ = ["MissionResult", "MissionStrategy", "MissionCounterexample", "solve_mission", "mission_letters", "letters_of",
            "mission_phases", "reach_goal_only",
@@ -140,7 +144,10 @@ class MissionStrategy:
     positional : int32[N] or None
         The co-Büchi strategy (no memory).
     parity : object or None
-        ``(GR1ParityGame, strategy)`` for the parity route (counter: the justice round).
+        ``(counter product, strategy)`` for the parity route: a
+        :class:`solvers.GR1ParityGame` or :class:`solvers.PersistenceParityGame`
+        (``start_memory``, ``locate``, ``read_memory``, ``vertex_of``), the
+        memory its counters.
     waits : bool
         The paper's schedule on :func:`abstraction.phases.waiting_long_periods`:
         in a waiting phase the robot stands still and the schedule (not the
@@ -168,7 +175,7 @@ class MissionStrategy:
         """
         if self.route == "parity":
             pg, _ = self.parity
-            return pg.counters(pg.entry(vertex))
+            return pg.start_memory(vertex)
         return 0
 
     def choose(self, vertex: int, memory: Any) -> int:
@@ -190,8 +197,7 @@ class MissionStrategy:
         if self.route == "cobuchi":
             return int(self.positional[vertex])
         pg, strategy = self.parity
-        a, g, flag = memory
-        nxt = int(strategy[int(pg.vertex(vertex, a, g, flag))])
+        nxt = int(strategy[int(pg.locate(vertex, memory))])
         return -1 if nxt == NO_MOVE else int(pg.vertex_of[nxt])
 
     def update(self, vertex: int, memory: Any) -> Any:
@@ -228,8 +234,7 @@ class MissionStrategy:
         """
         if self.route == "parity":
             pg, _ = self.parity
-            a, g, _ = memory
-            return pg.counters(pg.after(vertex, a, g))
+            return pg.read_memory(vertex, memory)
         return memory
 
 
@@ -516,10 +521,6 @@ def solve_mission(model, mission: Mission, *, max_vertices: int = DEFAULT_MISSIO
 
     t0 = time.perf_counter()
     compiled = compile_mission(mission)
-    if compiled.guarantee_persist and compiled.assumption_justice and compiled.guarantee_justice:
-        raise MissionError("mission: 'F G' guarantees beside 'G F' guarantees under 'G F' assumptions make a "
-                           "Streett condition, outside GR(1) and this translation; drop the assumptions' liveness, "
-                           "the persistence or the other liveness guarantees")
     world, spec = model.world, model.spec
     if use_registry and reach_goal_only(compiled):
         return _by_the_registry(model, compiled, max_vertices, max_bytes, t0)
@@ -807,6 +808,10 @@ def _parity_of(product: MissionProduct, compiled: CompiledMission, max_bytes: in
         pg = gr1_parity_game(game, assume, guarantee)
         return pg.game, pg.priority, pg.entry(product.initial), pg.vertex_of, "gr1 (parity)", pg
     rejecting = product.persist_fails()
+    if assume and guarantee:
+        _check_parity_fits(game, len(assume), len(guarantee) * (len(assume) + 1) * 3, max_bytes, product)
+        pp = gr1_persistence_parity_game(game, assume, guarantee, rejecting)
+        return pp.game, pp.priority, pp.entry(product.initial), pp.vertex_of, "parity", pp
     if assume:
         _check_parity_fits(game, 0, len(assume) + 1, max_bytes, product)
         pg = gr1_parity_game(game, [], [*assume, rejecting])
@@ -1003,7 +1008,18 @@ def _solve_product_within(product: MissionProduct, compiled: CompiledMission, ru
             lasso = gr1_violating_lasso(game, assume, guarantee, ~sol.region0, product.initial)
     else:
         rejecting = product.persist_fails()
-        if assume:
+        if assume and guarantee:
+            # (/\ G F A_i) -> (/\ G F G_j & F G P): a Streett condition, two nested counter products
+            _check_parity_fits(game, len(assume), len(guarantee) * (len(assume) + 1) * 3, max_bytes, product)
+            pg = gr1_persistence_parity_game(game, assume, guarantee, rejecting)
+            priority = pg.priority
+            par = solve_parity(pg.game, priority)
+            entry = pg.entry(product.initial)
+            won = bool(par.winner[entry] == 0)
+            route = "parity"
+            strategy = MissionStrategy(product, route, parity=(pg, par.strategy[0])) if won else None
+            counter_game = (pg.game, priority, par.strategy[1], entry, pg.vertex_of)
+        elif assume:
             # (/\ G F A_i) -> F G P is won by the robot iff the environment fails its generalized Buchi condition
             # G F A_1 & ... & G F A_m & G F !P: a round-robin counter over those sets, priority 1 where a round ends
             _check_parity_fits(game, 0, len(assume) + 1, max_bytes, product)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import networkx as nx
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from solvers import GameGraph, solve_parity
 from solvers.gr1 import controllable_predecessor, gr1_parity_game, solve_gr1
@@ -89,3 +90,53 @@ def test_a_justice_assumption_can_make_a_patrol_realizable():
     g = [np.array([True, False])]
     assert solve_gr1(game, [], g).region0.tolist() == [False, False]
     assert solve_gr1(game, [np.array([True, False])], g).region0.tolist() == [True, True]
+
+
+def _streett_player0_alone(succ, owner, a, g, r, start) -> bool:
+    """One player left: a reachable dead end of player 1, or a reachable cycle that misses the assumption, or
+    meets the guarantee and misses the persistence's failures."""
+    n = len(succ)
+    graph = nx.DiGraph()
+    graph.add_nodes_from(range(n))
+    graph.add_edges_from((u, w) for u in range(n) for w in succ[u])
+    reach = nx.descendants(graph, start) | {start}
+    if any(owner[v] == 1 and not succ[v] for v in reach):
+        return True
+    for keep, need in (([v for v in reach if not a[v]], None), ([v for v in reach if not r[v]], g)):
+        sub = graph.subgraph(keep)
+        for comp in nx.strongly_connected_components(sub):
+            cyclic = len(comp) > 1 or any(sub.has_edge(v, v) for v in comp)
+            if cyclic and (need is None or any(need[v] for v in comp)):
+                return True
+    return False
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.data())
+def test_the_persistence_parity_game_matches_a_brute_force(data):
+    """G F a -> (G F g & F G !r): the nested counter products' winner equals trying every positional strategy of
+    player 1 (the Rabin side, which needs no memory)."""
+    import itertools
+
+    from solvers import gr1_persistence_parity_game
+
+    n = data.draw(st.integers(2, 7))
+    owner = data.draw(st.lists(st.integers(0, 1), min_size=n, max_size=n))
+    succ = []
+    for v in range(n):
+        k = data.draw(st.integers(0 if v else 1, 2))
+        succ.append(sorted(set(data.draw(st.lists(st.integers(0, n - 1), min_size=k, max_size=k)))))
+    a, g, r = (data.draw(st.lists(st.booleans(), min_size=n, max_size=n)) for _ in range(3))
+    game = GameGraph.from_edges(owner, [u for u in range(n) for _ in succ[u]], [w for u in range(n) for w in succ[u]])
+    pp = gr1_persistence_parity_game(game, [a], [g], r)
+    won = int(solve_parity(pp.game, pp.priority).winner[pp.entry(0)]) == 0
+    env = [v for v in range(n) if owner[v] == 1 and succ[v]]
+    expected = True
+    for choice in itertools.product(*[succ[v] for v in env]):
+        fixed = [list(s_) for s_ in succ]
+        for v, w in zip(env, choice):
+            fixed[v] = [w]
+        if not _streett_player0_alone(fixed, owner, a, g, r, 0):
+            expected = False
+            break
+    assert won == expected

@@ -30,7 +30,7 @@ from tests.reference_scale import scaled
 
 KINDS = ("static", "1", "2a", "2b", "3", "4")
 PATTERNS = ("reach", "avoid", "sequence", "patrol", "respond", "respond-input", "persist", "finite", "until", "gr1",
-            "persist-patrol", "persist-assume")
+            "persist-patrol", "persist-assume", "streett")
 
 
 def _cell_box(world, cell: int) -> list[list[float]]:
@@ -60,7 +60,8 @@ def _mission(world, pattern: str, regions, event_box):
             "respond-input": dict(inputs=["req"], respond=[{"when": "req", "visit": "a"}]),
             "persist": dict(persist=["a"]), "finite": dict(finite=["a"]), "until": dict(ltl="!b U a"),
             "gr1": dict(assume=["G F e"], patrol=["a"]), "persist-patrol": dict(persist=["a"], patrol=["b"]),
-            "persist-assume": dict(assume=["G F e"], persist=["a"])}[pattern]
+            "persist-assume": dict(assume=["G F e"], persist=["a"]),
+            "streett": dict(assume=["G F e"], persist=["a"], patrol=["b"])}[pattern]
     return build_mission(world, regions=regions, events=events, **spec)
 
 
@@ -157,6 +158,14 @@ def reference_realizable(pattern: str, explored, L: _Letters, robot_inputs=None)
                 return q
             return 1 if L.a[w] else (0 if not L.b[w] else 2)
         q0 = 0
+    elif pattern == "streett":
+        # G F e -> (G F b & F G a): c waits for e, then for a failure of a (the environment's round); q[1]: it ended
+        def delta(q, w, bit):
+            c = 1 if q[0] == 0 and L.e[w] else q[0]
+            if c == 1 and not L.a[w]:
+                return (0, True)
+            return (c, False)
+        q0 = (0, False)
     elif pattern in ("patrol", "persist-assume"):
         # patrol: round robin over a, b; persist-assume: over e, !a (the environment's generalized Buchi sets)
         sets = (L.a, L.b) if pattern == "patrol" else (L.e, L.planner & ~L.a)
@@ -174,6 +183,11 @@ def reference_realizable(pattern: str, explored, L: _Letters, robot_inputs=None)
     game, info, first = _product(explored, L, delta, q0, with_input, robot_inputs)
     reading = np.array([k[0] != "in" and k[2] >= 0 for k in info])
     q = [None if k[0] == "in" else k[1] for k in info]
+    if pattern == "streett":  # 3 where the environment's round ends, 2 on b, 1 on e
+        w_of = [k[0] for k in info]
+        priority = np.array([0 if not r else (3 if qq[1] else (2 if L.b[w] else (1 if L.e[w] else 0)))
+                             for r, qq, w in zip(reading, q, w_of)], dtype=np.int64)
+        return bool(solve_parity(game, priority).winner[first] == 0)
     if pattern in ("reach", "sequence", "until"):
         done = {"reach": True, "sequence": 2, "until": 1}[pattern]
         target = reading & np.array([qq == done for qq in q])
@@ -403,6 +417,17 @@ def strategy_satisfies(pattern: str, result, L: _Letters) -> bool:
     if pattern == "persist-patrol":
         return not any(reading_node(v) and not L.a[letter(v[0])] for c in _cycles(graph) for v in c) and \
             not has_cycle(lambda v: not (reading_node(v) and L.b[letter(v[0])]))
+    if pattern == "streett":  # no cycle meets e and a failure of a, and none meets e but never b
+        for comp in _cycles(graph):
+            if any(reading_node(v) and L.e[letter(v[0])] for v in comp) and \
+                    any(reading_node(v) and not L.a[letter(v[0])] for v in comp):
+                return False
+        no_b = graph.subgraph([v for v in graph.nodes if not (reading_node(v) and L.b[letter(v[0])])])
+        for comp in nx.strongly_connected_components(no_b):
+            cyclic = len(comp) > 1 or no_b.has_edge(next(iter(comp)), next(iter(comp)))
+            if cyclic and any(reading_node(v) and L.e[letter(v[0])] for v in comp):
+                return False
+        return True
     if pattern == "gr1":
         no_a = graph.subgraph([v for v in graph.nodes if not (reading_node(v) and L.a[letter(v[0])])])
         for comp in nx.strongly_connected_components(no_a):
