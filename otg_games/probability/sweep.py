@@ -48,6 +48,7 @@ import logging
 import math
 import os
 import tempfile
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable
@@ -768,7 +769,10 @@ def _client(scheduler: str | None, workers: int | None):
     # the GIL from the run.  On a 2-core machine that cost ~10% of a sweep's wall time against a plain
     # multiprocessing pool (benchmarks/bench_sweep.py); a sweep needs none of it that often.  The settings
     # travel to the worker processes with the cluster's config.
-    with dask.config.set(_QUIET_WORKERS):
+    # no dashboard; the scheduler's own HTTP server still takes a port, and when another cluster on the machine
+    # holds its default (8787) Dask warns on stderr and takes another: nothing for the user, so not shown
+    with dask.config.set(_QUIET_WORKERS), warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Port .* is already in use", category=UserWarning)
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                                silence_logs=40)
     return Client(cluster), cluster
