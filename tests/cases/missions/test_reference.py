@@ -231,11 +231,14 @@ def _bounded_free_phases(period: int, keep: int, stay: int) -> PhaseTable:
                       settled=n, tail_merged=True, tail_change_time=None, cap=keep, may_end=may_end)
 
 
-def enough_stay(world, kind: str) -> int:
+def enough_stay(world, spec, rule, keep: int) -> int:
     """Moves that every stay the solver's robot needs fits in, in this module's products: twice the vertices of
-    one long period (cells, the monitor's at most 4 states, the input), times the covered path's growths."""
+    one long period (cells, the monitor's at most 4 states, the input), times the covered path's growths (one per
+    cell whose covering the game keeps)."""
+    probe = explore_game(rule, world.grid, world.static_blocked, world.start_cell, None,
+                         _bounded_free_phases(spec.period, keep, 1), max_states=10**7)
     cells = int((~world.static_blocked).sum())
-    return 2 * cells * 4 * 2 * (cells + 1 if kind in ("3", "4") else 1) + 2
+    return 2 * cells * 4 * 2 * (int((probe.covered_index >= 0).sum()) + 1) + 2
 
 
 def bounded_free_realizable(world, spec, rule, regions, event_box, pattern: str, keep: int, stay: int) -> bool:
@@ -562,11 +565,13 @@ def test_the_stronger_robots_game_matches_a_bounded_reference(kind, pattern, see
     keep = min(phase_cap(model, rule), 4)
     compiled = compile_mission(_mission(world, pattern, regions, event_box))
     claimed = _free_robot(model, rule, compiled, keep, 10**7, None, True, "test")
-    expected = bounded_free_realizable(world, spec, rule, regions, event_box, pattern, keep,
-                                       enough_stay(world, kind))
-    assert isinstance(claimed, str) == expected, (kind, pattern, seed, claimed)
     if not isinstance(claimed, str):
+        # the environment beats the stronger robot, so it beats every bounded one (checked with stays of 100)
         assert claimed.realizable is False and claimed.counterexample.real and claimed.counterexample.shortened
+        assert not bounded_free_realizable(world, spec, rule, regions, event_box, pattern, keep, 100)
+    else:  # the stronger robot wins, so with long enough stays the bounded one does
+        assert bounded_free_realizable(world, spec, rule, regions, event_box, pattern, keep,
+                                       enough_stay(world, spec, rule, keep)), (kind, pattern, seed, claimed)
 
 
 @pytest.mark.parametrize("kind,pattern,seed", FREE_CASES)
