@@ -651,20 +651,35 @@ def _frozen_environment(model, rule, compiled: CompiledMission, phases, max_vert
     return result
 
 
+@dataclass(frozen=True, eq=False)
+class _LongPeriodGame:
+    """A mission's parity game whose long periods' stays are contracted (:func:`_long_period_game`)."""
+
+    explored: ExploredGame
+    product: MissionProduct
+    game: Any              # the parity game over the product (GameGraph)
+    priority: np.ndarray
+    vertex_of: np.ndarray  # parity vertex -> product vertex
+    route: str
+    counters: Any          # the counter product (GR1ParityGame, PersistenceParityGame) or None
+    contracted: Any        # solvers.contraction.Contracted
+    winner: int            # of the start: 0 the robot, 1 the environment
+    robot_strategy: np.ndarray
+    env_strategy: np.ndarray
+    start: int             # the contracted game's start
+
+
 def _long_period_game(model, rule, compiled: CompiledMission, phases, max_vertices: int, max_bytes: int | None,
-                      player: int):
+                      player: int) -> _LongPeriodGame | str:
     """The mission's parity game on ``phases`` with the long periods' stays (its ``may_end`` phases) given to
     ``player`` and contracted (:func:`solvers.contraction.contract_player0_regions`; player 1's through the dual
-    game), so that ``player`` may not stay in one for ever.  None past a budget.
-
-    Returns
-    -------
-    (explored, product, (pgame, priority, entry, vertex_of, route, pg), contracted, winner of the contracted
-    start: 0 the robot, 1 the environment, contracted strategies, budget)
-    """
+    game), so that ``player`` may not stay in one for ever.  Why not (a str) under a constant period or past a
+    budget."""
     from solvers import GameGraph
     from solvers.contraction import ContractionBudgetExceeded, contract_player0_regions
 
+    if model.spec.schedule != "paper":
+        return "does not apply (a constant period)"
     world = model.world
     budget = max_vertices if max_bytes is None else min(max_vertices, max_bytes // _PRODUCT_BYTES_PER_VERTEX)
     try:
@@ -672,13 +687,9 @@ def _long_period_game(model, rule, compiled: CompiledMission, phases, max_vertic
                                 max_states=max_vertices, max_bytes=max_bytes)
         letters = mission_letters(model, rule, explored, compiled)
         product = build_mission_product(explored, letters, compiled, max_vertices=budget)
-    except (ExplorationBudgetExceeded, ProductBudgetExceeded) as exc:
+        pgame, priority, entry, vertex_of, route, counters = _parity_of(product, compiled, max_bytes)
+    except (ExplorationBudgetExceeded, ProductBudgetExceeded, _ParityTooLarge) as exc:
         return f"{exc}"
-    try:
-        parity = _parity_of(product, compiled, max_bytes)
-    except _ParityTooLarge as exc:
-        return f"{exc}"
-    pgame, priority, entry, vertex_of = parity[:4]
     # the stays: readings (and input vertices) over planner vertices of a phase that may end
     ev = np.maximum(product.vertex, 0)
     planner = (product.vertex >= 0) & (explored.kind(ev) == VERTEX_PLANNER)
@@ -699,7 +710,8 @@ def _long_period_game(model, rule, compiled: CompiledMission, phases, max_vertic
     start = int(contracted.vertex_of_original[entry])
     winner = int(par.winner[start]) if player == 0 else 1 - int(par.winner[start])
     robot, env = (par.strategy[0], par.strategy[1]) if player == 0 else (par.strategy[1], par.strategy[0])
-    return explored, product, parity, contracted, winner, (robot, env), start
+    return _LongPeriodGame(explored, product, pgame, priority, vertex_of, route, counters, contracted, winner,
+                           robot, env, start)
 
 
 def _free_robot(model, rule, compiled: CompiledMission, keep: int, max_vertices: int, max_bytes: int | None,
@@ -718,22 +730,19 @@ def _free_robot(model, rule, compiled: CompiledMission, keep: int, max_vertices:
     """
     from abstraction.phases import free_long_periods
 
-    if model.spec.schedule != "paper":
-        return "does not apply (a constant period)"
     solved = _long_period_game(model, rule, compiled, free_long_periods(model.spec.period, "paper", keep),
                                max_vertices, max_bytes, player=0)
     if isinstance(solved, str):
         return solved
-    if solved[4] != 1:
+    if solved.winner != 1:
         return "the environment does not win it"
-    explored, product, parity, contracted, _, (_, env_strategy), start = solved
-    priority, vertex_of, route = parity[1], parity[3], parity[4]
+    explored, product, route = solved.explored, solved.product, solved.route
     sizes = (f"{product.n_vertices:,} product vertices ({compiled.n_states:,} monitor states), "
-             f"{contracted.game.n_vertices:,} after contracting the long periods")
+             f"{solved.contracted.game.n_vertices:,} after contracting the long periods")
     ce = None
     if counterexample:
-        path, cycle_at = _contracted_lasso(contracted, env_strategy, start)
-        ce = _report_play(product, path, cycle_at, priority, vertex_of, rule=rule, shortened=True)
+        path, cycle_at = _contracted_lasso(solved.contracted, solved.env_strategy, solved.start)
+        ce = _report_play(product, path, cycle_at, solved.priority, solved.vertex_of, rule=rule, shortened=True)
     if not bool(getattr(rule, "exact", False)):
         return "its environment wins, but the kind's rule over-approximates the case"
     if ce is not None and not ce.real:
@@ -763,16 +772,14 @@ def _waiting_robot(model, rule, compiled: CompiledMission, cap: int, max_vertice
     """
     from abstraction.phases import waiting_long_periods
 
-    if model.spec.schedule != "paper":
-        return "does not apply (a constant period)"
     solved = _long_period_game(model, rule, compiled, waiting_long_periods(model.spec.period, "paper", cap),
                                max_vertices, max_bytes, player=1)
     if isinstance(solved, str):
         return solved
-    if solved[4] != 0:
+    if solved.winner != 0:
         return "the robot does not win it"
-    explored, product, parity, contracted, _, (robot_strategy, _), _ = solved
-    pgame, route, pg = parity[0], parity[4], parity[5]
+    explored, product, route, contracted = solved.explored, solved.product, solved.route, solved.contracted
+    pgame, pg, robot_strategy = solved.game, solved.counters, solved.robot_strategy
     # the robot's positional strategy on the parity game: the contracted one, read back (its vertices lie outside
     # the waits, which are the environment's)
     plays = np.full(pgame.n_vertices, NO_MOVE, dtype=np.int64)
