@@ -40,7 +40,8 @@ from abstraction import InputError, check_seed, check_whole_number
 from cases import CaseSpec, World, build_case, next_period
 from cases.env_state import EnvState
 from cases.missions.product import TAG_INPUT
-from cases.missions.solve import MissionResult, solve_mission
+from cases.missions.results import MissionResult
+from cases.missions.solve import solve_mission
 from cases.missions.spec import Mission
 from otg_games.trace import Outcome, Trace
 
@@ -426,7 +427,6 @@ def counterexample_trace(world: World, case: CaseSpec, result: MissionResult) ->
     from cases.methods.explicit import explicit_rule_of
 
     rule = explicit_rule_of(model)
-    explored = result.product.explored
     trace = Trace(world=world.name, rules=world.rules, case=case.kind, planner="counterexample (mission)", seed=None,
                   period=case.period, schedule=case.schedule)
     state = model.reset()

@@ -190,7 +190,6 @@ def evasion_winning(grid_shape, lattice_shape, lattice_lo, block, moves: str, ha
     del inside
     start = tuple(int(x) for x in np.unravel_index(start_cell, grid_shape)) + \
         tuple(int(x) for x in np.unravel_index(start_position, lattice_shape))
-    rounds = 0
     budget_rounds = max(1, max_work // max(1, cells_per_round))
     n0 = int(grid_shape[0])
     row_bytes = max(1, safe[:1].nbytes)

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cases.env_state import EnvState
+from cases.kinds.base import CaseKind
 
 __all__ = ["ChaserRule", "ChaserState", "CHASER_MOVES"]
 
@@ -76,7 +77,7 @@ class ChaserRule:
     covered_cells = None
     occupancy_blocks_robot = False
 
-    def __init__(self, kind: "ChaserKind", model) -> None:
+    def __init__(self, kind: CaseKind, model) -> None:
         self.kind, self.model = kind, model
         grid = model.grid
         mover = model.spec.movers[0]

@@ -38,8 +38,10 @@ from solvers import GameGraph
 from solvers._kernels import expand_ranges
 
 __all__ = ["MissionProduct", "build_mission_product", "ProductBudgetExceeded", "ROBOT_LOSES", "ENV_LOSES",
-           "TAG_VERTEX", "TAG_INPUT"]
+           "TAG_VERTEX", "TAG_INPUT", "PRODUCT_BYTES_PER_VERTEX"]
 
+#: Bytes per product vertex while building and solving it (rows, hash table, edges, the solver's arrays).
+PRODUCT_BYTES_PER_VERTEX = 400
 #: The two sinks' ids.
 ROBOT_LOSES, ENV_LOSES = 0, 1
 #: Row tags: a product vertex over a game vertex, or an input vertex before a reading.

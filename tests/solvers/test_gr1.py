@@ -24,7 +24,6 @@ def random_game(rng: np.random.Generator, n: int) -> GameGraph:
 
 def strategy_wins(game: GameGraph, sol, assume, guarantee, start: int) -> bool:
     """Every play from ``start`` with player 0 on its counter strategy satisfies the condition."""
-    n_g = max(1, len(guarantee))
     assume = assume or [np.ones(game.n_vertices, dtype=bool)]
     graph = nx.DiGraph()
     first = (start, 0)

@@ -553,7 +553,7 @@ def test_the_stronger_robots_game_matches_a_bounded_reference(kind, pattern, see
     stays are contracted) iff it wins against one whose stays are bounded by enough moves, solved plainly here."""
     from cases.methods.explicit import phase_cap
     from cases.missions.compile import compile_mission
-    from cases.missions.solve import _free_robot
+    from cases.missions.long_periods import stronger_robot
 
     rng = np.random.default_rng([KINDS.index(kind), PATTERNS.index(pattern), seed, 27])
     drawn = _draw(rng, kind, "paper")
@@ -564,7 +564,7 @@ def test_the_stronger_robots_game_matches_a_bounded_reference(kind, pattern, see
     rule = explicit_rule_of(model)
     keep = min(phase_cap(model, rule), 4)
     compiled = compile_mission(_mission(world, pattern, regions, event_box))
-    claimed = _free_robot(model, rule, compiled, keep, 10**7, None, True, "test")
+    claimed = stronger_robot(model, rule, compiled, keep, 10**7, None, True, "test")
     if not isinstance(claimed, str):
         # the environment beats the stronger robot, so it beats every bounded one (checked with stays of 100)
         assert claimed.realizable is False and claimed.counterexample.real and claimed.counterexample.shortened
@@ -580,7 +580,7 @@ def test_the_waiting_robots_game_matches_a_bounded_reference(kind, pattern, seed
     endless waits are contracted) iff it wins when the waits are bounded by enough moves, solved plainly here."""
     from cases.methods.explicit import phase_cap
     from cases.missions.compile import compile_mission
-    from cases.missions.solve import _waiting_robot
+    from cases.missions.long_periods import waiting_robot
 
     rng = np.random.default_rng([KINDS.index(kind), PATTERNS.index(pattern), seed, 28])
     drawn = _draw(rng, kind, "paper")
@@ -591,6 +591,6 @@ def test_the_waiting_robots_game_matches_a_bounded_reference(kind, pattern, seed
     rule = explicit_rule_of(model)
     cap = min(phase_cap(model, rule), 3)
     compiled = compile_mission(_mission(world, pattern, regions, event_box))
-    claimed = _waiting_robot(model, rule, compiled, cap, 10**7, None, "test")
+    claimed = waiting_robot(model, rule, compiled, cap, 10**7, None, "test")
     expected = bounded_wait_realizable(world, spec, rule, regions, event_box, pattern, cap, ENOUGH_WAIT)
     assert (not isinstance(claimed, str)) == expected, (kind, pattern, seed, claimed)
