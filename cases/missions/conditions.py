@@ -111,46 +111,20 @@ def _solve_product_within(product: MissionProduct, compiled: CompiledMission, ru
             lasso = gr1_violating_lasso(game, assume, guarantee, ~sol.region0, product.initial)
     else:
         rejecting = product.persist_fails()
-        if assume and guarantee:
-            # (/\ G F A_i) -> (/\ G F G_j & F G P): a Streett condition, two nested counter products
-            check_parity_fits(game, len(assume), len(guarantee) * (len(assume) + 1) * 3, max_bytes, product)
-            pg = gr1_persistence_parity_game(game, assume, guarantee, rejecting)
-            priority = pg.priority
-            par = solve_parity(pg.game, priority)
-            entry = pg.entry(product.initial)
-            won = bool(par.winner[entry] == 0)
-            route = "parity"
-            strategy = MissionStrategy(product, route, parity=(pg, par.strategy[0])) if won else None
-            counter_game = (pg.game, priority, par.strategy[1], entry, pg.vertex_of)
-        elif assume:
-            # (/\ G F A_i) -> F G P is won by the robot iff the environment fails its generalized Buchi condition
-            # G F A_1 & ... & G F A_m & G F !P: a round-robin counter over those sets, priority 1 where a round ends
-            check_parity_fits(game, 0, len(assume) + 1, max_bytes, product)
-            pg = gr1_parity_game(game, [], [*assume, rejecting])
-            priority = np.where(pg.priority == 2, 1, 0).astype(np.int64)
-            par = solve_parity(pg.game, priority)
-            entry = pg.entry(product.initial)
-            won = bool(par.winner[entry] == 0)
-            route = "parity"
-            strategy = MissionStrategy(product, route, parity=(pg, par.strategy[0])) if won else None
-            counter_game = (pg.game, priority, par.strategy[1], entry, pg.vertex_of)
-        elif not guarantee:
+        if not assume and not guarantee:
             sol = solve_cobuchi(game, rejecting)
             won = bool(sol.winner[product.initial] == 0)
             route = "cobuchi"
             strategy = MissionStrategy(product, route, positional=sol.strategy[0]) if won else None
             priority = np.where(rejecting, 1, 0).astype(np.int64)
             counter_game = (game, priority, sol.strategy[1], product.initial, np.arange(game.n_vertices))
-        else:
-            check_parity_fits(game, 0, len(guarantee), max_bytes, product)
-            pg = gr1_parity_game(game, [], guarantee)
-            priority = np.maximum(pg.priority, 3 * rejecting[pg.vertex_of])
-            par = solve_parity(pg.game, priority)
-            entry = pg.entry(product.initial)
+        else:  # a parity game on a counter product (parity_game_of says which)
+            pgame, priority, entry, vertex_of, _, counters = parity_game_of(product, compiled, max_bytes)
+            par = solve_parity(pgame, priority)
             won = bool(par.winner[entry] == 0)
             route = "parity"
-            strategy = MissionStrategy(product, route, parity=(pg, par.strategy[0])) if won else None
-            counter_game = (pg.game, priority, par.strategy[1], entry, pg.vertex_of)
+            strategy = MissionStrategy(product, route, parity=(counters, par.strategy[0])) if won else None
+            counter_game = (pgame, priority, par.strategy[1], entry, vertex_of)
     if won:
         return MissionResult(True, f"realizable: {route} on the explicit product, {sizes}", route=route,
                              compiled=compiled, product=product, strategy=strategy)
