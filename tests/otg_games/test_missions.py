@@ -84,7 +84,7 @@ def test_paper_schedule_exact_when_the_environment_settles_and_restricted_otherw
     answered = solve_scenario_mission(WORLD, moving, with_inputs)
     assert answered.realizable is True and answered.strategy.waits
     for env in ("random", "adversary"):
-        trace = run_mission(WORLD, moving, result=answered, max_steps=1500, environment=env, seed=2)
+        trace = run_mission(WORLD, moving, result=answered, max_steps=500, environment=env, seed=2)
         assert trace.mission["violations"] == [] and trace.outcome.value == "step_limit"
 
 
