@@ -136,7 +136,7 @@ def test_the_schema_document_examples_load_and_every_kind_has_one():
         case = block[block.index("[case]"):]
         scenario = parse_scenario(tomllib.loads(world + case), source="docs/scenarios.md")
         kinds.append(scenario.case.kind)
-    assert sorted(kinds) == sorted(CASE_KINDS) and drones == 1 and missions == 9
+    assert sorted(kinds) == sorted(CASE_KINDS) and drones == 1 and missions == 10
     for key in ("name", "bounds", "h", "start", "goal", "obstacles", "obstacle_rule", "corner_cutting", "kind",
                 "period", "schedule", "region", "count", "max_total", "box", "step", "psi_max", "theta_max", "v_max",
                 "omega_max", "alpha_max", "a_max", "tau", "substeps", "reach", "avoid", "sequence", "patrol",

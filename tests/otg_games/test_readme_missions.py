@@ -12,6 +12,6 @@ def test_readme_mission_example():
     ns: dict = {}
     exec(compile(code, "README.md", "exec"), ns)
     assert ns["verdicts"] == {"reach": False, "avoid": True, "sequence": True, "patrol": True, "respond": True,
-                              "persist": True, "finite": True, "ltl": True}
+                              "persist": True, "finite": True, "ltl": True, "streett": False}
     report = ns["trace"].mission
     assert report["violations"] == [] and min(report["visit_counts"][k] for k in ("home", "dock")) > 10
