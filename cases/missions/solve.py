@@ -28,8 +28,9 @@
    explicit game).  A kind may decide a mission its own way first
    (:meth:`cases.CaseKind.solve_mission`: the chasing obstacle's symbolic
    evasion fixpoint, :mod:`cases.chasers`); it answers None where it does not.
+   The bounding games are :mod:`cases.missions.long_periods`.
 2. The product with the mission's monitor (:mod:`cases.missions.product`).
-3. The solver of the condition:
+3. The solver of the condition (:mod:`cases.missions.conditions`):
 
    * no ``F G`` guarantee: GR(1) by the Piterman–Pnueli–Sa'ar fixpoint
      (:func:`solvers.solve_gr1`; safety alone is GR(1) with no justice);
@@ -49,12 +50,13 @@
      GR(1) counters (:func:`solvers.gr1_persistence_parity_game`).
 
 Realizable: a strategy with memory (the GR(1) counter, or the parity
-counter) that :class:`MissionStrategy` plays.  Unrealizable: the
-environment's counter-strategy (positional on the counter product, so a
-strategy with counters), and a lasso play that follows it, checked to
-violate the mission on the product and, change by change, against the
-kind's own rule (:meth:`cases.CaseKind.check_change`): a counterexample is
-*real* only when every change of it passes.
+counter) that :class:`cases.missions.results.MissionStrategy` plays.
+Unrealizable: a lasso the environment plays against the robot's first
+moves (:mod:`cases.missions.counterexample`: for GR(1) found on the
+product graph, otherwise by the environment's counter-strategy on the
+counter product), checked to violate the mission and, change by change,
+against the kind's own rule (:meth:`cases.CaseKind.check_change`): a
+counterexample is *real* only when every change of it passes.
 
 Work is counted in vertices (the explored game's and the product's), so
 the same input gives the same answer on every machine.
