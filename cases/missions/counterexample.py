@@ -18,7 +18,7 @@ import numpy as np
 from cases.missions.product import ENV_LOSES, ROBOT_LOSES, MissionProduct
 from cases.missions.results import MissionCounterexample
 
-__all__ = ["gr1_violating_lasso", "counter_strategy_play", "report_play", "valuations", "replays"]
+__all__ = ["gr1_violating_lasso", "counter_strategy_play", "follow_strategy", "report_play", "valuations", "replays"]
 
 
 def gr1_violating_lasso(game, assume: list[np.ndarray], guarantee: list[np.ndarray], env_region: np.ndarray,
@@ -118,9 +118,23 @@ def gr1_violating_lasso(game, assume: list[np.ndarray], guarantee: list[np.ndarr
     raise AssertionError("the environment wins but no play of the robot's first moves loses (a solver bug)")
 
 
-def counter_strategy_play(product: MissionProduct, game, priority, env_strategy, entry: int, vertex_of, *, rule, model
-                    ) -> MissionCounterexample:
-    """A lasso play: the environment on its strategy, the robot on its first move everywhere."""
+def follow_strategy(game, env_strategy, entry: int) -> tuple[list[int], int, int]:
+    """The play from ``entry`` with the environment on its strategy and the robot on its first move everywhere,
+    until it repeats or ends: (vertices, index where the cycle starts or -1 when it ends, the vertex it repeats).
+
+    Parameters
+    ----------
+    game : GameGraph
+        The game.
+    env_strategy : int[n]
+        The environment's successor per vertex (negative: none owed; its first move then).
+    entry : int
+        Where the play starts.
+
+    Returns
+    -------
+    list of int, int, int
+    """
     seen: dict[int, int] = {}
     path: list[int] = []
     v = int(entry)
@@ -129,14 +143,17 @@ def counter_strategy_play(product: MissionProduct, game, priority, env_strategy,
         path.append(v)
         succ = game.successors(v)
         if succ.shape[0] == 0:
-            break
-        if game.owner[v] == 1:
-            nxt = int(env_strategy[v])
-            v = nxt if nxt >= 0 else int(succ[0])
-        else:
-            v = int(succ[0])
-    ended = game.successors(path[-1]).shape[0] == 0
-    return report_play(product, path, -1 if ended else seen[v], priority, vertex_of, rule=rule)
+            return path, -1, v
+        nxt = int(env_strategy[v]) if game.owner[v] == 1 else -1
+        v = nxt if nxt >= 0 else int(succ[0])
+    return path, seen[v], v
+
+
+def counter_strategy_play(product: MissionProduct, game, priority, env_strategy, entry: int, vertex_of, *, rule, model
+                          ) -> MissionCounterexample:
+    """A lasso play: the environment on its strategy, the robot on its first move everywhere."""
+    path, cycle_at, _ = follow_strategy(game, env_strategy, entry)
+    return report_play(product, path, cycle_at, priority, vertex_of, rule=rule)
 
 
 def report_play(product: MissionProduct, path: list[int], cycle_at: int, priority, vertex_of, *, rule,

@@ -34,7 +34,7 @@ from abstraction.exploration import VERTEX_PLANNER, ExplorationBudgetExceeded, E
 from abstraction.phases import build_phases
 from cases.missions.compile import CompiledMission
 from cases.missions.conditions import ParityTooLarge, parity_game_of, solve_product
-from cases.missions.counterexample import report_play
+from cases.missions.counterexample import follow_strategy, report_play
 from cases.missions.letters import mission_letters
 from cases.missions.product import PRODUCT_BYTES_PER_VERTEX, MissionProduct, ProductBudgetExceeded, \
     build_mission_product
@@ -271,20 +271,7 @@ def waiting_robot(model, rule, compiled: CompiledMission, cap: int, max_vertices
 def contracted_lasso(contracted, env_strategy, start: int) -> tuple[list[int], int]:
     """A lasso of the contracted game (the environment on its strategy, the robot on its first choice), expanded
     into the original game's vertices: (path, index where the cycle starts, -1 when it ends)."""
-    game = contracted.game
-    seen: dict[int, int] = {}
-    steps: list[int] = []
-    v = int(start)
-    while v not in seen:
-        seen[v] = len(steps)
-        steps.append(v)
-        succ = game.successors(v)
-        if succ.shape[0] == 0:
-            break
-        nxt = int(env_strategy[v]) if game.owner[v] == 1 else NO_MOVE
-        v = nxt if nxt >= 0 else int(succ[0])
-    ended = game.successors(steps[-1]).shape[0] == 0
-    cycle_from = -1 if ended else seen[v]
+    steps, cycle_from, v = follow_strategy(contracted.game, env_strategy, start)
     path: list[int] = []
     cycle_at = -1
     for k, u in enumerate(steps):
