@@ -47,7 +47,7 @@ from abstraction.rowtable import RowTable, hash_rows
 from abstraction.strategy import StatelessStrategy, StrategyView
 from solvers import GameGraph
 
-__all__ = ["ExplicitRule", "ExploredGame", "ExplorationBudgetExceeded", "ExploredStrategy", "explore_game",
+__all__ = ["ExplicitRule", "ExploredGame", "GameExplorer", "ExplorationBudgetExceeded", "ExploredStrategy", "explore_game",
            "exploration_bytes", "pack_bits", "unpack_bits", "VERTEX_PLANNER", "VERTEX_ENVIRONMENT"]
 
 VERTEX_PLANNER, VERTEX_ENVIRONMENT = 0, 1
@@ -327,7 +327,9 @@ class ExploredGame:
             cells = np.flatnonzero(np.asarray(covered, dtype=bool) & kept)
             bits[self.covered_index[cells]] = True
             row[0, 1 + self.n_words :] = pack_bits(bits[None, :])[0]
-        return int(self.table.find(row)[0])
+        found = int(self.table.find(row)[0])
+        # the table may be shared with an explorer that grew on after this game was taken (on-the-fly solving)
+        return found if found < self.n_vertices else -1
 
 
 def _head(kind: np.ndarray, stage: np.ndarray, phase: np.ndarray, cell: np.ndarray) -> np.ndarray:
@@ -397,86 +399,193 @@ def explore_game(rule: ExplicitRule, grid: Grid, static_blocked: np.ndarray, sta
     InputError
         For a start or goal on a static obstacle.
     """
-    static_blocked = np.asarray(static_blocked, dtype=bool)
-    if goal is None:
-        goal = -1  # no cell is the goal: the game never ends (a mission's)
-    if static_blocked[start] or (goal >= 0 and static_blocked[goal]):
-        raise InputError("the start and the goal must be free of static obstacles")
-    corner_cutting = corner_rule(grid, corner_cutting)
-    moves = move_set(grid.ndim, connectivity)
-    offsets = moves.offsets @ grid.strides
-    static_legal = legal_moves(grid, static_blocked, corner_cutting=corner_cutting, connectivity=connectivity)
-    sweeps = [list(moves.sweeps[m]) if not corner_cutting else [] for m in range(moves.n_moves)]
-    n_words = int(rule.n_words)
-    cov_mask = None if rule.covered_cells is None else np.asarray(rule.covered_cells, dtype=bool).copy()
-    if cov_mask is not None and not cov_mask.any():
-        cov_mask = None
-    covered_index = np.full(grid.n_cells, -1, dtype=np.int64)
-    n_cov = 0
-    if cov_mask is not None:
-        n_cov = int(cov_mask.sum())
-        covered_index[cov_mask] = np.arange(n_cov)
-    cov_words = 0 if n_cov == 0 else -(-n_cov // 64)
-    width = 1 + n_words + cov_words
-    cov_bit_word = np.where(covered_index >= 0, covered_index // 64, 0).astype(np.int64)
-    cov_bit_value = np.where(covered_index >= 0, np.left_shift(np.uint64(1), (np.maximum(covered_index, 0) % 64)
-                                                            .astype(np.uint64)), np.uint64(0)).astype(np.uint64)
-    table = RowTable(width)
-    src_parts: list[np.ndarray] = []
-    dst_parts: list[np.ndarray] = []
-    n_edges = 0
-
-    def over_budget() -> bool:
-        if len(table) > max_states:
-            return True
-        return max_bytes is not None and exploration_bytes(len(table), n_edges, width) > max_bytes
-
-    init_words = np.asarray(rule.initial_words(), dtype=np.uint64).reshape(1, n_words)
-    init_settled = bool(rule.settled(init_words)[0])
-    first = np.zeros((1, width), dtype=np.uint64)
-    phase0 = phases.settled if init_settled or start == goal else phases.first_phase(0)
-    first[0, 0] = _head([VERTEX_PLANNER], [0], [phase0], [start])[0]
-    if start != goal:  # the goal's one target vertex carries nothing else
-        first[0, 1 : 1 + n_words] = init_words[0]
-        if cov_words and not init_settled and covered_index[start] >= 0:
-            first[0, 1 + n_words + cov_bit_word[start]] |= cov_bit_value[start]
-    table.add(first)
+    explorer = GameExplorer(rule, grid, static_blocked, start, goal, phases, max_states=max_states,
+                            max_bytes=max_bytes, corner_cutting=corner_cutting, connectivity=connectivity, chunk=chunk)
     frontier = np.zeros(1, dtype=np.int64)
     while frontier.shape[0]:
-        known = len(table)  # ids are given in order: the vertices added from here on are this layer's new ones
-        for lo in range(0, frontier.shape[0], chunk):
-            ids = frontier[lo : lo + chunk]
-            rows = table.rows[ids]
+        frontier = explorer.expand(frontier)
+    return explorer.game()
+
+
+class GameExplorer:
+    """The explicit game of a rule, grown on demand: :func:`explore_game` one step at a time.
+
+    Vertex 0 is the initial one.  :meth:`expand` adds the children of
+    chosen vertices (each vertex is expanded at most once) and returns the
+    ids of the vertices it created; :meth:`game` is the game built so far,
+    in which a vertex never expanded has no moves (:attr:`expanded` says
+    which).  An on-the-fly solver (:mod:`abstraction.local_solving`) uses
+    this to explore only what can still change its answer.
+
+    Parameters
+    ----------
+    rule, grid, static_blocked, start, goal, phases, max_states, max_bytes, corner_cutting, connectivity, chunk
+        As for :func:`explore_game`.
+
+    Raises
+    ------
+    InputError
+        For a start or goal on a static obstacle.
+
+    Examples
+    --------
+    >>> from abstraction import Grid
+    >>> from abstraction.phases import build_phases
+    >>> class Still:  # an environment that never changes
+    ...     n_words, n_stages, memoryless, exact, covered_cells = 1, 1, False, True, None
+    ...     def initial_words(self): return np.zeros(1, np.uint64)
+    ...     def occupancy(self, words): return np.zeros((len(words), 3), bool)
+    ...     def settled(self, words): return np.ones(len(words), bool)
+    ...     def env_moves(self, stage, cells, words, covered): return np.arange(len(words)), words
+    >>> explorer = GameExplorer(Still(), Grid([[0, 3], [0, 1]], 0.5), np.zeros(3, bool), 0, 2,
+    ...                         build_phases(2, "constant", 4), max_states=100)
+    >>> explorer.expand(np.array([0])).tolist()  # stay, or step right
+    [1]
+    >>> explorer.game().n_vertices
+    2
+    """
+
+    def __init__(self, rule: ExplicitRule, grid: Grid, static_blocked: np.ndarray, start: int, goal: int | None,
+                 phases: PhaseTable, *, max_states: int, max_bytes: int | None = None,
+                 corner_cutting: bool | None = None, connectivity: Connectivity = "full",
+                 chunk: int = 1 << 16) -> None:
+        static_blocked = np.asarray(static_blocked, dtype=bool)
+        if goal is None:
+            goal = -1  # no cell is the goal: the game never ends (a mission's)
+        if static_blocked[start] or (goal >= 0 and static_blocked[goal]):
+            raise InputError("the start and the goal must be free of static obstacles")
+        corner_cutting = corner_rule(grid, corner_cutting)
+        moves = move_set(grid.ndim, connectivity)
+        self.rule, self.goal, self.phases, self.chunk = rule, goal, phases, chunk
+        self.max_states, self.max_bytes = max_states, max_bytes
+        self.offsets = moves.offsets @ grid.strides
+        self.static_legal = legal_moves(grid, static_blocked, corner_cutting=corner_cutting,
+                                        connectivity=connectivity)
+        self.sweeps = [list(moves.sweeps[m]) if not corner_cutting else [] for m in range(moves.n_moves)]
+        self.n_words = n_words = int(rule.n_words)
+        cov_mask = None if rule.covered_cells is None else np.asarray(rule.covered_cells, dtype=bool).copy()
+        if cov_mask is not None and not cov_mask.any():
+            cov_mask = None
+        covered_index = np.full(grid.n_cells, -1, dtype=np.int64)
+        n_cov = 0
+        if cov_mask is not None:
+            n_cov = int(cov_mask.sum())
+            covered_index[cov_mask] = np.arange(n_cov)
+        self.covered_index = covered_index
+        self.cov_words = cov_words = 0 if n_cov == 0 else -(-n_cov // 64)
+        self.width = width = 1 + n_words + cov_words
+        self.cov_bit_word = np.where(covered_index >= 0, covered_index // 64, 0).astype(np.int64)
+        self.cov_bit_value = np.where(covered_index >= 0,
+                                      np.left_shift(np.uint64(1), (np.maximum(covered_index, 0) % 64)
+                                                    .astype(np.uint64)), np.uint64(0)).astype(np.uint64)
+        self.table = RowTable(width)
+        self._src: list[np.ndarray] = []
+        self._dst: list[np.ndarray] = []
+        self.n_edges = 0
+        self._expanded = np.zeros(16, dtype=bool)
+        init_words = np.asarray(rule.initial_words(), dtype=np.uint64).reshape(1, n_words)
+        init_settled = bool(rule.settled(init_words)[0])
+        first = np.zeros((1, width), dtype=np.uint64)
+        phase0 = phases.settled if init_settled or start == goal else phases.first_phase(0)
+        first[0, 0] = _head([VERTEX_PLANNER], [0], [phase0], [start])[0]
+        if start != goal:  # the goal's one target vertex carries nothing else
+            first[0, 1 : 1 + n_words] = init_words[0]
+            if cov_words and not init_settled and covered_index[start] >= 0:
+                first[0, 1 + n_words + self.cov_bit_word[start]] |= self.cov_bit_value[start]
+        self.table.add(first)
+
+    @property
+    def n_vertices(self) -> int:
+        """Vertices created so far (expanded or not)."""
+        return len(self.table)
+
+    @property
+    def expanded(self) -> np.ndarray:
+        """bool[n_vertices]: which vertices have their moves."""
+        return self._expanded[: len(self.table)].copy()
+
+    def _over_budget(self) -> bool:
+        if len(self.table) > self.max_states:
+            return True
+        return self.max_bytes is not None and exploration_bytes(len(self.table), self.n_edges,
+                                                                self.width) > self.max_bytes
+
+    def expand(self, ids: np.ndarray) -> np.ndarray:
+        """Add the moves of the vertices ``ids`` (those not yet expanded); the ids of the new vertices.
+
+        Parameters
+        ----------
+        ids : int array
+            Vertices to expand.
+
+        Returns
+        -------
+        int64 array
+            The vertices this call created, in id order (not expanded yet).
+
+        Raises
+        ------
+        ExplorationBudgetExceeded
+            Past ``max_states`` vertices or the memory ceiling.
+        """
+        ids = np.asarray(ids, dtype=np.int64)
+        ids = np.unique(ids[~self._expanded[ids]])
+        known = len(self.table)  # ids are given in order: the vertices added from here on are new
+        rule, table, n_words = self.rule, self.table, self.n_words
+        for lo in range(0, ids.shape[0], self.chunk):
+            chunk_ids = ids[lo : lo + self.chunk]
+            rows = table.rows[chunk_ids]
             kind = (rows[:, 0] >> np.uint64(63)).astype(np.int64)
-            for k, expand in ((VERTEX_PLANNER, _planner_children), (VERTEX_ENVIRONMENT, _env_children)):
+            for k, children_of in ((VERTEX_PLANNER, _planner_children), (VERTEX_ENVIRONMENT, _env_children)):
                 sel = np.flatnonzero(kind == k)
                 # a batch's children stay within about two million rows (a draw may have many sets)
                 per = max(1, (1 << 21) // max(1, int(getattr(rule, "max_branching", 64)) if k else 27))
                 for s0 in range(0, sel.shape[0], per):
                     part = sel[s0 : s0 + per]
-                    parent, children = expand(rule, rows[part], goal, phases, static_legal, offsets, sweeps,
-                                              n_words, covered_index, cov_bit_word, cov_bit_value, cov_words)
+                    parent, children = children_of(rule, rows[part], self.goal, self.phases, self.static_legal,
+                                                   self.offsets, self.sweeps, n_words, self.covered_index,
+                                                   self.cov_bit_word, self.cov_bit_value, self.cov_words)
                     child_ids = table.add(children)
-                    src_parts.append(ids[part][parent])
-                    dst_parts.append(child_ids)
-                    n_edges += child_ids.shape[0]
-                    if over_budget():
-                        raise ExplorationBudgetExceeded(len(table), max_states)
-        frontier = np.arange(known, len(table), dtype=np.int64)
-    rows = table.rows.copy()
-    src = np.concatenate(src_parts) if src_parts else np.zeros(0, np.int64)
-    dst = np.concatenate(dst_parts) if dst_parts else np.zeros(0, np.int64)
-    kind = (rows[:, 0] >> np.uint64(63)).astype(np.int8)
-    game = _csr(kind, src, dst)
-    cell = (rows[:, 0] & _CELL_MASK).astype(np.int64)
-    target = (kind == VERTEX_PLANNER) & (cell == goal)
-    phase_or_type = ((rows[:, 0] >> np.uint64(_CELL_BITS)) & _PHASE_MASK).astype(np.int64)
-    stage = ((rows[:, 0] >> np.uint64(_CELL_BITS + _PHASE_BITS)) & _STAGE_MASK).astype(np.int64)
-    cost = np.where(kind == VERTEX_PLANNER, 1, 0).astype(np.int64)
-    first_stage = (kind == VERTEX_ENVIRONMENT) & (stage == 0)
-    cost[first_stage] = phases.delay[phase_or_type[first_stage]]
-    return ExploredGame(game=game, rows=rows, target=target, cost=cost, initial=0, phases=phases, n_words=n_words,
-                        covered_index=covered_index, table=table)
+                    self._src.append(chunk_ids[part][parent])
+                    self._dst.append(child_ids)
+                    self.n_edges += child_ids.shape[0]
+                    if self._over_budget():
+                        raise ExplorationBudgetExceeded(len(table), self.max_states)
+            if self._expanded.shape[0] < len(table):
+                grown = np.zeros(max(len(table), 2 * self._expanded.shape[0]), dtype=bool)
+                grown[: self._expanded.shape[0]] = self._expanded
+                self._expanded = grown
+            self._expanded[chunk_ids] = True
+        if self._expanded.shape[0] < len(table):
+            grown = np.zeros(max(len(table), 2 * self._expanded.shape[0]), dtype=bool)
+            grown[: self._expanded.shape[0]] = self._expanded
+            self._expanded = grown
+        return np.arange(known, len(table), dtype=np.int64)
+
+    def game(self) -> ExploredGame:
+        """The game explored so far (a vertex never expanded has no moves).
+
+        Returns
+        -------
+        ExploredGame
+        """
+        phases, goal = self.phases, self.goal
+        rows = self.table.rows.copy()
+        src = np.concatenate(self._src) if self._src else np.zeros(0, np.int64)
+        dst = np.concatenate(self._dst) if self._dst else np.zeros(0, np.int64)
+        if len(self._src) > 1:  # one list again, so that the next snapshot does not concatenate it all anew
+            self._src, self._dst = [src], [dst]
+        kind = (rows[:, 0] >> np.uint64(63)).astype(np.int8)
+        game = _csr(kind, src, dst)
+        cell = (rows[:, 0] & _CELL_MASK).astype(np.int64)
+        target = (kind == VERTEX_PLANNER) & (cell == goal)
+        phase_or_type = ((rows[:, 0] >> np.uint64(_CELL_BITS)) & _PHASE_MASK).astype(np.int64)
+        stage = ((rows[:, 0] >> np.uint64(_CELL_BITS + _PHASE_BITS)) & _STAGE_MASK).astype(np.int64)
+        cost = np.where(kind == VERTEX_PLANNER, 1, 0).astype(np.int64)
+        first_stage = (kind == VERTEX_ENVIRONMENT) & (stage == 0)
+        cost[first_stage] = phases.delay[phase_or_type[first_stage]]
+        return ExploredGame(game=game, rows=rows, target=target, cost=cost, initial=0, phases=phases,
+                            n_words=self.n_words, covered_index=self.covered_index, table=self.table)
 
 
 def _csr(owner: np.ndarray, src: np.ndarray, dst: np.ndarray) -> GameGraph:

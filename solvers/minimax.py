@@ -61,7 +61,7 @@ class MinimaxMoves:
 
 
 def minimax_moves(game: GameGraph, target: Any, player: int = 0, *, counted: Any = None,
-                  cost: Any = None) -> MinimaxMoves:
+                  cost: Any = None, target_value: Any = None) -> MinimaxMoves:
     """The minimax number of counted moves to ``target``, and a strategy achieving it.
 
     Parameters
@@ -78,6 +78,11 @@ def minimax_moves(game: GameGraph, target: Any, player: int = 0, *, counted: Any
     cost : int64[n], optional
         The cost of leaving each vertex, any non-negative whole number (for
         example a long wait charged at once); overrides ``counted``.
+    target_value : int64[n], optional
+        What reaching each target vertex is worth (default 0): a play that
+        reaches target t costs its moves so far plus ``target_value[t]``
+        (for example a lower bound of what is left from an unexplored
+        vertex).  Non-negative whole numbers; read on the targets only.
 
     Returns
     -------
@@ -120,8 +125,17 @@ def minimax_moves(game: GameGraph, target: Any, player: int = 0, *, counted: Any
     remaining = game.out_degree.astype(np.int64)
     start = target_mask | (~mine & (remaining == 0))
     value[start] = 0
-    stamp = np.empty(n, dtype=np.int64)  # scratch of unique_ids: distinct ids in O(k), no sort
     pending: dict[int, list[np.ndarray]] = {0: [np.flatnonzero(start)]}
+    if target_value is not None:
+        target_value = np.asarray(target_value, dtype=np.int64)
+        if target_value.shape != (n,) or (target_value[target_mask] < 0).any():
+            raise ValueError(f"target_value must be {n} whole numbers, non-negative on the targets")
+        value[target_mask] = target_value[target_mask]
+        starts = np.flatnonzero(start)
+        pending = {}
+        for v in np.unique(value[starts]).tolist():
+            pending[int(v)] = [starts[value[starts] == v]]
+    stamp = np.empty(n, dtype=np.int64)  # scratch of unique_ids: distinct ids in O(k), no sort
     while pending:
         level = min(pending)
         frontier = unique_ids(np.concatenate(pending.pop(level)), stamp)

@@ -62,7 +62,7 @@ class AccumulatingKind(AppearingKind):
     parameters = frozenset({"region", "count", "max_total"})
     accumulates = True
     obstacles_persist = True
-    methods = ("timed-cut", "explicit", "face-product", "never-cut")
+    methods = ("timed-cut", "explicit", "face-product", "never-cut", "on-the-fly")
 
     def game_face(self, model) -> EnvModel:
         # Monotone growth of the obstacle set (see the module docstring).

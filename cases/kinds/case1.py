@@ -58,7 +58,7 @@ class Case1(AppearingKind):
 
     name = "1"
     title = "case 1"
-    methods = ("most-vital", "explicit", "face-product", "never-cut")
+    methods = ("most-vital", "explicit", "face-product", "never-cut", "on-the-fly")
     waits_when_blocked = True
     face_exact = True
     obstacles_persist = True

@@ -62,7 +62,7 @@ class Case2a(AppearingKind):
 
     name = "2a"
     title = "case 2a"
-    methods = ("period-one", "rounds", "explicit", "face-product")
+    methods = ("period-one", "rounds", "explicit", "face-product", "on-the-fly")
     waits_when_blocked = True
     changes_for_ever = True
     face_exact = True

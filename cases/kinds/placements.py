@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from abstraction import CellArena, EnvComponent, EnvModel, GameTooLargeError, InputError, check_box, grid_distances
+from abstraction import DEFAULT_MAX_BYTES, CellArena, EnvComponent, EnvModel, GameTooLargeError, InputError, check_box, grid_distances
 from abstraction.grid_games.cell_strategies import WaitThenDescend
 from abstraction.grid_games.interdiction import disjoint_walks, separating_cut
 from abstraction.grid_games.connectivity import weakest_cut
@@ -96,6 +96,20 @@ def too_many_states(n_states: int, what: str, hint: str) -> None:
         raise GameTooLargeError(f"{what} gives {n_states:,} environment states (limit {MAX_ENV_STATES:,}); {hint}")
 
 
+def face_fits(n_sets: int, n_cells: int, what: str, hint: str) -> None:
+    """Refuse a face whose occupancy rows (a footprint and a core per set, dense) pass the default memory ceiling.
+
+    The face is built once per model, before any method's budget is read,
+    so its ceiling is :data:`abstraction.DEFAULT_MAX_BYTES` (a paper world in
+    3D has 15,625 cells: 830,117 sets of two cells would need 24 GiB).
+    """
+    need = 2 * int(n_sets) * int(n_cells)
+    if need > DEFAULT_MAX_BYTES:
+        raise GameTooLargeError(f"{what} gives {n_sets:,} sets whose footprints over {n_cells:,} cells need "
+                                f"{need / 2**30:.1f} GiB (the face's ceiling is {DEFAULT_MAX_BYTES / 2**30:.0f} GiB); "
+                                f"{hint}")
+
+
 def subsets(cells: np.ndarray, max_size: int) -> list[tuple[int, ...]]:
     """Every subset of ``cells`` with at most ``max_size`` elements, by size, then lexicographically."""
     out: list[tuple[int, ...]] = []
@@ -109,8 +123,10 @@ def set_component(name: str, sets: list[tuple[int, ...]], n_cells: int, succ: li
     """An environment component whose values are sets of cells.
 
     ``succ`` lists each value's successors (``memoryless``: every value may
-    move to every set, and ``succ`` is ignored).
+    move to every set, and ``succ`` is ignored).  Refused before the
+    allocation when its rows pass the memory ceiling (:func:`face_fits`).
     """
+    face_fits(len(sets), n_cells, f"the face {name!r}", "use a smaller region, a lower count or a coarser h")
     occ = np.zeros((len(sets), n_cells), dtype=bool)
     rows = np.repeat(np.arange(len(sets)), [len(s) for s in sets])
     cols = np.fromiter(itertools.chain.from_iterable(sets), dtype=np.int64, count=rows.shape[0])
@@ -548,8 +564,10 @@ class AppearingKind(CaseKind):
         cells = self.placement_cells(model)
         hint = (f"lower {parameter}" + (" (and count)" if parameter != "count" else "")
                 + ", or use a smaller region or a coarser h")
-        too_many_states(count_subsets(cells.shape[0], max_size) + extra_states,
-                        f"case {self.name} with {parameter} = {max_size} over {cells.shape[0]} cells", hint)
+        n_sets = count_subsets(cells.shape[0], max_size) + extra_states
+        what = f"case {self.name} with {parameter} = {max_size} over {cells.shape[0]} cells"
+        too_many_states(n_sets, what, hint)
+        face_fits(n_sets, model.grid.n_cells, what, hint)
         if check is not None:
             check(cells, hint)
         return cells, subsets(cells, max_size)

@@ -25,7 +25,7 @@ class StaticKind(CaseKind):
 
     name = "static"
     title = "the static world"
-    methods = ("explicit", "face-product")
+    methods = ("explicit", "face-product", "on-the-fly")
     face_exact = True
     obstacles_persist = True
 

@@ -9,7 +9,9 @@
   kind's :meth:`cases.CaseKind.solve_game` runs;
 * the generic methods: ``explicit`` (:mod:`cases.methods.explicit`, the
   game under the kind's own rule, exact), ``face-product`` and ``bitset``
-  (:mod:`cases.methods.face`, the product on the kind's face).  The
+  (:mod:`cases.methods.face`, the product on the kind's face),
+  ``on-the-fly`` (:mod:`cases.methods.onthefly`, the explicit game grown
+  and solved together, the general fallback of every kind).  The
   structural methods live beside the kinds that use them (``most-vital``
   in :mod:`cases.kinds.case1`, ``period-one`` and ``rounds`` in
   :mod:`cases.kinds.case2a`, ``timed-cut`` and ``never-cut`` in
@@ -30,6 +32,7 @@ from cases.methods.registry import get_method, method_names, register_method, un
 from cases.methods.driver import MethodsDisagreeError, solve_with_methods, static_lower_bound
 from cases.methods import explicit as _explicit  # noqa: F401  (registers "explicit")
 from cases.methods import face as _face  # noqa: F401  (registers "face-product", "bitset")
+from cases.methods import onthefly as _onthefly  # noqa: F401  (registers "on-the-fly")
 
 __all__ = [
     "DEFAULT_MAX_WORK", "Budget", "MemoryRefused", "MethodRefusedError", "MethodResult", "NoCertificate",

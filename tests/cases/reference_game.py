@@ -56,6 +56,7 @@ class _Placements:
             area = set(np.flatnonzero(world.grid.blocked_by_boxes([spec.region], rule="overlap")).tolist())
         self.pool = sorted(area - protected)
         self.reads_covered = kind == "3"
+        self.relevant = frozenset(range(world.grid.n_cells)) if self.reads_covered else frozenset()
 
     def initial(self):
         return (frozenset(), False)  # the cells, and (case 1) whether its one change happened
@@ -103,33 +104,35 @@ class _Movers:
             start = tuple(float(x) for x in np.round(m.box[:, 0], 9))
             if start not in cells:
                 cells[start] = frozenset(np.flatnonzero(self.grid.blocked_by_boxes([m.box])).tolist())
-            self.movers.append((cells, np.asarray(m.step) + 1e-9, start))
-        self.reads_covered = True
+            step = np.asarray(m.step) + 1e-9
+            # every other corner within the step whose box keeps off the static cells and the goal (fixed once)
+            near = {c: [o for o in cells if o != c and not cells[o] & self.banned
+                        and all(abs(a - b) <= s for a, b, s in zip(o, c, step))] for c in cells}
+            self.movers.append((cells, step, start, near))
+        # the covered path matters only where some mover's box could be
+        self.relevant = frozenset().union(*(taken for cells, _, _, _ in self.movers for taken in cells.values()))
+        self._changes: dict = {}
 
     def initial(self):
-        return tuple(start for _, _, start in self.movers)
+        return tuple(start for _, _, start, _ in self.movers)
 
     def blocked(self, env):
         out: set[int] = set()
-        for (cells, _, _), corner in zip(self.movers, env):
+        for (cells, _, _, _), corner in zip(self.movers, env):
             out |= cells[corner]
         return frozenset(out)
 
     def settled(self, env):
-        return all(not (step > 1e-6).any() for _, step, _ in self.movers)
+        return all(not (step > 1e-6).any() for _, step, _, _ in self.movers)
 
     def changes(self, env, agent, covered):
-        options = []
-        for (cells, step, _), corner in zip(self.movers, env):
-            here = [corner]
-            for c, taken in cells.items():
-                if c == corner or np.any(np.abs(np.array(c) - np.array(corner)) > step):
-                    continue
-                if taken & self.banned or agent in taken or taken & covered:
-                    continue
-                here.append(c)
-            options.append(here)
-        return [tuple(choice) for choice in itertools.product(*options)]
+        key = (env, agent, covered & self.relevant)
+        if key not in self._changes:
+            options = []
+            for (cells, _, _, near), corner in zip(self.movers, env):
+                options.append([corner] + [c for c in near[corner] if agent not in cells[c] and not cells[c] & covered])
+            self._changes[key] = [tuple(choice) for choice in itertools.product(*options)]
+        return self._changes[key]
 
 
 def _rule(model):
@@ -175,7 +178,7 @@ def reference_value(world, spec, *, max_states: int = 300_000) -> float:
     """
     model = build_case(world, spec)
     rule = _rule(model)
-    relevant = set(range(world.grid.n_cells)) if rule.reads_covered else set()
+    relevant = set(rule.relevant)
     moves_of: dict = {}
 
     def moves(env):

@@ -76,20 +76,23 @@ def buchi_priorities(accepting, player):
     return [1 if a else 0 for a in accepting]
 
 
-def naive_minimax_moves(owner, succ, target, player, counted):
+def naive_minimax_moves(owner, succ, target, player, counted, target_value=None):
     """Bounded-horizon games, horizon growing until nothing changes: {vertex: value}.
 
     Round r gives each vertex the least number of counted moves the player
     can guarantee when the play may last at most r moves; the values only
     fall, and they are final after len(owner) + 1 rounds of no change.
+    ``target_value`` ({vertex: worth}) is what reaching a target is worth
+    (default 0).
     """
     inf = float("inf")
-    val = {v: (0 if v in target else inf) for v in range(len(owner))}
-    for _ in range(4 * len(owner) + 4):
+    worth = {v: (0 if target_value is None else target_value.get(v, 0)) for v in target}
+    val = {v: (worth[v] if v in target else inf) for v in range(len(owner))}
+    for _ in range(4 * len(owner) + 4 + 4 * max(worth.values(), default=0)):
         new = {}
         for v in range(len(owner)):
             if v in target:
-                new[v] = 0
+                new[v] = worth[v]
                 continue
             moves = [val[w] for w in succ[v]]
             if owner[v] != player and not moves:

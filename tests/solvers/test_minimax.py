@@ -28,6 +28,29 @@ def test_values_match_the_naive_reference(seed):
         assert np.array_equal(mm.region, attractor(game, sorted(target), 0).region)
 
 
+@pytest.mark.parametrize("seed", range(200))
+def test_target_values_match_the_naive_reference(seed):
+    """Targets worth different amounts (an on-the-fly solver's unexplored vertices with a lower bound)."""
+    rng = np.random.default_rng(5000 + seed)
+    n = int(rng.integers(1, 14))
+    owner, edges = random_edges(rng, n, max_out=3)
+    target = sorted(rng.choice(n, size=min(n, int(rng.integers(0, 4))), replace=False).tolist())
+    worth = rng.integers(0, 5, size=n)
+    counted_arr = rng.random(n) < 0.6
+    with saved_on_failure("minimax-target-value", seed, owner, edges, target=target):
+        game = to_game(owner, edges)
+        mm = minimax_moves(game, target, 0, counted=counted_arr, target_value=worth)
+        ref = naive_minimax_moves(owner, adjacency(owner, edges), set(target), 0,
+                                  set(np.flatnonzero(counted_arr).tolist()), {v: int(worth[v]) for v in target})
+        assert {v: int(x) for v, x in enumerate(mm.value) if x >= 0} == ref
+
+
+def test_a_negative_target_value_is_refused():
+    game = GameGraph.from_edges([0, 0], [0], [1])
+    with pytest.raises(ValueError, match="target_value"):
+        minimax_moves(game, [1], target_value=np.array([0, -1]))
+
+
 @pytest.mark.parametrize("seed", range(100))
 def test_strategy_achieves_the_value_against_every_opponent(seed):
     """Follow the strategy; the opponent explores every choice: never more than value counted moves."""
