@@ -65,7 +65,7 @@ from abstraction.product import (
     DEFAULT_MAX_BYTES, KIND_ENVIRONMENT, KIND_PLANNER, KIND_SINK, GameEncoding, GameSize, build_product_game,
     estimate_product_size,
 )
-from abstraction.grid_games.cell_strategies import FollowRounds, GreedyOnValues, ReachThenDescend, descend_first
+from abstraction.grid_games.cell_strategies import DescendValues, FollowRounds, GreedyOnValues, ReachThenDescend, descend_first
 from abstraction.grid_games.interdiction import (
     CellArena, ScheduledPlacements, SearchBudgetExceeded, period_one_values, separating_cut,
 )
@@ -91,7 +91,7 @@ __all__ = [
     "MemoryCeilingExceeded",
     "CellArena",
     "period_one_values",
-    "GreedyOnValues",
+    "GreedyOnValues", "DescendValues",
     "ReachThenDescend",
     "descend_first",
     "Grid",

@@ -18,7 +18,7 @@ from abstraction.moves import Connectivity, flat_offsets, legal_moves
 from abstraction.search import bfs_distances
 from abstraction.strategy import StatelessStrategy, StrategyView
 
-__all__ = ["ReachThenDescend", "GreedyOnValues", "FollowRounds", "WaitThenDescend", "TimedRoute", "descend_first"]
+__all__ = ["ReachThenDescend", "GreedyOnValues", "DescendValues", "FollowRounds", "WaitThenDescend", "TimedRoute", "descend_first"]
 
 
 def descend_first(legal: np.ndarray, offsets: np.ndarray, dist: np.ndarray, cell: int) -> list[int]:
@@ -139,6 +139,64 @@ class GreedyOnValues(StatelessStrategy):
         if vals[m] == np.iinfo(np.int64).max:
             return None
         return np.asarray([int(cell), int(dest[m])], dtype=np.int64)
+
+
+@dataclass(frozen=True, eq=False)
+class DescendValues(StatelessStrategy):
+    """Down the period-one values in the occupancy of the period, for as many moves as the period lasts.
+
+    Case 2a's environment re-placing before *every* move is at least as
+    strong as one that re-places at the changes of any schedule (it may
+    place the same cells again), so the period-one values bound the moves
+    left under every schedule and period: from a cell of value v, whatever
+    the placement, some legal neighbour has a value at most v - 1.  The
+    plan keeps taking the neighbour of least value in the occupancy it
+    sees, which is the period's own (it does not change before the next
+    change), down to the goal: at most v moves whatever the environment
+    does at the changes.
+
+    Attributes
+    ----------
+    values : int64[n_cells]
+        :func:`abstraction.grid_games.interdiction.period_one_values` (-1 where lost).
+    corner_cutting : bool, optional
+        Default: the grid's rule (:class:`abstraction.Grid`).
+    connectivity : {"full", "axis"}
+        The agent's moves.
+    """
+
+    values: np.ndarray
+    corner_cutting: bool | None = None
+    connectivity: Connectivity = "full"
+
+    def plan(self, view: StrategyView) -> np.ndarray | None:
+        """The cells down the values to the goal in the occupancy now (None when every move is lost).
+
+        Parameters
+        ----------
+        view : StrategyView
+            The grid, the occupancy now, the robot's cell and the goal.
+
+        Returns
+        -------
+        int64[k] or None
+        """
+        grid, cell = view.grid, int(view.cell)
+        legal = legal_moves(grid, view.blocked, corner_cutting=self.corner_cutting, connectivity=self.connectivity)
+        offsets = flat_offsets(grid, self.connectivity)
+        worst = np.iinfo(np.int64).max
+        path = [cell]
+        while cell != view.goal:  # a value falls by at least one a move: at most values[start] moves
+            dest = cell + offsets
+            ok = legal[cell]
+            vals = np.where(ok, self.values[np.where(ok, dest, 0)], -1)
+            vals = np.where(vals >= 0, vals, worst)
+            m = int(np.argmin(vals))
+            if vals[m] == worst or (len(path) > 1 and vals[m] >= self.values[cell]):
+                return None if len(path) == 1 else np.asarray(path, dtype=np.int64)
+            cell = int(dest[m])
+            path.append(cell)
+        return np.asarray(path, dtype=np.int64)
 
 
 @dataclass(frozen=True, eq=False)

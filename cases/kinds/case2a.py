@@ -23,6 +23,14 @@ cut off.  The game is then a finite sequence of K + 1 rounds, solved
 exactly by :class:`abstraction.ScheduledPlacements` (strategy:
 :class:`abstraction.FollowRounds`).  A constant T > 1 uses the product
 game.
+
+Under every other period and schedule, ``every-move`` bounds the answer
+from above: an environment that re-places before *every* move is at least
+as strong (it may place the same cells again at the moves between two
+changes), so the period-one values are upper bounds of the real minimax
+whatever the schedule, and descending them in the occupancy of the period
+(:class:`abstraction.DescendValues`) arrives within them.  It proves wins
+only, with bounds; the exact methods after it tighten them where they fit.
 """
 
 from __future__ import annotations
@@ -33,19 +41,20 @@ import time
 import numpy as np
 
 from abstraction import (
-    CellArena, EnvModel, FollowRounds, GreedyOnValues, ScheduledPlacements,
+    CellArena, DescendValues, EnvModel, FollowRounds, GreedyOnValues, ScheduledPlacements,
     SearchBudgetExceeded, period_one_values,
 )
 from abstraction.moves import legal_moves
 from cases.kinds.placements import AppearingKind, PlacementScript, set_component
 from cases.methods.protocol import (
-    Budget, MethodResult, ParameterRefused, Proves, ScheduleRefused, ShapeRefused, SolvingMethod, Status, WorkRefused,
+    Budget, MethodResult, NoCertificate, ParameterRefused, Proves, ScheduleRefused, ShapeRefused, SolvingMethod,
+    Status, WorkRefused,
 )
 from cases.methods.registry import get_method, register_method
 from cases.kinds.registry import register_case_kind
 from cases.spec import next_period
 
-__all__ = ["Case2a", "PeriodOne", "Rounds"]
+__all__ = ["Case2a", "PeriodOne", "Rounds", "EveryMove"]
 
 
 class Case2a(AppearingKind):
@@ -62,7 +71,7 @@ class Case2a(AppearingKind):
 
     name = "2a"
     title = "case 2a"
-    methods = ("period-one", "rounds", "explicit", "face-product", "on-the-fly")
+    methods = ("period-one", "every-move", "rounds", "explicit", "face-product", "on-the-fly")
     waits_when_blocked = True
     changes_for_ever = True
     face_exact = True
@@ -90,25 +99,70 @@ class Case2a(AppearingKind):
         """
         t0 = time.perf_counter()
         method = get_method(PeriodOne.name)
-        world, spec = model.world, model.spec
-        arena = self.cell_arena(model, budget)
-        values = period_one_values(arena, spec.count)
-        start = world.start_cell
-        if start == world.goal_cell:
-            return method.result(Status.WINNABLE, steps_lower=0, steps_upper=0, strategy=GreedyOnValues(values),
-                                 solve_seconds=time.perf_counter() - t0)
-        legal = legal_moves(world.grid, world.static_blocked)[start]
-        dest = start + arena.offsets
-        first = values[np.where(legal, dest, start)]
-        first = first[legal & (first >= 0)]
+        arena, values, steps = self.every_move_values(model, budget)
         seconds = time.perf_counter() - t0
-        if first.shape[0]:
-            steps = 1 + int(first.min())
+        if steps is not None:
             return method.result(Status.WINNABLE, steps_lower=steps, steps_upper=steps,
                                  strategy=GreedyOnValues(values), solve_seconds=seconds)
         return method.result(Status.NOT_WINNABLE, env_script=_trap_script(arena, values, spec.count),
                              reason="every first move leads to a cell the fresh placements keep from the goal",
                              solve_seconds=seconds)
+
+    def every_move_values(self, model, budget: Budget | None = None):
+        """The period-one values and the start's minimax against a fresh placement before every move.
+
+        Parameters
+        ----------
+        model : CaseModel
+            The world and case.
+        budget : Budget, optional
+            Its memory ceiling.
+
+        Returns
+        -------
+        arena : CellArena
+        values : int64[n_cells]
+            :func:`abstraction.period_one_values` (-1 where lost).
+        steps : int or None
+            The start's value (its first move in the empty world), None when lost.
+        """
+        world = model.world
+        arena = self.cell_arena(model, budget)
+        values = period_one_values(arena, model.spec.count)
+        start = world.start_cell
+        if start == world.goal_cell:
+            return arena, values, 0
+        legal = legal_moves(world.grid, world.static_blocked)[start]
+        dest = start + arena.offsets
+        first = values[np.where(legal, dest, start)]
+        first = first[legal & (first >= 0)]
+        return arena, values, (1 + int(first.min())) if first.shape[0] else None
+
+    def every_move(self, model, budget: Budget) -> MethodResult:
+        """The period-one values as a bound under any period and schedule, as :class:`EveryMove` runs it.
+
+        Parameters
+        ----------
+        model : CaseModel
+            The world and case.
+        budget : Budget
+            Its memory ceiling (the fixpoint is one pass per value).
+
+        Returns
+        -------
+        MethodResult
+        """
+        t0 = time.perf_counter()
+        method = get_method(EveryMove.name)
+        _, values, steps = self.every_move_values(model, budget)
+        seconds = time.perf_counter() - t0
+        if steps is None:
+            return method.unknown(NoCertificate(method.name, "a placement before every move keeps the robot from "
+                                                "the goal, which proves nothing when it comes only at the changes"),
+                                  solve_seconds=seconds)
+        return method.result(Status.WINNABLE, steps_upper=steps, strategy=DescendValues(values),
+                             reason=f"a fresh placement before every move (a stronger environment) still lets the "
+                                    f"robot arrive within {steps} moves", solve_seconds=seconds)
 
     @staticmethod
     def round_lengths(model) -> list[int]:
@@ -216,8 +270,33 @@ class Rounds(SolvingMethod):
         return model.rules.rounds(model, budget)
 
 
+class EveryMove(SolvingMethod):
+    """Case 2a, any period and schedule: the period-one values of a stronger environment bound the moves."""
+
+    name = "every-move"
+    description = ("case 2a, any period or schedule: a placement before every move is a stronger environment, "
+                   "its minimax an upper bound")
+    proves = Proves(frozenset({"winnable"}), "upper bound")
+    work_unit = "placements"
+
+    def applies(self, model):
+        # Case 2a where period-one is not exact already.
+        spec = model.spec
+        if not isinstance(model.rules, Case2a):
+            return ShapeRefused(self.name, needs="case 2a's fresh placements")
+        if spec.schedule == "constant" and spec.period == 1:
+            return ParameterRefused(self.name, "period", spec.period, "a period or schedule period-one does not "
+                                                                      "solve exactly")
+        return None
+
+    def solve(self, model, budget: Budget) -> MethodResult:
+        # The kind's bound.
+        return model.rules.every_move(model, budget)
+
+
 register_method(PeriodOne)
 register_method(Rounds)
+register_method(EveryMove)
 
 
 def _trap_script(arena: CellArena, values: np.ndarray, count: int) -> PlacementScript:
