@@ -1,7 +1,7 @@
 """The paper's 36 experiments and 24 held-out variants, each decided; the explicit game beside.  Prints tables.
 
-    python benchmarks/bench_verdicts.py [--table paper|variants|both] [--schedule both|constant|paper]
-                                        [--no-explicit] [--json]
+    python benchmarks/bench_verdicts.py [--table paper|variants|random|both] [--schedule both|constant|paper]
+                                        [--no-explicit] [--seeds A:B] [--json]
 
 Every experiment (3 worlds x static and cases 1-4 with the paper's
 parameters, under the constant schedule and the paper's) runs in a fresh
@@ -19,6 +19,12 @@ The variants table (``otg_games.verdicts.variants``: a third mover, the walls
 moved, movers as fast as the robot, other counts and caps) is the check
 that the engine was not fitted to the 36: its steps are the bounds of the
 real minimax each method proves ("43..89": at least 43, at most 89).
+
+The random table (``--table random --seeds 0:40``,
+``otg_games.verdicts.random_variants``) draws held-out variants nobody
+tuned for: per seed, one paper world, kind and schedule with the paper's
+parameters perturbed (regions, counts, caps, movers' boxes, regions and
+steps, a mover dropped or added, the period).
 """
 
 from __future__ import annotations
@@ -54,9 +60,39 @@ def print_variants(schedules: tuple[str, ...], as_json: bool) -> None:
         print(json.dumps({"variants": rows}))
 
 
+def print_random(seeds: range, as_json: bool) -> None:
+    """Fresh random variants by seed (``otg_games.verdicts.random_variants``), one fresh worker process per row."""
+    from otg_games.verdicts.random_variants import random_variant_verdicts
+
+    rows = random_variant_verdicts(seeds)
+    print("| seed | variant | verdict | steps | method | s | peak MiB |")
+    print("|---|---|---|---|---|---|---|")
+    for row in rows:
+        print(f"| {row['seed']} | {row['variant']} | {row['verdict']} | {_steps(row)} | {row['method']} | "
+              f"{row['seconds']:.2f} | {row['peak_mib']:.0f} |")
+    definite = sum(r["verdict"] in ("winnable", "not winnable") for r in rows)
+    slow = sum(r["seconds"] > 60 or r["peak_mib"] > 4096 for r in rows)
+    print(f"\n{definite} of {len(rows)} random variants definite; {slow} over 60 s or 4 GiB")
+    if as_json:
+        print(json.dumps({"random_variants": rows}))
+
+
+def _seeds(text: str) -> range:
+    """``A:B`` -> range(A, B)."""
+    try:
+        a, b = (int(x) for x in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--seeds takes A:B (whole numbers), got {text!r}") from None
+    if not 0 <= a < b:
+        raise argparse.ArgumentTypeError(f"--seeds A:B needs 0 <= A < B, got {text!r}")
+    return range(a, b)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--table", choices=("paper", "variants", "both"), default="paper")
+    parser.add_argument("--table", choices=("paper", "variants", "random", "both"), default="paper")
+    parser.add_argument("--seeds", type=_seeds, default=range(0, 40),
+                        help="--table random: the seeds A:B of the fresh variants (default 0:40)")
     parser.add_argument("--schedule", choices=("both", "constant", "paper"), default="both")
     parser.add_argument("--no-explicit", action="store_true", help="skip the explicit product route")
     parser.add_argument("--json", action="store_true", help="print the rows as JSON as well")
@@ -66,6 +102,8 @@ def main() -> None:
         print_paper(schedules, args.no_explicit, args.json)
     if args.table in ("variants", "both"):
         print_variants(schedules, args.json)
+    if args.table == "random":
+        print_random(args.seeds, args.json)
 
 
 def print_paper(schedules: tuple[str, ...], no_explicit: bool, as_json: bool) -> None:

@@ -104,7 +104,7 @@ class Case2a(AppearingKind):
         if steps is not None:
             return method.result(Status.WINNABLE, steps_lower=steps, steps_upper=steps,
                                  strategy=GreedyOnValues(values), solve_seconds=seconds)
-        return method.result(Status.NOT_WINNABLE, env_script=_trap_script(arena, values, spec.count),
+        return method.result(Status.NOT_WINNABLE, env_script=_trap_script(arena, values, model.spec.count),
                              reason="every first move leads to a cell the fresh placements keep from the goal",
                              solve_seconds=seconds)
 

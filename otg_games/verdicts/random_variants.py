@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from abstraction import InputError
-from cases import CaseSpec, World, get_world, paper_case
+from cases import CaseSpec, World, get_case_kind, get_world, paper_case
 
 __all__ = ["random_variant", "solve_random_variant", "random_variant_verdicts"]
 
@@ -71,16 +71,17 @@ def _draw(rng: np.random.Generator) -> tuple[str, World, CaseSpec]:
     paper_movers = paper_case("4", world).movers
     options: dict[str, Any] = {"schedule": schedule, "period": 1 if rng.random() < 0.75 else 2}
     parts = [name, f"case {kind}", schedule, f"T = {options['period']}"]
-    if kind in ("1", "2a", "2b"):
+    used = get_case_kind(kind).parameters
+    if "region" in used:
         options["region"] = _moved_box(rng, paper_region, bounds, cell, 2)
         parts.append(f"R = {options['region']}")
-    if kind in ("1", "2a", "2b", "3"):
+    if "count" in used:
         options["count"] = max(1, 3 + int(rng.integers(-1, 2)))
         parts.append(f"count {options['count']}")
-    if kind in ("2b", "3"):
+    if "max_total" in used:
         options["max_total"] = int(rng.integers(options["count"], 13))
         parts.append(f"cap {options['max_total']}")
-    if kind == "4":
+    if "movers" in used:
         movers = []
         for m in paper_movers:
             movers.append({"box": _shifted(rng, m.box.tolist(), bounds, cell),

@@ -158,12 +158,12 @@ def test_a_face_too_large_for_memory_is_refused_before_it_is_allocated():
     """paper-3d-a, case 2a, two cells of a 1,288-cell region per change: 830,117 sets x 15,625 cells (24 GiB)."""
     import resource
 
-    from cases import get_world, paper_case
-    from otg_games.verdicts.verdict import solve_case
+    from cases import build_case, get_world, paper_case
+    from cases.methods import ShapeRefused, get_method
 
     world = get_world("paper-3d-a")
     spec = paper_case("2a", world, count=2, period=2, region=[[3.0, 6.4], [3.2, 7.2], [0.0, 9.2]])
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    verdict = solve_case(world, spec)
-    assert verdict.winnable is None and "the face's ceiling" in verdict.reason
+    refusal = get_method("face-product").applies(build_case(world, spec))
+    assert isinstance(refusal, ShapeRefused) and "the face's ceiling" in refusal.message
     assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before < 1 << 20  # under 1 GiB more (in KiB)

@@ -174,8 +174,9 @@ def test_case_2a_rounds_match_the_unrolled_schedule(seed):
     lengths = build_case(world, spec).rules.round_lengths(build_case(world, spec))
     horizon = sum(lengths) + n_free + 2  # past the freeze: a cut-off robot would need more than this
     ref = unrolled_value(world, spec, horizon)
-    verdict = solve_case(world, spec)
-    assert verdict.method == "rounds"
+    verdict = solve_case(world, spec, method="rounds")
+    auto = solve_case(world, spec)  # every-move first: the same verdict, exact where its bound meets the path
+    assert auto.winnable == verdict.winnable and (not auto.steps_exact or auto.worst_case_steps == ref)
     if ref == float("inf") or ref > sum(lengths[:-1]) + n_free:
         assert verdict.winnable is False
         cx = find_counterexample(world, spec)
