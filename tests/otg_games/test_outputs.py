@@ -150,7 +150,7 @@ def test_ctrl_c_during_a_sweep_keeps_the_finished_runs_in_one_line_and_no_dask_t
 
     out = tmp_path / "runs.csv"
     proc = subprocess.Popen([sys.executable, "-m", "otg_games.cli", "sweep", "paper-2d", "--case", "2a", "--runs",
-                             "400", "--workers", "1", "--chunk", "10", "--out", str(out)],
+                             "20000", "--workers", "1", "--chunk", "10", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:  # until some chunks have been written beside the target
@@ -158,6 +158,7 @@ def test_ctrl_c_during_a_sweep_keeps_the_finished_runs_in_one_line_and_no_dask_t
         if partial and partial[0].stat().st_size > 1500:
             break
         time.sleep(0.2)
+    # far more runs than can finish before the signal (400 once finished first on a quiet machine)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130
