@@ -9,12 +9,13 @@ from cases import build_case_spec, build_world
 CELL = 0.4  # h = 0.2
 
 
-def random_world(rng: np.random.Generator, *, max_x: int = 6, max_y: int = 4, name: str = "random"):
-    """A 2D world of at most max_x x max_y cells with random wall cells, start and goal.
+def random_world(rng: np.random.Generator, *, max_x: int = 6, max_y: int = 4, name: str = "random",
+                 min_side: int = 2):
+    """A 2D world of ``min_side``..max_x x ``min_side``..max_y cells with random wall cells, start and goal.
 
     Returns None when the draw leaves fewer than two free cells.
     """
-    nx, ny = int(rng.integers(2, max_x + 1)), int(rng.integers(2, max_y + 1))
+    nx, ny = int(rng.integers(min_side, max_x + 1)), int(rng.integers(min_side, max_y + 1))
     walls = rng.random((nx, ny)) < 0.2
     free = np.argwhere(~walls)
     if free.shape[0] < 2:

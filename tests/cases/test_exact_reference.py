@@ -46,3 +46,30 @@ def test_the_verdict_is_the_exhaustive_solvers(kind, schedule):
             assert verdict.winnable and verdict.steps_exact and verdict.worst_case_steps == ref, (where, ref,
                                                                                                verdict.summary())
         checked += 1
+
+
+@pytest.mark.parametrize("schedule", ["constant", "paper"])
+@pytest.mark.parametrize("kind", KINDS)
+def test_the_verdict_is_the_exhaustive_solvers_on_wider_draws(kind, schedule):
+    """Worlds one cell wide among them, case 4 with one to three movers (issue 24's "checked harder")."""
+    rng = np.random.default_rng(zlib.crc32(f"wider {kind} {schedule}".encode()))
+    checked = 0
+    while checked < scaled(4):
+        drawn = random_tiny_case(rng, kind, schedule, max_x=5, max_y=3, min_side=1, max_movers=3)
+        if drawn is None:
+            continue
+        world, spec = drawn
+        try:
+            ref = reference_value(world, spec, max_states=100_000)
+        except RuntimeError:
+            continue
+        verdict = solve_case(world, spec)
+        where = (kind, schedule, spec.period, world.grid.shape, world.start.tolist(), world.goal.tolist(),
+                 len(spec.movers))
+        assert verdict.winnable is not None, (where, verdict.reason)
+        if ref == math.inf:
+            assert verdict.winnable is False, where
+        else:
+            assert verdict.winnable and verdict.steps_exact and verdict.worst_case_steps == ref, (where, ref,
+                                                                                               verdict.summary())
+        checked += 1

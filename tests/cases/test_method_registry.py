@@ -48,7 +48,9 @@ def test_every_kind_method_pair_agrees_with_the_explicit_game(kind, name):
     rng = np.random.default_rng(zlib.crc32(f"{kind} {name}".encode()))
     method = get_method(name)
     for draw in range(scaled(12)):
-        drawn = random_tiny_case(rng, kind, ("constant", "paper")[draw % 2])
+        wider = draw % 3 == 2  # a third of the draws: worlds one cell wide among them, up to three movers
+        drawn = random_tiny_case(rng, kind, ("constant", "paper")[draw % 2], min_side=1 if wider else 2,
+                                 max_movers=3 if wider else 2)
         if drawn is None:
             continue
         world, spec = drawn

@@ -31,9 +31,13 @@ def random_movers(rng: np.random.Generator, world, n_movers: int) -> list[dict]:
     return movers
 
 
-def random_tiny_case(rng: np.random.Generator, kind: str, schedule: str, *, max_x: int = 4, max_y: int = 3):
-    """A tiny world and a case of ``kind`` read off the kind's own parameters; None when the draw fails."""
-    world = random_world(rng, max_x=max_x, max_y=max_y)
+def random_tiny_case(rng: np.random.Generator, kind: str, schedule: str, *, max_x: int = 4, max_y: int = 3,
+                     min_side: int = 2, max_movers: int = 2):
+    """A tiny world and a case of ``kind`` read off the kind's own parameters; None when the draw fails.
+
+    ``min_side = 1`` also draws worlds one cell wide; ``max_movers`` bounds case 4's movers (1 to it).
+    """
+    world = random_world(rng, max_x=max_x, max_y=max_y, min_side=min_side)
     if world is None:
         return None
     used = get_case_kind(kind).parameters
@@ -45,7 +49,7 @@ def random_tiny_case(rng: np.random.Generator, kind: str, schedule: str, *, max_
     if "max_total" in used:
         params["max_total"] = int(rng.integers(1, 3))
     if "movers" in used:
-        movers = random_movers(rng, world, int(rng.integers(1, 3)))
+        movers = random_movers(rng, world, int(rng.integers(1, max_movers + 1)))
         if not movers:
             return None
         params["movers"] = movers

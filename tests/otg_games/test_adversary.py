@@ -36,8 +36,9 @@ class CheckedAdversary(WorstOfSamples):
 def test_a_winning_strategy_arrives_within_its_bound_against_the_adversary(kind, schedule):
     rng = np.random.default_rng(zlib.crc32(f"adversary {kind} {schedule}".encode()))
     played = 0
-    for _ in range(scaled(8)):
-        drawn = random_tiny_case(rng, kind, schedule)
+    for draw in range(scaled(8)):
+        wider = draw % 3 == 2  # worlds one cell wide among them, up to three movers
+        drawn = random_tiny_case(rng, kind, schedule, min_side=1 if wider else 2, max_movers=3 if wider else 2)
         if drawn is None:
             continue
         world, spec = drawn
