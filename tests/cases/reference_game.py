@@ -31,6 +31,8 @@ from cases import build_case
 
 INF = math.inf
 FINE = 0.05  # the movers' corner lattice (h / 4: every corner class of the tiny worlds' geometry)
+MAX_JOINT_MOVES = 50_000  # joint mover moves of one change, and held in all, before the reference gives up
+MAX_HELD_MOVES = 3_000_000
 
 
 def _moves(world, blocked_cells: frozenset) -> dict[int, list[int]]:
@@ -112,6 +114,7 @@ class _Movers:
         # the covered path matters only where some mover's box could be
         self.relevant = frozenset().union(*(taken for cells, _, _, _ in self.movers for taken in cells.values()))
         self._changes: dict = {}
+        self._held = 0
 
     def initial(self):
         return tuple(start for _, _, start, _ in self.movers)
@@ -131,6 +134,10 @@ class _Movers:
             options = []
             for (cells, _, _, near), corner in zip(self.movers, env):
                 options.append([corner] + [c for c in near[corner] if agent not in cells[c] and not cells[c] & covered])
+            n_joint = math.prod(len(o) for o in options)
+            self._held += n_joint
+            if n_joint > MAX_JOINT_MOVES or self._held > MAX_HELD_MOVES:  # three movers on a fine lattice
+                raise RuntimeError("the reference game is too large")
             self._changes[key] = [tuple(choice) for choice in itertools.product(*options)]
         return self._changes[key]
 
