@@ -105,3 +105,24 @@ def test_the_paper_experiments_under_the_paper_schedule_are_winnable():
         verdict = solve_case(world, paper_case("4", world, schedule="paper"))
         assert (verdict.winnable, verdict.method, verdict.worst_case_steps, verdict.steps_exact) == \
             (True, method, steps, exact)
+
+
+def test_a_mover_that_stays_keeps_its_box_exactly_in_the_replay():
+    """Found by the wider draws: a box drawn at 0.2 * 6 = 1.2000000000000002 on a static obstacle's edge.
+
+    The explicit game's realisation of its position is 1.2; the replay read that as a move onto the static
+    obstacle the initial box overlaps and called the counterexample spurious (unknown, where the goal is walled
+    off).  A stay now keeps the previous box.
+    """
+    from cases import build_case_spec, build_world
+    from otg_games.verdicts.verdict import solve_case
+
+    x = 0.2 * 6
+    world = build_world([[0, 2.0], [0, 0.4]], 0.2, [1.8, 0.2], [1.0, 0.2],
+                        [[[0.4, 0.8], [0.0, 0.4]], [[x, 1.6], [0.0, 0.4]]])
+    movers = [{"box": [[x, 1.6], [0.0, 0.2]], "region": [[0.2, 2.0], [0.0, 0.2]], "step": [0.4, 0.4]},
+              {"box": [[0.4, 0.6], [0.0, 0.2]], "region": [[0.2, 0.6], [0.0, 0.2]], "step": [0.2, 0.0]},
+              {"box": [[0.4, 0.8], [0.0, 0.4]], "region": [[0.0, 2.0], [0.0, 0.4]], "step": [0.4, 0.4]}]
+    spec = build_case_spec(world, "4", period=2, schedule="paper", movers=movers)
+    verdict = solve_case(world, spec)
+    assert verdict.winnable is False, verdict.reason

@@ -8,14 +8,17 @@
 * :mod:`cases.kinds.case4.lattice` — the exact positions of a mover, the
   rule of the explicit game (:class:`MoverRule`);
 * :mod:`cases.kinds.case4.methods` — outrun, wait-frozen, gap-routes,
-  joint-routes: entries of the method registry.
+  joint-routes: entries of the method registry;
+* :mod:`cases.kinds.case4.frozen` — frozen-movers: the exact game with some
+  movers held at their start (a trap there is real).
 """
 
 from cases.kinds.case4.faces import MoverComponent, gap_face, step_refinement
 from cases.kinds.case4.lattice import MoverLattice, MoverRule, box_is_legal, mover_lattice
 from cases.kinds.case4.rules import MOVER_RETRIES, Case4, default_step
 from cases.kinds.case4.methods import BitRows, GapRoutes, JointRoutes, MoverScript, Outrun, WaitFrozen
+from cases.kinds.case4.frozen import FrozenMovers
 
 __all__ = ["Case4", "MOVER_RETRIES", "default_step", "MoverComponent", "gap_face", "step_refinement",
            "MoverLattice", "MoverRule", "box_is_legal", "mover_lattice", "Outrun", "WaitFrozen", "GapRoutes",
-           "JointRoutes", "BitRows", "MoverScript"]
+           "JointRoutes", "BitRows", "MoverScript", "FrozenMovers"]

@@ -449,8 +449,22 @@ class MoverRule(RealRule):
         Returns
         -------
         EnvState
+
+        Notes
+        -----
+        A mover whose position is unchanged keeps its previous box exactly:
+        a stay is a stay, even where the lattice's realisation of that
+        position differs from the box in the last bit (a box drawn at
+        0.2 * 6 = 1.2000000000000002 realised as 1.2 would read as a move,
+        and a move onto a static obstacle the initial box overlaps is
+        illegal).
         """
-        return EnvState(previous.cells, self.boxes(words), int(n_change))
+        boxes = self.boxes(words)
+        positions = self.positions(np.asarray(words, dtype=np.uint64).reshape(1, -1))[0]
+        for i, lat in enumerate(self.lattices):
+            if i < len(previous.movers) and lat.position_of(np.asarray(previous.movers[i])) == int(positions[i]):
+                boxes[i] = previous.movers[i]
+        return EnvState(previous.cells, boxes, int(n_change))
 
     def occupancy(self, words: np.ndarray) -> np.ndarray:
         """bool[m, n_cells]: the cells the movers' boxes block in each state.
