@@ -510,6 +510,16 @@ class GameExplorer:
         return self.max_bytes is not None and exploration_bytes(len(self.table), self.n_edges,
                                                                 self.width) > self.max_bytes
 
+    def _batch(self, kind: int) -> int:
+        """Vertices of one kind expanded at once: their children stay within about two million rows, and an
+        environment batch's temporaries (a mask of the covered path over every cell per child) within 256 MiB."""
+        if kind == VERTEX_PLANNER:
+            return max(1, (1 << 21) // 27)
+        branching = max(1, int(getattr(self.rule, "max_branching", 64)))
+        full_words = -(-self.covered_index.shape[0] // 64) if self.cov_words else 0
+        per_child = 8 * (self.width + full_words) + 16
+        return max(1, min((1 << 21) // branching, (1 << 28) // (branching * per_child)))
+
     def expand(self, ids: np.ndarray) -> np.ndarray:
         """Add the moves of the vertices ``ids`` (those not yet expanded); the ids of the new vertices.
 
@@ -538,8 +548,7 @@ class GameExplorer:
             kind = (rows[:, 0] >> np.uint64(63)).astype(np.int64)
             for k, children_of in ((VERTEX_PLANNER, _planner_children), (VERTEX_ENVIRONMENT, _env_children)):
                 sel = np.flatnonzero(kind == k)
-                # a batch's children stay within about two million rows (a draw may have many sets)
-                per = max(1, (1 << 21) // max(1, int(getattr(rule, "max_branching", 64)) if k else 27))
+                per = self._batch(k)
                 for s0 in range(0, sel.shape[0], per):
                     part = sel[s0 : s0 + per]
                     parent, children = children_of(rule, rows[part], self.goal, self.phases, self.static_legal,

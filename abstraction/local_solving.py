@@ -63,12 +63,16 @@ from abstraction.phases import PhaseTable
 from abstraction.search import grid_distances
 from solvers import GameGraph, minimax_moves, solve_reachability
 
-__all__ = ["LocalSolution", "solve_on_the_fly", "GROWTH", "REFINE_FACTOR"]
+__all__ = ["LocalSolution", "solve_on_the_fly", "GROWTH", "REFINE_FACTOR", "MEMORY_SHARE"]
 
 #: The game is solved again each time it has grown by this factor (a few solves of the whole: linear work).
 GROWTH = 1.5
 #: After the verdict, the bounds are tightened for at most this many times the vertices it took.
 REFINE_FACTOR = 4
+#: The explorer gets this fraction (1 / it) of the memory ceiling: beside its table and edge lists (what
+#: :func:`abstraction.exploration_bytes` bounds for one explore-and-solve) the solver holds the game of the last
+#: solve (rows, CSR and its reverse, two minimax results) while it explores on, and builds the next one beside it.
+MEMORY_SHARE = 3
 
 
 @dataclass(frozen=True, eq=False)
@@ -153,7 +157,7 @@ def solve_on_the_fly(rule: ExplicitRule, grid: Grid, static_blocked: np.ndarray,
     max_states : int
         Budget of vertices created (counted work).
     max_bytes : int, optional
-        Memory ceiling of the exploration.
+        Memory ceiling of the whole (the explorer gets :data:`MEMORY_SHARE`'s part of it).
     corner_cutting : bool, optional
         Default: the grid's rule.
     connectivity : {"full", "axis"}
@@ -169,7 +173,8 @@ def solve_on_the_fly(rule: ExplicitRule, grid: Grid, static_blocked: np.ndarray,
         For a start or goal on a static obstacle.
     """
     explorer = GameExplorer(rule, grid, static_blocked, start, goal, phases, max_states=max_states,
-                            max_bytes=max_bytes, corner_cutting=corner_cutting, connectivity=connectivity)
+                            max_bytes=None if max_bytes is None else max(1, max_bytes // MEMORY_SHARE),
+                            corner_cutting=corner_cutting, connectivity=connectivity)
     distance = grid_distances(grid, static_blocked, goal, corner_cutting=corner_cutting, connectivity=connectivity)
     refine_until: int | None = None
     last: _Bounds | None = None

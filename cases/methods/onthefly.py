@@ -14,8 +14,9 @@ What it proves: a win with a strategy and two bounds of the minimax (they
 meet, and the steps are exact, when the search settled the start and the
 rule is the real one), or a loss with the environment's strategy (replayed
 by the driver under the simulator's rule).  Its work is counted in
-vertices created, :data:`cases.methods.explicit.VERTEX_WORK` units each,
-like the explicit method's.
+vertices created, :data:`SOLVE_WORK` times
+:data:`cases.methods.explicit.VERTEX_WORK` units each (the default budget
+creates up to 2,500,000).
 """
 
 from __future__ import annotations
@@ -31,7 +32,11 @@ from cases.methods.protocol import Budget, MethodResult, Proves, ShapeRefused, S
 from cases.methods.registry import register_method
 from cases.replay import ExploredScript
 
-__all__ = ["OnTheFlyMethod"]
+__all__ = ["OnTheFlyMethod", "SOLVE_WORK"]
+
+#: A vertex costs this many times the explicit method's work units: the game is solved again as it grows (two
+#: solves each time it has grown by half: about six solves of every vertex in all).
+SOLVE_WORK = 2
 
 
 class OnTheFlyMethod(SolvingMethod):
@@ -57,7 +62,7 @@ class OnTheFlyMethod(SolvingMethod):
         world, spec = model.world, model.spec
         rule = explicit_rule_of(model)
         phases = build_phases(spec.period, spec.schedule, phase_cap(model, rule))
-        max_vertices = max(1, budget.max_work // VERTEX_WORK)
+        max_vertices = max(1, budget.max_work // (VERTEX_WORK * SOLVE_WORK))
         sol = solve_on_the_fly(rule, world.grid, world.static_blocked, world.start_cell, world.goal_cell, phases,
                                max_states=max_vertices, max_bytes=budget.max_bytes)
         seconds = time.perf_counter() - t0
