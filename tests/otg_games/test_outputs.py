@@ -150,17 +150,23 @@ def test_ctrl_c_during_a_sweep_keeps_the_finished_runs_in_one_line_and_no_dask_t
 
     out = tmp_path / "runs.csv"
     proc = subprocess.Popen([sys.executable, "-m", "otg_games.cli", "sweep", "paper-2d", "--case", "2a", "--runs",
-                             "20000", "--workers", "1", "--chunk", "10", "--out", str(out)],
+                             "2000", "--workers", "1", "--chunk", "10", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
-    while time.monotonic() < deadline:  # until some chunks have been written beside the target
+    while time.monotonic() < deadline and proc.poll() is None:  # until some chunks are written beside the target
         partial = [p for p in tmp_path.iterdir() if ".partial" in p.name]
         if partial and partial[0].stat().st_size > 1500:
             break
         time.sleep(0.2)
-    # far more runs than can finish before the signal (400 once finished first on a quiet machine)
+    # 2,000 runs take minutes: far more than can finish before the signal (400 once did, on a quiet machine)
+    assert proc.poll() is None, "the sweep finished before it could be interrupted"
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
+    try:
+        _, err = proc.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        _, err = proc.communicate()
+        raise AssertionError(f"the sweep did not stop within 120 s of Ctrl-C; its stderr: {err[-2000:]}") from None
     assert proc.returncode == 130
     assert err.count("\n") == 1 and "finished runs kept in" in err and "Traceback" not in err, err
     kept = int(err.split("interrupted; ")[1].split(" finished")[0])
