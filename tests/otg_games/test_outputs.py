@@ -151,7 +151,10 @@ def test_ctrl_c_during_a_sweep_keeps_the_finished_runs_in_one_line_and_no_dask_t
     out = tmp_path / "runs.csv"
     proc = subprocess.Popen([sys.executable, "-m", "otg_games.cli", "sweep", "paper-2d", "--case", "2a", "--runs",
                              "2000", "--workers", "1", "--chunk", "10", "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            # a suite started in the background (``cmd &``) inherits SIGINT ignored, and Python
+                            # then never raises KeyboardInterrupt: give the sweep the terminal's default
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and proc.poll() is None:  # until some chunks are written beside the target
         partial = [p for p in tmp_path.iterdir() if ".partial" in p.name]
