@@ -100,6 +100,38 @@ class ReachThenDescend(StatelessStrategy):
         return np.asarray(descend_first(legal, offsets, dist, cell), dtype=np.int64)
 
 
+def least_value_step(legal: np.ndarray, offsets: np.ndarray, values: np.ndarray, cell: int) -> tuple[int, int] | None:
+    """The legal neighbour of ``cell`` of least value (not lost), and that value; None when every move is lost.
+
+    Parameters
+    ----------
+    legal : bool[n_cells, n_moves]
+        The legal moves in the occupancy now.
+    offsets : int64[n_moves]
+        Flat offsets of the moves.
+    values : int64[n_cells]
+        Minimax values (-1 where lost).
+    cell : int
+        The robot's cell.
+
+    Returns
+    -------
+    (int, int) or None
+
+    Examples
+    --------
+    >>> least_value_step(np.array([[True, True]]), np.array([0, 1]), np.array([2, 1]), 0)
+    (1, 1)
+    """
+    worst = np.iinfo(np.int64).max
+    dest = cell + offsets
+    ok = legal[cell]
+    vals = np.where(ok, values[np.where(ok, dest, 0)], -1)
+    vals = np.where(vals >= 0, vals, worst)
+    m = int(np.argmin(vals))
+    return None if vals[m] == worst else (int(dest[m]), int(vals[m]))
+
+
 @dataclass(frozen=True, eq=False)
 class GreedyOnValues(StatelessStrategy):
     """Period one: move to the neighbour of least value (the minimax moves left).
@@ -129,16 +161,10 @@ class GreedyOnValues(StatelessStrategy):
         -------
         int64[2] or None
         """
-        grid, blocked, cell = view.grid, view.blocked, view.cell
-        legal = legal_moves(grid, blocked, corner_cutting=self.corner_cutting, connectivity=self.connectivity)
-        dest = int(cell) + flat_offsets(grid, self.connectivity)
-        ok = legal[cell]
-        vals = np.where(ok, self.values[np.where(ok, dest, 0)], -1)
-        vals = np.where(vals >= 0, vals, np.iinfo(np.int64).max)
-        m = int(np.argmin(vals))
-        if vals[m] == np.iinfo(np.int64).max:
-            return None
-        return np.asarray([int(cell), int(dest[m])], dtype=np.int64)
+        legal = legal_moves(view.grid, view.blocked, corner_cutting=self.corner_cutting,
+                            connectivity=self.connectivity)
+        step = least_value_step(legal, flat_offsets(view.grid, self.connectivity), self.values, int(view.cell))
+        return None if step is None else np.asarray([int(view.cell), step[0]], dtype=np.int64)
 
 
 @dataclass(frozen=True, eq=False)
@@ -181,20 +207,16 @@ class DescendValues(StatelessStrategy):
         -------
         int64[k] or None
         """
-        grid, cell = view.grid, int(view.cell)
-        legal = legal_moves(grid, view.blocked, corner_cutting=self.corner_cutting, connectivity=self.connectivity)
-        offsets = flat_offsets(grid, self.connectivity)
-        worst = np.iinfo(np.int64).max
+        cell = int(view.cell)
+        legal = legal_moves(view.grid, view.blocked, corner_cutting=self.corner_cutting,
+                            connectivity=self.connectivity)
+        offsets = flat_offsets(view.grid, self.connectivity)
         path = [cell]
         while cell != view.goal:  # a value falls by at least one a move: at most values[start] moves
-            dest = cell + offsets
-            ok = legal[cell]
-            vals = np.where(ok, self.values[np.where(ok, dest, 0)], -1)
-            vals = np.where(vals >= 0, vals, worst)
-            m = int(np.argmin(vals))
-            if vals[m] == worst or (len(path) > 1 and vals[m] >= self.values[cell]):
+            step = least_value_step(legal, offsets, self.values, cell)
+            if step is None or (len(path) > 1 and step[1] >= self.values[cell]):
                 return None if len(path) == 1 else np.asarray(path, dtype=np.int64)
-            cell = int(dest[m])
+            cell = step[0]
             path.append(cell)
         return np.asarray(path, dtype=np.int64)
 

@@ -33,7 +33,7 @@ from cases.methods.registry import register_method
 from cases.replay import ExploredScript
 from solvers import minimax_moves, solve_reachability
 
-__all__ = ["ExplicitMethod", "explicit_rule_of", "phase_cap", "VERTEX_WORK"]
+__all__ = ["ExplicitMethod", "explicit_rule_of", "rule_refusal", "phase_cap", "VERTEX_WORK"]
 
 #: The paper schedule's extra period types tried when a value reaches the merged tail (rare: user kinds).
 _MAX_EXTRA_TYPES = 3
@@ -55,6 +55,29 @@ def explicit_rule_of(model):
         The rule.
     """
     return model.cached("explicit-rule", lambda: model.rules.explicit_rule(model))
+
+
+def rule_refusal(method: str, model, needs: str = "a finite rule") -> ShapeRefused | None:
+    """Why ``method`` cannot run on ``model``: its explicit rule cannot be built (None when it can).
+
+    Parameters
+    ----------
+    method : str
+        The method's name.
+    model : CaseModel
+        The world and case.
+    needs : str
+        What the method needs, for the message.
+
+    Returns
+    -------
+    ShapeRefused or None
+    """
+    try:
+        explicit_rule_of(model)
+    except (InputError, NotImplementedError) as exc:
+        return ShapeRefused(method, needs=f"{needs} ({exc})")
+    return None
 
 
 def phase_cap(model, rule) -> int:
@@ -90,11 +113,7 @@ class ExplicitMethod(SolvingMethod):
 
     def applies(self, model) -> ShapeRefused | None:
         # A kind whose rule can be built (finitely many states from each).
-        try:
-            explicit_rule_of(model)
-        except (InputError, NotImplementedError) as exc:
-            return ShapeRefused(self.name, needs=f"a finite rule ({exc})")
-        return None
+        return rule_refusal(self.name, model)
 
     def solve(self, model, budget: Budget) -> MethodResult:
         # Explore, solve; the counterexample is replayed by the driver.

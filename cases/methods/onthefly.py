@@ -23,11 +23,10 @@ from __future__ import annotations
 
 import time
 
-from abstraction import InputError
 from abstraction.exploration import ExploredStrategy
 from abstraction.local_solving import solve_on_the_fly
 from abstraction.phases import build_phases
-from cases.methods.explicit import VERTEX_WORK, _observer, explicit_rule_of, phase_cap
+from cases.methods.explicit import VERTEX_WORK, _observer, explicit_rule_of, phase_cap, rule_refusal
 from cases.methods.protocol import Budget, MethodResult, Proves, ShapeRefused, SolvingMethod, Status, WorkRefused
 from cases.methods.registry import register_method
 from cases.replay import ExploredScript
@@ -50,11 +49,7 @@ class OnTheFlyMethod(SolvingMethod):
 
     def applies(self, model) -> ShapeRefused | None:
         # Wherever the explicit rule can be built.
-        try:
-            explicit_rule_of(model)
-        except (InputError, NotImplementedError) as exc:
-            return ShapeRefused(self.name, needs=f"a finite rule ({exc})")
-        return None
+        return rule_refusal(self.name, model)
 
     def solve(self, model, budget: Budget) -> MethodResult:
         # Grow and solve; a loss is replayed by the driver.

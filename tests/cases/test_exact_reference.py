@@ -23,45 +23,18 @@ from tests.reference_scale import scaled
 KINDS = ["static", "1", "2a", "2b", "3", "4"]
 
 
-@pytest.mark.parametrize("schedule", ["constant", "paper"])
-@pytest.mark.parametrize("kind", KINDS)
-def test_the_verdict_is_the_exhaustive_solvers(kind, schedule):
-    rng = np.random.default_rng(zlib.crc32(f"{kind} {schedule}".encode()))
+def _check_against_the_reference(kind, schedule, stream, max_states=300_000, **draw):
+    """``scaled(4)`` draws of the stream: a definite verdict equal to the exhaustive solver's, exact steps."""
+    rng = np.random.default_rng(zlib.crc32(stream.encode()))
     checked = 0
     while checked < scaled(4):
-        drawn = random_tiny_case(rng, kind, schedule)
+        drawn = random_tiny_case(rng, kind, schedule, **draw)
         if drawn is None:
             continue
         world, spec = drawn
         try:
-            ref = reference_value(world, spec)
+            ref = reference_value(world, spec, max_states=max_states)
         except RuntimeError:  # the reference's own size limit: draw another
-            continue
-        verdict = solve_case(world, spec)
-        where = (kind, schedule, spec.period, world.grid.shape, world.start.tolist(), world.goal.tolist())
-        assert verdict.winnable is not None, (where, verdict.reason)
-        if ref == math.inf:
-            assert verdict.winnable is False, where
-        else:
-            assert verdict.winnable and verdict.steps_exact and verdict.worst_case_steps == ref, (where, ref,
-                                                                                               verdict.summary())
-        checked += 1
-
-
-@pytest.mark.parametrize("schedule", ["constant", "paper"])
-@pytest.mark.parametrize("kind", KINDS)
-def test_the_verdict_is_the_exhaustive_solvers_on_wider_draws(kind, schedule):
-    """Worlds one cell wide among them, case 4 with one to three movers (issue 24's "checked harder")."""
-    rng = np.random.default_rng(zlib.crc32(f"wider {kind} {schedule}".encode()))
-    checked = 0
-    while checked < scaled(4):
-        drawn = random_tiny_case(rng, kind, schedule, max_x=5, max_y=3, min_side=1, max_movers=3)
-        if drawn is None:
-            continue
-        world, spec = drawn
-        try:
-            ref = reference_value(world, spec, max_states=100_000)
-        except RuntimeError:
             continue
         verdict = solve_case(world, spec)
         where = (kind, schedule, spec.period, world.grid.shape, world.start.tolist(), world.goal.tolist(),
@@ -73,3 +46,17 @@ def test_the_verdict_is_the_exhaustive_solvers_on_wider_draws(kind, schedule):
             assert verdict.winnable and verdict.steps_exact and verdict.worst_case_steps == ref, (where, ref,
                                                                                                verdict.summary())
         checked += 1
+
+
+@pytest.mark.parametrize("schedule", ["constant", "paper"])
+@pytest.mark.parametrize("kind", KINDS)
+def test_the_verdict_is_the_exhaustive_solvers(kind, schedule):
+    _check_against_the_reference(kind, schedule, f"{kind} {schedule}")
+
+
+@pytest.mark.parametrize("schedule", ["constant", "paper"])
+@pytest.mark.parametrize("kind", KINDS)
+def test_the_verdict_is_the_exhaustive_solvers_on_wider_draws(kind, schedule):
+    """Worlds one cell wide among them, case 4 with one to three movers (issue 24's "checked harder")."""
+    _check_against_the_reference(kind, schedule, f"wider {kind} {schedule}", max_states=100_000, max_x=5, max_y=3,
+                                 min_side=1, max_movers=3)

@@ -33,12 +33,11 @@ import time
 
 import numpy as np
 
-from abstraction import InputError
 from abstraction.local_solving import solve_on_the_fly
 from abstraction.phases import build_phases
 from cases.kinds.case4.lattice import MoverLattice, MoverRule
 from cases.kinds.case4.rules import Case4
-from cases.methods.explicit import VERTEX_WORK, explicit_rule_of, phase_cap
+from cases.methods.explicit import VERTEX_WORK, explicit_rule_of, phase_cap, rule_refusal
 from cases.methods.protocol import (
     Budget, MethodResult, NoCertificate, Proves, ShapeRefused, SolvingMethod, Status, WorkRefused,
 )
@@ -99,11 +98,7 @@ class FrozenMovers(SolvingMethod):
             return ShapeRefused(self.name, needs="case 4's movers")
         if len(model.spec.movers) < 2:
             return ShapeRefused(self.name, needs="two or more movers (with one, holding it is the static world)")
-        try:
-            explicit_rule_of(model)
-        except (InputError, NotImplementedError) as exc:
-            return ShapeRefused(self.name, needs=f"the movers' exact positions ({exc})")
-        return None
+        return rule_refusal(self.name, model, "the movers' exact positions")
 
     def solve(self, model, budget: Budget) -> MethodResult:
         # Smallest subsets first, an equal share of the budget each; the first trap is the answer.
