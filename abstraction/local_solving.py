@@ -52,7 +52,8 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import time
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -103,6 +104,8 @@ class LocalSolution:
         Times the game was solved.
     budget_spent : bool
         Whether the search stopped at ``max_states`` (or the memory ceiling).
+    timed_out : bool
+        Whether it stopped at the time limit the caller asked for.
     """
 
     winnable: bool | None
@@ -115,6 +118,7 @@ class LocalSolution:
     expanded: int
     solves: int
     budget_spent: bool
+    timed_out: bool = False
 
     @property
     def exact(self) -> bool:
@@ -139,7 +143,8 @@ class _Bounds:
 
 def solve_on_the_fly(rule: ExplicitRule, grid: Grid, static_blocked: np.ndarray, start: int, goal: int,
                      phases: PhaseTable, *, max_states: int, max_bytes: int | None = None,
-                     corner_cutting: bool | None = None, connectivity: Connectivity = "full") -> LocalSolution:
+                     corner_cutting: bool | None = None, connectivity: Connectivity = "full",
+                     seconds: float | None = None) -> LocalSolution:
     """Decide the explicit game of ``rule`` exploring only what can change the answer (module docstring).
 
     Parameters
@@ -162,6 +167,10 @@ def solve_on_the_fly(rule: ExplicitRule, grid: Grid, static_blocked: np.ndarray,
         Default: the grid's rule.
     connectivity : {"full", "axis"}
         The agent's moves.
+    seconds : float, optional
+        A wall-clock limit, only when the caller asks for one (checked between
+        expansions; the answer then depends on the machine, and
+        :attr:`LocalSolution.timed_out` says so).
 
     Returns
     -------
@@ -181,8 +190,12 @@ def solve_on_the_fly(rule: ExplicitRule, grid: Grid, static_blocked: np.ndarray,
     solves = 0
     frontier = np.zeros(1, dtype=np.int64)
     next_solve = 1
-    spent = False
+    spent = timed_out = False
+    deadline = None if seconds is None else time.perf_counter() + seconds
     while True:
+        if deadline is not None and time.perf_counter() > deadline:
+            timed_out = True
+            break
         if frontier.shape[0]:
             try:
                 created = explorer.expand(frontier)
@@ -207,7 +220,7 @@ def solve_on_the_fly(rule: ExplicitRule, grid: Grid, static_blocked: np.ndarray,
         frontier = _open_frontier(last, settled)
         if not frontier.shape[0]:  # nothing left to expand: the bounds are what they are (they meet)
             break
-    return _solution(last, explorer, solves, spent)
+    return replace(_solution(last, explorer, solves, spent), timed_out=timed_out)
 
 
 def _solve_partial(explorer: GameExplorer, distance: np.ndarray) -> _Bounds:

@@ -27,7 +27,9 @@ from abstraction.exploration import ExploredStrategy
 from abstraction.local_solving import solve_on_the_fly
 from abstraction.phases import build_phases
 from cases.methods.explicit import VERTEX_WORK, _observer, explicit_rule_of, phase_cap, rule_refusal
-from cases.methods.protocol import Budget, MethodResult, Proves, ShapeRefused, SolvingMethod, Status, WorkRefused
+from cases.methods.protocol import (
+    Budget, MethodResult, Proves, ShapeRefused, SolvingMethod, Status, TimeRefused, WorkRefused,
+)
 from cases.methods.registry import register_method
 from cases.replay import ExploredScript
 
@@ -59,7 +61,7 @@ class OnTheFlyMethod(SolvingMethod):
         phases = build_phases(spec.period, spec.schedule, phase_cap(model, rule))
         max_vertices = max(1, budget.max_work // (VERTEX_WORK * SOLVE_WORK))
         sol = solve_on_the_fly(rule, world.grid, world.static_blocked, world.start_cell, world.goal_cell, phases,
-                               max_states=max_vertices, max_bytes=budget.max_bytes)
+                               max_states=max_vertices, max_bytes=budget.max_bytes, seconds=budget.time_limit)
         seconds = time.perf_counter() - t0
         size = (f"{sol.explored:,} vertices created, {sol.expanded:,} expanded, {sol.solves} solves"
                 + (", the budget spent" if sol.budget_spent else ""))
@@ -67,9 +69,12 @@ class OnTheFlyMethod(SolvingMethod):
         if sol.game is not None:
             common.update(game=sol.game, edges=sol.game.game.n_edges)
         if sol.winnable is None:
-            return self.unknown(WorkRefused(self.name, sol.explored, max_vertices, "vertices"),
+            refusal = (TimeRefused(self.name, budget.time_limit) if sol.timed_out
+                       else WorkRefused(self.name, sol.explored, max_vertices, "vertices"))
+            return self.unknown(refusal,
                                 steps_lower=sol.steps_lower, solve_seconds=0.0,
-                                reason=f"{self.name}: no verdict within the budget ({size})", **common)
+                                reason=f"{self.name}: no verdict within the "
+                                       f"{'time limit asked for' if sol.timed_out else 'budget'} ({size})", **common)
         if sol.winnable is False:
             return self.result(Status.NOT_WINNABLE, env_script=ExploredScript(sol.game, sol.environment_strategy, rule),
                                reason=f"the game explored on the fly ({size}): the environment keeps the robot "

@@ -95,3 +95,13 @@ def test_a_budget_it_cannot_decide_within_is_unknown_with_a_typed_reason():
     assert "budget" in result.reason
     again = get_method("on-the-fly").solve(build_case(far, spec), Budget(max_work=40))
     assert again.status is Status.UNKNOWN and again.work == result.work  # counted work: the same every time
+
+
+@pytest.mark.parametrize("name", ["on-the-fly", "frozen-movers"])
+def test_a_time_limit_asked_for_is_honoured_and_named(name):
+    from cases.methods import TimeRefused
+    from otg_games.verdicts.variants import variant
+
+    world, spec = variant("3d-b case 4, a third mover", "constant")
+    result = get_method(name).solve(build_case(world, spec), Budget(time_limit=1e-6))
+    assert result.status is Status.UNKNOWN and isinstance(result.refusal, TimeRefused), result.reason

@@ -39,7 +39,7 @@ from cases.kinds.case4.lattice import MoverLattice, MoverRule
 from cases.kinds.case4.rules import Case4
 from cases.methods.explicit import VERTEX_WORK, explicit_rule_of, phase_cap, rule_refusal
 from cases.methods.protocol import (
-    Budget, MethodResult, NoCertificate, Proves, ShapeRefused, SolvingMethod, Status, WorkRefused,
+    Budget, MethodResult, NoCertificate, Proves, ShapeRefused, SolvingMethod, Status, TimeRefused, WorkRefused,
 )
 from cases.methods.registry import register_method
 from cases.replay import ExploredScript
@@ -110,12 +110,18 @@ class FrozenMovers(SolvingMethod):
         total = max(1, budget.max_work // VERTEX_WORK // SHARE_OF_BUDGET)
         share = max(1, total // len(subsets))
         spent, ran_out = 0, []
+        deadline = None if budget.time_limit is None else t0 + budget.time_limit
         for moving in subsets:
+            left = None if deadline is None else deadline - time.perf_counter()
+            if left is not None and left <= 0:
+                return self.unknown(TimeRefused(self.name, budget.time_limit), build_seconds=time.perf_counter() - t0,
+                                    work=spent)
             lattices = [lat if i in moving else held_lattice(lat) for i, lat in enumerate(rule.lattices)]
             restricted = MoverRule(world.grid.n_cells, lattices).bind(model.rules, model)
             phases = build_phases(spec.period, spec.schedule, phase_cap(model, restricted))
             sol = solve_on_the_fly(restricted, world.grid, world.static_blocked, world.start_cell,
-                                   world.goal_cell, phases, max_states=share, max_bytes=budget.max_bytes)
+                                   world.goal_cell, phases, max_states=share, max_bytes=budget.max_bytes,
+                                   seconds=left)
             spent += sol.explored
             if sol.winnable is False:
                 held = sorted(set(range(k)) - set(moving))
@@ -127,6 +133,9 @@ class FrozenMovers(SolvingMethod):
                                           f"({sol.explored:,} vertices, the covered path tracked exactly)",
                                    game=sol.game, vertices=sol.explored, edges=sol.game.game.n_edges,
                                    build_seconds=time.perf_counter() - t0, work=spent)
+            if sol.timed_out:
+                return self.unknown(TimeRefused(self.name, budget.time_limit), build_seconds=time.perf_counter() - t0,
+                                    work=spent)
             if sol.budget_spent:
                 ran_out.append(moving)
         seconds = time.perf_counter() - t0
