@@ -135,6 +135,12 @@ class ExplicitRule(Protocol):
         across an obstacle's cell.  A rule whose obstacles chase the robot
         (they may move onto it) sets False: the robot may step where an
         obstacle stands now, and a mission's ``hit`` atom judges the step.
+    covered_layout : {"cells", "kept"}, optional
+        Read with ``getattr`` (default ``"cells"``): how ``env_moves`` gets
+        the covered path.  ``"cells"``: packed over every cell of the grid;
+        ``"kept"``: packed over the ``covered_cells`` only, in flat order
+        (bit i is the i-th kept cell), as the vertices store it, which
+        spares unpacking and packing a grid's worth of bits per child.
     """
 
     n_words: int
@@ -161,7 +167,8 @@ class ExplicitRule(Protocol):
 
         ``cells`` (int64[m]) are the agent's cells, ``words`` (uint64[m,
         n_words]) the states so far, ``covered`` (uint64[m, ceil(n_cells /
-        64)], the bits of :func:`pack_bits`, or None when the rule keeps no
+        64)], the bits of :func:`pack_bits`, or over the kept cells only
+        when ``covered_layout`` is ``"kept"``; None when the rule keeps no
         covered cells) the covered path, the agent's cell included.  Returns ``parent``
         (int64[e], the row each choice belongs to) and the new words
         (uint64[e, n_words]).
@@ -713,10 +720,17 @@ def _env_children(rule, rows, goal, phases, static_legal, offsets, sweeps, n_wor
     width = rows.shape[1]
     parents, kids = [], []
     n_cells = covered_index.shape[0]
+    kept_layout = getattr(rule, "covered_layout", "cells") == "kept"
     for s in np.unique(stage).tolist():
         sel = np.flatnonzero(stage == s)
         covered = None
-        if cov_words:  # the covered path over every cell, packed (the agent's cell included)
+        if cov_words and kept_layout:  # the stored bits, with the agent's cell's bit where it is kept
+            covered = rows[sel, 1 + n_words :].copy()
+            here = cell[sel]
+            kept = covered_index[here] >= 0
+            rows_kept = np.flatnonzero(kept)
+            covered[rows_kept, cov_bit_word[here[kept]]] |= cov_bit_value[here[kept]]
+        elif cov_words:  # the covered path over every cell, packed (the agent's cell included)
             kept_cells = np.flatnonzero(covered_index >= 0)
             bits = unpack_bits(rows[sel, 1 + n_words :], kept_cells.shape[0])
             full = np.zeros((sel.shape[0], n_cells), dtype=bool)

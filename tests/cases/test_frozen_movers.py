@@ -50,8 +50,9 @@ def test_every_trap_it_claims_is_the_exhaustive_solvers(schedule):
 
 
 def test_it_proves_the_loss_of_paper_2d_with_movers_as_fast_as_the_robot():
+    # (chasing-movers, before it in the kind's list, proves it too: forced here)
     world, spec = variant("2d case 4, movers as fast as the robot", "constant")
-    verdict = solve_case(world, spec)
+    verdict = solve_case(world, spec, method="frozen-movers")
     assert verdict.winnable is False and verdict.method == "frozen-movers", verdict.reason
     cx = find_counterexample(world, spec)
     assert cx is not None and not cx.spurious, cx.reason

@@ -287,6 +287,8 @@ class MoverRule(RealRule):
     """
 
     memoryless = False
+    #: env_moves reads the covered path over :attr:`covered_cells` only, as the explorer stores it.
+    covered_layout = "kept"
 
     def __init__(self, n_cells: int, lattices) -> None:
         self.n_cells = int(n_cells)
@@ -303,12 +305,28 @@ class MoverRule(RealRule):
         self._tables: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def _position_tables(self, i: int) -> tuple[np.ndarray, np.ndarray]:
-        """Mover i's position x cell table (the box takes the cell) and its rows as bits, built on first use."""
+        """Mover i's position rows as bits over the kept cells, and the words of those bits they touch.
+
+        The bits are in the explorer's layout of the covered path (bit j is
+        the j-th cell of :attr:`covered_cells`, ``covered_layout = "kept"``),
+        and only the words some position of the mover takes are kept: a
+        mover's reach is a small part of a 3D grid, and a move's test
+        against the covered path reads only those words.  Built on first
+        use, by scattering bits (no table over every cell).
+        """
         if i not in self._tables:
             lat = self.lattices[i]
-            occ = np.zeros((lat.n_positions, self.n_cells + 1), dtype=bool)
-            occ[np.repeat(np.arange(lat.n_positions), lat.cells.shape[1]), lat.cells.reshape(-1)] = True
-            self._tables[i] = (occ[:, : self.n_cells], pack_bits(occ[:, : self.n_cells]))
+            kept_index = np.cumsum(self.covered_cells) - 1
+            rows = np.repeat(np.arange(lat.n_positions), lat.cells.shape[1])
+            cells = lat.cells.reshape(-1)
+            valid = cells >= 0
+            valid[valid] = self.covered_cells[cells[valid]]
+            bit = kept_index[cells[valid]]
+            span, local = np.unique(bit // 64, return_inverse=True)
+            masks = np.zeros(lat.n_positions * max(1, span.shape[0]), dtype=np.uint64)
+            np.bitwise_or.at(masks, rows[valid] * span.shape[0] + local.reshape(-1),
+                             np.left_shift(np.uint64(1), (bit % 64).astype(np.uint64)))
+            self._tables[i] = (masks.reshape(lat.n_positions, -1)[:, : span.shape[0]], span)
         return self._tables[i]
 
     def vertex_lower_bound(self, world, phases) -> int:
@@ -513,8 +531,10 @@ class MoverRule(RealRule):
         bool[m, n_cells]
         """
         words = np.asarray(words, dtype=np.uint64).reshape(-1, self.n_words)
-        takes, _ = self._position_tables(i)
-        return takes[self._field(words, i)]
+        cells = self.lattices[i].cells[self._field(words, i)]
+        occ = np.zeros((cells.shape[0], self.n_cells + 1), dtype=bool)  # the last column takes the padding (-1)
+        occ[np.repeat(np.arange(cells.shape[0]), cells.shape[1]), cells.reshape(-1)] = True
+        return occ[:, : self.n_cells]
 
     def settled(self, words: np.ndarray) -> np.ndarray:
         """bool[m]: True only when no mover can move at all.
@@ -543,7 +563,7 @@ class MoverRule(RealRule):
         words : uint64[m, n_words]
             The states.
         covered : uint64[m, w] or None
-            The covered path packed over every cell, the agent's cell
+            The covered path packed over :attr:`covered_cells` (the explorer's layout), the agent's cell
             included (None: the agent's cell only).
 
         Returns
@@ -558,11 +578,11 @@ class MoverRule(RealRule):
         positions, lengths = expand_ranges(lat.succ_indptr, now)
         parent = np.repeat(np.arange(m), lengths)
         nxt = lat.succ_indices[positions]
-        takes, masks = self._position_tables(stage)
         if covered is None:
-            hits = takes[nxt, np.asarray(cells, dtype=np.int64)[parent]]
+            hits = (lat.cells[nxt] == np.asarray(cells, dtype=np.int64)[parent][:, None]).any(axis=1)
         else:
-            hits = (masks[nxt] & covered[parent]).any(axis=1)
+            masks, span = self._position_tables(stage)
+            hits = (masks[nxt] & covered[:, span][parent]).any(axis=1)
         ok = ~hits | (nxt == now[parent])
         parent, nxt = parent[ok], nxt[ok]
         return parent, self._set(words[parent], stage, nxt)

@@ -1,0 +1,193 @@
+"""Case 4's ``chasing-movers``: movers that follow one fixed rule, closing in on the robot; a trap there is real.
+
+An environment with fewer choices is weaker: if it keeps the robot from
+the goal, the real one does.  ``frozen-movers`` restricts the environment
+by holding some movers; this method restricts it further and differently:
+every moving mover *chases*.  At each change it takes, among its legal
+moves of the real rule (the exact lattice, never onto a cell the robot has
+covered, "stay" included), the one whose box centre comes nearest the
+robot's cell centre (Euclidean; ties go to staying, then to the lowest
+position id).  The environment then has one move per change, so the
+restricted game is the robot's alone: a breadth-first exploration of the
+states the robot can reach against that fixed rule, however far it
+wanders, with no branching on the movers' side.  That is what lets it
+prove traps whose game is far too large to explore with every mover move
+(3D worlds, movers as fast as the robot): a mover guarding an opening
+shadows the robot across it, and a robot that cannot get past a mover
+that only shadows cannot get past the real one.
+
+The subsets of chasing movers are tried largest first (all chasing, then
+each proper subset chasing with the others held at their start), with an
+equal share of a quarter of the vertex budget (:data:`SHARE_OF_BUDGET`);
+each restricted game is the explicit game of the movers' exact rule
+(:class:`ChasingMoverRule`, the covered path tracked exactly), solved on
+the fly.  A robot win proves nothing (the real movers could do better), so
+this method proves losses only; every loss is replayed by the driver under
+the simulator's rule, like every loss.  The rule is a heuristic of the
+search, not of the verdict: whatever it chooses, a trap it proves is a
+real trap.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+
+import numpy as np
+
+from abstraction.local_solving import solve_on_the_fly
+from abstraction.phases import build_phases
+from cases.kinds.case4.frozen import SHARE_OF_BUDGET, held_lattice
+from cases.kinds.case4.lattice import MoverLattice, MoverRule
+from cases.kinds.case4.rules import Case4
+from cases.methods.explicit import VERTEX_WORK, explicit_rule_of, phase_cap, rule_refusal
+from cases.methods.protocol import (
+    Budget, MethodResult, NoCertificate, Proves, ShapeRefused, SolvingMethod, Status, TimeRefused, WorkRefused,
+)
+from cases.methods.registry import register_method
+from cases.replay import ExploredScript
+
+__all__ = ["ChasingMovers", "ChasingMoverRule", "box_centres"]
+
+
+def box_centres(lattice: MoverLattice) -> np.ndarray:
+    """float[n_positions, ndim]: the centre of each position's box.
+
+    Parameters
+    ----------
+    lattice : MoverLattice
+        The mover's exact positions.
+
+    Returns
+    -------
+    float[n_positions, ndim]
+
+    Examples
+    --------
+    >>> from abstraction import Grid
+    >>> from cases.kinds.case4.lattice import mover_lattice
+    >>> lat = mover_lattice(Grid([[0, 1.6], [0, 0.4]], 0.2), np.array([[0.0, 0.4], [0.0, 0.4]]),
+    ...                     np.array([[0.0, 1.6], [0.0, 0.4]]), np.array([0.4, 0.0]), np.zeros(4, bool), 3)
+    >>> box_centres(lat)[lat.initial].round(6).tolist()
+    [0.2, 0.2]
+    """
+    q = np.stack(np.unravel_index(np.arange(lattice.n_positions), lattice.shape), axis=1)
+    return lattice.lo_min + q * lattice.half + lattice.size / 2
+
+
+class ChasingMoverRule(MoverRule):
+    """:class:`MoverRule` with each chasing mover's moves cut to the one nearest the robot (module docstring).
+
+    Parameters
+    ----------
+    n_cells : int
+        Cells of the grid.
+    lattices : sequence of MoverLattice
+        One per mover (held movers as :func:`held_lattice` makes them).
+    chasing : iterable of int
+        The movers that chase (the others keep every move their lattice has).
+    cell_centres : float[n_cells, ndim]
+        The grid's cell centres.
+    """
+
+    def __init__(self, n_cells: int, lattices, chasing, cell_centres: np.ndarray) -> None:
+        super().__init__(n_cells, lattices)
+        self.chasing = frozenset(int(i) for i in chasing)
+        self._cell_centres = np.asarray(cell_centres, dtype=float)
+        self._centres = {i: box_centres(self.lattices[i]) for i in self.chasing}
+
+    def env_moves(self, stage: int, cells: np.ndarray, words: np.ndarray,
+                  covered: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """The mover's legal moves, cut to the nearest the robot's cell when it chases (one per state).
+
+        Parameters
+        ----------
+        stage, cells, words, covered
+            As :meth:`MoverRule.env_moves`.
+
+        Returns
+        -------
+        parent : int64[e]
+        words : uint64[e, n_words]
+        """
+        parent, child = super().env_moves(stage, cells, words, covered)
+        if stage not in self.chasing or not parent.shape[0]:
+            return parent, child
+        now = self._field(np.asarray(words, dtype=np.uint64).reshape(-1, self.n_words), stage)[parent]
+        nxt = self._field(child, stage)
+        gap = self._centres[stage][nxt] - self._cell_centres[np.asarray(cells, dtype=np.int64)[parent]]
+        distance = np.round((gap * gap).sum(axis=1), 9)  # rounded: equal distances tie whatever the float noise
+        order = np.lexsort((nxt, nxt != now, distance, parent))
+        first = np.ones(order.shape[0], dtype=bool)
+        first[1:] = parent[order[1:]] != parent[order[:-1]]
+        keep = order[first]
+        return parent[keep], child[keep]
+
+
+class ChasingMovers(SolvingMethod):
+    """Case 4: the exact game against movers that chase the robot by a fixed rule (module docstring)."""
+
+    name = "chasing-movers"
+    description = ("case 4: the exact game with the movers chasing the robot by a fixed rule (the nearest legal "
+                   "move), the others held, solved on the fly; a trap there is real (losses only)")
+    proves = Proves(frozenset({"not winnable"}), "bounds")
+    work_unit = "vertices"
+
+    def applies(self, model):
+        # Case 4, with the movers' exact lattices.
+        if not isinstance(model.rules, Case4):
+            return ShapeRefused(self.name, needs="case 4's movers")
+        return rule_refusal(self.name, model, "the movers' exact positions")
+
+    def solve(self, model, budget: Budget) -> MethodResult:
+        # Largest subsets of chasers first, an equal share of the budget each; the first trap is the answer.
+        t0 = time.perf_counter()
+        world, spec = model.world, model.spec
+        rule = explicit_rule_of(model)
+        k = len(rule.lattices)
+        subsets = [s for size in range(k, 0, -1) for s in itertools.combinations(range(k), size)]
+        total = max(1, budget.max_work // VERTEX_WORK // SHARE_OF_BUDGET)
+        share = max(1, total // len(subsets))
+        centres = world.grid.centres
+        spent, ran_out = 0, []
+        deadline = None if budget.time_limit is None else t0 + budget.time_limit
+        for chasing in subsets:
+            left = None if deadline is None else deadline - time.perf_counter()
+            if left is not None and left <= 0:
+                return self.unknown(TimeRefused(self.name, budget.time_limit), build_seconds=time.perf_counter() - t0,
+                                    work=spent)
+            lattices = [lat if i in chasing else held_lattice(lat) for i, lat in enumerate(rule.lattices)]
+            restricted = ChasingMoverRule(world.grid.n_cells, lattices, chasing, centres).bind(model.rules, model)
+            phases = build_phases(spec.period, spec.schedule, phase_cap(model, restricted))
+            sol = solve_on_the_fly(restricted, world.grid, world.static_blocked, world.start_cell,
+                                   world.goal_cell, phases, max_states=share, max_bytes=budget.max_bytes,
+                                   seconds=left)
+            spent += sol.explored
+            if sol.winnable is False:
+                held = sorted(set(range(k)) - set(chasing))
+                who = f"mover{'s' if len(chasing) > 1 else ''} {', '.join(map(str, chasing))} chasing the robot"
+                if held:
+                    who += f", mover{'s' if len(held) > 1 else ''} {', '.join(map(str, held))} held at the start,"
+                return self.result(Status.NOT_WINNABLE,
+                                   env_script=ExploredScript(sol.game, sol.environment_strategy, restricted),
+                                   reason=f"{who} keep the robot from the goal in the exact game "
+                                          f"({sol.explored:,} vertices, the covered path tracked exactly)",
+                                   game=sol.game, vertices=sol.explored, edges=sol.game.game.n_edges,
+                                   build_seconds=time.perf_counter() - t0, work=spent)
+            if sol.timed_out:
+                return self.unknown(TimeRefused(self.name, budget.time_limit), build_seconds=time.perf_counter() - t0,
+                                    work=spent)
+            if sol.budget_spent:
+                ran_out.append(chasing)
+        seconds = time.perf_counter() - t0
+        if ran_out:
+            return self.unknown(WorkRefused(self.name, spent, total, "vertices"), build_seconds=seconds, work=spent,
+                                reason=f"{self.name}: no set of chasing movers traps the robot within its share of "
+                                       f"the budget ({share:,} vertices each; {len(ran_out)} of {len(subsets)} "
+                                       "sets ran out)")
+        return self.unknown(NoCertificate(self.name, "the robot gets past every set of chasing movers (the others "
+                                                     "held), which proves nothing"),
+                            build_seconds=seconds, work=spent)
+
+
+register_method(ChasingMovers)
