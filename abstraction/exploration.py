@@ -34,6 +34,7 @@ its delay) and the rows that say what every vertex is.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -47,7 +48,8 @@ from abstraction.rowtable import RowTable, hash_rows
 from abstraction.strategy import StatelessStrategy, StrategyView
 from solvers import GameGraph
 
-__all__ = ["ExplicitRule", "ExploredGame", "GameExplorer", "ExplorationBudgetExceeded", "ExploredStrategy", "explore_game",
+__all__ = ["ExplicitRule", "ExploredGame", "GameExplorer", "ExplorationBudgetExceeded", "ExplorationTimeExceeded",
+           "ExploredStrategy", "explore_game",
            "exploration_bytes", "pack_bits", "unpack_bits", "VERTEX_PLANNER", "VERTEX_ENVIRONMENT"]
 
 VERTEX_PLANNER, VERTEX_ENVIRONMENT = 0, 1
@@ -192,6 +194,23 @@ class ExplorationBudgetExceeded(RuntimeError):
                          f"({explored:,} found so far)")
         self.explored = explored
         self.max_states = max_states
+
+
+class ExplorationTimeExceeded(RuntimeError):
+    """The exploration passed the time limit its caller asked for.
+
+    Parameters
+    ----------
+    explored : int
+        Vertices found when it stopped.
+    seconds : float
+        The limit.
+    """
+
+    def __init__(self, explored: int, seconds: float) -> None:
+        super().__init__(f"the explicit game passed its time limit of {seconds:g} s ({explored:,} vertices found)")
+        self.explored = explored
+        self.seconds = seconds
 
 
 @dataclass(frozen=True, eq=False)
@@ -366,7 +385,7 @@ def exploration_bytes(n_vertices: int, n_edges: int, width: int) -> int:
 def explore_game(rule: ExplicitRule, grid: Grid, static_blocked: np.ndarray, start: int, goal: int | None,
                  phases: PhaseTable, *, max_states: int, max_bytes: int | None = None,
                  corner_cutting: bool | None = None, connectivity: Connectivity = "full",
-                 chunk: int = 1 << 16) -> ExploredGame:
+                 chunk: int = 1 << 16, seconds: float | None = None) -> ExploredGame:
     """Explore the game of ``rule`` on the grid from the initial state (see the module docstring).
 
     Parameters
@@ -394,6 +413,9 @@ def explore_game(rule: ExplicitRule, grid: Grid, static_blocked: np.ndarray, sta
         The agent's moves.
     chunk : int
         Vertices expanded at once (bounds the temporaries).
+    seconds : float, optional
+        A wall-clock limit, only when the caller asks for one (checked
+        between layers of the exploration).
 
     Returns
     -------
@@ -403,13 +425,18 @@ def explore_game(rule: ExplicitRule, grid: Grid, static_blocked: np.ndarray, sta
     ------
     ExplorationBudgetExceeded
         Past ``max_states`` vertices (or the memory ceiling).
+    ExplorationTimeExceeded
+        Past ``seconds``.
     InputError
         For a start or goal on a static obstacle.
     """
+    deadline = None if seconds is None else time.perf_counter() + seconds
     explorer = GameExplorer(rule, grid, static_blocked, start, goal, phases, max_states=max_states,
                             max_bytes=max_bytes, corner_cutting=corner_cutting, connectivity=connectivity, chunk=chunk)
     frontier = np.zeros(1, dtype=np.int64)
     while frontier.shape[0]:
+        if deadline is not None and time.perf_counter() > deadline:
+            raise ExplorationTimeExceeded(explorer.n_vertices, seconds)
         frontier = explorer.expand(frontier)
     return explorer.game()
 

@@ -15,13 +15,13 @@ import time
 
 import numpy as np
 
-from abstraction import DEFAULT_MAX_BYTES, CellArena, EnvComponent, EnvModel, GameTooLargeError, InputError, check_box, grid_distances
+from abstraction import CellArena, EnvComponent, EnvModel, GameTooLargeError, InputError, check_box, grid_distances
 from abstraction.grid_games.cell_strategies import WaitThenDescend
 from abstraction.grid_games.interdiction import disjoint_walks, separating_cut
 from abstraction.grid_games.connectivity import weakest_cut
 from cases.env_state import EnvState
 from cases.kinds.base import CaseKind, ReplayStep, box_inside
-from cases.methods.protocol import MethodResult, Status
+from cases.methods.protocol import MethodResult, Status, gib_text, memory_ceiling
 from cases.methods.registry import get_method
 from cases.spec import change_times
 from cases.violations import IllegalPlacement, ObstaclesVanished, Violation, WrongCount
@@ -97,16 +97,18 @@ def too_many_states(n_states: int, what: str, hint: str) -> None:
 
 
 def face_fits(n_sets: int, n_cells: int, what: str, hint: str) -> None:
-    """Refuse a face whose occupancy rows (a footprint and a core per set, dense) pass the default memory ceiling.
+    """Refuse a face whose occupancy rows (a footprint and a core per set, dense) pass the memory ceiling.
 
-    The face is built once per model, before any method's budget is read,
-    so its ceiling is :data:`abstraction.DEFAULT_MAX_BYTES` (a paper world in
-    3D has 15,625 cells: 830,117 sets of two cells would need 24 GiB).
+    The face is built once per model, when a method first asks for it, so
+    its ceiling is that of the running methods' budget
+    (:func:`cases.methods.protocol.memory_ceiling`; a paper world in 3D has
+    15,625 cells: 830,117 sets of two cells would need 24 GiB).
     """
     need = 2 * int(n_sets) * int(n_cells)
-    if need > DEFAULT_MAX_BYTES:
+    ceiling = memory_ceiling()
+    if need > ceiling:
         raise GameTooLargeError(f"{what} gives {n_sets:,} sets whose footprints over {n_cells:,} cells need "
-                                f"{need / 2**30:.1f} GiB (the face's ceiling is {DEFAULT_MAX_BYTES / 2**30:.0f} GiB); "
+                                f"{gib_text(need)} (the memory ceiling is {gib_text(ceiling)}); "
                                 f"{hint}")
 
 

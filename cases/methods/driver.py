@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from abstraction import GameTooLargeError, grid_distances
 from cases.methods.protocol import (
-    Budget, MemoryRefused, MethodRefusedError, MethodResult, NoCertificate, NotListed, Refusal, SolvingMethod,
+    Budget, MemoryRefused, ceiling_of, MethodRefusedError, MethodResult, NoCertificate, NotListed, Refusal, SolvingMethod,
     SpuriousCounterexample, Status,
 )
 from cases.methods.registry import get_method
@@ -110,7 +110,7 @@ def _refusal(method: SolvingMethod, model, budget: Budget) -> Refusal | None:
 
 
 def solve_with_methods(kind, model, method: str = "auto", budget: Budget | None = None) -> MethodResult:
-    """Decide ``model`` with ``kind``'s methods (module docstring).
+    """Decide ``model`` with ``kind``'s methods (module docstring), under ``budget``'s memory ceiling.
 
     Parameters
     ----------
@@ -121,7 +121,8 @@ def solve_with_methods(kind, model, method: str = "auto", budget: Budget | None 
     method : str
         ``auto``, or the name of one of the kind's methods.
     budget : Budget, optional
-        Default :class:`Budget`.
+        Default :class:`Budget`.  Its ``max_bytes`` is also the ceiling of
+        what a model builds once for its methods (:func:`ceiling_of`).
 
     Returns
     -------
@@ -137,6 +138,12 @@ def solve_with_methods(kind, model, method: str = "auto", budget: Budget | None 
         When two methods prove opposite verdicts (a bug).
     """
     budget = Budget() if budget is None else budget
+    with ceiling_of(budget):
+        return _solve_with_methods(kind, model, method, budget)
+
+
+def _solve_with_methods(kind, model, method: str, budget: Budget) -> MethodResult:
+    """:func:`solve_with_methods` inside its memory ceiling."""
     lower = static_lower_bound(model)
     if method != "auto":
         if method not in kind.methods:

@@ -25,10 +25,13 @@ import time
 import numpy as np
 
 from abstraction import InputError
-from abstraction.exploration import ExplorationBudgetExceeded, ExploredStrategy, explore_game, exploration_bytes
+from abstraction.exploration import (
+    ExplorationBudgetExceeded, ExplorationTimeExceeded, ExploredStrategy, explore_game, exploration_bytes,
+)
 from abstraction.phases import build_phases
-from cases.methods.protocol import Budget, MemoryRefused, MethodResult, Proves, ShapeRefused, SolvingMethod, Status, \
-    WorkRefused
+from cases.methods.protocol import (
+    Budget, MemoryRefused, MethodResult, Proves, ShapeRefused, SolvingMethod, Status, TimeRefused, WorkRefused,
+)
 from cases.methods.registry import register_method
 from cases.replay import ExploredScript
 from solvers import minimax_moves, solve_reachability
@@ -129,12 +132,17 @@ class ExplicitMethod(SolvingMethod):
                                 reason=f"{self.name}: the explicit game has at least {at_least:,} vertices, over the "
                                        f"budget of {max_vertices:,}")
         game = mm = None
+        deadline = None if budget.time_limit is None else t0 + budget.time_limit
         for extra in range(_MAX_EXTRA_TYPES + 1):
             phases = base if extra == 0 else build_phases(spec.period, spec.schedule, cap,
                                                           min_types=len(base.lengths) + extra)
             try:
                 game = explore_game(rule, world.grid, world.static_blocked, world.start_cell, world.goal_cell,
-                                    phases, max_states=max_vertices, max_bytes=budget.max_bytes)
+                                    phases, max_states=max_vertices, max_bytes=budget.max_bytes,
+                                    seconds=None if deadline is None else max(0.0, deadline - time.perf_counter()))
+            except ExplorationTimeExceeded as exc:
+                return self.unknown(TimeRefused(self.name, budget.time_limit), solve_seconds=time.perf_counter() - t0,
+                                    work=exc.explored)
             except ExplorationBudgetExceeded as exc:
                 width = 1 + rule.n_words
                 over_memory = exploration_bytes(exc.explored, 0, width) > budget.max_bytes

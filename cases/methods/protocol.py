@@ -23,6 +23,8 @@ simulator's rule): ``steps_lower <= minimax <= steps_upper``.
 from __future__ import annotations
 
 import enum
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
@@ -35,6 +37,7 @@ __all__ = [
     "Status", "Proves", "Budget", "MethodResult", "SolvingMethod", "MethodRefusedError",
     "Refusal", "NotListed", "ScheduleRefused", "ParameterRefused", "ShapeRefused", "NotApplicable", "MemoryRefused",
     "WorkRefused", "TimeRefused", "NoCertificate", "SpuriousCounterexample", "DEFAULT_MAX_WORK",
+    "memory_ceiling", "ceiling_of", "gib_text",
 ]
 
 #: Default work budget of a method: states, placements or nodes it may count before it gives up.
@@ -122,6 +125,50 @@ class Budget:
         if self.time_limit is not None and not (isinstance(self.time_limit, (int, float)) and 0 < self.time_limit
                                                 < float("inf")):
             raise InputError(f"time_limit must be a positive number of seconds, got {self.time_limit!r}")
+
+
+_CEILING: ContextVar[int] = ContextVar("otg_memory_ceiling", default=DEFAULT_MAX_BYTES)
+
+
+def memory_ceiling() -> int:
+    """The memory ceiling of the method running now (the driver's budget; the default outside one).
+
+    What is built once per model, before any method reads its budget (a
+    placement face), is refused against this ceiling, so a user's lower
+    ``--max-gib`` is honoured there too.
+
+    Returns
+    -------
+    int
+        Bytes.
+
+    Examples
+    --------
+    >>> with ceiling_of(Budget(max_bytes=1024)):
+    ...     memory_ceiling()
+    1024
+    """
+    return _CEILING.get()
+
+
+@contextmanager
+def ceiling_of(budget: "Budget"):
+    """Make ``budget.max_bytes`` the :func:`memory_ceiling` inside the block.
+
+    Parameters
+    ----------
+    budget : Budget
+        The running methods' budget.
+
+    Yields
+    ------
+    None
+    """
+    token = _CEILING.set(int(budget.max_bytes))
+    try:
+        yield
+    finally:
+        _CEILING.reset(token)
 
 
 # ------------------------------------------------------------------ refusals
@@ -259,7 +306,7 @@ class MemoryRefused(Refusal):
 
     @property
     def message(self) -> str:
-        return (f"{self.method} needs about {_gib(self.estimate_bytes)}, over the ceiling of {_gib(self.max_bytes)}"
+        return (f"{self.method} needs about {gib_text(self.estimate_bytes)}, over the ceiling of {gib_text(self.max_bytes)}"
                 + (f" ({self.what})" if self.what else ""))
 
 
@@ -334,8 +381,23 @@ class SpuriousCounterexample(Refusal):
         return f"{self.method}: its counterexample is spurious ({self.violation})"
 
 
-def _gib(n: int) -> str:
-    """Bytes as GiB with enough digits to tell a small ceiling from zero."""
+def gib_text(n: int) -> str:
+    """Bytes as GiB with enough digits to tell a small ceiling from zero.
+
+    Parameters
+    ----------
+    n : int
+        Bytes.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> gib_text(3 * 2**30), gib_text(2**20)
+    ('3.00 GiB', '9.77e-04 GiB')
+    """
     g = n / 1024**3
     return f"{g:.2f} GiB" if g >= 0.01 or g == 0 else f"{g:.2e} GiB"
 

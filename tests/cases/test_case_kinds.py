@@ -165,5 +165,19 @@ def test_a_face_too_large_for_memory_is_refused_before_it_is_allocated():
     spec = paper_case("2a", world, count=2, period=2, region=[[3.0, 6.4], [3.2, 7.2], [0.0, 9.2]])
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     refusal = get_method("face-product").applies(build_case(world, spec))
-    assert isinstance(refusal, ShapeRefused) and "the face's ceiling" in refusal.message
+    assert isinstance(refusal, ShapeRefused) and "the memory ceiling" in refusal.message
     assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before < 1 << 20  # under 1 GiB more (in KiB)
+
+
+def test_a_face_is_refused_against_the_users_own_lower_ceiling():
+    """A face that fits the default ceiling but not ``max_gib``: refused under it, not allocated past it."""
+    from cases import build_case, get_world, paper_case
+    from cases.methods import MethodRefusedError
+    from otg_games.verdicts.verdict import solve_case
+
+    world = get_world("paper-2d")
+    spec = paper_case("2a", world, count=2)  # thousands of sets over 2,000 cells: megabytes
+    assert solve_case(world, spec, method="face-product", max_gib=1.0).winnable is not None
+    with pytest.raises(MethodRefusedError, match="the memory ceiling is 1.00e-04 GiB"):
+        solve_case(world, spec, method="face-product", max_gib=1e-4)
+    assert build_case(world, spec) is not None

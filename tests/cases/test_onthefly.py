@@ -97,7 +97,7 @@ def test_a_budget_it_cannot_decide_within_is_unknown_with_a_typed_reason():
     assert again.status is Status.UNKNOWN and again.work == result.work  # counted work: the same every time
 
 
-@pytest.mark.parametrize("name", ["on-the-fly", "frozen-movers"])
+@pytest.mark.parametrize("name", ["on-the-fly", "frozen-movers", "chasing-movers", "fenced-movers"])
 def test_a_time_limit_asked_for_is_honoured_and_named(name):
     from cases.methods import TimeRefused
     from otg_games.verdicts.variants import variant
@@ -105,3 +105,13 @@ def test_a_time_limit_asked_for_is_honoured_and_named(name):
     world, spec = variant("3d-b case 4, a third mover", "constant")
     result = get_method(name).solve(build_case(world, spec), Budget(time_limit=1e-6))
     assert result.status is Status.UNKNOWN and isinstance(result.refusal, TimeRefused), result.reason
+
+
+def test_the_explicit_game_honours_a_time_limit_asked_for_and_names_it():
+    from cases.methods import TimeRefused
+
+    small = build_world(bounds=[[0, 1.2], [0, 0.8]], h=0.2, start=[0.2, 0.2], goal=[1.0, 0.6])
+    spec = build_case_spec(small, "3", count=1, max_total=2, period=2)
+    result = get_method("explicit").solve(build_case(small, spec), Budget(time_limit=1e-9))
+    assert result.status is Status.UNKNOWN and isinstance(result.refusal, TimeRefused), result.reason
+    assert get_method("explicit").solve(build_case(small, spec), Budget()).definite  # without it, it decides

@@ -54,7 +54,7 @@ from cases.kinds.case4.lattice import MoverLattice
 from cases.kinds.case4.rules import Case4
 from cases.methods.explicit import explicit_rule_of, rule_refusal
 from cases.methods.protocol import (
-    Budget, MethodRefusedError, MethodResult, NoCertificate, Proves, ShapeRefused, SolvingMethod, Status,
+    Budget, MethodRefusedError, MethodResult, NoCertificate, Proves, ShapeRefused, SolvingMethod, Status, TimeRefused,
 )
 from cases.methods.registry import get_method, register_method
 from cases.world import World
@@ -63,6 +63,8 @@ __all__ = ["FencedMovers", "FencedWorld", "FencedStrategy", "FencedObservation",
 
 #: At most this many sets of movers are fenced off and decided.
 MAX_SETS = 3
+#: What :meth:`FencedMovers._decide` returns past the time limit asked for.
+_TIMED_OUT = object()
 
 
 def mover_reach(lattice: MoverLattice, n_cells: int) -> np.ndarray:
@@ -249,6 +251,7 @@ class FencedMovers(SolvingMethod):
             return self.unknown(NoCertificate(self.name, "no set of movers can be fenced off with a path left "
                                                          "around it"), solve_seconds=time.perf_counter() - t0)
         share = dataclasses.replace(budget, max_work=max(1, budget.max_work // SHARE_OF_BUDGET // len(sets)))
+        deadline = None if budget.time_limit is None else t0 + budget.time_limit
         said = []
         for fenced, fence, _ in sets:
             kept = np.array([i for i in range(len(spec.movers)) if i not in fenced], dtype=np.int64)
@@ -258,7 +261,9 @@ class FencedMovers(SolvingMethod):
             from cases.models import build_case  # the models module imports the kinds: bound late
 
             reduced = build_case(reduced_world, reduced_spec)
-            result = self._decide(reduced, share)
+            result = self._decide(reduced, share, deadline)
+            if result is _TIMED_OUT:
+                return self.unknown(TimeRefused(self.name, budget.time_limit), solve_seconds=time.perf_counter() - t0)
             if result is not None:
                 who = f"mover{'s' if len(fenced) > 1 else ''} {', '.join(map(str, fenced))}"
                 return self.result(Status.WINNABLE, steps_upper=result.steps_upper,
@@ -269,12 +274,16 @@ class FencedMovers(SolvingMethod):
                                           f"{'they' if len(fenced) > 1 else 'it'} can ever take), {result.method} "
                                           f"wins the rest: {result.reason}",
                                    solve_seconds=time.perf_counter() - t0, work=result.work)
-            said.append(", ".join(map(str, fenced)))
-        return self.unknown(NoCertificate(self.name, f"no win once movers {' or '.join(said)} are fenced off"),
+            said.append(f"mover{'s' if len(fenced) > 1 else ''} {', '.join(map(str, fenced))}")
+        return self.unknown(NoCertificate(self.name, f"no win once {' or '.join(said)} {'is' if len(said) == 1 and len(sets[0][0]) == 1 else 'are'} fenced off"),
                             solve_seconds=time.perf_counter() - t0)
 
-    def _decide(self, reduced, budget: Budget) -> MethodResult | None:
-        """The reduced case's first win by the kind's win-proving methods (with a playable strategy), or None."""
+    def _decide(self, reduced, budget: Budget, deadline: float | None):
+        """The reduced case's first win by the kind's win-proving methods (with a playable strategy), or None.
+
+        Each method gets what is left of the time limit, when one was asked
+        for; past it, :data:`_TIMED_OUT`.
+        """
         from cases.methods.driver import solve_with_methods
 
         kind = reduced.rules
@@ -282,6 +291,11 @@ class FencedMovers(SolvingMethod):
             method = get_method(name)
             if name == self.name or "winnable" not in method.proves.verdicts:
                 continue
+            if deadline is not None:
+                left = deadline - time.perf_counter()
+                if left <= 0:
+                    return _TIMED_OUT
+                budget = dataclasses.replace(budget, time_limit=left)
             try:
                 result = solve_with_methods(kind, reduced, name, budget)
             except (MethodRefusedError, GameTooLargeError):
