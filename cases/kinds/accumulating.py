@@ -146,10 +146,15 @@ class TimedCut(SolvingMethod):
 
 
 class NeverCut(SolvingMethod):
-    """Cases 2b and 3: no ``max_total`` cells cut the start off; wait for the cap, then walk (an upper bound)."""
+    """Cases 1, 2b and 3: no ``max_total`` cells cut the start off; wait for a change, then walk (an upper bound).
+
+    The change waited for is the cap's, or an earlier one whose worst walk
+    ends before the next change (:meth:`cases.kinds.placements.AppearingKind.never_cut`).
+    """
 
     name = "never-cut"
-    description = "cases 1, 2b, 3: no cells that may appear cut the start off: wait for the last change, then walk"
+    description = ("cases 1, 2b, 3: no cells that may appear cut the start off: wait for the last change (or an "
+                   "earlier one whose worst walk fits its period), then walk")
     proves = Proves(frozenset({"winnable"}), "upper bound")
     work_unit = "walks"
 
@@ -162,7 +167,7 @@ class NeverCut(SolvingMethod):
 
     def solve(self, model, budget: Budget) -> MethodResult:
         # Menger: max_total + 1 walks that share no placeable cell.
-        found = model.rules.never_cut(model)
+        found = model.rules.never_cut(model, budget)
         if found is None:
             return self.unknown(NoCertificate(self.name, "some cells where obstacles may appear (as many as may "
                                                          "stand at once) cut the start off the goal"))

@@ -9,6 +9,7 @@ helpers refuse a model before it is enumerated.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import time
@@ -32,6 +33,8 @@ __all__ = ["AppearingKind", "PlacementScript", "count_subsets", "count_growth_mo
 #: Walks :meth:`AppearingKind.never_cut` decomposes at most: all of them on the paper's worlds (125 on
 #: paper-3d-a); on huge worlds fewer, for a looser but still sound bound and a bounded decomposition.
 _MAX_WALKS = 4096
+#: never-cut's most-vital searches (its early walks) get this fraction (1 / it) of the work budget: a fast path.
+EARLY_WALK_SHARE = 20
 
 #: Work units one placement evaluation (a breadth-first search of the grid) costs of a budget.
 PLACEMENT_WORK = 1000
@@ -434,27 +437,47 @@ class AppearingKind(CaseKind):
         return reason + (f"; {self.title}'s changes end, and in the static world after them the robot's shortest path "
                          "reaches the goal: surely, so with probability 1")
 
-    def never_cut(self, model) -> MethodResult | None:
+    def never_cut(self, model, budget=None) -> MethodResult | None:
         """Winnable when no ``max_total`` (case 1: ``count``) placeable cells can cut the start off the goal; else None.
 
-        Then the robot waits at the start until the change that reaches the
-        cap (nothing appears after it) and walks the shortest path of the
-        final, static world (:class:`abstraction.grid_games.cell_strategies.WaitThenDescend`).
-        By Menger's theorem more than ``max_total`` walks share no
-        placeable cell (:func:`abstraction.grid_games.interdiction.disjoint_walks`);
-        one of any ``max_total + 1`` of them survives every placement, so
-        the wait plus the (max_total + 1)-th shortest walk bounds the moves
-        from above (the optimum may be lower).
+        Then the robot waits at the start until some change j and walks the
+        shortest path of the world as it stands then
+        (:class:`abstraction.grid_games.cell_strategies.WaitThenDescend`):
+
+        * after the change that reaches the cap nothing appears any more, so
+          the walk always arrives.  By Menger's theorem more than
+          ``max_total`` walks share no placeable cell
+          (:func:`abstraction.grid_games.interdiction.disjoint_walks`); one
+          of any ``max_total + 1`` of them survives every placement, so the
+          wait plus the (max_total + 1)-th shortest walk bounds the moves
+          from above;
+        * an earlier change j serves as well when the walk is sure to end
+          before the next change: while the robot waits at the start, the
+          n_j cells placed by then are any n_j placeable cells, so the
+          longest shortest path they can force (the most vital cells,
+          :meth:`abstraction.CellArena.most_vital`, exact) must fit in the
+          period after change j.  The bound is then t_j plus that path.
+          Under the paper's schedule, whose periods grow, this bound is far
+          below the wait for the cap (paper-3d-a case 2b: 68 against 210).
+
+        The earliest change that serves gives the least bound (both terms
+        grow with j).  The most-vital searches share
+        1 / :data:`EARLY_WALK_SHARE` of the work budget (placements, counted);
+        a change whose search passes it is not used.
 
         Parameters
         ----------
         model : CaseModel
             The world and case.
+        budget : Budget, optional
+            The work budget (default :class:`cases.methods.Budget`).
 
         Returns
         -------
         MethodResult or None
         """
+        from cases.methods.protocol import Budget
+
         t0 = time.perf_counter()
         world, spec = model.world, model.spec
         most = spec.max_total if self.accumulates else spec.count  # cells that may ever stand at once
@@ -476,14 +499,57 @@ class AppearingKind(CaseKind):
             return None
         final = min(most, cells.shape[0])
         changes = max(1, math.ceil(final / max(1, spec.count))) if self.accumulates else 1
-        wait = change_times(spec.period, spec.schedule, changes)[changes - 1]
+        times = [0] + [int(t) for t in change_times(spec.period, spec.schedule, changes + 1)]
+        wait = times[changes]
+        budget = Budget() if budget is None else budget
+        share = dataclasses.replace(budget, max_work=max(1, budget.max_work // EARLY_WALK_SHARE))
+        early = self._early_walk(model, times, changes, final, walks, walk if walks is None else 0, share)
+        cut_note = f" (the smallest such cut has {smallest_cut})" if walks is not None else ""
+        if early is not None:
+            j, path = early
+            return get_method("never-cut").result(
+                Status.WINNABLE, steps_upper=times[j] + path, solve_seconds=time.perf_counter() - t0,
+                strategy=WaitThenDescend(j),
+                reason=f"no {most} cells where obstacles may appear cut the start off the goal{cut_note}: the robot "
+                       f"waits until change {j} (after step {times[j]}), when the cells placed by then can force a "
+                       f"path of at most {path} moves, which ends before the next change; at most "
+                       f"{times[j] + path} moves, an upper bound")
         return get_method("never-cut").result(
             Status.WINNABLE, steps_upper=int(wait + walk), solve_seconds=time.perf_counter() - t0,
             strategy=WaitThenDescend(changes),
-            reason=f"no {most} cells where obstacles may appear cut the start off the goal"
-                   + (f" (the smallest such cut has {smallest_cut})" if walks is not None else "")
-                   + f": the robot waits until change {changes} (after step {wait}), when no obstacle appears any "
-                     f"more, then walks; at most {wait + walk} moves, an upper bound ({family})")
+            reason=f"no {most} cells where obstacles may appear cut the start off the goal{cut_note}"
+                   f": the robot waits until change {changes} (after step {wait}), when no obstacle appears any "
+                   f"more, then walks; at most {wait + walk} moves, an upper bound ({family})")
+
+    def _early_walk(self, model, times: list[int], changes: int, final: int, walks: np.ndarray | None, walk: int,
+                    budget) -> tuple[int, int] | None:
+        """The earliest change j before the cap whose worst walk ends within its period: (j, that walk), or None.
+
+        ``times[j]`` is the step after which change j comes (``times[0] =
+        0``).  The worst walk after the n cells placed by change j is at most
+        the (n + 1)-th of the disjoint walks (one of them survives), and
+        exactly the most vital cells' path when that search fits the budget.
+        """
+        from abstraction.grid_games.interdiction import SearchBudgetExceeded
+
+        world, spec = model.world, model.spec
+        arena = self.cell_arena(model, budget)
+        for j in range(changes):
+            period = times[j + 1] - times[j]
+            placed = min(j * spec.count, final)  # exactly min(count, room) cells per change
+            upper = walk if walks is None else (int(walks[placed]) if placed < walks.shape[0] else None)
+            cutoff = period + 1 if upper is None else min(period, upper) + 1  # only a value below it matters
+            exact = None
+            try:
+                value, _ = arena.most_vital(world.start_cell, placed, exclude=(world.start_cell,), cutoff=cutoff)
+                if value < cutoff:  # exact below the cutoff
+                    exact = int(value)
+            except SearchBudgetExceeded:
+                pass
+            known = [x for x in (upper, exact) if x is not None]
+            if known and min(known) <= period:
+                return j, min(known)
+        return None
 
     def change_probabilities(self, model, env, agent, old, new):
         """Uniform draws without replacement, as :meth:`step` samples (see :meth:`CaseKind.change_probabilities`).

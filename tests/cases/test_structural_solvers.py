@@ -221,14 +221,18 @@ def test_never_cut_is_a_real_win_within_its_bound(kind, seed):
 
         model = build_case(world, spec)
         cells = get_case_kind(kind).placement_cells(model).tolist()
-        changes = solution.strategy.changes
-        wait = change_times(spec.period, spec.schedule, changes)[changes - 1]
-        for size in range(0, min(spec.max_total, len(cells)) + 1):
+        changes = solution.strategy.changes  # the robot waits for this change (the cap's, or an early one)
+        times = [0] + list(change_times(spec.period, spec.schedule, changes + 1))
+        wait = times[changes]
+        final = min(spec.max_total, len(cells))
+        early = changes * spec.count < final  # before the cap: the walk must end before the next change
+        for size in range(0, min(changes * spec.count, final) + 1):
             for placed in combinations(cells, size):
                 blocked = world.static_blocked.copy()
                 blocked[list(placed)] = True
                 d = int(grid_distances(world.grid, blocked, world.start_cell)[world.goal_cell])
                 assert 0 <= d <= solution.steps_upper - wait, (placed, d, solution.steps_upper, wait)
+                assert not early or d <= times[changes + 1] - wait, (placed, d, times, changes)
         verdict = solve_case(world, spec)
         planner_verdict = verdict if verdict.method == "never-cut" else None
         if planner_verdict is None:  # another method decided first; play the never-cut strategy itself
@@ -242,3 +246,24 @@ def test_never_cut_is_a_real_win_within_its_bound(kind, seed):
             assert trace.outcome is Outcome.REACHED and trace.steps <= solution.steps_upper
         assert planner.fallbacks == 0
     assert found > 0
+
+
+def test_never_cut_walks_before_the_cap_when_the_worst_walk_fits_a_period():
+    """The paper's schedule reaches the cap late (change 4, after step 10); after change 3 (step 4) the next
+    period has 6 moves, and the 3 cells placed by then cannot lengthen the 5-move path: at most 4 + 5 moves,
+    not 10 + 5; the strategy arrives within that in the simulator."""
+    from cases import build_world, get_case_kind
+
+    world = build_world(bounds=[[0, 3.2], [0, 1.6]], h=0.2, start=[0.2, 0.2], goal=[2.2, 0.2])
+    spec = build_case_spec(world, "2b", count=1, max_total=5, period=1, schedule="paper",
+                           region=[[2.4, 3.2], [0.8, 1.6]])
+    solution = get_case_kind("2b").never_cut(build_case(world, spec))
+    assert solution.winnable and solution.steps_upper == 9 and solution.strategy.changes == 3, solution.reason
+    verdict = solve_case(world, spec)
+    assert verdict.winnable and verdict.steps_lower <= 5 <= verdict.steps_upper <= 9
+    from dataclasses import replace
+
+    played = replace(verdict, result=solution, winnable=True, method="never-cut", worst_case_steps=9)
+    for seed in range(3):
+        trace = run_on_the_go(world, spec, GamePlanner(verdict=played), seed=seed)
+        assert trace.outcome is Outcome.REACHED and trace.steps <= 9
