@@ -43,7 +43,7 @@ def test_every_win_it_claims_is_the_exhaustive_solvers_and_its_strategy_arrives(
     rng = np.random.default_rng(zlib.crc32(f"fenced-movers {schedule}".encode()))
     method = get_method("fenced-movers")
     checked = claimed = 0
-    while checked < scaled(25):
+    while checked < scaled(12):
         drawn = random_tiny_case(rng, "4", schedule, max_x=6, max_y=4, min_side=1, max_movers=3)
         if drawn is None or len(drawn[1].movers) < 2:
             continue

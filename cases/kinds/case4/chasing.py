@@ -16,9 +16,10 @@ prove traps whose game is far too large to explore with every mover move
 shadows the robot across it, and a robot that cannot get past a mover
 that only shadows cannot get past the real one.
 
-The subsets of chasing movers are tried largest first (all chasing, then
-each proper subset chasing with the others held at their start), with an
-equal share of a quarter of the vertex budget (:data:`SHARE_OF_BUDGET`);
+The sets of chasing movers are tried smallest first (one mover chasing,
+the others held at their start; then two; ...; all of them last: a mover
+held adds nothing to the state, so the smaller games are met first), with
+an equal share of a quarter of the vertex budget (:data:`SHARE_OF_BUDGET`);
 each restricted game is the explicit game of the movers' exact rule
 (:class:`ChasingMoverRule`, the covered path tracked exactly), solved on
 the fly.  A robot win proves nothing (the real movers could do better), so
@@ -110,18 +111,22 @@ class ChasingMoverRule(MoverRule):
         parent : int64[e]
         words : uint64[e, n_words]
         """
-        parent, child = super().env_moves(stage, cells, words, covered)
-        if stage not in self.chasing or not parent.shape[0]:
-            return parent, child
-        now = self._field(np.asarray(words, dtype=np.uint64).reshape(-1, self.n_words), stage)[parent]
-        nxt = self._field(child, stage)
+        words = np.asarray(words, dtype=np.uint64).reshape(-1, self.n_words)
+        if stage not in self.chasing:
+            return super().env_moves(stage, cells, words, covered)
+        parent, nxt, now = self.legal_positions(stage, cells, words, covered)
+        if not parent.shape[0]:
+            return parent, self._set(words[parent], stage, nxt)
         gap = self._centres[stage][nxt] - self._cell_centres[np.asarray(cells, dtype=np.int64)[parent]]
-        distance = np.round((gap * gap).sum(axis=1), 9)  # rounded: equal distances tie whatever the float noise
-        order = np.lexsort((nxt, nxt != now, distance, parent))
-        first = np.ones(order.shape[0], dtype=bool)
-        first[1:] = parent[order[1:]] != parent[order[:-1]]
-        keep = order[first]
-        return parent[keep], child[keep]
+        # one integer key per move, least first: the squared distance (rounded, so that equal distances tie
+        # whatever the float noise), then staying before moving, then the lowest position id
+        n_pos = np.int64(self.lattices[stage].n_positions)
+        distance = np.rint((gap * gap).sum(axis=1) * 1e6).astype(np.int64)
+        key = (distance * 2 + (nxt != now[parent])) * n_pos + nxt
+        starts = np.flatnonzero(np.r_[True, parent[1:] != parent[:-1]])
+        least = np.minimum.reduceat(key, starts)
+        keep = np.flatnonzero(key == np.repeat(least, np.diff(np.r_[starts, parent.shape[0]])))
+        return parent[keep], self._set(words[parent[keep]], stage, nxt[keep])
 
 
 class ChasingMovers(SolvingMethod):
@@ -140,12 +145,12 @@ class ChasingMovers(SolvingMethod):
         return rule_refusal(self.name, model, "the movers' exact positions")
 
     def solve(self, model, budget: Budget) -> MethodResult:
-        # Largest subsets of chasers first, an equal share of the budget each; the first trap is the answer.
+        # Smallest sets of chasers first, an equal share of the budget each; the first trap is the answer.
         t0 = time.perf_counter()
         world, spec = model.world, model.spec
         rule = explicit_rule_of(model)
         k = len(rule.lattices)
-        subsets = [s for size in range(k, 0, -1) for s in itertools.combinations(range(k), size)]
+        subsets = [s for size in range(1, k + 1) for s in itertools.combinations(range(k), size)]
         total = max(1, budget.max_work // VERTEX_WORK // SHARE_OF_BUDGET)
         share = max(1, total // len(subsets))
         centres = world.grid.centres

@@ -571,8 +571,29 @@ class MoverRule(RealRule):
         parent : int64[e]
         words : uint64[e, n_words]
         """
-        lat = self.lattices[stage]
         words = np.asarray(words, dtype=np.uint64).reshape(-1, self.n_words)
+        parent, nxt, _ = self.legal_positions(stage, cells, words, covered)
+        return parent, self._set(words[parent], stage, nxt)
+
+    def legal_positions(self, stage: int, cells: np.ndarray, words: np.ndarray,
+                        covered: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Mover ``stage``'s legal next positions as ids, before any words are built.
+
+        Parameters
+        ----------
+        stage, cells, words, covered
+            As :meth:`env_moves` (``words`` uint64[m, n_words]).
+
+        Returns
+        -------
+        parent : int64[e]
+            The state each move belongs to (ascending).
+        nxt : int64[e]
+            The mover's next position.
+        now : int64[m]
+            Its position in each state.
+        """
+        lat = self.lattices[stage]
         m = words.shape[0]
         now = self._field(words, stage)
         positions, lengths = expand_ranges(lat.succ_indptr, now)
@@ -584,5 +605,4 @@ class MoverRule(RealRule):
             masks, span = self._position_tables(stage)
             hits = (masks[nxt] & covered[:, span][parent]).any(axis=1)
         ok = ~hits | (nxt == now[parent])
-        parent, nxt = parent[ok], nxt[ok]
-        return parent, self._set(words[parent], stage, nxt)
+        return parent[ok], nxt[ok], now

@@ -80,8 +80,8 @@ class Case4(CaseKind):
     name = "4"
     title = "case 4"
     parameters = frozenset({"movers"})
-    methods = ("explicit", "outrun", "wait-frozen", "gap-routes", "joint-routes", "fenced-movers", "bit-rows",
-               "bitset", "face-product", "chasing-movers", "frozen-movers", "on-the-fly")
+    methods = ("explicit", "outrun", "wait-frozen", "gap-routes", "joint-routes", "fenced-movers", "chasing-movers",
+               "bit-rows", "bitset", "face-product", "frozen-movers", "on-the-fly")
 
     def check_parameters(self, world, *, region, movers, prefix):
         # Validate every mover: box, region (default X), step (default ours).
