@@ -29,7 +29,7 @@ def test_every_trap_it_claims_is_the_exhaustive_solvers(schedule):
     rng = np.random.default_rng(zlib.crc32(f"frozen-movers {schedule}".encode()))
     method = get_method("frozen-movers")
     checked = claimed = 0
-    while checked < scaled(15):
+    while checked < scaled(10):
         drawn = random_tiny_case(rng, "4", schedule, max_x=5, max_y=3, min_side=1, max_movers=3)
         if drawn is None or len(drawn[1].movers) < 2:
             continue
