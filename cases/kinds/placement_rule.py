@@ -266,11 +266,10 @@ class PlacementRule(RealRule):
         words = np.asarray(words, dtype=np.uint64).reshape(-1, self.n_words)
         if self.static:
             return np.ones(words.shape[0], dtype=bool)
-        bits = self._bits(words)
         if self.once:
-            return bits[:, self.p]
+            return (words[:, self.p >> 6] >> np.uint64(self.p & 63)) & np.uint64(1) == 1
         if self.accumulates:
-            size = bits[:, : self.p].sum(axis=1)
+            size = _popcount(words)  # the words hold the p obstacle bits only
             return (size >= min(self.max_total, self.p)) if self.max_total is not None else size >= self.p
         return np.zeros(words.shape[0], dtype=bool)
 
@@ -314,6 +313,7 @@ class PlacementRule(RealRule):
         parent : int64[e]
         words : uint64[e, n_words]
         """
+        words = np.asarray(words, dtype=np.uint64).reshape(-1, self.n_words)
         bits = self._bits(words)
         m = bits.shape[0]
         old = bits[:, : self.p]
@@ -338,15 +338,24 @@ class PlacementRule(RealRule):
                 r = rows[lo : lo + step]
                 ok = cand[r][:, combos].all(axis=2) if k else np.ones((r.shape[0], 1), dtype=bool)
                 pr, pc = np.nonzero(ok)
-                new = np.zeros((pr.shape[0], self.n_bits), dtype=bool)
-                if self.accumulates or self.once:
-                    new[:, : self.p] = old[r[pr]] if self.accumulates else False
-                if k:
-                    new[np.repeat(np.arange(pr.shape[0]), k), combos[pc].reshape(-1)] = True
+                # the children's words directly: the old ones (accumulating) with one bit set per new cell
+                new = (words[r[pr]].copy() if self.accumulates
+                       else np.zeros((pr.shape[0], self.n_words), dtype=np.uint64))
+                every = np.arange(pr.shape[0])
+                for j in range(k):  # each row gets one bit per pass: no two writes to one word in a pass
+                    bit = combos[pc, j]
+                    new[every, bit >> 6] |= np.left_shift(np.uint64(1), (bit & 63).astype(np.uint64))
                 if self.once:
-                    new[:, self.p] = True
+                    new[:, self.p >> 6] |= np.uint64(1) << np.uint64(self.p & 63)
                 parents.append(r[pr])
                 children.append(new)
         if not parents:
             return np.zeros(0, np.int64), np.zeros((0, self.n_words), np.uint64)
-        return np.concatenate(parents), self._words(np.concatenate(children))
+        return np.concatenate(parents), np.concatenate(children)
+
+
+def _popcount(words: np.ndarray) -> np.ndarray:
+    """int64[m]: the bits set in each row of uint64[m, w]."""
+    if hasattr(np, "bitwise_count"):  # numpy >= 2
+        return np.bitwise_count(words).sum(axis=1, dtype=np.int64)
+    return unpack_bits(words, words.shape[1] * 64).sum(axis=1)
