@@ -445,25 +445,21 @@ class AppearingKind(CaseKind):
         (:class:`abstraction.grid_games.cell_strategies.WaitThenDescend`):
 
         * after the change that reaches the cap nothing appears any more, so
-          the walk always arrives.  By Menger's theorem more than
-          ``max_total`` walks share no placeable cell
-          (:func:`abstraction.grid_games.interdiction.disjoint_walks`); one
-          of any ``max_total + 1`` of them survives every placement, so the
-          wait plus the (max_total + 1)-th shortest walk bounds the moves
-          from above;
+          the walk always arrives;
         * an earlier change j serves as well when the walk is sure to end
-          before the next change: while the robot waits at the start, the
-          n_j cells placed by then are any n_j placeable cells, so the
-          longest shortest path they can force (the most vital cells,
-          :meth:`abstraction.CellArena.most_vital`, exact) must fit in the
-          period after change j.  The bound is then t_j plus that path.
-          Under the paper's schedule, whose periods grow, this bound is far
-          below the wait for the cap (paper-3d-a case 2b: 68 against 210).
+          before the next change.
 
-        The earliest change that serves gives the least bound (both terms
-        grow with j).  The most-vital searches share
-        1 / :data:`EARLY_WALK_SHARE` of the work budget (placements, counted);
-        a change whose search passes it is not used.
+        While the robot waits at the start, the n_j cells placed by change
+        j are any n_j placeable cells, so its walk is at most the longest
+        shortest path they can force: before the cap, exactly the most vital
+        cells' path (:meth:`abstraction.CellArena.most_vital`) when that
+        search fits 1 / :data:`EARLY_WALK_SHARE` of the work budget
+        (placements, counted), else the (n_j + 1)-th shortest of walks that share no
+        placeable cell (:func:`abstraction.grid_games.interdiction.disjoint_walks`,
+        Menger: one of them survives).  The bound is t_j plus that walk,
+        for the earliest change that serves (both terms grow with j).  Under
+        the paper's schedule, whose periods grow, it is far below the wait
+        for the cap (3d-a case 2b, count 1, cap 6: 90 against 210).
 
         Parameters
         ----------
@@ -488,11 +484,8 @@ class AppearingKind(CaseKind):
                                limit=max(_MAX_WALKS, most + 1))
         if walks is None:  # joined through cells where nothing may appear
             walk = int(grid_distances(world.grid, world.static_blocked | placeable, world.start_cell)[world.goal_cell])
-            family = "a path through cells where no obstacle may appear"
         elif walks.shape[0] > most:
             walk = int(walks[most])
-            family = (f"the {most + 1}th shortest of {walks.shape[0]} walks that share no cell where "
-                      "obstacles may appear")
             smallest_cut = separating_cut(world.grid, world.static_blocked, world.start_cell, world.goal_cell,
                                           placeable).shape[0]
         else:
@@ -503,53 +496,59 @@ class AppearingKind(CaseKind):
         wait = times[changes]
         budget = Budget() if budget is None else budget
         share = dataclasses.replace(budget, max_work=max(1, budget.max_work // EARLY_WALK_SHARE))
-        early = self._early_walk(model, times, changes, final, walks, walk if walks is None else 0, share)
+        j, path, how = self._walk_after(model, times, changes, final, walks, walk, share)
         cut_note = f" (the smallest such cut has {smallest_cut})" if walks is not None else ""
-        if early is not None:
-            j, path = early
-            return get_method("never-cut").result(
-                Status.WINNABLE, steps_upper=times[j] + path, solve_seconds=time.perf_counter() - t0,
-                strategy=WaitThenDescend(j),
-                reason=f"no {most} cells where obstacles may appear cut the start off the goal{cut_note}: the robot "
-                       f"waits until change {j} (after step {times[j]}), when the cells placed by then can force a "
-                       f"path of at most {path} moves, which ends before the next change; at most "
-                       f"{times[j] + path} moves, an upper bound")
+        if j < changes:
+            when = (f"waits until change {j} (after step {times[j]}), when the cells placed by then can force a path "
+                    f"of at most {path} moves ({how}), which ends before the next change")
+        else:
+            when = (f"waits until change {changes} (after step {wait}), when no obstacle appears any more, then walks "
+                    f"at most {path} moves ({how})")
         return get_method("never-cut").result(
-            Status.WINNABLE, steps_upper=int(wait + walk), solve_seconds=time.perf_counter() - t0,
-            strategy=WaitThenDescend(changes),
-            reason=f"no {most} cells where obstacles may appear cut the start off the goal{cut_note}"
-                   f": the robot waits until change {changes} (after step {wait}), when no obstacle appears any "
-                   f"more, then walks; at most {wait + walk} moves, an upper bound ({family})")
+            Status.WINNABLE, steps_upper=times[j] + path, solve_seconds=time.perf_counter() - t0,
+            strategy=WaitThenDescend(j),
+            reason=f"no {most} cells where obstacles may appear cut the start off the goal{cut_note}: the robot "
+                   f"{when}; at most {times[j] + path} moves, an upper bound")
 
-    def _early_walk(self, model, times: list[int], changes: int, final: int, walks: np.ndarray | None, walk: int,
-                    budget) -> tuple[int, int] | None:
-        """The earliest change j before the cap whose worst walk ends within its period: (j, that walk), or None.
+    def _walk_after(self, model, times: list[int], changes: int, final: int, walks: np.ndarray | None, walk: int,
+                    budget) -> tuple[int, int, str]:
+        """The earliest change j whose worst walk ends before the next change: ``(j, bound of that walk, how)``.
 
         ``times[j]`` is the step after which change j comes (``times[0] =
-        0``).  The worst walk after the n cells placed by change j is at most
-        the (n + 1)-th of the disjoint walks (one of them survives), and
+        0``); after the last change (``j = changes``) nothing appears any
+        more, so that change always serves.  The worst walk after the n cells
+        placed by change j is at most the (n + 1)-th of the disjoint walks
+        (one of them survives; ``walk`` for n = the cap), and before the cap
         exactly the most vital cells' path when that search fits the budget.
         """
         from abstraction.grid_games.interdiction import SearchBudgetExceeded
 
         world, spec = model.world, model.spec
         arena = self.cell_arena(model, budget)
-        for j in range(changes):
-            period = times[j + 1] - times[j]
+        for j in range(changes + 1):
+            period = times[j + 1] - times[j] if j < changes else None
             placed = min(j * spec.count, final)  # exactly min(count, room) cells per change
             upper = walk if walks is None else (int(walks[placed]) if placed < walks.shape[0] else None)
-            cutoff = period + 1 if upper is None else min(period, upper) + 1  # only a value below it matters
             exact = None
-            try:
-                value, _ = arena.most_vital(world.start_cell, placed, exclude=(world.start_cell,), cutoff=cutoff)
-                if value < cutoff:  # exact below the cutoff
-                    exact = int(value)
-            except SearchBudgetExceeded:
-                pass
+            if period is not None:  # (at the cap the walks' bound stands: a search of all its cells rarely ends)
+                limit = period if upper is None else min(period, upper)
+                try:  # only a value below the limit matters; the search is exact below its cutoff
+                    value, _ = arena.most_vital(world.start_cell, placed, exclude=(world.start_cell,),
+                                                cutoff=limit + 1)
+                    if value < limit + 1:
+                        exact = int(value)
+                except SearchBudgetExceeded:
+                    pass
             known = [x for x in (upper, exact) if x is not None]
-            if known and min(known) <= period:
-                return j, min(known)
-        return None
+            if known and (period is None or min(known) <= period):
+                if exact is not None and exact == min(known):
+                    how = f"exactly, the most vital {placed} cells' path"
+                elif walks is None:
+                    how = "a path through cells where no obstacle may appear"
+                else:
+                    how = f"the {placed + 1}th shortest of the walks that share no cell where obstacles may appear"
+                return j, min(known), how
+        raise AssertionError("the last change always serves")  # its walk bound is known (never-cut's condition)
 
     def change_probabilities(self, model, env, agent, old, new):
         """Uniform draws without replacement, as :meth:`step` samples (see :meth:`CaseKind.change_probabilities`).
