@@ -19,7 +19,7 @@ that only shadows cannot get past the real one.
 The sets of chasing movers are tried smallest first (one mover chasing,
 the others held at their start; then two; ...; all of them last: a mover
 held adds nothing to the state, so the smaller games are met first), with
-an equal share of a quarter of the vertex budget (:data:`SHARE_OF_BUDGET`);
+an equal share of a quarter of the vertex budget (:func:`cases.kinds.case4.frozen.first_trap`);
 each restricted game is the explicit game of the movers' exact rule
 (:class:`ChasingMoverRule`, the covered path tracked exactly), solved on
 the fly.  A robot win proves nothing (the real movers could do better), so
@@ -32,21 +32,15 @@ real trap.
 from __future__ import annotations
 
 import itertools
-import time
 
 import numpy as np
 
-from abstraction.local_solving import solve_on_the_fly
-from abstraction.phases import build_phases
-from cases.kinds.case4.frozen import SHARE_OF_BUDGET, held_lattice
+from cases.kinds.case4.frozen import first_trap, held_lattice, movers_text
 from cases.kinds.case4.lattice import MoverLattice, MoverRule
 from cases.kinds.case4.rules import Case4
-from cases.methods.explicit import VERTEX_WORK, explicit_rule_of, phase_cap, rule_refusal
-from cases.methods.protocol import (
-    Budget, MethodResult, NoCertificate, Proves, ShapeRefused, SolvingMethod, Status, TimeRefused, WorkRefused,
-)
+from cases.methods.explicit import explicit_rule_of, rule_refusal
+from cases.methods.protocol import Budget, MethodResult, Proves, ShapeRefused, SolvingMethod
 from cases.methods.registry import register_method
-from cases.replay import ExploredScript
 
 __all__ = ["ChasingMovers", "ChasingMoverRule", "box_centres"]
 
@@ -146,53 +140,23 @@ class ChasingMovers(SolvingMethod):
 
     def solve(self, model, budget: Budget) -> MethodResult:
         # Smallest sets of chasers first, an equal share of the budget each; the first trap is the answer.
-        t0 = time.perf_counter()
-        world, spec = model.world, model.spec
         rule = explicit_rule_of(model)
         k = len(rule.lattices)
-        subsets = [s for size in range(1, k + 1) for s in itertools.combinations(range(k), size)]
-        total = max(1, budget.max_work // VERTEX_WORK // SHARE_OF_BUDGET)
-        share = max(1, total // len(subsets))
-        centres = world.grid.centres
-        spent, ran_out = 0, []
-        deadline = None if budget.time_limit is None else t0 + budget.time_limit
-        for chasing in subsets:
-            left = None if deadline is None else deadline - time.perf_counter()
-            if left is not None and left <= 0:
-                return self.unknown(TimeRefused(self.name, budget.time_limit), build_seconds=time.perf_counter() - t0,
-                                    work=spent)
+        centres = model.world.grid.centres
+
+        def restrict(chasing: tuple[int, ...]) -> ChasingMoverRule:
             lattices = [lat if i in chasing else held_lattice(lat) for i, lat in enumerate(rule.lattices)]
-            restricted = ChasingMoverRule(world.grid.n_cells, lattices, chasing, centres).bind(model.rules, model)
-            phases = build_phases(spec.period, spec.schedule, phase_cap(model, restricted))
-            sol = solve_on_the_fly(restricted, world.grid, world.static_blocked, world.start_cell,
-                                   world.goal_cell, phases, max_states=share, max_bytes=budget.max_bytes,
-                                   seconds=left)
-            spent += sol.explored
-            if sol.winnable is False:
-                held = sorted(set(range(k)) - set(chasing))
-                who = f"mover{'s' if len(chasing) > 1 else ''} {', '.join(map(str, chasing))} chasing the robot"
-                if held:
-                    who += f", mover{'s' if len(held) > 1 else ''} {', '.join(map(str, held))} held at the start,"
-                return self.result(Status.NOT_WINNABLE,
-                                   env_script=ExploredScript(sol.game, sol.environment_strategy, restricted),
-                                   reason=f"{who} keep the robot from the goal in the exact game "
-                                          f"({sol.explored:,} vertices, the covered path tracked exactly)",
-                                   game=sol.game, vertices=sol.explored, edges=sol.game.game.n_edges,
-                                   build_seconds=time.perf_counter() - t0, work=spent)
-            if sol.timed_out:
-                return self.unknown(TimeRefused(self.name, budget.time_limit), build_seconds=time.perf_counter() - t0,
-                                    work=spent)
-            if sol.budget_spent:
-                ran_out.append(chasing)
-        seconds = time.perf_counter() - t0
-        if ran_out:
-            return self.unknown(WorkRefused(self.name, spent, total, "vertices"), build_seconds=seconds, work=spent,
-                                reason=f"{self.name}: no set of chasing movers traps the robot within its share of "
-                                       f"the budget ({share:,} vertices each; {len(ran_out)} of {len(subsets)} "
-                                       "sets ran out)")
-        return self.unknown(NoCertificate(self.name, "the robot gets past every set of chasing movers (the others "
-                                                     "held), which proves nothing"),
-                            build_seconds=seconds, work=spent)
+            return ChasingMoverRule(model.world.grid.n_cells, lattices, chasing, centres).bind(model.rules, model)
+
+        def describe(chasing: tuple[int, ...]) -> str:
+            held = sorted(set(range(k)) - set(chasing))
+            held_text = f", {movers_text(held)} held at the start," if held else ""
+            return f"{movers_text(chasing)} chasing the robot{held_text}"
+
+        subsets = [s for size in range(1, k + 1) for s in itertools.combinations(range(k), size)]
+        return first_trap(self, model, budget, subsets, restrict, describe, sets="set of chasing movers",
+                          nothing="the robot gets past every set of chasing movers (the others held), which proves "
+                                  "nothing")
 
 
 register_method(ChasingMovers)

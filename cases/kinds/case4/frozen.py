@@ -44,7 +44,7 @@ from cases.methods.protocol import (
 from cases.methods.registry import register_method
 from cases.replay import ExploredScript
 
-__all__ = ["FrozenMovers", "held_lattice", "SHARE_OF_BUDGET"]
+__all__ = ["FrozenMovers", "held_lattice", "first_trap", "movers_text", "SHARE_OF_BUDGET"]
 
 #: The method spends at most this fraction (1 / it) of the vertex budget, over all its subsets: a fast path, not
 #: the whole game (``on-the-fly`` after it has the full budget).
@@ -102,51 +102,109 @@ class FrozenMovers(SolvingMethod):
 
     def solve(self, model, budget: Budget) -> MethodResult:
         # Smallest subsets first, an equal share of the budget each; the first trap is the answer.
-        t0 = time.perf_counter()
-        world, spec = model.world, model.spec
         rule = explicit_rule_of(model)
         k = len(rule.lattices)
-        subsets = [s for size in range(1, k) for s in itertools.combinations(range(k), size)]
-        total = max(1, budget.max_work // VERTEX_WORK // SHARE_OF_BUDGET)
-        share = max(1, total // len(subsets))
-        spent, ran_out = 0, []
-        deadline = None if budget.time_limit is None else t0 + budget.time_limit
-        for moving in subsets:
-            left = None if deadline is None else deadline - time.perf_counter()
-            if left is not None and left <= 0:
-                return self.unknown(TimeRefused(self.name, budget.time_limit), build_seconds=time.perf_counter() - t0,
-                                    work=spent)
+
+        def restrict(moving: tuple[int, ...]) -> MoverRule:
             lattices = [lat if i in moving else held_lattice(lat) for i, lat in enumerate(rule.lattices)]
-            restricted = MoverRule(world.grid.n_cells, lattices).bind(model.rules, model)
-            phases = build_phases(spec.period, spec.schedule, phase_cap(model, restricted))
-            sol = solve_on_the_fly(restricted, world.grid, world.static_blocked, world.start_cell,
-                                   world.goal_cell, phases, max_states=share, max_bytes=budget.max_bytes,
-                                   seconds=left)
-            spent += sol.explored
-            if sol.winnable is False:
-                held = sorted(set(range(k)) - set(moving))
-                who = (f"mover{'s' if len(moving) > 1 else ''} {', '.join(map(str, moving))}, with "
-                       f"mover{'s' if len(held) > 1 else ''} {', '.join(map(str, held))} held at the start,")
-                return self.result(Status.NOT_WINNABLE,
-                                   env_script=ExploredScript(sol.game, sol.environment_strategy, restricted),
-                                   reason=f"{who} keep the robot from the goal in the exact game "
-                                          f"({sol.explored:,} vertices, the covered path tracked exactly)",
-                                   game=sol.game, vertices=sol.explored, edges=sol.game.game.n_edges,
-                                   build_seconds=time.perf_counter() - t0, work=spent)
-            if sol.timed_out:
-                return self.unknown(TimeRefused(self.name, budget.time_limit), build_seconds=time.perf_counter() - t0,
-                                    work=spent)
-            if sol.budget_spent:
-                ran_out.append(moving)
-        seconds = time.perf_counter() - t0
-        if ran_out:
-            return self.unknown(WorkRefused(self.name, spent, total, "vertices"), build_seconds=seconds, work=spent,
-                                reason=f"{self.name}: no subset of the movers traps the robot within its share of "
-                                       f"the budget ({share:,} vertices each; {len(ran_out)} of {len(subsets)} "
-                                       "subsets ran out)")
-        return self.unknown(NoCertificate(self.name, "the robot wins against every proper subset of the movers "
-                                                     "(the others held), which proves nothing"),
-                            build_seconds=seconds, work=spent)
+            return MoverRule(model.world.grid.n_cells, lattices).bind(model.rules, model)
+
+        def describe(moving: tuple[int, ...]) -> str:
+            held = sorted(set(range(k)) - set(moving))
+            return f"{movers_text(moving)}, with {movers_text(held)} held at the start,"
+
+        subsets = [s for size in range(1, k) for s in itertools.combinations(range(k), size)]
+        return first_trap(self, model, budget, subsets, restrict, describe, sets="subset of the movers",
+                          nothing="the robot wins against every proper subset of the movers (the others held), "
+                                  "which proves nothing")
+
+
+def movers_text(ids) -> str:
+    """Movers for a reason: ``mover 1`` or ``movers 0, 2``.
+
+    Parameters
+    ----------
+    ids : iterable of int
+        Movers.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> movers_text([1]), movers_text([0, 2])
+    ('mover 1', 'movers 0, 2')
+    """
+    ids = list(ids)
+    return f"mover{'s' if len(ids) > 1 else ''} {', '.join(map(str, ids))}"
+
+
+def first_trap(method: SolvingMethod, model, budget: Budget, subsets, restrict, describe, *, sets: str,
+               nothing: str) -> MethodResult:
+    """The first restricted game, in order, that traps the robot, each solved on the fly within an equal share.
+
+    The share is of 1 / :data:`SHARE_OF_BUDGET` of the vertex budget; a
+    time limit asked for is shared the same way (what is left of it).
+
+    Parameters
+    ----------
+    method : SolvingMethod
+        Who answers (``frozen-movers``, ``chasing-movers``).
+    model : CaseModel
+        The world and case.
+    budget : Budget
+        The method's budget.
+    subsets : list of tuple of int
+        The sets of movers, in the order tried.
+    restrict : callable
+        ``restrict(subset) -> MoverRule``: the weaker environment's rule (its moves are real moves).
+    describe : callable
+        ``describe(subset) -> str``: who traps the robot, for the reason.
+    sets : str
+        What a subset is, for the reason when every one ran out.
+    nothing : str
+        The reason when the robot wins every restricted game.
+
+    Returns
+    -------
+    MethodResult
+        Not winnable (the restricted environment's strategy as the script,
+        replayed by the driver), or unknown with the typed reason.
+    """
+    t0 = time.perf_counter()
+    world, spec = model.world, model.spec
+    total = max(1, budget.max_work // VERTEX_WORK // SHARE_OF_BUDGET)
+    share = max(1, total // max(1, len(subsets)))
+    spent, ran_out = 0, 0
+    deadline = None if budget.time_limit is None else t0 + budget.time_limit
+    for subset in subsets:
+        left = None if deadline is None else deadline - time.perf_counter()
+        if left is not None and left <= 0:
+            return method.unknown(TimeRefused(method.name, budget.time_limit), build_seconds=time.perf_counter() - t0,
+                                  work=spent)
+        restricted = restrict(subset)
+        phases = build_phases(spec.period, spec.schedule, phase_cap(model, restricted))
+        sol = solve_on_the_fly(restricted, world.grid, world.static_blocked, world.start_cell, world.goal_cell,
+                               phases, max_states=share, max_bytes=budget.max_bytes, seconds=left)
+        spent += sol.explored
+        if sol.winnable is False:
+            return method.result(Status.NOT_WINNABLE,
+                                 env_script=ExploredScript(sol.game, sol.environment_strategy, restricted),
+                                 reason=f"{describe(subset)} keep the robot from the goal in the exact game "
+                                        f"({sol.explored:,} vertices, the covered path tracked exactly)",
+                                 game=sol.game, vertices=sol.explored, edges=sol.game.game.n_edges,
+                                 build_seconds=time.perf_counter() - t0, work=spent)
+        if sol.timed_out:
+            return method.unknown(TimeRefused(method.name, budget.time_limit), build_seconds=time.perf_counter() - t0,
+                                  work=spent)
+        ran_out += bool(sol.budget_spent)
+    seconds = time.perf_counter() - t0
+    if ran_out:
+        return method.unknown(WorkRefused(method.name, spent, total, "vertices"), build_seconds=seconds, work=spent,
+                              reason=f"{method.name}: no {sets} traps the robot within its share of the budget "
+                                     f"({share:,} vertices each; {ran_out} of {len(subsets)} ran out)")
+    return method.unknown(NoCertificate(method.name, nothing), build_seconds=seconds, work=spent)
 
 
 register_method(FrozenMovers)
