@@ -11,7 +11,6 @@ counterexample replayed as real.
 
 from __future__ import annotations
 
-import math
 import zlib
 
 import numpy as np
@@ -19,13 +18,12 @@ import pytest
 
 from cases import build_case
 from cases.kinds.case4.chasing import ChasingMoverRule, box_centres
-from cases.methods import Budget, Status, get_method
 from cases.methods.explicit import explicit_rule_of
 from otg_games.verdicts.counterexample import find_counterexample
 from otg_games.verdicts.variants import variant
 from otg_games.verdicts.verdict import solve_case
-from tests.cases.reference_game import reference_value
 from tests.cases.tiny_cases import random_tiny_case
+from tests.cases.trap_checks import check_claimed_traps
 from tests.reference_scale import scaled
 
 
@@ -64,27 +62,7 @@ def test_its_rule_keeps_one_real_move_per_state_the_nearest_to_the_robot():
 
 @pytest.mark.parametrize("schedule", ["constant", "paper"])
 def test_every_trap_it_claims_is_the_exhaustive_solvers(schedule):
-    rng = np.random.default_rng(zlib.crc32(f"chasing-movers {schedule}".encode()))
-    method = get_method("chasing-movers")
-    checked = claimed = 0
-    while checked < scaled(10):
-        drawn = random_tiny_case(rng, "4", schedule, max_x=5, max_y=3, min_side=1, max_movers=3)
-        if drawn is None:
-            continue
-        world, spec = drawn
-        try:
-            ref = reference_value(world, spec, max_states=60_000)
-        except RuntimeError:
-            continue
-        checked += 1
-        result = method.solve(build_case(world, spec), Budget())
-        assert result.status is not Status.WINNABLE
-        if result.status is Status.NOT_WINNABLE:
-            claimed += 1
-            assert ref == math.inf, (schedule, world.grid.shape, ref, result.reason)
-            verdict = solve_case(world, spec, method="chasing-movers")  # the driver replays it as real
-            assert verdict.winnable is False, verdict.reason
-    assert claimed > 0, "no draw was a trap: the draw needs widening"
+    check_claimed_traps("chasing-movers", schedule, scaled(10))
 
 
 def test_it_proves_the_loss_of_paper_2d_with_movers_as_fast_as_the_robot():

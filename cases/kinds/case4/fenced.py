@@ -227,7 +227,7 @@ class FencedMovers(SolvingMethod):
         k = len(rule.lattices)
         reach = [mover_reach(lat, n) for lat in rule.lattices]
         # the cells each mover's lattice may ever take (allowed positions): what the fence must keep off
-        region = [rule_cells(lat, n) for lat in rule.lattices]
+        region = [_allowed_cells(lat, n) for lat in rule.lattices]
         found = []
         for size in range(1, k):
             for fenced in itertools.combinations(range(k), size):
@@ -305,20 +305,8 @@ class FencedMovers(SolvingMethod):
         return None
 
 
-def rule_cells(lattice: MoverLattice, n_cells: int) -> np.ndarray:
-    """bool[n_cells]: every cell some allowed position of the mover's box takes.
-
-    Parameters
-    ----------
-    lattice : MoverLattice
-        The mover's exact positions.
-    n_cells : int
-        Cells of the grid.
-
-    Returns
-    -------
-    bool[n_cells]
-    """
+def _allowed_cells(lattice: MoverLattice, n_cells: int) -> np.ndarray:
+    """bool[n_cells]: every cell some allowed position of the mover's box takes (what a fence must keep off)."""
     cells = lattice.cells[lattice.allowed].reshape(-1)
     mask = np.zeros(n_cells, dtype=bool)
     mask[cells[cells >= 0]] = True
