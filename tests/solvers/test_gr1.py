@@ -110,11 +110,33 @@ def _streett_player0_alone(succ, owner, a, g, r, start) -> bool:
     return False
 
 
+def _with_player1_memory(succ, owner, a, g, r):
+    """The game times player 1's two memory states: which of its two aims it is working on.
+
+    Player 1 wins G F a & (F G !g | G F r).  Its Zielonka tree has two
+    children at the root ({a, g} and {g, r}, both player 0's), so it needs
+    two memory states (Dziembowski, Jurdzinski, Walukiewicz 1997), and their
+    memory is the child it aims to leave: state 0 waits for an r (which
+    leaves {a, g}), state 1 for an a (which leaves {g, r}); the state
+    changes when a vertex shows what it waits for.  Positional strategies
+    of the product are then all player 1 needs (G F a & G F r alone already
+    needs the alternation: the failing example of the positional reference).
+    Vertex ``2 v + m`` is ``v`` in memory state ``m``.
+    """
+    def after(m, v):
+        return 1 if (m == 0 and r[v]) else 0 if (m == 1 and a[v]) else m
+
+    n = len(succ)
+    psucc = [[2 * w + after(m, v) for w in succ[v]] for v in range(n) for m in (0, 1)]
+    twice = lambda x: [x[v] for v in range(n) for _ in (0, 1)]  # noqa: E731
+    return psucc, twice(owner), twice(a), twice(g), twice(r)
+
+
 @settings(max_examples=200, deadline=None)
 @given(st.data())
 def test_the_persistence_parity_game_matches_a_brute_force(data):
-    """G F a -> (G F g & F G !r): the nested counter products' winner equals trying every positional strategy of
-    player 1 (the Rabin side, which needs no memory)."""
+    """G F a -> (G F g & F G !r): the nested counter products' winner equals trying every strategy of player 1
+    with the two memory states its objective needs (positional in the product with them)."""
     import itertools
 
     from solvers import gr1_persistence_parity_game
@@ -129,13 +151,29 @@ def test_the_persistence_parity_game_matches_a_brute_force(data):
     game = GameGraph.from_edges(owner, [u for u in range(n) for _ in succ[u]], [w for u in range(n) for w in succ[u]])
     pp = gr1_persistence_parity_game(game, [a], [g], r)
     won = int(solve_parity(pp.game, pp.priority).winner[pp.entry(0)]) == 0
-    env = [v for v in range(n) if owner[v] == 1 and succ[v]]
+    psucc, powner, pa, pg, pr = _with_player1_memory(succ, owner, a, g, r)
+    env = [v for v in range(2 * n) if powner[v] == 1 and psucc[v]]
     expected = True
-    for choice in itertools.product(*[succ[v] for v in env]):
-        fixed = [list(s_) for s_ in succ]
+    for choice in itertools.product(*[psucc[v] for v in env]):
+        fixed = [list(s_) for s_ in psucc]
         for v, w in zip(env, choice):
             fixed[v] = [w]
-        if not _streett_player0_alone(fixed, owner, a, g, r, 0):
+        # player 1 also picks its first memory state
+        if not all(_streett_player0_alone(fixed, powner, pa, pg, pr, start) for start in (0, 1)):
             expected = False
             break
     assert won == expected
+
+
+def test_player_1_needs_its_memory_to_alternate_between_a_and_r():
+    """The example hypothesis found: from vertex 0 player 1 goes to 3 (a, g) or 5 (r), both back to 0.  Each
+    positional choice loses for it; alternating wins (G F a & G F r), and the solver says so."""
+    from solvers import gr1_persistence_parity_game
+
+    owner = [1, 0, 0, 0, 0, 0]
+    succ = [[3, 5], [], [], [0], [], [0]]
+    a = g = [False, False, False, True, False, False]
+    r = [False, False, False, False, False, True]
+    game = GameGraph.from_edges(owner, [u for u in range(6) for _ in succ[u]], [w for u in range(6) for w in succ[u]])
+    pp = gr1_persistence_parity_game(game, [a], [g], r)
+    assert int(solve_parity(pp.game, pp.priority).winner[pp.entry(0)]) == 1
