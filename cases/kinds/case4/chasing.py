@@ -35,11 +35,10 @@ import itertools
 
 import numpy as np
 
-from cases.kinds.case4.frozen import first_trap, held_lattice, movers_text
+from cases.kinds.case4.frozen import exact_movers_refusal, first_trap, held_lattice, movers_text
 from cases.kinds.case4.lattice import MoverLattice, MoverRule
-from cases.kinds.case4.rules import Case4
-from cases.methods.explicit import explicit_rule_of, rule_refusal
-from cases.methods.protocol import Budget, MethodResult, Proves, ShapeRefused, SolvingMethod
+from cases.methods.explicit import explicit_rule_of
+from cases.methods.protocol import Budget, MethodResult, Proves, SolvingMethod
 from cases.methods.registry import register_method
 
 __all__ = ["ChasingMovers", "ChasingMoverRule", "box_centres"]
@@ -134,9 +133,7 @@ class ChasingMovers(SolvingMethod):
 
     def applies(self, model):
         # Case 4, with the movers' exact lattices.
-        if not isinstance(model.rules, Case4):
-            return ShapeRefused(self.name, needs="case 4's movers")
-        return rule_refusal(self.name, model, "the movers' exact positions")
+        return exact_movers_refusal(self.name, model)
 
     def solve(self, model, budget: Budget) -> MethodResult:
         # Smallest sets of chasers first, an equal share of the budget each; the first trap is the answer.

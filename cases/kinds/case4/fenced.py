@@ -49,12 +49,11 @@ from scipy.sparse.csgraph import breadth_first_order
 from abstraction import GameTooLargeError, grid_distances
 from abstraction.strategy import StrategyView
 from cases.env_state import EnvState
-from cases.kinds.case4.frozen import SHARE_OF_BUDGET
+from cases.kinds.case4.frozen import SHARE_OF_BUDGET, exact_movers_refusal
 from cases.kinds.case4.lattice import MoverLattice
-from cases.kinds.case4.rules import Case4
-from cases.methods.explicit import explicit_rule_of, rule_refusal
+from cases.methods.explicit import explicit_rule_of
 from cases.methods.protocol import (
-    Budget, MethodRefusedError, MethodResult, NoCertificate, Proves, ShapeRefused, SolvingMethod, Status, TimeRefused,
+    Budget, MethodRefusedError, MethodResult, NoCertificate, Proves, SolvingMethod, Status, TimeRefused,
 )
 from cases.methods.registry import get_method, register_method
 from cases.world import World
@@ -203,11 +202,7 @@ class FencedMovers(SolvingMethod):
 
     def applies(self, model):
         # Case 4 with at least two movers, whose exact lattices can be built.
-        if not isinstance(model.rules, Case4):
-            return ShapeRefused(self.name, needs="case 4's movers")
-        if len(model.spec.movers) < 2:
-            return ShapeRefused(self.name, needs="two or more movers (fencing off the only one is outrun's route)")
-        return rule_refusal(self.name, model, "the movers' exact positions")
+        return exact_movers_refusal(self.name, model, 2, "fencing off the only one is outrun's route")
 
     def candidate_sets(self, model) -> list[tuple[tuple[int, ...], np.ndarray, int]]:
         """The sets of movers that can be fenced off, best first: ``(movers, fence, fenced static distance)``.

@@ -44,7 +44,7 @@ from cases.methods.protocol import (
 from cases.methods.registry import register_method
 from cases.replay import ExploredScript
 
-__all__ = ["FrozenMovers", "held_lattice", "first_trap", "movers_text", "SHARE_OF_BUDGET"]
+__all__ = ["FrozenMovers", "held_lattice", "first_trap", "movers_text", "exact_movers_refusal", "SHARE_OF_BUDGET"]
 
 #: The method spends at most this fraction (1 / it) of the vertex budget, over all its subsets: a fast path, not
 #: the whole game (``on-the-fly`` after it has the full budget).
@@ -94,11 +94,7 @@ class FrozenMovers(SolvingMethod):
 
     def applies(self, model):
         # Case 4 with at least two movers, whose exact lattices can be built.
-        if not isinstance(model.rules, Case4):
-            return ShapeRefused(self.name, needs="case 4's movers")
-        if len(model.spec.movers) < 2:
-            return ShapeRefused(self.name, needs="two or more movers (with one, holding it is the static world)")
-        return rule_refusal(self.name, model, "the movers' exact positions")
+        return exact_movers_refusal(self.name, model, 2, "with one, holding it is the static world")
 
     def solve(self, model, budget: Budget) -> MethodResult:
         # Smallest subsets first, an equal share of the budget each; the first trap is the answer.
@@ -117,6 +113,31 @@ class FrozenMovers(SolvingMethod):
         return first_trap(self, model, budget, subsets, restrict, describe, sets="subset of the movers",
                           nothing="the robot wins against every proper subset of the movers (the others held), "
                                   "which proves nothing")
+
+
+def exact_movers_refusal(name: str, model, min_movers: int = 1, fewer: str = "") -> ShapeRefused | None:
+    """Why a method on the movers' exact lattices does not apply: not case 4, too few movers, or no lattice.
+
+    Parameters
+    ----------
+    name : str
+        The method.
+    model : CaseModel
+        The world and case.
+    min_movers : {1, 2}
+        The fewest movers it needs.
+    fewer : str
+        Why fewer would not do (for the message).
+
+    Returns
+    -------
+    ShapeRefused or None
+    """
+    if not isinstance(model.rules, Case4):
+        return ShapeRefused(name, needs="case 4's movers")
+    if len(model.spec.movers) < min_movers:
+        return ShapeRefused(name, needs=f"two or more movers ({fewer})")
+    return rule_refusal(name, model, "the movers' exact positions")
 
 
 def movers_text(ids) -> str:
